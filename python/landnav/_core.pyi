@@ -54,6 +54,9 @@ def integrate(
     gnss_vel_std: F64 | None = None,
     odo_t: F64 | None = None,
     odo_speed: F64 | None = None,
+    tilt_t: F64 | None = None,
+    tilt_rp: F64 | None = None,
+    tilt_std: F64 | None = None,
     prev: F64 | None = None,
 ) -> dict:
     """Forward EKF and RTS smoother over a whole run (see landnav.integrate.process).

@@ -55,7 +55,7 @@ def _fail(e: Exception) -> None:
 @app.command()
 def simulate(
     out: Annotated[Path, typer.Option(help="output folder: imu.txt, gnss.txt, truth.nav, scenario.json")],
-    scenario: Annotated[str, typer.Option(help="static, straight, city or long")] = "city",
+    scenario: Annotated[str, typer.Option(help="static, straight, survey, city or long")] = "city",
     grade: Annotated[str, typer.Option(help="perfect, rga300ca, mems-automotive, tactical or navigation")] = "rga300ca",
     seed: Annotated[int, typer.Option(help="random seed of the sensor and GNSS errors")] = 1,
     rate: Annotated[float, typer.Option(help="IMU rate (Hz)")] = 200.0,
@@ -298,7 +298,7 @@ def outage(
 @app.command()
 def demo(
     out: Annotated[Path, typer.Option(help="output folder")] = Path("landnav-demo"),
-    scenario: Annotated[str, typer.Option(help="static, straight, city or long")] = "city",
+    scenario: Annotated[str, typer.Option(help="static, straight, survey, city or long")] = "city",
     seed: Annotated[int, typer.Option(help="random seed")] = 1,
 ) -> None:
     """The main job on an embedded drive: a simulated city drive with a MEMS IMU and 1 Hz GNSS with
@@ -453,7 +453,7 @@ def study(
     grades: Annotated[str, typer.Option(help="IMU grades, comma-separated")] = "rga300ca,mems-automotive,tactical",
     outage_lengths: Annotated[str, typer.Option(help="outage lengths (s), comma-separated")] = "10,30,60,120",
     seeds: Annotated[int, typer.Option(help="seeds per grade (simulated drives)")] = 100,
-    scenario: Annotated[str, typer.Option(help="static, straight, city or long")] = "city",
+    scenario: Annotated[str, typer.Option(help="static, straight, survey, city or long")] = "city",
     scheduler: Annotated[Optional[str], typer.Option(help="Dask scheduler address; default: a local cluster")] = None,
     workers: Annotated[int, typer.Option(help="worker processes of the local cluster")] = 2,
 ) -> None:

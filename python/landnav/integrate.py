@@ -14,11 +14,11 @@ from .config import Config
 from .errors import InputError
 from .preprocess import auto_align, detect_stationary
 from .types import GnssPositions, ImuErrors, ImuIncrements, NavState, StateStd, Trajectory
-from .units import DEG
+from .units import DEG, DEG_PER_H, DEG_PER_SQRT_H
 
-UPDATE_KINDS = ("gnss_position", "gnss_velocity", "zupt", "zaru", "nhc", "odometer")
+UPDATE_KINDS = ("gnss_position", "gnss_velocity", "zupt", "zaru", "nhc", "odometer", "tilt")
 INNOVATION_UNITS = {"gnss_position": "m", "gnss_velocity": "m/s", "zupt": "m/s", "zaru": "rad/s", "nhc": "m/s",
-                    "odometer": "m/s"}
+                    "odometer": "m/s", "tilt": "rad"}
 
 
 @dataclass
@@ -27,6 +27,17 @@ class Odometer:
 
     time_s: np.ndarray
     speed_m_s: np.ndarray
+    source: str = "<array>"
+
+
+@dataclass
+class Inclinometer:
+    """Roll and pitch measurements (rad) at times (s of week) with their stds (rad, shape
+    (n, 2); infinite where a sample must not be used)."""
+
+    time_s: np.ndarray
+    roll_pitch_rad: np.ndarray
+    std_rad: np.ndarray
     source: str = "<array>"
 
 
@@ -133,14 +144,21 @@ def _trajectory(rows: np.ndarray, week, source) -> tuple[Trajectory, StateStd, I
     return traj, std, errs
 
 
+def stationary_mask(imu: ImuIncrements, gnss: GnssPositions | None, cfg: Config) -> np.ndarray:
+    """Where the vehicle stands still, by the configuration's ``zupt`` detector settings."""
+    z = cfg.values["zupt"]
+    return detect_stationary(imu, gnss, z["window_s"], z["accel_std_max_m_s2"], z["gyro_max_deg_s"] * DEG,
+                             z["gnss_speed_max_m_s"], z["delay_s"])
+
+
 def process(imu: ImuIncrements, gnss: GnssPositions, cfg: Config, odometer: Odometer | None = None,
-            week: int | None = None) -> Solution:
-    """Forward filter and RTS smoother over the data (see the README, "GNSS/INS processing")."""
+            week: int | None = None, inclinometer: Inclinometer | None = None) -> Solution:
+    """Forward filter and RTS smoother over the data (see the README, "GNSS/INS processing").
+    With ``inclinometer``, its roll and pitch are measurements too, and the unsensed tilt rate
+    noise of the ``inclinometer`` section is added (a unit without roll and pitch gyros)."""
     imu = _slice_time(imu, cfg)
     _check_inputs(imu, gnss, cfg)
-    z = cfg.values["zupt"]
-    stationary = detect_stationary(imu, gnss, z["window_s"], z["accel_std_max_m_s2"], z["gyro_max_deg_s"] * DEG,
-                                   z["gnss_speed_max_m_s"], z["delay_s"])
+    stationary = stationary_mask(imu, gnss, cfg)
     init, std0 = initial_state(imu, gnss, cfg, stationary)
     k = int(np.searchsorted(imu.time_s, init.time_s - 1e-6))
     if k >= len(imu) - 1:
@@ -151,9 +169,17 @@ def process(imu: ImuIncrements, gnss: GnssPositions, cfg: Config, odometer: Odom
     p = cfg.get("filter", "gate_probability")
     gate = [np.inf] + ([float(chi2.ppf(p, m)) for m in (1, 2, 3)] if p < 1 else [np.inf] * 3)
     settings = cfg.settings() | {"gate": gate}
+    c = np.ascontiguousarray
+    tilt = {}
+    if inclinometer is not None:
+        settings["tilt_arw"] = cfg.get("inclinometer", "tilt_rate_noise_deg_sqrt_h") * DEG_PER_SQRT_H
+        # the roll and pitch channels are exact zeros, not noisy gyros: at a standstill they
+        # pin their "bias" states to the Earth rate the zeros leave out (10 deg/h at 45 deg)
+        settings["zaru_std"] = [cfg.get("inclinometer", "unsensed_zaru_std_deg_h") * DEG_PER_H] * 2 + settings["zaru_std"][2:]
+        tilt = {"tilt_t": c(inclinometer.time_s, dtype=float), "tilt_rp": c(inclinometer.roll_pitch_rad, dtype=float),
+                "tilt_std": c(inclinometer.std_rad, dtype=float)}
     init_d = {"time_s": init.time_s, "state": init.as_array().tolist(), "imu_errors": cfg.initial_imu_errors().tolist(),
               "std": std0.tolist()}
-    c = np.ascontiguousarray
     gv = {}
     if gnss.v_n is not None and gnss.v_std_ned is not None:
         gv = {"gnss_vel": c(gnss.v_n), "gnss_vel_std": c(gnss.v_std_ned)}
@@ -163,7 +189,7 @@ def process(imu: ImuIncrements, gnss: GnssPositions, cfg: Config, odometer: Odom
     try:
         out = _core.integrate(settings, init_d, c(imu.time_s[sl]), c(imu.dtheta_b[sl]), c(imu.dv_b[sl]),
                               c(stationary[sl]), c(gnss.time_s), c(np.stack([gnss.lat_rad, gnss.lon_rad, gnss.height_m], -1)),
-                              c(gnss.std_ned_m), prev=prev, **gv, **odo)
+                              c(gnss.std_ned_m), prev=prev, **gv, **odo, **tilt)
     except RuntimeError as e:
         raise InputError(str(e), source=f"{imu.source} + {gnss.source}") from None
     fwd, fstd, ferr = _trajectory(out["forward"], week, "forward")

@@ -71,8 +71,20 @@ def detect_stationary(imu: ImuIncrements, gnss: GnssPositions | None, window_s: 
         near_t = np.where(np.abs(gnss.time_s[i] - imu.time_s) < np.abs(gnss.time_s[i - 1] - imu.time_s), i, i - 1)
         close = np.abs(gnss.time_s[near_t] - imu.time_s) <= 1.5 * np.median(np.diff(gnss.time_s))
         s = speed[near_t]
-        still &= ~(close & ~(s < gnss_speed_max))
-    return _drop_run_starts(still, imu.time_s, delay_s)
+        still &= ~(close & ~(s < np.maximum(gnss_speed_max, _still_speed_noise(gnss)[near_t])))
+    return drop_run_starts(still, imu.time_s, delay_s)
+
+
+def _still_speed_noise(gnss: GnssPositions) -> np.ndarray:
+    """Per fix, the horizontal speed that a vehicle at rest exceeds with probability 1e-3 by
+    GNSS noise alone (Rayleigh): a 0.5 m fix noise makes 1.3 m/s of central-difference speed,
+    and a fixed threshold below that would veto every standstill."""
+    if gnss.v_n is not None and gnss.v_std_ned is not None:
+        sv = np.hypot(gnss.v_std_ned[:, 0], gnss.v_std_ned[:, 1]) / np.sqrt(2)
+    else:
+        dt = float(np.median(np.diff(gnss.time_s)))
+        sv = np.hypot(gnss.std_ned_m[:, 0], gnss.std_ned_m[:, 1]) / np.sqrt(2) / (np.sqrt(2) * dt)
+    return sv * np.sqrt(-2 * np.log(1e-3))
 
 
 def runs_of(mask: np.ndarray) -> list[tuple[int, int]]:
@@ -81,7 +93,7 @@ def runs_of(mask: np.ndarray) -> list[tuple[int, int]]:
     return list(zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)))
 
 
-def _drop_run_starts(mask: np.ndarray, t: np.ndarray, delay_s: float) -> np.ndarray:
+def drop_run_starts(mask: np.ndarray, t: np.ndarray, delay_s: float) -> np.ndarray:
     """``mask`` without the first ``delay_s`` of each run of True."""
     if delay_s <= 0 or not mask.any():
         return mask

@@ -79,39 +79,91 @@ STUDY_STRAIGHT_M = {  # run length (m) -> mean along-track error (m), Table 8 (s
 }
 
 
-def straight_runs(log: GyroviewLog, gnss, speed_min_m_s: float = 1.5, pad_s: float = 2.0,
+def find_runs(gnss, speed_min_m_s: float = 1.5, pad_s: float = 5.0) -> list[tuple[float, float]]:
+    """Rest-to-rest runs as (start, end) times: where the DGPS speed exceeds ``speed_min_m_s``,
+    widened by ``pad_s`` of standstill and one fix interval each side."""
+    from .preprocess import gnss_speed
+    speed, _c = gnss_speed(gnss)
+    moving = np.nan_to_num(speed) > speed_min_m_s
+    runs = [(gnss.time_s[a] - pad_s - 1.0, gnss.time_s[b - 1] + pad_s + 1.0) for a, b in runs_of(moving)]
+    if not runs:
+        raise InputError(f"no run: the DGPS speed never exceeds {speed_min_m_s:g} m/s", source=gnss.source)
+    return runs
+
+
+def cut(log: GyroviewLog, a: float, b: float, what: str = "run") -> GyroviewLog:
+    k = (log.time_s >= a) & (log.time_s <= b)
+    if k.sum() < 10:
+        raise InputError(f"{what} ({a:.1f}..{b:.1f} s) has no Gyroview samples: do the log and the DGPS "
+                         "share a time base?", source=log.source)
+    return GyroviewLog(log.time_s[k], log.roll_rad[k], log.pitch_rad[k], log.yaw_rate_rad_s[k], log.f_b[k], log.source,
+                       None if log.lines is None else log.lines[k])
+
+
+def straight_runs(log: GyroviewLog, gnss, speed_min_m_s: float = 1.5, pad_s: float = 5.0,
                   runs: list[tuple[float, float]] | None = None) -> pd.DataFrame:
     """Per rest-to-rest straight run: DGPS distance, thesis-mode along-track distance and
     error (DGPS minus INS, signed, as Table 9) and lateral drift, for each denoiser. Runs are
-    the spans where the DGPS speed exceeds ``speed_min_m_s`` (padded by ``pad_s`` of
-    standstill), or the given (start, end) times. The log and the DGPS share one time base."""
-    from .preprocess import gnss_speed
+    found by :func:`find_runs`, or given as (start, end) times. The log and the DGPS share
+    one time base."""
     from .sim.earth import radii
-    if runs is None:
-        speed, _c = gnss_speed(gnss)
-        moving = np.nan_to_num(speed) > speed_min_m_s
-        runs = [(gnss.time_s[a] - pad_s - 1.0, gnss.time_s[b - 1] + pad_s + 1.0) for a, b in runs_of(moving)]
-    if not runs:
-        raise InputError(f"no run: the DGPS speed never exceeds {speed_min_m_s:g} m/s", source=gnss.source)
+    runs = find_runs(gnss, speed_min_m_s, pad_s) if runs is None else runs
     rm, rn = radii(gnss.lat_rad)
     n_ = (gnss.lat_rad - gnss.lat_rad[0]) * (rm + gnss.height_m)
     e_ = (gnss.lon_rad - gnss.lon_rad[0]) * (rn + gnss.height_m) * np.cos(gnss.lat_rad)
     rows = []
     for i, (a, b) in enumerate(runs, 1):
-        k = (log.time_s >= a) & (log.time_s <= b)
-        if k.sum() < 10:
-            raise InputError(f"run {i} ({a:.1f}..{b:.1f} s) has no Gyroview samples: do the log and the DGPS "
-                             "share a time base?", source=log.source)
+        piece = cut(log, a, b, f"run {i}")
         before = (gnss.time_s >= a - 1.0) & (gnss.time_s <= a + pad_s)
         after = (gnss.time_s >= b - pad_s) & (gnss.time_s <= b + 1.0)
         if not before.any() or not after.any():
             raise InputError(f"run {i}: no DGPS fixes at its start or end", source=gnss.source)
         dn, de = n_[after].mean() - n_[before].mean(), e_[after].mean() - e_[before].mean()
-        row = {"run": i, "start_s": a, "gps_distance_m": float(np.hypot(dn, de))}
-        cut = GyroviewLog(log.time_s[k], log.roll_rad[k], log.pitch_rad[k], log.yaw_rate_rad_s[k], log.f_b[k], log.source)
+        row = {"run": i, "start_s": a, "end_s": b, "gps_distance_m": float(np.hypot(dn, de))}
         for name, f in denoisers(log.rate_hz).items():
-            s = thesis.mechanize(cut, denoise=f)
+            s = thesis.mechanize(piece, denoise=f)
             row |= {f"{name}_x_m": float(s.pos_m[-1, 0]), f"{name}_dx_m": row["gps_distance_m"] - float(s.pos_m[-1, 0]),
                     f"{name}_y_m": float(s.pos_m[-1, 1])}
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def _distance_m(traj, a: float, b: float) -> float:
+    """Horizontal distance between a trajectory's positions at times a and b."""
+    import pymap3d
+    from .evaluate import interpolate
+    p = interpolate(traj, np.array([a, b]))
+    n, e, _d = pymap3d.geodetic2ned(p.lat_rad[1], p.lon_rad[1], p.height_m[1], p.lat_rad[0], p.lon_rad[0],
+                                    p.height_m[0], deg=False)
+    return float(np.hypot(n, e))
+
+
+def full_mode_comparison(log: GyroviewLog, gnss, cfg, truth, runs: list[tuple[float, float]] | None = None) -> pd.DataFrame:
+    """Per run, the along-track error (true distance minus measured, m) of thesis mode (each
+    denoiser) and of full mode on the same log: DGPS-aided (smoothed), and with no DGPS from
+    the run's start on (the log processed up to the run's end with only the fixes before it:
+    forward is free inertial with constraints as in real time; smoothed uses the run's
+    closing standstill as thesis mode uses it, and no fix after the start). ``truth`` is the
+    reference trajectory."""
+    from .config import with_overrides
+    from .outage import remove_windows
+    from .reduced import process_log
+    runs = find_runs(gnss) if runs is None else runs
+    table = straight_runs(log, gnss, runs=runs)
+    aided, setup = process_log(log, gnss, cfg)
+    rows = []
+    for r, (a, b) in zip(table.itertuples(), runs):
+        d = _distance_m(truth, a, b)
+        row = {"run": r.run, "true_distance_m": d, "gps_distance_m": r.gps_distance_m}
+        for name in denoisers(log.rate_hz):
+            row[f"thesis_{name}_m"] = d - getattr(r, f"{name}_x_m")
+        row["full_dgps_m"] = d - _distance_m(aided.smoothed, a, b)
+        # the same mounting and start (heading from the first run's DGPS course) as aided
+        upto = with_overrides(cfg, {"input": {"end_s": b}}, f"run {r.run}")
+        free, _ = process_log(log, remove_windows(gnss, [(a, np.inf)]), upto, setup)
+        row["full_free_forward_m"] = d - _distance_m(free.forward, a, b)
+        row["full_free_smoothed_m"] = d - _distance_m(free.smoothed, a, b)
+        rows.append(row)
+    out = pd.DataFrame(rows)
+    out.attrs["mounting_rpy_deg"] = setup.get("vehicle", {}).get("mounting_rpy_deg")
+    return out

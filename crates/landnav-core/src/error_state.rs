@@ -38,6 +38,10 @@ pub struct ImuNoise {
     pub as_std: f64,
     /// correlation time of all four Gauss-Markov processes, s
     pub corr_time_s: f64,
+    /// angle random walk added to the roll and pitch axes, rad/sqrt(s): a unit without roll
+    /// and pitch gyros (the RGA300CA) feeds zero rates there, and the vehicle's unsensed tilt
+    /// rates are this noise (added to phi north and east, exact for a level vehicle)
+    pub tilt_arw: f64,
 }
 
 /// What the system matrix needs about the interval.
@@ -121,6 +125,8 @@ pub fn noise_density(noise: &ImuNoise) -> ErrVec {
         q[SG_ID + k] = gm(noise.gs_std);
         q[SA_ID + k] = gm(noise.as_std);
     }
+    q[PHI_ID] += noise.tilt_arw * noise.tilt_arw;
+    q[PHI_ID + 1] += noise.tilt_arw * noise.tilt_arw;
     q
 }
 
@@ -252,6 +258,7 @@ mod tests {
             gs_std: 0.0,
             as_std: 0.0,
             corr_time_s: 100.0,
+            tilt_arw: 0.0,
         };
         let d = Dynamics {
             c_bn: Matrix3::identity(),

@@ -18,7 +18,9 @@ use crate::error_state::{
     self as es, Cov, Dynamics, ErrVec, ImuNoise, BA_ID, BG_ID, N, PHI_ID, P_ID, SA_ID, SG_ID, V_ID,
 };
 use crate::filter;
-use crate::measurements::{gnss_position, gnss_velocity, nhc, odometer, zupt, Kind, Measurement};
+use crate::measurements::{
+    gnss_position, gnss_velocity, nhc, odometer, tilt, zupt, Kind, Measurement,
+};
 use crate::mechanization::{step, ImuIncrement, NavState};
 use crate::smoother::{rts, Store};
 use nalgebra::{Matrix3, Vector3};
@@ -38,9 +40,11 @@ pub struct Config {
     pub vehicle_lever_b: Vector3<f64>,
     pub use_nhc: bool,
     pub nhc_std_m_s: f64,
+    pub nhc_vertical_std_m_s: f64,
     pub use_zupt: bool,
     pub zupt_std_m_s: f64,
-    pub zaru_std_rad_s: f64,
+    /// per body axis
+    pub zaru_std_rad_s: Vector3<f64>,
     /// a ZUPT needs the IMU's stillness and a filter speed below this (m/s): a vehicle
     /// cruising smoothly can look still to the IMU alone
     pub zupt_speed_max_m_s: f64,
@@ -56,6 +60,9 @@ pub struct Config {
     pub divergence_sigma: f64,
     /// ... for this long (s) has diverged
     pub divergence_s: f64,
+    /// take inclinometer samples while moving too (with the stds given); otherwise only where
+    /// a ZUPT applies: the angles of a levelling inclinometer are wrong while accelerating
+    pub tilt_moving: bool,
     /// verify after every epoch that the covariance is symmetric positive definite (a
     /// Cholesky factorisation; for tests and debugging, about 1 us an epoch)
     pub check_spd: bool,
@@ -85,6 +92,10 @@ pub struct Inputs<'a> {
     pub gnss_vel: Option<(&'a [f64], &'a [f64])>,
     pub odo_t: &'a [f64],
     pub odo_speed: &'a [f64],
+    /// inclinometer roll and pitch (rad, 2 per row) and their stds (rad; infinite: unused)
+    pub tilt_t: &'a [f64],
+    pub tilt_rp: &'a [f64],
+    pub tilt_std: &'a [f64],
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -217,7 +228,7 @@ fn std_row(p_diag_and_ne: (&ErrVec, f64), yaw: f64) -> [f64; N] {
 struct Divergence {
     timing: Timing,
     /// per measurement kind: since when its innovations are beyond the divergence sigma
-    since: [Option<f64>; 6],
+    since: [Option<f64>; 7],
     gnss_rejected_in_row: usize,
 }
 
@@ -267,10 +278,11 @@ pub fn run(cfg: &Config, init: &Init, inp: &Inputs) -> Result<Output, RunError> 
         updates: Vec::new(),
         div: Divergence {
             timing: Timing::default(),
-            since: [None; 6],
+            since: [None; 7],
             gnss_rejected_in_row: 0,
         },
         o: inp.odo_t.partition_point(|&to| to < t - 1e-9),
+        a: inp.tilt_t.partition_point(|&ta| ta < t - 1e-9),
     };
     // the initial record (the smoother's starting point)
     ps.records
@@ -410,6 +422,8 @@ struct Pass {
     div: Divergence,
     /// the next odometer sample
     o: usize,
+    /// the next inclinometer sample
+    a: usize,
 }
 
 impl Pass {
@@ -449,6 +463,7 @@ impl Pass {
             updates,
             div,
             o,
+            a,
             ..
         } = self;
 
@@ -568,15 +583,14 @@ impl Pass {
             }
         }
         if constraints {
-            let still = inp.stationary[k];
-            let still = still && nom.s.v_n.norm() < cfg.zupt_speed_max_m_s;
+            let still = inp.stationary[k] && nom.s.v_n.norm() < cfg.zupt_speed_max_m_s;
             if cfg.use_zupt && still {
                 let m = zupt::zupt(&nom.s, cfg.zupt_std_m_s);
                 let r = filter::apply(p, &m, cfg.gate[3]);
                 apply(m.kind, 3, z3(&m), r, nom, &mut dx_total, false)?;
                 let e = EarthAt::new(nom.s.lat_rad, nom.s.height_m, &nom.s.v_n);
                 let w_corr = w_b; // already corrected by the estimates at the time of mechanization
-                let m = zupt::zaru(&nom.s, &w_corr, &e.omega_ie_n, cfg.zaru_std_rad_s);
+                let m = zupt::zaru(&nom.s, &w_corr, &e.omega_ie_n, &cfg.zaru_std_rad_s);
                 let r = filter::apply(p, &m, cfg.gate[3]);
                 apply(m.kind, 3, z3(&m), r, nom, &mut dx_total, false)?;
             }
@@ -587,6 +601,7 @@ impl Pass {
                     &omega_nb_b,
                     &cfg.vehicle_lever_b,
                     cfg.nhc_std_m_s,
+                    cfg.nhc_vertical_std_m_s,
                 );
                 let r = filter::apply(p, &m, cfg.gate[2]);
                 apply(m.kind, 2, z3(&m), r, nom, &mut dx_total, false)?;
@@ -612,6 +627,24 @@ impl Pass {
                     );
                     let r = filter::apply(p, &m, cfg.gate[1]);
                     apply(m.kind, 1, z3(&m), r, nom, &mut dx_total, false)?;
+                }
+            }
+        }
+        // inclinometer: the latest sample at or before this epoch, if it is recent
+        let still = inp.stationary[k] && nom.s.v_n.norm() < cfg.zupt_speed_max_m_s;
+        if constraints && (cfg.tilt_moving || still) {
+            let na = inp.tilt_t.len();
+            while *a < na && inp.tilt_t[*a] <= t + 1e-9 {
+                *a += 1;
+            }
+            if *a > 0 && t - inp.tilt_t[*a - 1] < 0.1 {
+                let j = *a - 1;
+                let std = (inp.tilt_std[2 * j], inp.tilt_std[2 * j + 1]);
+                if std.0.is_finite() && std.1.is_finite() {
+                    let m =
+                        tilt::measure(&nom.s, (inp.tilt_rp[2 * j], inp.tilt_rp[2 * j + 1]), std);
+                    let r = filter::apply(p, &m, cfg.gate[2]);
+                    apply(m.kind, 2, z3(&m), r, nom, &mut dx_total, false)?;
                 }
             }
         }

@@ -46,7 +46,8 @@ fn epochs<'py>(py: Python<'py>, e: &[Epoch]) -> PyResult<Bound<'py, PyArray2<f64
 /// The loosely coupled GNSS/INS filter and RTS smoother over a whole run. See `_core.pyi`.
 #[pyfunction]
 #[pyo3(signature = (settings, init, imu_t, dtheta_b, dv_b, stationary, gnss_t, gnss_llh, gnss_std,
-                    gnss_vel=None, gnss_vel_std=None, odo_t=None, odo_speed=None, prev=None))]
+                    gnss_vel=None, gnss_vel_std=None, odo_t=None, odo_speed=None, tilt_t=None,
+                    tilt_rp=None, tilt_std=None, prev=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn integrate<'py>(
     py: Python<'py>,
@@ -63,6 +64,9 @@ pub fn integrate<'py>(
     gnss_vel_std: Option<PyReadonlyArray2<'py, f64>>,
     odo_t: Option<PyReadonlyArray1<'py, f64>>,
     odo_speed: Option<PyReadonlyArray1<'py, f64>>,
+    tilt_t: Option<PyReadonlyArray1<'py, f64>>,
+    tilt_rp: Option<PyReadonlyArray2<'py, f64>>,
+    tilt_std: Option<PyReadonlyArray2<'py, f64>>,
     prev: Option<PyReadonlyArray1<'py, f64>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let gate: Vec<f64> = get(settings, "gate")?;
@@ -82,6 +86,7 @@ pub fn integrate<'py>(
             gs_std: get(settings, "gs_std")?,
             as_std: get(settings, "as_std")?,
             corr_time_s: get(settings, "corr_time_s")?,
+            tilt_arw: get(settings, "tilt_arw")?,
         },
         gnss_lever_b: vec3(settings, "gnss_lever_b")?,
         use_gnss_velocity: get(settings, "use_gnss_velocity")?,
@@ -90,9 +95,10 @@ pub fn integrate<'py>(
         vehicle_lever_b: vec3(settings, "vehicle_lever_b")?,
         use_nhc: get(settings, "use_nhc")?,
         nhc_std_m_s: get(settings, "nhc_std")?,
+        nhc_vertical_std_m_s: get(settings, "nhc_vertical_std")?,
         use_zupt: get(settings, "use_zupt")?,
         zupt_std_m_s: get(settings, "zupt_std")?,
-        zaru_std_rad_s: get(settings, "zaru_std")?,
+        zaru_std_rad_s: vec3(settings, "zaru_std")?,
         zupt_speed_max_m_s: get(settings, "zupt_speed_max")?,
         odometer_scale: get(settings, "odometer_scale")?,
         odometer_std_m_s: get(settings, "odometer_std")?,
@@ -101,6 +107,7 @@ pub fn integrate<'py>(
         divergence_s: get(settings, "divergence_s")?,
         gnss_reject_limit: get(settings, "gnss_reject_limit")?,
         check_spd: get(settings, "check_spd")?,
+        tilt_moving: get(settings, "tilt_moving")?,
     };
     let st: Vec<f64> = get(init, "state")?;
     let errs: Vec<f64> = get(init, "imu_errors")?;
@@ -159,6 +166,19 @@ pub fn integrate<'py>(
         (None, None) => (&[][..], &[][..]),
         _ => return Err(PyValueError::new_err("give odo_t and odo_speed together")),
     };
+    let (tt, trp, tstd) = match (&tilt_t, &tilt_rp, &tilt_std) {
+        (Some(a), Some(b), Some(c)) => (
+            vector(a, "tilt_t")?,
+            rows(b, 2, "tilt_rp")?,
+            rows(c, 2, "tilt_std")?,
+        ),
+        (None, None, None) => (&[][..], &[][..], &[][..]),
+        _ => {
+            return Err(PyValueError::new_err(
+                "give tilt_t, tilt_rp and tilt_std together",
+            ))
+        }
+    };
     let inputs = Inputs {
         imu_t: vector(&imu_t, "imu_t")?,
         dtheta: rows(&dtheta_b, 3, "dtheta_b")?,
@@ -171,6 +191,9 @@ pub fn integrate<'py>(
         gnss_vel: vel.zip(vel_std),
         odo_t: ot,
         odo_speed: os,
+        tilt_t: tt,
+        tilt_rp: trp,
+        tilt_std: tstd,
     };
     let out = py
         .detach(|| run(&cfg, &init, &inputs))

@@ -23,8 +23,9 @@ class Segment:
 
     ``kind`` is one of ``stand``, ``accelerate`` (to ``speed_m_s``, also used to slow down),
     ``cruise``, ``turn`` (by ``angle_deg``, positive to the right, at constant speed; at zero
-    speed it is a rotation on the spot, as on a turntable) and ``hill`` (pitch rises to
-    ``grade_deg`` and returns to level: a climb for a positive grade, a descent for a negative).
+    speed it is a rotation on the spot, as on a turntable), ``hill`` (pitch rises by
+    ``grade_deg`` and returns: a climb for a positive grade, a descent for a negative) and
+    ``slope`` (pitch changes to ``grade_deg`` and stays: the road's grade changes).
     """
 
     kind: str
@@ -34,7 +35,7 @@ class Segment:
     grade_deg: float = 0.0
 
     def __post_init__(self) -> None:
-        if self.kind not in ("stand", "accelerate", "cruise", "turn", "hill"):
+        if self.kind not in ("stand", "accelerate", "cruise", "turn", "hill", "slope"):
             raise ValueError(f"unknown segment kind {self.kind!r}")
         if not self.duration_s > 0:
             raise ValueError(f"{self.kind}: duration {self.duration_s} s must be positive")
@@ -66,6 +67,10 @@ def hill(duration_s: float, grade_deg: float) -> Segment:
     return Segment("hill", duration_s, grade_deg=grade_deg)
 
 
+def slope(duration_s: float, to_grade_deg: float) -> Segment:
+    return Segment("slope", duration_s, grade_deg=to_grade_deg)
+
+
 class Profile:
     """Segments laid end to end, evaluated at any times (vectorised)."""
 
@@ -84,9 +89,11 @@ class Profile:
         self.psi0 = np.zeros(n)
         self.dpsi = np.zeros(n)
         self.grade = np.zeros(n)
-        v, psi = 0.0, math.radians(heading_deg)
+        self.theta0 = np.zeros(n)
+        self.dtheta = np.zeros(n)
+        v, psi, theta = 0.0, math.radians(heading_deg), 0.0
         for i, s in enumerate(self.segments):
-            self.v0[i], self.psi0[i] = v, psi
+            self.v0[i], self.psi0[i], self.theta0[i] = v, psi, theta
             if s.kind == "accelerate":
                 if s.speed_m_s < 0:
                     raise ValueError("accelerate: target speed must be >= 0")
@@ -95,10 +102,13 @@ class Profile:
                 self.dpsi[i] = math.radians(s.angle_deg)
             elif s.kind == "hill":
                 self.grade[i] = math.radians(s.grade_deg)
+            elif s.kind == "slope":
+                self.dtheta[i] = math.radians(s.grade_deg) - theta
             elif s.kind == "stand" and v != 0:
                 raise ValueError(f"segment {i} (stand) follows a moving segment: decelerate first")
             v += self.dv[i]
             psi += self.dpsi[i]
+            theta += self.dtheta[i]
         self.kind = np.array([s.kind for s in self.segments])
         self.total_steps = int(self.steps.sum())
 
@@ -125,6 +135,6 @@ class Profile:
             "v_dot": self.dv[i] * ramp_rate,
             "psi": self.psi0[i] + self.dpsi[i] * ramp,
             "psi_dot": self.dpsi[i] * ramp_rate,
-            "theta": self.grade[i] * bump,
-            "theta_dot": self.grade[i] * bump_rate,
+            "theta": self.theta0[i] + self.dtheta[i] * ramp + self.grade[i] * bump,
+            "theta_dot": self.dtheta[i] * ramp_rate + self.grade[i] * bump_rate,
         }

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .motion import Segment, accelerate, cruise, decelerate, hill, stand, turn
+from .motion import Segment, accelerate, cruise, decelerate, hill, slope, stand, turn
 
 
 def static(duration_s: float = 600.0) -> list[Segment]:
@@ -24,6 +24,22 @@ def straight() -> list[Segment]:
         t_acc = 2 * v / A_MAX_M_S2                 # raised cosine: peak acceleration 2 v / T
         t_cruise = (d - v * t_acc) / v
         segs += [accelerate(t_acc, v * 3.6), cruise(t_cruise), decelerate(t_acc), stand(10.0)]
+    return segs
+
+
+# The road of the 2004 study's second survey was not levelled: its grade changes by about
+# half a degree along each run (the grade each run ends on, deg; fixed, not seeded). The
+# study's mean removal takes out a constant grade but not a change of grade (see thesis.py).
+SURVEY_GRADES_DEG = (0.5, 0.2, 0.5, 0.2, 0.5, 0.25, 0.0, 0.25, 0.0, 0.2)
+
+
+def survey(grades_deg=SURVEY_GRADES_DEG) -> list[Segment]:
+    """The study's survey 2: the straight runs of :func:`straight` (10..100 m, rest to rest),
+    the road's grade changing during each run's cruise to the next of ``grades_deg``."""
+    segs = []
+    runs = iter(grades_deg)
+    for s in straight():
+        segs.append(slope(s.duration_s, next(runs)) if s.kind == "cruise" else s)
     return segs
 
 
@@ -58,4 +74,4 @@ def long() -> list[Segment]:
     return segs
 
 
-SCENARIOS = {"static": static, "straight": straight, "city": city, "long": long}
+SCENARIOS = {"static": static, "straight": straight, "survey": survey, "city": city, "long": long}

@@ -6,6 +6,7 @@ pub mod gnss_position;
 pub mod gnss_velocity;
 pub mod nhc;
 pub mod odometer;
+pub mod tilt;
 pub mod zupt;
 
 use crate::error_state::N;
@@ -21,6 +22,7 @@ pub enum Kind {
     Zaru = 3,
     Nhc = 4,
     Odometer = 5,
+    Tilt = 6,
 }
 
 pub struct Measurement<const M: usize> {

@@ -46,13 +46,17 @@ pub fn measure(
     c_vb: &Matrix3<f64>,
     omega_nb_b: &Vector3<f64>,
     lever_b: &Vector3<f64>,
-    std_m_s: f64,
+    std_lateral_m_s: f64,
+    std_vertical_m_s: f64,
 ) -> Measurement<2> {
     let (v_v, hv, hphi) = vehicle_velocity(s, c_vb, omega_nb_b, lever_b);
     Measurement {
         kind: Kind::Nhc,
         z: Vector2::new(v_v.y, v_v.z),
         h: rows_into(&hv, &hphi, [1, 2]),
-        r: Matrix2::identity() * std_m_s * std_m_s,
+        r: Matrix2::from_diagonal(&Vector2::new(
+            std_lateral_m_s * std_lateral_m_s,
+            std_vertical_m_s * std_vertical_m_s,
+        )),
     }
 }

@@ -24,7 +24,7 @@ pub fn zaru(
     s: &NavState,
     omega_ib_b: &Vector3<f64>,
     omega_ie_n: &Vector3<f64>,
-    std_rad_s: f64,
+    std_rad_s: &Vector3<f64>,
 ) -> Measurement<3> {
     let z = omega_ib_b - s.q_nb.inverse() * omega_ie_n;
     let mut h = SMatrix::<f64, 3, 21>::zeros();
@@ -34,6 +34,6 @@ pub fn zaru(
         kind: Kind::Zaru,
         z,
         h,
-        r: Matrix3::identity() * std_rad_s * std_rad_s,
+        r: Matrix3::from_diagonal(&std_rad_s.component_mul(std_rad_s)),
     }
 }
