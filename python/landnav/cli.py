@@ -495,18 +495,21 @@ app.add_typer(thesis_app, name="thesis")
 def thesis_static_drift(
     log: Annotated[Path, typer.Argument(help="Gyroview log of the unit at rest")],
     durations: Annotated[str, typer.Option(help="run lengths (s), comma-separated")] = "10,30,50,70,100",
-    out: Annotated[Optional[Path], typer.Option(help="write the table as CSV here")] = None,
+    start: Annotated[Optional[float], typer.Option(help="time of the log (s) where the runs start; default its start")] = None,
+    out: Annotated[Optional[Path], typer.Option(help="write the table as CSV here, and its figure as PNG beside it")] = None,
 ) -> None:
     """Thesis-mode position drift (m) after each duration, per denoiser, beside the study's Table 3."""
     from . import thesis_experiments as te
     from .io.gyroview import read_gyroview
+    from .plotting_thesis import plot_static_drift
 
     try:
-        table = te.static_drift(read_gyroview(log), [float(d) for d in _floats(durations, None, "--durations")])
+        table = te.static_drift(read_gyroview(log), [float(d) for d in _floats(durations, None, "--durations")], start)
     except InputError as e:
         _fail(e)
     if out:
         table.to_csv(out, index=False, float_format="%.4f")
+        plot_static_drift(table, out.with_suffix(".png"), f"Static drift of {log.name}, thesis mode")
     t = Table(title=f"static drift of {log.name} (m); low-pass: Butterworth {te.LOWPASS_CUTOFF_HZ:g} Hz, zero-phase")
     for c in ("duration (s)", "none", "low-pass", "study low-pass", "wavelet", "study wavelet"):
         t.add_column(c, justify="right")
@@ -520,18 +523,21 @@ def thesis_static_drift(
 def thesis_turntable(
     log: Annotated[Path, typer.Argument(help="Gyroview log of yaw rotations between standstills")],
     angles: Annotated[str, typer.Option(help="the rotations' true angles (deg), comma-separated, in order")] = "15,30,45,60,75,90",
-    out: Annotated[Optional[Path], typer.Option(help="write the table as CSV here")] = None,
+    spans: Annotated[Optional[str], typer.Option(help="the rotations as start:end times (s), comma-separated; default found between standstills")] = None,
+    out: Annotated[Optional[Path], typer.Option(help="write the table as CSV here, and its figure as PNG beside it")] = None,
 ) -> None:
     """Measured angle per rotation (deg) beside the study's Table 6, and the yaw-rate scale factor and bias."""
     from . import thesis_experiments as te
     from .io.gyroview import read_gyroview
+    from .plotting_thesis import plot_turntable
 
     try:
-        table, fit = te.turntable(read_gyroview(log), _floats(angles, None, "--angles"))
+        table, fit = te.turntable(read_gyroview(log), _floats(angles, None, "--angles"), _spans(spans, "--spans"))
     except InputError as e:
         _fail(e)
     if out:
         table.to_csv(out, index=False, float_format="%.4f")
+        plot_turntable(table, out.with_suffix(".png"), f"Turntable {log.name}")
     t = Table(title=f"turntable {log.name}: scale factor {fit['scale_factor'] * 100:.3f} %, bias {fit['bias_deg_s']:.4f} deg/s")
     for c in ("angle (deg)", "measured", "error", "study measured"):
         t.add_column(c, justify="right")
@@ -540,28 +546,118 @@ def thesis_turntable(
     Console().print(t)
 
 
+THESIS_SURVEY_KW = {"rate_hz": 132.0, "gnss_std_ned_m": (0.5, 0.5, 1.0), "lever_arm_b_m": (0.3, 0.0, -0.3)}
+THESIS_MOUNTING_DEG = (0.5, -0.5, 3.0)
+
+
+@thesis_app.command("simulate")
+def thesis_simulate(
+    out: Annotated[Path, typer.Argument(help="output folder")],
+    experiment: Annotated[str, typer.Option(help="static (110 s at rest, 100 Hz), turntable (15..90 deg) or survey (straight runs, 132 Hz)")] = "survey",
+    seed: Annotated[int, typer.Option(help="random seed of the sensor and DGPS errors")] = 1,
+    scale: Annotated[float, typer.Option(help="turntable: yaw-rate scale-factor error added (ratio)")] = 0.02,
+    bias: Annotated[float, typer.Option(help="turntable: yaw-rate bias added (deg/s)")] = 0.05,
+    grade: Annotated[str, typer.Option(help="sensor grade: rga300ca-typical (fitted to the study's static test) or rga300ca (datasheet maxima)")] = "rga300ca-typical",
+) -> None:
+    """Simulated RGA300CA Gyroview logs for the study's experiments: gyroview.txt, and for the
+    survey dgps.txt (1 Hz, 0.5 m noise), truth.nav and the unit mounted 0.5/-0.5/3 deg
+    (roll/pitch/yaw) on the car."""
+    from . import sim
+    from .io import write_gnss, write_nav
+    from .io.gyroview import GyroviewLog, write_gyroview
+    from .sim.gyroview import gyroview_log
+    from .sim.motion import stand, turn
+
+    out.mkdir(parents=True, exist_ok=True)
+    if experiment == "static":
+        write_gyroview(out / "gyroview.txt", gyroview_log(sim.simulate("static", grade, seed, rate_hz=100.0,
+                                                                       duration_s=110.0), seed=seed))
+    elif experiment == "turntable":
+        segs = [stand(10)]
+        for a in (15, 30, 45, 60, 75, 90):
+            segs += [turn(a / 15, a), stand(10)]
+        g = gyroview_log(sim.simulate(segs, "perfect", seed, rate_hz=132.0), seed=seed)
+        write_gyroview(out / "gyroview.txt", GyroviewLog(g.time_s, g.roll_rad, g.pitch_rad,
+                                                         g.yaw_rate_rad_s * (1 + scale) + bias * DEG, g.f_b))
+    elif experiment == "survey":
+        s = sim.simulate("survey", grade, seed, **THESIS_SURVEY_KW)
+        write_gyroview(out / "gyroview.txt", gyroview_log(s, zero_time=False, mounting_rpy_deg=THESIS_MOUNTING_DEG,
+                                                          seed=seed))
+        write_gnss(out / "dgps.txt", s.gnss)
+        write_nav(out / "truth.nav", s.truth)
+    else:
+        _fail(InputError(f"unknown experiment {experiment!r}: static, turntable or survey"))
+    console.print(f"{experiment} (seed {seed}) -> {out}/")
+
+
+def _spans(text: str | None, option: str) -> list[tuple[float, float]] | None:
+    """``"a:b,c:d"`` as [(a, b), (c, d)] (seconds), or None."""
+    if not text:
+        return None
+    out = []
+    for part in text.split(","):
+        try:
+            a, b = (float(x) for x in part.split(":"))
+        except ValueError:
+            raise InputError(f"{option}: {part.strip()!r} is not start:end in seconds") from None
+        if not b > a:
+            raise InputError(f"{option}: {part.strip()!r} ends before it starts")
+        out.append((a, b))
+    return out
+
+
 @thesis_app.command("straight")
 def thesis_straight(
     imu: Annotated[Path, typer.Option(help="Gyroview log of the survey (one time base with the DGPS)")],
     gnss: Annotated[Path, typer.Option(help="DGPS: NMEA (.nmea), Trimble CSV (.csv) or KF-GINS gnss.txt")],
-    out: Annotated[Optional[Path], typer.Option(help="write the table as CSV here")] = None,
+    out: Annotated[Optional[Path], typer.Option(help="write the table as CSV here, and its figure as PNG beside it")] = None,
     speed_min: Annotated[float, typer.Option(help="DGPS speed (m/s) above which the vehicle is on a run")] = 1.5,
+    runs: Annotated[Optional[str], typer.Option(help="the runs as start:end times (s), comma-separated; default found from the DGPS speed")] = None,
+    full: Annotated[bool, typer.Option(help="also run the log through full mode (the GNSS/INS filter on the reduced sensor set)")] = False,
+    config: Annotated[Optional[Path], typer.Option(help="full mode's TOML configuration; default the RGA300CA datasheet noise")] = None,
+    truth: Annotated[Optional[Path], typer.Option(help="reference trajectory (.nav) for the errors instead of the DGPS distances")] = None,
 ) -> None:
     """Per straight run: DGPS distance, thesis-mode along-track error (DGPS minus INS, m) and
-    lateral drift (m) per denoiser, beside the study's Table 8."""
+    lateral drift (m) per denoiser, beside the study's Table 8; with --full, full mode's errors
+    DGPS-aided and with no DGPS from each run's start on."""
     from . import thesis_experiments as te
-    from .io import read_gnss
+    from .io import read_gnss, read_nav
     from .io.dgps import read_nmea, read_trimble_csv
     from .io.gyroview import read_gyroview
+    from .plotting_thesis import plot_straight
 
     try:
         suffix = gnss.suffix.lower()
         fixes = read_nmea(gnss) if suffix == ".nmea" else read_trimble_csv(gnss) if suffix == ".csv" else read_gnss(gnss)
-        table = te.straight_runs(read_gyroview(imu), fixes, speed_min)
+        log = read_gyroview(imu)
+        spans = _spans(runs, "--runs")
+        if full:
+            from .config import load as load_config
+            from .sim import GRADES
+            from .study import config_for_grade
+            cfg = load_config(config) if config else config_for_grade(GRADES["rga300ca"])
+            table = te.full_mode_comparison(log, fixes, cfg, read_nav(truth) if truth else None, spans)
+        else:
+            table = te.straight_runs(log, fixes, speed_min, runs=spans)
     except InputError as e:
         _fail(e)
     if out:
         table.to_csv(out, index=False, float_format="%.4f")
+        plot_straight(table, out.with_suffix(".png"), f"Straight runs of {imu.name}: along-track error")
+    if full:
+        ref = table.attrs["reference"]
+        t = Table(title=f"straight runs of {imu.name}: along-track error, {ref} minus measured (m)")
+        for c in ("run", f"{ref} (m)", "thesis low-pass", "thesis wavelet", "full, DGPS", "full, no DGPS", "study low-pass",
+                  "study wavelet"):
+            t.add_column(c, justify="right")
+        for r in table.itertuples():
+            key = int(round(r.reference_m / 10.0) * 10)
+            t.add_row(str(r.run), f"{r.reference_m:.2f}", f"{r.thesis_lowpass_m:+.2f}", f"{r.thesis_wavelet_m:+.2f}",
+                      f"{r.full_dgps_m:+.3f}", f"{r.full_free_m:+.2f}",
+                      f"{te.STUDY_STRAIGHT_M['lowpass'].get(key, float('nan')):.2f}",
+                      f"{te.STUDY_STRAIGHT_M['wavelet'].get(key, float('nan')):.2f}")
+        Console().print(t)
+        return
     t = Table(title=f"straight runs of {imu.name}: along-track error, DGPS minus INS (m); Table 8 prints unsigned means")
     for c in ("run", "DGPS (m)", "none", "low-pass", "wavelet", "lateral, low-pass (m)", "study low-pass", "study wavelet"):
         t.add_column(c, justify="right")

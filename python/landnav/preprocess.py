@@ -171,16 +171,31 @@ def lowpass_butter(x: np.ndarray, fs_hz: float, cutoff_hz: float, order: int = 4
     return y.T
 
 
-def lowpass_fir(x: np.ndarray, fs_hz: float, cutoff_hz: float, transition_hz: float | None = None,
-                numtaps: int = 101, zero_phase: bool = True) -> np.ndarray:
-    """Equiripple (Parks-McClellan) FIR low-pass, as Matlab's FDATool designs by default: pass
-    band up to ``cutoff_hz``, stop band from ``cutoff_hz + transition_hz``. Zero-phase, or
-    causal with its delay of (numtaps - 1) / 2 samples."""
-    from scipy.signal import filtfilt, lfilter, remez
+def fir_taps(fs_hz: float, cutoff_hz: float, transition_hz: float | None = None, numtaps: int = 101,
+             pass_ripple_db: float | None = None, stop_atten_db: float = 80.0) -> np.ndarray:
+    """Equiripple (Parks-McClellan) low-pass taps, as Matlab's FDATool designs by default: pass
+    band up to ``cutoff_hz``, stop band from ``cutoff_hz + transition_hz``. With
+    ``pass_ripple_db`` (FDATool's Apass, peak to peak) and ``stop_atten_db`` (Astop) the bands
+    are weighted by their allowed deviations, so the gain anywhere in the pass band, DC
+    included, may sit anywhere within that ripple; otherwise both bands weigh alike."""
+    from scipy.signal import remez
     tr = transition_hz if transition_hz is not None else 0.5 * cutoff_hz
     if not (0 < cutoff_hz and cutoff_hz + tr < fs_hz / 2):
         raise InputError(f"pass band {cutoff_hz:g} Hz and transition {tr:g} Hz must fit below {fs_hz / 2:g} Hz")
-    taps = remez(numtaps, [0, cutoff_hz, cutoff_hz + tr, fs_hz / 2], [1, 0], fs=fs_hz)
+    weight = None
+    if pass_ripple_db is not None:
+        g = 10 ** (pass_ripple_db / 20)
+        weight = [1.0 / ((g - 1) / (g + 1)), 1.0 / 10 ** (-stop_atten_db / 20)]
+    return remez(numtaps, [0, cutoff_hz, cutoff_hz + tr, fs_hz / 2], [1, 0], weight=weight, fs=fs_hz)
+
+
+def lowpass_fir(x: np.ndarray, fs_hz: float, cutoff_hz: float, transition_hz: float | None = None,
+                numtaps: int = 101, zero_phase: bool = True, pass_ripple_db: float | None = None,
+                stop_atten_db: float = 80.0) -> np.ndarray:
+    """The :func:`fir_taps` low-pass applied to columns. Zero-phase (forwards and backwards:
+    the gain is squared), or causal with its delay of (numtaps - 1) / 2 samples."""
+    from scipy.signal import filtfilt, lfilter
+    taps = fir_taps(fs_hz, cutoff_hz, transition_hz, numtaps, pass_ripple_db, stop_atten_db)
     xt = np.ascontiguousarray(np.asarray(x, dtype=float).T)
     y = filtfilt(taps, [1.0], xt, axis=-1) if zero_phase else lfilter(taps, [1.0], xt, axis=-1)
     return y.T

@@ -28,34 +28,47 @@ def denoisers(rate_hz: float) -> dict:
             "wavelet": wavelet_denoise}
 
 
-def static_drift(log: GyroviewLog, durations_s=(10, 30, 50, 70, 100)) -> pd.DataFrame:
-    """Horizontal position error at the end of each duration, every log cut from its start and
-    processed as its own run (as the study's zeroed runs were), for each denoiser."""
+def static_drift(log: GyroviewLog, durations_s=(10, 30, 50, 70, 100), start_s: float | None = None) -> pd.DataFrame:
+    """Horizontal position error at the end of each duration, every log cut from its start (or
+    from ``start_s``, a time of the log) and processed as its own run (as the study's zeroed
+    runs were), for each denoiser."""
+    t0 = float(log.time_s[0]) if start_s is None else float(start_s)
+    if not log.time_s[0] <= t0 < log.time_s[-1]:
+        raise InputError(f"start {t0:g} s is outside the log ({log.time_s[0]:g}..{log.time_s[-1]:g} s)", source=log.source)
     rows = []
     for d in durations_s:
-        k = int(np.searchsorted(log.time_s, log.time_s[0] + d))
-        if k >= len(log):
-            raise InputError(f"the log lasts {log.time_s[-1] - log.time_s[0]:.1f} s, shorter than {d} s", source=log.source)
-        cut = GyroviewLog(log.time_s[:k + 1], log.roll_rad[:k + 1], log.pitch_rad[:k + 1], log.yaw_rate_rad_s[:k + 1],
-                          log.f_b[:k + 1], log.source)
+        if t0 + d > log.time_s[-1] + 1e-9:
+            raise InputError(f"the log lasts {log.time_s[-1] - t0:.1f} s from {t0:g} s, shorter than {d} s", source=log.source)
+        piece = cut_log(log, t0, t0 + d, f"static run of {d} s")
         row = {"duration_s": d}
         for name, f in denoisers(log.rate_hz).items():
-            s = thesis.mechanize(cut, denoise=f)
+            s = thesis.mechanize(piece, denoise=f)
             row[f"{name}_m"] = float(np.hypot(*s.pos_m[-1, :2]))
             row[f"study_{name}_m"] = STUDY_STATIC_DRIFT_M.get(name, {}).get(d, np.nan)
         rows.append(row)
     return pd.DataFrame(rows)
 
 
-def turntable(log: GyroviewLog, angles_deg) -> tuple[pd.DataFrame, dict]:
+def turntable(log: GyroviewLog, angles_deg, spans_s: list[tuple[float, float]] | None = None) -> tuple[pd.DataFrame, dict]:
     """Each rotation's measured angle (the yaw rate integrated between standstills, bias from
-    the standstills' mean), its error, and the least-squares scale factor and bias."""
+    the standstills' mean), its error, and the least-squares scale factor and bias. The
+    rotations are found between standstills, or given as (start, end) times ``spans_s``
+    (the standstills are then what lies between them)."""
     r = log.yaw_rate_rad_s
     dt = np.diff(log.time_s, prepend=log.time_s[0] - 1 / log.rate_hz)
     w = max(3, int(log.rate_hz))
-    m = np.convolve(np.abs(r), np.ones(w) / w, mode="same")
-    still = m < 0.5 * DEG + np.median(np.abs(r))
-    runs = [(a, b) for a, b in runs_of(still) if b - a >= 2 * w]
+    if spans_s is None:
+        m = np.convolve(np.abs(r), np.ones(w) / w, mode="same")
+        still = m < 0.5 * DEG + np.median(np.abs(r))
+        runs = [(a, b) for a, b in runs_of(still) if b - a >= 2 * w]
+    else:
+        turning = np.zeros(len(log), dtype=bool)
+        for a, b in spans_s:
+            sel = (log.time_s >= a) & (log.time_s <= b)
+            if not sel.any():
+                raise InputError(f"rotation span {a:g}..{b:g} s holds no samples", source=log.source)
+            turning |= sel
+        runs = [(a, b) for a, b in runs_of(~turning)]
     spans = [(runs[i][1], runs[i + 1][0]) for i in range(len(runs) - 1)]
     angles = [float(a) for a in angles_deg]
     if len(spans) != len(angles):
@@ -73,25 +86,38 @@ def turntable(log: GyroviewLog, angles_deg) -> tuple[pd.DataFrame, dict]:
     (gain, b_ls), *_ = np.linalg.lstsq(np.array(design), np.array(meas), rcond=None)
     return pd.DataFrame(rows), {"scale_factor": gain - 1.0, "bias_deg_s": b_ls / DEG, "static_bias_deg_s": bias / DEG}
 
-STUDY_STRAIGHT_M = {  # run length (m) -> mean along-track error (m), Table 8 (sign not printed)
-    "wavelet": {10: 1.45, 40: 1.12, 50: 3.15, 100: 5.68},
-    "lowpass": {10: 2.05, 40: 1.79, 50: 0.58, 100: 1.58},
-}
+def _study_straight(signed: bool) -> dict:
+    """Table 9 per run length: mean of DGPS minus INS distance (signed: Table 8 prints it
+    unsigned) or of its absolute value, per denoiser."""
+    from .thesis_tables import TABLE9
+    t = np.array(TABLE9)
+    out = {}
+    for name, col in (("wavelet", 3), ("lowpass", 5)):
+        d = t[:, 2] - t[:, col]
+        out[name] = {int(k): float(np.mean(d[t[:, 0] == k] if signed else np.abs(d[t[:, 0] == k])))
+                     for k in np.unique(t[:, 0])}
+    return out
+
+
+STUDY_STRAIGHT_SIGNED_M = _study_straight(True)   # run length (m) -> mean along-track error (m)
+STUDY_STRAIGHT_M = _study_straight(False)         # ... mean absolute along-track error (m)
 
 
 def find_runs(gnss, speed_min_m_s: float = 1.5, pad_s: float = 5.0) -> list[tuple[float, float]]:
-    """Rest-to-rest runs as (start, end) times: where the DGPS speed exceeds ``speed_min_m_s``,
-    widened by ``pad_s`` of standstill and one fix interval each side."""
+    """Rest-to-rest runs as (start, end) times: where the DGPS speed exceeds ``speed_min_m_s``
+    for 3 fixes or more, widened by ``pad_s`` of standstill and one fix interval each side."""
     from .preprocess import gnss_speed
     speed, _c = gnss_speed(gnss)
     moving = np.nan_to_num(speed) > speed_min_m_s
-    runs = [(gnss.time_s[a] - pad_s - 1.0, gnss.time_s[b - 1] + pad_s + 1.0) for a, b in runs_of(moving)]
+    # fewer than 3 fast fixes in a row is fix noise at a standstill (0.5 m noise makes 1.5 m/s
+    # about once in 100 fixes), not a run
+    runs = [(gnss.time_s[a] - pad_s - 1.0, gnss.time_s[b - 1] + pad_s + 1.0) for a, b in runs_of(moving) if b - a >= 3]
     if not runs:
         raise InputError(f"no run: the DGPS speed never exceeds {speed_min_m_s:g} m/s", source=gnss.source)
     return runs
 
 
-def cut(log: GyroviewLog, a: float, b: float, what: str = "run") -> GyroviewLog:
+def cut_log(log: GyroviewLog, a: float, b: float, what: str = "run") -> GyroviewLog:
     k = (log.time_s >= a) & (log.time_s <= b)
     if k.sum() < 10:
         raise InputError(f"{what} ({a:.1f}..{b:.1f} s) has no Gyroview samples: do the log and the DGPS "
@@ -113,7 +139,7 @@ def straight_runs(log: GyroviewLog, gnss, speed_min_m_s: float = 1.5, pad_s: flo
     e_ = (gnss.lon_rad - gnss.lon_rad[0]) * (rn + gnss.height_m) * np.cos(gnss.lat_rad)
     rows = []
     for i, (a, b) in enumerate(runs, 1):
-        piece = cut(log, a, b, f"run {i}")
+        piece = cut_log(log, a, b, f"run {i}")
         before = (gnss.time_s >= a - 1.0) & (gnss.time_s <= a + pad_s)
         after = (gnss.time_s >= b - pad_s) & (gnss.time_s <= b + 1.0)
         if not before.any() or not after.any():
@@ -138,32 +164,48 @@ def _distance_m(traj, a: float, b: float) -> float:
     return float(np.hypot(n, e))
 
 
-def full_mode_comparison(log: GyroviewLog, gnss, cfg, truth, runs: list[tuple[float, float]] | None = None) -> pd.DataFrame:
-    """Per run, the along-track error (true distance minus measured, m) of thesis mode (each
-    denoiser) and of full mode on the same log: DGPS-aided (smoothed), and with no DGPS from
-    the run's start on (the log processed up to the run's end with only the fixes before it:
-    forward is free inertial with constraints as in real time; smoothed uses the run's
-    closing standstill as thesis mode uses it, and no fix after the start). ``truth`` is the
-    reference trajectory."""
+def full_mode_comparison(log: GyroviewLog, gnss, cfg, truth=None, runs: list[tuple[float, float]] | None = None,
+                         pad_s: float = 5.0) -> pd.DataFrame:
+    """Per run, the along-track error (reference distance minus measured, m) of thesis mode
+    (each denoiser) and of full mode on the same log: DGPS-aided (smoothed), and with no DGPS
+    from the run's start on (the log processed up to the run's end with only the fixes before
+    it: forward is free inertial with constraints, as in real time, and ends on the run's
+    closing standstill as thesis mode does). The reference is ``truth`` (a trajectory) when
+    given, else the DGPS distance of :func:`straight_runs`."""
     from .config import with_overrides
     from .outage import remove_windows
     from .reduced import process_log
-    runs = find_runs(gnss) if runs is None else runs
-    table = straight_runs(log, gnss, runs=runs)
+    runs = find_runs(gnss, pad_s=pad_s) if runs is None else runs
+    table = straight_runs(log, gnss, runs=runs, pad_s=pad_s)
     aided, setup = process_log(log, gnss, cfg)
     rows = []
     for r, (a, b) in zip(table.itertuples(), runs):
-        d = _distance_m(truth, a, b)
-        row = {"run": r.run, "true_distance_m": d, "gps_distance_m": r.gps_distance_m}
+        d = _distance_m(truth, a, b) if truth is not None else r.gps_distance_m
+        row = {"run": r.run, "start_s": a, "end_s": b, "reference_m": d, "gps_distance_m": r.gps_distance_m}
         for name in denoisers(log.rate_hz):
             row[f"thesis_{name}_m"] = d - getattr(r, f"{name}_x_m")
+        row["lateral_lowpass_m"] = r.lowpass_y_m
         row["full_dgps_m"] = d - _distance_m(aided.smoothed, a, b)
-        # the same mounting and start (heading from the first run's DGPS course) as aided
+        # the same mounting and start (heading from the first run's DGPS track) as aided
         upto = with_overrides(cfg, {"input": {"end_s": b}}, f"run {r.run}")
         free, _ = process_log(log, remove_windows(gnss, [(a, np.inf)]), upto, setup)
-        row["full_free_forward_m"] = d - _distance_m(free.forward, a, b)
-        row["full_free_smoothed_m"] = d - _distance_m(free.smoothed, a, b)
+        row["full_free_m"] = d - _distance_m(free.forward, a, b)
         rows.append(row)
     out = pd.DataFrame(rows)
     out.attrs["mounting_rpy_deg"] = setup.get("vehicle", {}).get("mounting_rpy_deg")
+    out.attrs["reference"] = "truth" if truth is not None else "DGPS"
     return out
+
+
+def straight_summary(table: pd.DataFrame) -> pd.DataFrame:
+    """Per run length (rounded to 10 m): the mean absolute along-track error of each mode
+    and the factors by which full mode beats thesis mode (low-pass)."""
+    t = table.copy()
+    t["length_m"] = (t.reference_m / 10).round() * 10
+    cols = [c for c in t.columns if c.startswith(("thesis_", "full_", "lateral_"))]
+    g = t.groupby("length_m")[cols].agg(lambda x: float(np.mean(np.abs(x))))
+    g["factor_dgps"] = g.thesis_lowpass_m / g.full_dgps_m
+    g["factor_free"] = g.thesis_lowpass_m / g.full_free_m
+    for name in ("wavelet", "lowpass"):
+        g[f"study_{name}_m"] = [STUDY_STRAIGHT_M[name].get(int(k), np.nan) for k in g.index]
+    return g.reset_index()

@@ -66,6 +66,15 @@ GRADES = {
     "rga300ca": Grade("rga300ca", "Crossbow RGA300CA datasheet (2004 study, Table 2)",
                       gyro_bias_dph=0.1 * 3600, arw_dpsh=2.25, gyro_scale_ppm=1e4, gyro_range_dps=100.0,
                       accel_bias_mg=30.0, vrw_mpsph=0.15, accel_range_g=2.0),
+    # The same unit as the study's static test saw it: its Table 3 drift (0.011 m after 10 s,
+    # about t^2 growth to 1.1 m at 100 s) is 3x below what the datasheet's maximum VRW gives at
+    # 10 s and grows faster than white noise can. A VRW of 0.04 m/s/sqrt(h) (inside the
+    # datasheet's < 0.15) and an acceleration random walk of 1 mg/sqrt(h) (warm-up and
+    # temperature drift; the datasheet states none) reproduce it to within 0.8-1.9x (8 seeds).
+    # Chosen to match Table 3: a fitted unit, not an independent prediction.
+    "rga300ca-typical": Grade("rga300ca-typical", "RGA300CA, noise fitted to the 2004 study's Table 3",
+                              gyro_bias_dph=0.1 * 3600, arw_dpsh=2.25, gyro_scale_ppm=1e4, gyro_range_dps=100.0,
+                              accel_bias_mg=30.0, vrw_mpsph=0.04, accel_rrw_mgsh=1.0, accel_range_g=2.0),
     # ADIS16465-2 datasheet: range +-500 deg/s, 2 deg/h in-run bias stability, 0.15 deg/sqrt(h)
     # ARW, +-0.05 deg axis-to-axis misalignment, accelerometers +-8 g with 3.6 ug in-run bias
     # stability. Turn-on bias residuals (20 deg/h, 1 mg), scale factor (500 ppm) and VRW
