@@ -64,7 +64,7 @@ def test_estimation_errors_are_consistent(tactical_run):
     err = np.hstack([e.pos_ned_m, e.vel_ned_m_s, e.att_rpy_rad])
     sig = np.hstack([sol.forward_std.pos_ned_m, sol.forward_std.vel_ned_m_s, sol.forward_std.att_rpy_rad])
     nees = ((err / sig) ** 2).sum(axis=1)
-    assert chi2.ppf(0.025, 9) < nees.mean() < chi2.ppf(0.975, 9)     # measured 8.7
+    assert chi2.ppf(0.025, 9) < nees.mean() < chi2.ppf(0.975, 9)     # measured 7.3
     rms = np.sqrt(((err / sig) ** 2).mean(axis=0))
     assert ((rms > 0.6) & (rms < 1.4)).all(), rms
 
@@ -98,8 +98,8 @@ def test_constraints_and_smoothing_shrink_outage_errors():
     with_c = study(s.imu, s.gnss, matched_config(g, nhc={"std_m_s": 0.05}), w, s.truth).table
     none = study(s.imu, s.gnss, matched_config(g, nhc={"enabled": False}, zupt={"enabled": False}), w, s.truth).table
     assert len(w) == 12
-    assert none.forward_max_m.mean() > 5 * with_c.forward_max_m.mean()        # measured 5.4x
-    assert with_c.forward_max_m.max() > 3 * with_c.smoothed_max_m.max()       # measured 7.7x
+    assert none.forward_max_m.mean() > 5 * with_c.forward_max_m.mean()        # measured 5.6x
+    assert with_c.forward_max_m.max() > 3 * with_c.smoothed_max_m.max()       # measured 9.7x
 
 
 def test_auto_initialisation_finds_heading_and_level():
