@@ -181,18 +181,19 @@ def evaluate(
 
 
 def _load_run(config: Path, imu: Optional[Path], gnss: Optional[Path], odometer: Optional[Path], strict: bool):
+    """The configuration and the run's data in landnav's types (any supported format)."""
     from . import config as cfgmod
-    from .io import read_gnss, read_imu
-    from .results import read_odometer
+    from .io.formats import read_run
 
     cfg = cfgmod.load(config)
     imu_p = imu or cfg.path("imu")
     gnss_p = gnss or cfg.path("gnss")
     if imu_p is None or gnss_p is None:
         raise InputError("no IMU or GNSS file: give --imu and --gnss or name them in the configuration", source=config)
-    odo_p = odometer or cfg.path("odometer")
-    data = read_imu(imu_p, strict=strict)
-    return cfg, data, read_gnss(gnss_p), (read_odometer(odo_p) if odo_p else None)
+    run = read_run(cfg, Path(imu_p), Path(gnss_p), odometer or cfg.path("odometer"), strict)
+    if run.week is None and cfg.get("input", "gps_week") >= 0:
+        run.week = cfg.get("input", "gps_week")
+    return cfg, run
 
 
 def _summary_table(summary: dict, title: str) -> Table:
@@ -208,27 +209,40 @@ def _summary_table(summary: dict, title: str) -> Table:
 def process(
     config: Annotated[Path, typer.Option(help="KF-GINS YAML (taken as it is) or landnav TOML configuration")],
     out: Annotated[Optional[Path], typer.Option(help="output folder (default: the configuration's outputpath)")] = None,
-    imu: Annotated[Optional[Path], typer.Option(help="IMU increment file (default: from the configuration)")] = None,
-    gnss: Annotated[Optional[Path], typer.Option(help="GNSS position file (default: from the configuration)")] = None,
+    imu: Annotated[Optional[Path], typer.Option(help="IMU file: KF-GINS text, mapped CSV/Parquet or UBX (default: from the configuration)")] = None,
+    gnss: Annotated[Optional[Path], typer.Option(help="GNSS file: KF-GINS text, mapped CSV/Parquet, UBX or NMEA (default: from the configuration)")] = None,
     odometer: Annotated[Optional[Path], typer.Option(help="odometer file: seconds of week, speed (m/s)")] = None,
     strict: Annotated[bool, typer.Option(help="make IMU gaps (> 5 intervals) errors instead of warnings")] = False,
+    export: Annotated[Optional[str], typer.Option(help="also export: geojson,kml,gpx,parquet,csv (default: export.formats)")] = None,
+    report: Annotated[bool, typer.Option("--report", help="also write report.html (plots and tables, self-contained)")] = False,
+    truth: Annotated[Optional[Path], typer.Option(help="reference nav file for the plots and report's errors")] = None,
 ) -> None:
     """GNSS/INS processing: forward filter and RTS smoother. Writes forward.nav, smoothed.nav,
-    imu_err.txt and std.txt (and their smoothed_ twins), updates.csv and summary.json."""
-    from .integrate import process as run
-    from .results import write_solution
+    imu_err.txt and std.txt (and their smoothed_ twins), updates.csv and summary.json; with
+    --export the map formats, with --report the plots and report.html."""
+    from .integrate import process as run_filter
+    from .results import read_results, write_solution
 
     try:
         with _progress() as p:
-            task = p.add_task("reading", total=3)
-            cfg, data, fixes, odo = _load_run(config, imu, gnss, odometer, strict)
+            task = p.add_task("reading", total=4)
+            cfg, run = _load_run(config, imu, gnss, odometer, strict)
             out_dir = out or cfg.path("output")
             if out_dir is None:
                 raise InputError("no output folder: give --out or outputpath in the configuration", source=config)
             p.update(task, advance=1, description="filtering and smoothing")
-            sol = run(data, fixes, cfg, odo)
+            sol = run_filter(run.imu, run.gnss, cfg, run.odometer, week=run.week)
             p.update(task, advance=1, description="writing")
-            write_solution(sol, out_dir, {"configuration": str(config), "imu": data.source, "gnss": fixes.source})
+            write_solution(sol, out_dir, {"configuration": str(config), "imu": run.imu.source, "gnss": run.gnss.source,
+                                          "gps_week": run.week, "imu_records": len(run.imu), "gnss_fixes": len(run.gnss),
+                                          "imu_rate_hz": 1.0 / run.imu.nominal_dt_s, "reader_notes": run.notes,
+                                          "configuration_values": cfg.values})
+            p.update(task, advance=1, description="exports and report")
+            formats = export if export is not None else cfg.get("export", "formats")
+            if formats or report or cfg.get("export", "report"):
+                res = read_results(out_dir)
+                _export_and_report(res, Path(out_dir), formats, cfg.get("export", "solution"),
+                                   report or cfg.get("export", "report"), truth, cfg.get("time", "leap_seconds"))
             p.update(task, advance=1)
     except InputError as e:
         _fail(e)
@@ -238,6 +252,78 @@ def process(
     console.print(f"solution: {100 * k['gnss']:.1f} % GNSS-aided, {100 * k['constrained']:.1f} % constrained only, "
                   f"{100 * k['free']:.1f} % free-inertial")
     console.print(f"results in {out_dir}/")
+
+
+def _export_and_report(res, out_dir: Path, formats: str, solution: str, report: bool, truth: Optional[Path],
+                       leap_s: int) -> None:
+    from .export import export as write_exports
+    if formats:
+        write_exports(res, out_dir, formats, solution, leap_s)
+    if report:
+        from .report import write_report
+        write_report(res, out_dir / "report.html", truth_path=truth)
+
+
+@app.command("export")
+def export_cmd(
+    folder: Annotated[Path, typer.Argument(help="a results folder of landnav process")],
+    to: Annotated[str, typer.Option(help="formats, comma-separated: geojson,kml,gpx,parquet,csv")] = "geojson,kml,gpx,parquet,csv",
+    out: Annotated[Optional[Path], typer.Option(help="where to write (default: the results folder)")] = None,
+    solution: Annotated[str, typer.Option(help="smoothed or forward")] = "smoothed",
+    leap_seconds: Annotated[int, typer.Option(help="GPS - UTC (s) for the ISO 8601 times")] = 18,
+) -> None:
+    """Map-ready files of a solution: track.geojson (LineString + points with time, std and
+    kind), track.kml (coloured by horizontal std), track.gpx, track.parquet (units in the
+    schema), track.csv (units in the header)."""
+    from .export import export as write_exports
+    from .results import read_results
+
+    if solution not in ("smoothed", "forward"):
+        _fail(InputError(f"--solution {solution!r}: smoothed or forward"))
+    try:
+        paths = write_exports(read_results(folder), out or folder, to, solution, leap_seconds)
+    except InputError as e:
+        _fail(e)
+    for k, v in paths.items():
+        console.print(f"  {k}: {v}")
+
+
+@app.command("plot")
+def plot_cmd(
+    folder: Annotated[Path, typer.Argument(help="a results folder of landnav process")],
+    truth: Annotated[Optional[Path], typer.Option(help="reference nav file: error plots with +-3 sigma")] = None,
+    out: Annotated[Optional[Path], typer.Option(help="where to write the PNGs (default: the results folder)")] = None,
+) -> None:
+    """Figures of a solution: track (coloured by std, outages marked), IMU error estimates,
+    normalised innovations per update kind with the gate; with --truth the errors with +-3
+    sigma and the error growth in outages."""
+    from .report import make_figures
+    from .results import read_results
+
+    try:
+        figs = make_figures(read_results(folder), out or folder, truth)
+    except InputError as e:
+        _fail(e)
+    for k, v in figs.items():
+        console.print(f"  {k}: {v}")
+
+
+@app.command("report")
+def report_cmd(
+    folder: Annotated[Path, typer.Argument(help="a results folder of landnav process")],
+    truth: Annotated[Optional[Path], typer.Option(help="reference nav file: errors in the report")] = None,
+    out: Annotated[Optional[Path], typer.Option(help="the HTML file (default: FOLDER/report.html)")] = None,
+) -> None:
+    """One self-contained HTML report (figures embedded; opens without a network): run and
+    accuracy summaries, update statistics, outages, all plots."""
+    from .report import write_report
+    from .results import read_results
+
+    try:
+        path = write_report(read_results(folder), out or folder / "report.html", truth_path=truth)
+    except InputError as e:
+        _fail(e)
+    console.print(f"report: {path}")
 
 
 @app.command()
@@ -261,7 +347,8 @@ def outage(
     from .plotting import plot_outage_growth
 
     try:
-        cfg, data, fixes, odo = _load_run(config, imu, gnss, odometer, False)
+        cfg, run = _load_run(config, imu, gnss, odometer, False)
+        data, fixes, odo = run.imu, run.gnss, run.odometer
         t0, t1 = float(data.time_s[0]), float(data.time_s[-1])
         if outages is not None and every is None:
             wins = [(t0 + a, t0 + b) for a, b in _windows([w for w in outages.split(",") if w])]

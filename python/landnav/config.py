@@ -23,6 +23,7 @@ from .errors import InputError
 from .units import DEG, DEG_PER_H, DEG_PER_SQRT_H, M_S_PER_SQRT_H, MGAL, PPM
 
 VEC3 = "vec3"
+STR3 = "str3"   # three column names
 
 
 @dataclass(frozen=True)
@@ -33,6 +34,22 @@ class Key:
     hi: float = math.inf
     unit: str = ""
     required: bool = False
+    choices: tuple = ()
+
+
+def _c(default: str, *choices: str) -> Key:
+    """A string key that must be one of ``choices``."""
+    return Key(str, default, choices=(default, *choices))
+
+
+TIME_KEYS = {
+    "time": Key(str, ""),
+    "time_unit": _c("s", "ms", "us", "ns"),
+    "time_epoch": _c("gps_week_seconds", "gps", "unix", "iso8601"),
+    "time_zone": Key(str, "UTC"),
+    "gps_week": Key(int, -1, -1, 10000, "week; needed to date seconds of week (ISO times in exports)"),
+    "delimiter": Key(str, ","),
+}
 
 
 def _v(default, lo=-math.inf, hi=math.inf, unit="", required=False):
@@ -42,6 +59,9 @@ def _v(default, lo=-math.inf, hi=math.inf, unit="", required=False):
 SCHEMA: dict[str, dict[str, Key]] = {
     "input": {
         "imu": Key(str, ""), "gnss": Key(str, ""), "odometer": Key(str, ""),
+        "gps_week": Key(int, -1, -1, 10000, "GPS week of files that carry none (KF-GINS text); -1 = unknown"),
+        "imu_format": _c("auto", "kfgins", "csv", "parquet", "ubx"),
+        "gnss_format": _c("auto", "kfgins", "csv", "parquet", "ubx", "nmea"),
         "imu_rate_hz": Key(float, 200.0, 1.0, 10000.0, "Hz"),
         "start_s": Key(float, 0.0, 0.0, 604800.0, "s of week; 0 = the start of the data"),
         "end_s": Key(float, -1.0, -1.0, 604800.0, "s of week; -1 = the end of the data"),
@@ -105,6 +125,30 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "unsensed_gyro_bias_std_deg_h": Key(float, 20.0, 0.0, 1e5, "deg/h"),
         "unsensed_zaru_std_deg_h": Key(float, 1.0, 1e-3, 1e5, "deg/h"),
         "estimate_mounting": Key(bool, True),
+    },
+    # generic CSV / Parquet files: which column is what (see the README's example file)
+    "imu_columns": TIME_KEYS | {
+        "gyro": Key(STR3, None), "gyro_unit": _c("rad/s", "deg/s", "rad", "deg"),
+        "accel": Key(STR3, None), "accel_unit": _c("m/s^2", "g", "mg", "m/s"),
+        "axes": Key(str, "forward,right,down"),
+    },
+    "gnss_columns": TIME_KEYS | {
+        "lat": Key(str, ""), "lon": Key(str, ""), "height": Key(str, ""), "latlon_unit": _c("deg", "rad"),
+        "std": Key(STR3, None), "horizontal_std": Key(str, ""), "vertical_std": Key(str, ""),
+        "std_unit": _c("m", "mm"), "velocity": Key(STR3, None), "velocity_std": Key(STR3, None),
+    },
+    "ubx": {
+        "sensor_time_offset_s": Key(float, 0.0, -1e9, 1e9, "s; GPS time of week = ESF time tag + this"),
+        "axes": Key(str, "forward,right,down"),
+        "min_fix_type": Key(int, 3, 1, 5, "NAV-PVT fixType"),
+        "wheel_tick_m": Key(float, 0.0, 0.0, 10.0, "m per tick; 0: ticks unused"),
+        "esf_raw_tick_s": Key(float, 0.0, 0.0, 1.0, "s per ESF-RAW time-tag tick; 0: ESF-RAW unused"),
+    },
+    "time": {"leap_seconds": Key(int, 18, 0, 100, "s, GPS - UTC (18 since 2017-01-01)")},
+    "export": {
+        "formats": Key(str, "", unit="comma-separated: geojson, kml, gpx, parquet, csv"),
+        "solution": _c("smoothed", "forward"),
+        "report": Key(bool, False),
     },
     "odometer": {"scale_factor": Key(float, 0.0, -0.5, 0.5, "ratio"), "std_m_s": Key(float, 0.1, 1e-4, 10.0, "m/s")},
     "filter": {
@@ -224,7 +268,14 @@ def _check_value(section: str, key: str, spec: Key, value, path, text, shown: st
     if spec.kind is str:
         if not isinstance(value, str):
             raise bad(f"expected a string, got {value!r}")
+        if spec.choices and value not in spec.choices:
+            raise bad(f"{value!r} is not one of {', '.join(map(repr, spec.choices))}"
+                      + _nearest(value, spec.choices).replace("; valid keys:", "; valid:"))
         return value
+    if spec.kind == STR3:
+        if not isinstance(value, list) or len(value) != 3 or not all(isinstance(v, str) and v for v in value):
+            raise bad(f"expected 3 column names, e.g. [\"gx\", \"gy\", \"gz\"], got {value!r}")
+        return list(value)
     if spec.kind is int:
         if isinstance(value, bool) or not isinstance(value, int) or not spec.lo <= value <= spec.hi:
             raise bad(f"expected a whole number in [{spec.lo:g}, {spec.hi:g}] {spec.unit}, got {value!r}")

@@ -1,6 +1,7 @@
 """``landnav demo``: the main job on an embedded drive. A simulated 20-minute city drive with a
 MEMS IMU (mems-automotive) and 1 Hz GNSS with two 30 s outages is processed forward and
-smoothed, evaluated against the truth, and written out with the outage table and plots."""
+smoothed, evaluated against the truth, and written out with the outage table, the plots, the
+map formats (GeoJSON, KML, GPX, Parquet, CSV) and the self-contained report.html."""
 
 from __future__ import annotations
 
@@ -61,7 +62,7 @@ def run_demo(out: Path, scenario: str, seed: int, progress) -> Table:
     out.mkdir(parents=True, exist_ok=True)
     grade = sim.GRADES[DEMO_GRADE]
     with progress() as p:
-        task = p.add_task(f"simulating the {scenario} drive ({DEMO_GRADE})", total=4)
+        task = p.add_task(f"simulating the {scenario} drive ({DEMO_GRADE})", total=5)
         s = sim.simulate(scenario, grade, seed, gnss_std_ned_m=(0.5, 0.5, 1.0), lever_arm_b_m=DEMO_LEVER_M,
                          outages_s=[w for w in DEMO_OUTAGES_S if w[1] < sim.Profile(
                              sim.SCENARIOS[scenario](), 0.005).total_s])
@@ -69,13 +70,16 @@ def run_demo(out: Path, scenario: str, seed: int, progress) -> Table:
         (out / "config.toml").write_text(demo_config_text(grade))
         p.update(task, advance=1, description="filtering and smoothing")
         cfg = cfgmod.load(out / "config.toml")
-        sol = process(s.imu, s.gnss, cfg)
+        sol = process(s.imu, s.gnss, cfg, week=s.info["week"])
         p.update(task, advance=1, description="writing results")
         t0 = s.truth.time_s[0]
         windows = [(t0 + a, t0 + b) for a, b in s.info["outages_s"]]
         errs = {"forward": compare(sol.forward, s.truth), "smoothed": compare(sol.smoothed, s.truth)}
         acc = {k: summary(e) for k, e in errs.items()}
-        write_solution(sol, out, {"accuracy_vs_truth": acc, "scenario": s.info["scenario"], "grade": DEMO_GRADE})
+        write_solution(sol, out, {"accuracy_vs_truth": acc, "scenario": s.info["scenario"], "grade": DEMO_GRADE,
+                                  "configuration": str(out / "config.toml"), "imu": s.imu.source, "gnss": s.gnss.source,
+                                  "gps_week": s.info["week"], "imu_records": len(s.imu), "gnss_fixes": len(s.gnss),
+                                  "imu_rate_hz": s.info["imu_rate_hz"], "configuration_values": cfg.values})
         p.update(task, advance=1, description="plots")
         plot_solution_errors(errs, {"forward": sol.forward_std, "smoothed": sol.smoothed_std}, windows,
                              out / "errors.png", f"GNSS/INS, simulated '{scenario}' drive, {DEMO_GRADE} IMU", t_ref=t0)
@@ -99,5 +103,12 @@ def run_demo(out: Path, scenario: str, seed: int, progress) -> Table:
                              f"{r.smoothed_max_m:.2f} |")
         (out / "summary.md").write_text("\n".join(lines) + "\n")
         (out / "accuracy.json").write_text(json.dumps(acc, indent=1) + "\n")
+        p.update(task, advance=1, description="map formats and report")
+        from .export import FORMATS, export
+        from .report import write_report
+        from .results import read_results
+        res = read_results(out)
+        export(res, out, FORMATS)
+        write_report(res, out / "report.html", truth_path=out / "data" / "truth.nav")
         p.update(task, advance=1)
     return table

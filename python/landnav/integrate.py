@@ -30,6 +30,25 @@ class Odometer:
     source: str = "<array>"
 
 
+def kinds_at(t: np.ndarray, updates: pd.DataFrame, aided_within_s: float = 1.5) -> np.ndarray:
+    """Per epoch at ``t``: "gnss" (an accepted fix within ``aided_within_s``), "constrained"
+    (only vehicle constraints, odometer or inclinometer accepted there) or "free"."""
+    u = updates[updates.accepted]
+    t = np.asarray(t, dtype=float)
+
+    def near(times, within):
+        times = np.sort(np.asarray(times, dtype=float))
+        if not len(times):
+            return np.zeros(len(t), dtype=bool)
+        i = np.clip(np.searchsorted(times, t), 1, len(times) - 1) if len(times) > 1 else np.zeros(len(t), int)
+        d = np.minimum(np.abs(times[i] - t), np.abs(times[np.maximum(i - 1, 0)] - t))
+        return d <= within
+    is_gnss = u.kind.isin(["gnss_position", "gnss_velocity"])
+    gnss = near(u.time_s[is_gnss], aided_within_s)
+    cons = near(u.time_s[~is_gnss], 1e-4)    # at this very epoch (times as files keep them)
+    return np.where(gnss, "gnss", np.where(cons, "constrained", "free"))
+
+
 @dataclass
 class Inclinometer:
     """Roll and pitch measurements (rad) at times (s of week) with their stds (rad, shape
@@ -57,18 +76,7 @@ class Solution:
     def kind_of_epochs(self, aided_within_s: float = 1.5) -> np.ndarray:
         """Per forward epoch: "gnss" (an accepted fix within ``aided_within_s``), "constrained"
         (only vehicle constraints or odometer accepted there) or "free" (free-inertial)."""
-        u = self.updates[self.updates.accepted]
-        t = self.forward.time_s
-        def near(times):
-            times = np.sort(np.asarray(times, dtype=float))
-            if not len(times):
-                return np.zeros(len(t), dtype=bool)
-            i = np.clip(np.searchsorted(times, t), 1, len(times) - 1) if len(times) > 1 else np.zeros(len(t), int)
-            d = np.minimum(np.abs(times[i] - t), np.abs(times[np.maximum(i - 1, 0)] - t))
-            return d <= aided_within_s
-        gnss = near(u.time_s[u.kind.isin(["gnss_position", "gnss_velocity"])])
-        cons = np.isin(t, u.time_s[~u.kind.isin(["gnss_position", "gnss_velocity"])].values)
-        return np.where(gnss, "gnss", np.where(cons, "constrained", "free"))
+        return kinds_at(self.forward.time_s, self.updates, aided_within_s)
 
     def solution_kinds(self) -> dict:
         k = self.kind_of_epochs()

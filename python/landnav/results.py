@@ -8,8 +8,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .integrate import INNOVATION_UNITS, Odometer, Solution
-from .io import write_imu_errors, write_nav, write_std
+from dataclasses import dataclass
+
+import pandas as pd
+
+from .integrate import INNOVATION_UNITS, Odometer, Solution, kinds_at
+from .io import read_imu_errors, read_nav, read_std, write_imu_errors, write_nav, write_std
 from .io.table import atomic_write_text, read_table
 from .types import check_time
 
@@ -27,7 +31,7 @@ def write_solution(sol: Solution, out: str | Path, extra: dict | None = None) ->
     write_std(p["smoothed_std.txt"], sol.smoothed_std)
     u = sol.updates.copy()
     u["innovation_unit"] = u["kind"].map(INNOVATION_UNITS)
-    atomic_write_text(p["updates.csv"], u.to_csv(index=False, float_format="%.9g"))
+    atomic_write_text(p["updates.csv"], u.to_csv(index=False, float_format="%.12g"))
     summary = sol.summary() | (extra or {})
     p["summary.json"].write_text(json.dumps(summary, indent=1) + "\n")
     return p
@@ -38,3 +42,47 @@ def read_odometer(path: str | Path) -> Odometer:
     d, lines = read_table(path, (2,))
     check_time(d[:, 0], str(path), lines)
     return Odometer(np.ascontiguousarray(d[:, 0]), np.ascontiguousarray(d[:, 1]), str(path))
+
+
+@dataclass
+class Results:
+    """A results folder as ``landnav process`` wrote it, read back."""
+
+    folder: Path
+    forward: object
+    smoothed: object
+    forward_std: object
+    smoothed_std: object
+    forward_imu_errors: object
+    smoothed_imu_errors: object
+    updates: pd.DataFrame
+    summary: dict
+
+    @property
+    def week(self) -> int | None:
+        w = self.summary.get("gps_week")
+        return None if w is None else int(w)
+
+    def solution(self, name: str):
+        """(trajectory, stds) of the "smoothed" or "forward" pass."""
+        return (self.smoothed, self.smoothed_std) if name == "smoothed" else (self.forward, self.forward_std)
+
+    def kinds(self, time_s: np.ndarray) -> np.ndarray:
+        """Per epoch: "gnss", "constrained" or "free" (see Solution.kind_of_epochs)."""
+        return kinds_at(time_s, self.updates)
+
+
+def read_results(folder: str | Path) -> Results:
+    from .errors import InputError
+    folder = Path(folder)
+    need = ("forward.nav", "smoothed.nav", "std.txt", "smoothed_std.txt", "imu_err.txt", "smoothed_imu_err.txt",
+            "updates.csv", "summary.json")
+    missing = [n for n in need if not (folder / n).exists()]
+    if missing:
+        raise InputError(f"not a landnav results folder: {', '.join(missing)} missing (write one with landnav "
+                         "process)", source=folder)
+    u = pd.read_csv(folder / "updates.csv")
+    u["accepted"] = u["accepted"].astype(bool)
+    return Results(folder, read_nav(folder / "forward.nav"), read_nav(folder / "smoothed.nav"), read_std(folder / "std.txt"),
+                   read_std(folder / "smoothed_std.txt"), read_imu_errors(folder / "imu_err.txt"),
+                   read_imu_errors(folder / "smoothed_imu_err.txt"), u, json.loads((folder / "summary.json").read_text()))

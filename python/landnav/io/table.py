@@ -123,13 +123,18 @@ def write_table(path: str | Path, columns: Sequence[np.ndarray], formats: Sequen
     atomic_write_text(path, "".join(f"# {h}\n" for h in header) + "".join(map(fmt.__mod__, rows)))
 
 
-def atomic_write_text(path: str | Path, text: str) -> None:
-    """Write ``text`` all or nothing: to a temporary file beside ``path``, then rename."""
+def atomic_write_bytes(path: str | Path, data: bytes) -> None:
+    """Write ``data`` all or nothing: to a temporary file beside ``path``, then rename."""
     path = Path(path)
     tmp = path.with_name(f".{path.name}.tmp")
     try:
-        tmp.write_text(text)
+        tmp.write_bytes(data)
         os.replace(tmp, path)
     finally:
         if tmp.exists():
             tmp.unlink()
+
+
+def atomic_write_text(path: str | Path, text: str) -> None:
+    """Write ``text`` all or nothing (see :func:`atomic_write_bytes`)."""
+    atomic_write_bytes(path, text.encode())

@@ -1,0 +1,179 @@
+"""Generic CSV and Parquet files, mapped by the configuration's ``[imu_columns]`` and
+``[gnss_columns]``: which column is time (unit, epoch, time zone), which are the gyro and
+accelerometer axes (rates or increments, in the named units), how the sensor is mounted
+(``axes``: where the sensor's x, y, z point, e.g. "right,forward,up"), and the GNSS position,
+std and velocity columns. Everything leaves here in landnav's frames and SI units, on GPS
+time (seconds of week)."""
+
+from __future__ import annotations
+
+import difflib
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..errors import InputError
+from ..gpstime import gps_from_unix, week_and_sow
+from ..types import GnssPositions, ImuIncrements
+from ..units import DEG, G0_M_S2
+
+DIRECTIONS = {"forward": (1, 0, 0), "back": (-1, 0, 0), "right": (0, 1, 0), "left": (0, -1, 0),
+              "down": (0, 0, 1), "up": (0, 0, -1)}
+TIME_SCALE = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "ns": 1e-9}
+GYRO_UNITS = {"rad/s": (1.0, True), "deg/s": (DEG, True), "rad": (1.0, False), "deg": (DEG, False)}
+ACCEL_UNITS = {"m/s^2": (1.0, True), "g": (G0_M_S2, True), "mg": (G0_M_S2 * 1e-3, True), "m/s": (1.0, False)}
+
+
+def axes_matrix(axes: str, source: str = "axes") -> np.ndarray:
+    """``C_bs``: body (forward-right-down) from sensor axes, given where the sensor's x, y and
+    z point ("forward,right,down" is the identity)."""
+    names = [a.strip().lower() for a in axes.split(",")]
+    if len(names) != 3 or any(n not in DIRECTIONS for n in names):
+        raise InputError(f"axes = {axes!r}: expected three of {', '.join(DIRECTIONS)} (where the sensor's x, y, z "
+                         "point), e.g. \"right,forward,up\"", source=source)
+    c = np.array([DIRECTIONS[n] for n in names], dtype=float).T
+    det = np.linalg.det(c)
+    if abs(abs(det) - 1) > 1e-9:
+        raise InputError(f"axes = {axes!r}: two sensor axes point along one line", source=source)
+    if det < 0:
+        raise InputError(f"axes = {axes!r} is a left-handed frame: one axis has the wrong sign "
+                         "(a mirrored sensor cannot be mounted)", source=source)
+    return c
+
+
+class Table:
+    """A CSV or Parquet file's columns, with the file line of each row for messages."""
+
+    def __init__(self, path: str | Path, delimiter: str = ","):
+        self.path = Path(path)
+        if not self.path.exists():
+            raise InputError("file not found", source=self.path)
+        try:
+            if self.path.suffix.lower() == ".parquet":
+                import pyarrow.parquet as pq
+                self.df = pq.read_table(self.path).to_pandas()
+                self.first_line = None
+            else:
+                self.df = pd.read_csv(self.path, sep=delimiter, skipinitialspace=True)
+                self.first_line = 2
+        except (pd.errors.ParserError, UnicodeDecodeError, OSError) as e:
+            raise InputError(f"not a readable table: {e}", source=self.path) from None
+        if not len(self.df):
+            raise InputError("no data rows", source=self.path)
+        self.df.columns = [str(c).strip() for c in self.df.columns]
+
+    @property
+    def lines(self) -> np.ndarray | None:
+        return None if self.first_line is None else np.arange(len(self.df)) + self.first_line
+
+    def where(self, row: int) -> dict:
+        if self.first_line is None:
+            return {"source": f"{self.path}, row {row}"}
+        return {"source": self.path, "line": int(row) + self.first_line}
+
+    def column(self, name: str, section: str, key: str, numeric: bool = True) -> np.ndarray:
+        if name not in self.df.columns:
+            near = difflib.get_close_matches(name, list(self.df.columns), n=1, cutoff=0.5)
+            hint = f"; did you mean {near[0]!r}?" if near else ""
+            raise InputError(f"{section}.{key} names column {name!r}, which is not in the file{hint} The columns are: "
+                             f"{', '.join(map(repr, self.df.columns))}", source=self.path, line=1 if self.first_line else None)
+        col = self.df[name]
+        if not numeric:
+            return col.to_numpy()
+        vals = pd.to_numeric(col, errors="coerce").to_numpy(dtype=float)
+        bad = ~np.isfinite(vals)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise InputError(f"column {name!r} ({section}.{key}): {col.iloc[i]!r} is not a finite number", **self.where(i))
+        return vals
+
+
+def _times(t: Table, m: dict, section: str, leap_s: int) -> tuple[np.ndarray, int | None]:
+    """Seconds of week and the GPS week (None when the file gives seconds of week without
+    ``gps_week``)."""
+    if not m["time"]:
+        raise InputError(f"[{section}] needs time = \"<column>\"", source=t.path)
+    epoch = m["time_epoch"]
+    if epoch == "iso8601":
+        raw = t.column(m["time"], section, "time", numeric=False)
+        try:
+            stamps = pd.to_datetime(pd.Series(raw), format="ISO8601")
+        except (ValueError, TypeError) as e:
+            raise InputError(f"column {m['time']!r} is not ISO 8601 time: {e}", source=t.path) from None
+        if stamps.dt.tz is None:
+            stamps = stamps.dt.tz_localize(m["time_zone"])
+        unix = stamps.dt.tz_convert("UTC").astype("int64").to_numpy() * 1e-9
+        gps = gps_from_unix(unix, leap_s)
+    else:
+        v = t.column(m["time"], section, "time") * TIME_SCALE[m["time_unit"]]
+        if epoch == "gps_week_seconds":
+            week = m["gps_week"] if m["gps_week"] >= 0 else None
+            return v, week
+        gps = v if epoch == "gps" else gps_from_unix(v, leap_s)
+    weeks, sow = week_and_sow(gps)
+    if len(np.unique(weeks)) > 1:
+        i = int(np.argmax(weeks != weeks[0]))
+        raise InputError(f"the data cross into GPS week {int(weeks[i])}: one week per run", **t.where(i))
+    return sow, int(weeks[0])
+
+
+def read_imu_columns(path: str | Path, m: dict, leap_s: int = 18) -> tuple[ImuIncrements, int | None]:
+    """IMU increments (body frame, SI) from a mapped CSV or Parquet file, and its GPS week."""
+    t = Table(path, m["delimiter"])
+    for key in ("gyro", "accel"):
+        if not m[key]:
+            raise InputError(f"[imu_columns] needs {key} = [\"x\", \"y\", \"z\"] (three column names)", source=t.path)
+    sow, week = _times(t, m, "imu_columns", leap_s)
+    if len(sow) > 1:
+        d = np.diff(sow)
+        if (d <= 0).any():
+            i = int(np.argmax(d <= 0)) + 1
+            raise InputError(f"time {sow[i]!r} s does not come after {sow[i - 1]!r} s: the time column must increase "
+                             "(sort the file or check imu_columns.time)", **t.where(i))
+    dt = np.diff(sow, prepend=sow[0] - (np.median(np.diff(sow)) if len(sow) > 1 else 0.01))
+    c_bs = axes_matrix(m["axes"], str(t.path))
+    out = []
+    for key, units in (("gyro", GYRO_UNITS), ("accel", ACCEL_UNITS)):
+        scale, is_rate = units[m[f"{key}_unit"]]
+        x = np.stack([t.column(c, "imu_columns", key) for c in m[key]], -1) * scale
+        if is_rate:
+            x = x * dt[:, None]
+        out.append(x @ c_bs.T)
+    return ImuIncrements(sow, out[0], out[1], source=str(t.path), lines=t.lines, first_dt_s=float(dt[0])), week
+
+
+def read_gnss_columns(path: str | Path, m: dict, leap_s: int = 18) -> tuple[GnssPositions, int | None]:
+    """GNSS antenna positions from a mapped CSV or Parquet file, and its GPS week."""
+    t = Table(path, m["delimiter"])
+    for key in ("lat", "lon", "height"):
+        if not m[key]:
+            raise InputError(f"[gnss_columns] needs {key} = \"<column>\"", source=t.path)
+    sow, week = _times(t, m, "gnss_columns", leap_s)
+    scale = DEG if m["latlon_unit"] == "deg" else 1.0
+    lat = t.column(m["lat"], "gnss_columns", "lat") * scale
+    lon = t.column(m["lon"], "gnss_columns", "lon") * scale
+    bad = np.abs(lat) > np.pi / 2 + 1e-12
+    if bad.any():
+        i = int(np.argmax(bad))
+        swapped = bool((np.abs(lon) <= np.pi / 2).all())
+        raise InputError(f"latitude column {m['lat']!r} holds {lat[i] / scale!r} {m['latlon_unit']}, beyond +-90 deg"
+                         + (f": are lat and lon swapped? Column {m['lon']!r} stays within +-90 deg, so map "
+                            f"lat = {m['lon']!r}, lon = {m['lat']!r}" if swapped else ""), **t.where(i))
+    h = t.column(m["height"], "gnss_columns", "height")
+    k = 1e-3 if m["std_unit"] == "mm" else 1.0
+    if m["std"]:
+        std = np.stack([t.column(c, "gnss_columns", "std") for c in m["std"]], -1) * k
+    elif m["horizontal_std"] and m["vertical_std"]:
+        hs = t.column(m["horizontal_std"], "gnss_columns", "horizontal_std") * k / np.sqrt(2)
+        std = np.stack([hs, hs, t.column(m["vertical_std"], "gnss_columns", "vertical_std") * k], -1)
+    else:
+        raise InputError("[gnss_columns] needs std = [\"n\", \"e\", \"d\"] or horizontal_std and vertical_std "
+                         "(the filter weighs each fix by its std)", source=t.path)
+    v = vs = None
+    if m["velocity"]:
+        v = np.stack([t.column(c, "gnss_columns", "velocity") for c in m["velocity"]], -1)
+        if not m["velocity_std"]:
+            raise InputError("[gnss_columns] velocity needs velocity_std too", source=t.path)
+        vs = np.stack([t.column(c, "gnss_columns", "velocity_std") for c in m["velocity_std"]], -1)
+    return GnssPositions(sow, lat, lon, h, std, v, vs, source=str(t.path), lines=t.lines), week

@@ -1,0 +1,124 @@
+"""Which reader a run's files need: KF-GINS text, a mapped CSV/Parquet, a UBX log or NMEA,
+from ``input.imu_format`` / ``input.gnss_format`` or, on "auto", from the file. A file whose
+layout is not recognised gets one loud message: what was expected, what its first lines hold,
+and the configuration keys that would map it."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..errors import InputError
+from ..types import GnssPositions, ImuIncrements
+
+KFGINS_IMU = "KF-GINS IMU text: 7 numbers a line (s of week, dtheta x y z in rad, dv x y z in m/s)"
+KFGINS_GNSS = "KF-GINS GNSS text: 7 numbers a line (s of week, lat lon in deg, h in m, std n e d in m)"
+
+
+@dataclass
+class RunInputs:
+    imu: ImuIncrements
+    gnss: GnssPositions
+    odometer: object | None
+    week: int | None
+    notes: dict
+
+
+def _first_lines(path: Path, n: int = 3) -> str:
+    try:
+        with path.open("rb") as f:
+            head = f.read(400)
+    except OSError:
+        return "(unreadable)"
+    if head[:2] == b"\xb5\x62":
+        return "binary data starting B5 62 (a UBX log: set the format to \"ubx\" or name it .ubx)"
+    text = head.decode(errors="replace").splitlines()[:n]
+    return " | ".join(repr(line[:100]) for line in text)
+
+
+def _format(path: Path, declared: str, mapped: bool) -> str:
+    if declared != "auto":
+        return declared
+    suffix = path.suffix.lower()
+    if suffix == ".ubx":
+        return "ubx"
+    if suffix in (".nmea", ".nma"):
+        return "nmea"
+    if suffix == ".parquet":
+        return "parquet"
+    if suffix == ".csv" and mapped:
+        return "csv"
+    return "kfgins"
+
+
+def _unrecognised(path: Path, what: str, expected: str, section: str, e: Exception) -> InputError:
+    keys = {"imu_columns": "time, time_unit, time_epoch, gyro = [x, y, z], gyro_unit, accel = [x, y, z], accel_unit, axes",
+            "gnss_columns": "time, time_epoch, lat, lon, height, std = [n, e, d] or horizontal_std + vertical_std"}[section]
+    fmt_key = "imu_format" if section == "imu_columns" else "gnss_format"
+    return InputError(f"the {what} file's layout is not recognised. Expected {expected}; found: {_first_lines(path)}. "
+                      f"For a CSV or Parquet file set input.{fmt_key} = \"csv\" and map its columns in [{section}] "
+                      f"({keys}); for u-blox logs use \"ubx\", for NMEA \"nmea\". (The reader said: {e})", source=path)
+
+
+def read_run(cfg, imu_path: Path, gnss_path: Path, odometer_path: Path | None = None, strict: bool = False) -> RunInputs:
+    """The IMU, GNSS and odometer data of a run in landnav's types."""
+    from . import read_gnss, read_imu
+    from .columns import read_gnss_columns, read_imu_columns
+    from .dgps import read_nmea
+    from .ubx import read_ubx
+    v = cfg.values
+    leap = v["time"]["leap_seconds"]
+    notes: dict = {}
+    weeks = []
+    ubx_cache: dict = {}
+
+    def ubx(path):
+        if path not in ubx_cache:
+            ubx_cache[path] = read_ubx(path, v["ubx"], leap)
+            notes[f"ubx {path.name}"] = ubx_cache[path].counts
+        return ubx_cache[path]
+
+    imu_fmt = _format(imu_path, v["input"]["imu_format"], bool(v["imu_columns"]["gyro"]))
+    if imu_fmt == "ubx":
+        log = ubx(imu_path)
+        if log.imu is None:
+            raise InputError("no ESF-MEAS gyro/accelerometer samples in the UBX log", source=imu_path)
+        imu, w = log.imu, log.week
+    elif imu_fmt in ("csv", "parquet"):
+        imu, w = read_imu_columns(imu_path, v["imu_columns"], leap)
+    else:
+        try:
+            imu, w = read_imu(imu_path, strict=strict), None
+        except InputError as e:
+            if "not found" in str(e):
+                raise
+            raise _unrecognised(imu_path, "IMU", KFGINS_IMU, "imu_columns", e) from None
+    weeks.append(w)
+    gnss_fmt = _format(gnss_path, v["input"]["gnss_format"], bool(v["gnss_columns"]["lat"]))
+    odo = None
+    if gnss_fmt == "ubx":
+        log = ubx(gnss_path)
+        if log.gnss is None:
+            raise InputError("no NAV-PVT fix in the UBX log", source=gnss_path)
+        gnss, w = log.gnss, log.week
+        odo = log.odometer
+    elif gnss_fmt == "nmea":
+        gnss, w = read_nmea(gnss_path, with_week=True)
+    elif gnss_fmt in ("csv", "parquet"):
+        gnss, w = read_gnss_columns(gnss_path, v["gnss_columns"], leap)
+    else:
+        try:
+            gnss, w = read_gnss(gnss_path), None
+        except InputError as e:
+            if "not found" in str(e):
+                raise
+            raise _unrecognised(gnss_path, "GNSS", KFGINS_GNSS, "gnss_columns", e) from None
+    weeks.append(w)
+    if odometer_path is not None:
+        from ..results import read_odometer
+        odo = read_odometer(odometer_path)
+    known = {x for x in weeks if x is not None}
+    if len(known) > 1:
+        raise InputError(f"the IMU and GNSS files are in different GPS weeks ({sorted(known)})", source=gnss_path)
+    week = known.pop() if known else None
+    return RunInputs(imu, gnss, odo, week, notes)

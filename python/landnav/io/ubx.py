@@ -1,0 +1,258 @@
+"""u-blox UBX logs (pyubx2 decodes the payloads; framing and checksums are checked here so
+that damage is counted, not silently skipped).
+
+- NAV-PVT: position (1e-7 deg, mm), NED velocity (mm/s), accuracies; kept when
+  ``fixType >= ubx.min_fix_type`` (3 = 3D) and ``gnssFixOK``. Its iTOW is GPS time of week
+  (ms); the GPS week comes from its UTC date plus the leap seconds (``time.leap_seconds``).
+  std north = east = hAcc / sqrt(2) (hAcc is a horizontal radius), down = vAcc, velocity
+  std sAcc on each axis.
+- ESF-MEAS and ESF-RAW: gyro (data types 14, 13, 5 = x, y, z; deg/s * 2^-12) and accelerometer
+  (16, 17, 18; m/s^2 * 2^-10) samples, rates times the sample interval, in the sensor's axes
+  (``ubx.axes``, forward-right-down by default); speed (11; m/s * 1e-3) and a single wheel
+  tick (10, with ``ubx.wheel_tick_m``) as odometer speed. Their time tags are the receiver's
+  sensor time: GPS time of week = tag * tick + ``ubx.sensor_time_offset_s``, the tick 1 ms for
+  ESF-MEAS; ESF-RAW's tick is receiver-specific and not guessed (``ubx.esf_raw_tick_s``; unset,
+  its samples are counted and not used).
+"""
+
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError, warn_counted
+from ..gpstime import LEAP_SECONDS, gps_seconds_of_week, utc_from_gps
+from ..types import GnssPositions, ImuIncrements
+from ..units import DEG
+from .columns import axes_matrix
+
+SYNC = b"\xb5\x62"
+GYRO_TYPES = {14: 0, 13: 1, 5: 2}
+ACCEL_TYPES = {16: 0, 17: 1, 18: 2}
+GYRO_LSB_DEG_S = 2.0 ** -12
+ACCEL_LSB_M_S2 = 2.0 ** -10
+SPEED_LSB_M_S = 1e-3
+
+
+@dataclass
+class UbxLog:
+    gnss: GnssPositions | None
+    imu: ImuIncrements | None
+    odometer: object | None
+    week: int | None
+    counts: dict = field(default_factory=dict)
+
+
+def _checksum(body: bytes) -> bytes:
+    a = b = 0
+    for x in body:
+        a = (a + x) & 0xFF
+        b = (b + a) & 0xFF
+    return bytes((a, b))
+
+
+def frames(data: bytes, counts: dict, where: list) -> list[bytes]:
+    """Whole UBX messages in ``data``; bytes between them (NMEA, noise) are skipped and
+    counted, as are messages with a bad checksum and a truncated last one."""
+    out, i, n = [], 0, len(data)
+    while True:
+        j = data.find(SYNC, i)
+        if j < 0:
+            counts["other_bytes"] += n - i
+            break
+        counts["other_bytes"] += j - i
+        if j + 6 > n:
+            counts["truncated"] += 1
+            where.append(f"byte {j}")
+            break
+        length = struct.unpack_from("<H", data, j + 4)[0]
+        end = j + 6 + length + 2
+        if end > n:
+            counts["truncated"] += 1
+            where.append(f"byte {j}")
+            break
+        if _checksum(data[j + 2:end - 2]) != data[end - 2:end]:
+            counts["bad_checksum"] += 1
+            where.append(f"byte {j}")
+            i = j + 2                     # resynchronise just after this sync
+            continue
+        out.append(data[j:end])
+        i = end
+    return out
+
+
+def _signed24(v: int) -> int:
+    return v - (1 << 24) if v & 0x800000 else v
+
+
+def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = LEAP_SECONDS) -> UbxLog:
+    """NAV-PVT fixes, ESF IMU samples and speeds of a UBX file (``settings``: the ``[ubx]``
+    section)."""
+    from pyubx2 import UBXReader
+    s = {"sensor_time_offset_s": 0.0, "axes": "forward,right,down", "min_fix_type": 3, "wheel_tick_m": 0.0,
+         "esf_raw_tick_s": 0.0} | (settings or {})
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        raise InputError("file not found", source=path) from None
+    counts = {"messages": 0, "nav_pvt": 0, "no_fix": 0, "esf": 0, "other_bytes": 0, "bad_checksum": 0, "truncated": 0,
+              "undecoded": 0, "ticks_unused": 0, "esf_raw_unused": 0}
+    where: list[str] = []
+    fixes, weeks, samples, speeds, ticks = [], [], {}, [], []
+    for raw in frames(data, counts, where):
+        counts["messages"] += 1
+        try:
+            msg = UBXReader.parse(raw)
+        except Exception:  # pyubx2 raises several kinds for payloads it cannot decode
+            counts["undecoded"] += 1
+            continue
+        ident = msg.identity
+        if ident == "NAV-PVT":
+            counts["nav_pvt"] += 1
+            if msg.fixType < s["min_fix_type"] or not msg.gnssFixOk:
+                counts["no_fix"] += 1
+                continue
+            t = msg.iTOW * 1e-3
+            fixes.append((t, msg.lat, msg.lon, msg.height * 1e-3, msg.hAcc * 1e-3, msg.vAcc * 1e-3,
+                          msg.velN * 1e-3, msg.velE * 1e-3, msg.velD * 1e-3, msg.sAcc * 1e-3))
+            if msg.validDate and msg.validTime:
+                import datetime as dt
+                when = dt.datetime(msg.year, msg.month, msg.day, msg.hour, msg.min, msg.second, tzinfo=dt.timezone.utc)
+                week, sow = gps_seconds_of_week(when, leap_s)
+                # the UTC date fixes the week; the whole seconds of iTOW and the date agree
+                weeks.append(week - (1 if sow - t > 302400 else 0) + (1 if t - sow > 302400 else 0))
+        elif ident == "ESF-RAW" and not s["esf_raw_tick_s"]:
+            counts["esf_raw_unused"] += 1
+        elif ident in ("ESF-MEAS", "ESF-RAW"):
+            counts["esf"] += 1
+            for k in range(1, 64):
+                if ident == "ESF-MEAS":
+                    if not hasattr(msg, f"dataType_{k:02d}"):
+                        break
+                    kind, value, tag = getattr(msg, f"dataType_{k:02d}"), getattr(msg, f"dataField_{k:02d}"), msg.timeTag * 1e-3
+                else:
+                    if not hasattr(msg, f"data_{k:02d}"):
+                        break
+                    word = int.from_bytes(getattr(msg, f"data_{k:02d}"), "little")
+                    kind, value = word >> 24, word & 0xFFFFFF
+                    tag = int.from_bytes(getattr(msg, f"sTag_{k:02d}"), "little") * s["esf_raw_tick_s"]
+                t = tag + s["sensor_time_offset_s"]
+                if kind in GYRO_TYPES or kind in ACCEL_TYPES:
+                    row = samples.setdefault(round(t, 6), [np.nan] * 6)
+                    if kind in GYRO_TYPES:
+                        row[GYRO_TYPES[kind]] = _signed24(value) * GYRO_LSB_DEG_S * DEG
+                    else:
+                        row[3 + ACCEL_TYPES[kind]] = _signed24(value) * ACCEL_LSB_M_S2
+                elif kind == 11:
+                    speeds.append((t, _signed24(value) * SPEED_LSB_M_S))
+                elif kind == 10:
+                    ticks.append((t, value & 0x7FFFFF, -1 if value & 0x800000 else 1))
+        # other messages (NAV-SAT, MON-*, ...) are not needed and not counted as damage
+    if counts["bad_checksum"] or counts["truncated"]:
+        warn_counted(f"damaged UBX messages skipped ({counts['bad_checksum']} bad checksums, {counts['truncated']} "
+                     "truncated)", where, source=path)
+    if counts["undecoded"]:
+        warn_counted("UBX messages pyubx2 could not decode, skipped", ["?"] * counts["undecoded"], source=path)
+    if counts["no_fix"]:
+        warn_counted(f"NAV-PVT epochs without a fix of type >= {s['min_fix_type']} (or gnssFixOK unset), left out",
+                     [f"{counts['no_fix']} epochs"], source=path)
+    if counts["esf_raw_unused"]:
+        warn_counted("ESF-RAW messages not used: set ubx.esf_raw_tick_s (its time-tag unit) to use them",
+                     [f"{counts['esf_raw_unused']} messages"], source=path)
+    if not counts["messages"]:
+        raise InputError(f"no UBX message in {len(data)} bytes (expected the sync bytes B5 62): is it a UBX log?",
+                         source=path)
+    week = weeks[0] if weeks else None
+    if weeks and len(set(weeks)) > 1:
+        raise InputError(f"the log crosses from GPS week {weeks[0]} to {weeks[-1]}: one week per run", source=path)
+    gnss = None
+    if fixes:
+        f = np.array(fixes)
+        hs = f[:, 4] / np.sqrt(2)
+        std = np.stack([hs, hs, f[:, 5]], -1)
+        vs = np.repeat(f[:, 9:10], 3, axis=1)
+        gnss = GnssPositions(f[:, 0], f[:, 1] * DEG, f[:, 2] * DEG, f[:, 3], np.maximum(std, 1e-3), f[:, 6:9],
+                             np.maximum(vs, 1e-3), source=str(path))
+    imu = None
+    if samples:
+        t = np.array(sorted(samples))
+        x = np.array([samples[k] for k in sorted(samples)])
+        incomplete = ~np.isfinite(x).all(axis=1)
+        if incomplete.any():
+            warn_counted("ESF sample times without all six gyro and accelerometer axes, left out",
+                         [f"t={v:.3f} s" for v in t[incomplete]], source=path)
+            t, x = t[~incomplete], x[~incomplete]
+        c_bs = axes_matrix(s["axes"], f"{path} (ubx.axes)")
+        dt = np.diff(t, prepend=t[0] - (np.median(np.diff(t)) if len(t) > 1 else 0.01))
+        imu = ImuIncrements(t, (x[:, :3] * dt[:, None]) @ c_bs.T, (x[:, 3:] * dt[:, None]) @ c_bs.T, source=str(path),
+                            first_dt_s=float(dt[0]))
+    odo = None
+    if speeds:
+        from ..integrate import Odometer
+        sp = np.array(sorted(speeds))
+        odo = Odometer(sp[:, 0], sp[:, 1], str(path))
+    elif ticks:
+        if s["wheel_tick_m"] > 0:
+            from ..integrate import Odometer
+            tk = np.array(sorted(ticks))
+            count = np.unwrap(tk[:, 1], period=1 << 23)
+            v = np.diff(count) * s["wheel_tick_m"] / np.diff(tk[:, 0]) * tk[1:, 2]
+            odo = Odometer(tk[1:, 0], v, str(path))
+        else:
+            counts["ticks_unused"] = len(ticks)
+            warn_counted("wheel ticks without ubx.wheel_tick_m (metres per tick), not used", [f"{len(ticks)} samples"],
+                         source=path)
+    if gnss is None and imu is None:
+        raise InputError(f"no NAV-PVT fix and no ESF sample among {counts['messages']} UBX messages", source=path)
+    return UbxLog(gnss, imu, odo, week, counts)
+
+
+def write_ubx(path: str | Path, gnss: GnssPositions | None, week: int, imu: ImuIncrements | None = None,
+              leap_s: int = LEAP_SECONDS) -> None:
+    """A UBX log through pyubx2's generator: NAV-PVT per fix and ESF-MEAS per IMU sample (the
+    mean rates of each increment, time tag = GPS time of week in ms), in time order."""
+    from pyubx2 import GET, UBXMessage
+    items = []
+    if gnss is not None:
+        for k in range(len(gnss)):
+            t = float(gnss.time_s[k])
+            utc = utc_from_gps(week, t, leap_s)
+            v = gnss.v_n[k] if gnss.v_n is not None else np.zeros(3)
+            sacc = float(gnss.v_std_ned[k, 0]) if gnss.v_std_ned is not None else 0.1
+            m = UBXMessage("NAV", "NAV-PVT", GET, iTOW=int(round(t * 1000)), year=utc.year, month=utc.month, day=utc.day,
+                           hour=utc.hour, min=utc.minute, second=utc.second, validDate=1, validTime=1, fullyResolved=1,
+                           fixType=3, gnssFixOk=1, numSV=12, lat=float(gnss.lat_rad[k] / DEG),
+                           lon=float(gnss.lon_rad[k] / DEG), height=int(round(gnss.height_m[k] * 1000)),
+                           hMSL=int(round(gnss.height_m[k] * 1000)),
+                           hAcc=int(round(float(np.hypot(*gnss.std_ned_m[k, :2])) * 1000)),
+                           vAcc=int(round(float(gnss.std_ned_m[k, 2]) * 1000)),
+                           velN=int(round(v[0] * 1000)), velE=int(round(v[1] * 1000)), velD=int(round(v[2] * 1000)),
+                           gSpeed=int(round(float(np.hypot(v[0], v[1])) * 1000)), sAcc=int(round(sacc * 1000)))
+            items.append((t, 0, m.serialize()))
+    if imu is not None:
+        dt = imu.dt_s
+        w = imu.dtheta_b / dt[:, None] / DEG / GYRO_LSB_DEG_S
+        a = imu.dv_b / dt[:, None] / ACCEL_LSB_M_S2
+        for k in range(len(imu)):
+            data = [(int(round(w[k, i])), code) for code, i in GYRO_TYPES.items()]
+            data += [(int(round(a[k, i])), code) for code, i in ACCEL_TYPES.items()]
+            payload = struct.pack("<IHH", int(round(imu.time_s[k] * 1000)), len(data) << 11, 0)
+            payload += b"".join(struct.pack("<I", (f & 0xFFFFFF) | (c << 24)) for f, c in data)
+            items.append((float(imu.time_s[k]), 1, UBXMessage(b"\x10", b"\x02", GET, payload=payload).serialize()))
+    items.sort(key=lambda x: (x[0], x[1]))
+    from .table import atomic_write_bytes
+    atomic_write_bytes(path, b"".join(b for _t, _o, b in items))
+
+
+def quantized(imu: ImuIncrements) -> ImuIncrements:
+    """The increments as an ESF-MEAS log carries them (rates rounded to their LSBs, time tags to
+    the ms): the reference a UBX round trip must equal."""
+    t = np.round(imu.time_s * 1000) * 1e-3
+    dt = np.diff(t, prepend=t[0] - imu.dt_s[0])
+    w = np.round(imu.dtheta_b / imu.dt_s[:, None] / DEG / GYRO_LSB_DEG_S) * GYRO_LSB_DEG_S * DEG
+    a = np.round(imu.dv_b / imu.dt_s[:, None] / ACCEL_LSB_M_S2) * ACCEL_LSB_M_S2
+    return ImuIncrements(t, w * dt[:, None], a * dt[:, None], source=imu.source, first_dt_s=float(dt[0]))

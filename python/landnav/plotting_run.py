@@ -1,0 +1,75 @@
+"""Figures of one processed run: the track coloured by std, IMU error estimates, normalised
+innovations. They draw what they are given."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .plotting import _save, plt
+from .units import DEG
+
+
+def plot_track(east_m, north_m, std_h_m, outage_mask, path: str | Path, title: str = "Track") -> Path:
+    """Local east/north (m from the start), coloured by horizontal std (log scale); epochs in
+    GNSS outages ringed."""
+    from matplotlib.colors import LogNorm
+    fig, ax = plt.subplots(figsize=(8, 7))
+    std = np.maximum(np.asarray(std_h_m), 1e-4)
+    sc = ax.scatter(east_m, north_m, c=std, s=4, cmap="viridis", norm=LogNorm(vmin=std.min(), vmax=max(std.max(), std.min() * 1.01)))
+    m = np.asarray(outage_mask, dtype=bool)
+    if m.any():
+        ax.scatter(np.asarray(east_m)[m], np.asarray(north_m)[m], s=30, facecolors="none", edgecolors="red", lw=0.6,
+                   label="GNSS outage")
+        ax.legend(loc="best", fontsize=8)
+    fig.colorbar(sc, ax=ax, label="horizontal std (m)")
+    ax.set_xlabel("east (m)")
+    ax.set_ylabel("north (m)")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(True, alpha=0.3)
+    ax.set_title(title)
+    return _save(fig, path)
+
+
+def plot_imu_errors(t_s, errs, stds, path: str | Path, title: str = "Estimated IMU errors (forward, +-1 sigma)") -> Path:
+    """Gyro and accelerometer bias estimates per axis with their +-1 sigma band."""
+    fig, axes = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
+    t = np.asarray(t_s) - t_s[0]
+    for ax, est, sig, scale, unit in ((axes[0], errs.gyro_bias_rad_s, stds.gyro_bias_rad_s, 3600 / DEG, "deg/h"),
+                                      (axes[1], errs.accel_bias_m_s2, stds.accel_bias_m_s2, 1e5, "mGal")):
+        k = np.searchsorted(stds.time_s, errs.time_s).clip(0, len(stds.time_s) - 1)
+        for i, lab in enumerate("xyz"):
+            line, = ax.plot(t, est[:, i] * scale, lw=1, label=lab)
+            ax.fill_between(t, (est[:, i] - sig[k, i]) * scale, (est[:, i] + sig[k, i]) * scale, color=line.get_color(),
+                            alpha=0.15)
+        ax.set_ylabel(f"{'gyro' if unit == 'deg/h' else 'accel'} bias ({unit})")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8, ncol=3)
+    axes[0].set_title(title)
+    axes[-1].set_xlabel("time since start (s)")
+    return _save(fig, path)
+
+
+def plot_innovations(updates, gates: dict, t0: float, path: str | Path, title: str = "Normalised innovations") -> Path:
+    """sqrt(NIS / dim) of every update against time, one panel per kind, the gate dashed and
+    rejected updates in red."""
+    kinds = [k for k in updates.kind.unique()]
+    fig, axes = plt.subplots(len(kinds), 1, figsize=(10, 1.9 * len(kinds) + 1), sharex=True, squeeze=False)
+    for ax, kind in zip(axes[:, 0], kinds):
+        u = updates[updates.kind == kind]
+        ok = u.accepted.to_numpy()
+        t = u.time_s.to_numpy() - t0
+        ax.plot(t[ok], u.normalised_innovation[ok], ".", ms=2, label="accepted")
+        if (~ok).any():
+            ax.plot(t[~ok], u.normalised_innovation[~ok], "x", color="red", ms=4, label="rejected")
+        g = gates.get(kind, np.inf)
+        if np.isfinite(g):
+            ax.axhline(g, ls="--", color="k", lw=0.8, label=f"gate {g:.2f}")
+        ax.set_yscale("log")
+        ax.set_ylabel(kind, fontsize=8)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7, loc="upper right")
+    axes[0, 0].set_title(title)
+    axes[-1, 0].set_xlabel("time since start (s)")
+    return _save(fig, path)

@@ -1,0 +1,124 @@
+"""The figures of a results folder and one self-contained HTML report (figures embedded as
+data URIs, inline CSS, no script, no network)."""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pymap3d
+
+from .errors import InputError
+from .gpstime import utc_iso
+from .io.table import atomic_write_text
+from .results import Results
+from . import run_summary as rs
+
+
+def _local_en(tr) -> tuple[np.ndarray, np.ndarray]:
+    n, e, _d = pymap3d.geodetic2ned(tr.lat_rad, tr.lon_rad, tr.height_m, tr.lat_rad[0], tr.lon_rad[0], tr.height_m[0],
+                                    deg=False)
+    return e, n
+
+
+def make_figures(res: Results, out: str | Path, truth_path: str | Path | None = None) -> dict[str, Path]:
+    """track.png, imu_errors.png, innovations.png; with a truth errors.png and outage_growth.png."""
+    from .plotting import plot_outage_growth, plot_solution_errors
+    from .plotting_run import plot_imu_errors, plot_innovations, plot_track
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    outages = rs.gnss_outages(res)
+    tr, sd = res.solution("smoothed")
+    e, n = _local_en(tr)
+    in_outage = np.zeros(len(tr.time_s), dtype=bool)
+    for a, b in outages:
+        in_outage |= (tr.time_s > a) & (tr.time_s < b)
+    figs = {"track": plot_track(e, n, np.hypot(sd.pos_ned_m[:, 0], sd.pos_ned_m[:, 1]), in_outage, out / "track.png",
+                                "Smoothed track, coloured by horizontal std")}
+    figs["imu_errors"] = plot_imu_errors(res.forward_imu_errors.time_s, res.forward_imu_errors, res.forward_std,
+                                         out / "imu_errors.png")
+    figs["innovations"] = plot_innovations(res.updates, rs.gates(res), float(tr.time_s[0]), out / "innovations.png")
+    if truth_path is not None:
+        from .io import read_nav
+        truth = read_nav(truth_path)
+        errs = rs.errors_against(res, truth)
+        figs["errors"] = plot_solution_errors(errs, {"forward": res.forward_std, "smoothed": res.smoothed_std}, outages,
+                                              out / "errors.png", "Errors against the truth (+-3 sigma dotted)")
+        if outages:
+            table = rs.outage_table(res, outages, truth)
+            figs["outage_growth"] = plot_outage_growth(table.attrs["curve"], out / "outage_growth.png")
+    return figs
+
+
+def _table(df: pd.DataFrame, digits: int = 3) -> str:
+    return df.to_html(index=False, float_format=lambda x: f"{x:.{digits}f}", border=0, classes="t", na_rep="-")
+
+
+def _img(path: Path, alt: str) -> str:
+    data = base64.b64encode(path.read_bytes()).decode()
+    return f'<figure><img alt="{html.escape(alt)}" src="data:image/png;base64,{data}"><figcaption>{html.escape(alt)}</figcaption></figure>'
+
+
+CSS = """body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}
+h1{font-size:1.6em}h2{margin-top:1.6em;border-bottom:1px solid #ccc}table.t{border-collapse:collapse;margin:.5em 0}
+table.t td,table.t th{padding:.25em .7em;border-bottom:1px solid #eee;text-align:right}table.t th{background:#f4f4f4}
+figure{margin:1em 0}img{max-width:100%;border:1px solid #ddd}figcaption{font-size:.85em;color:#555}
+dl{display:grid;grid-template-columns:max-content auto;gap:.2em 1em}dt{font-weight:600}pre{background:#f7f7f7;padding:.6em;overflow:auto;font-size:.8em}"""
+
+
+def write_report(res: Results, path: str | Path, truth_path: str | Path | None = None) -> Path:
+    """report.html beside its figures (which it also embeds, so the file stands alone)."""
+    path = Path(path)
+    figs = make_figures(res, path.parent, truth_path)
+    s = res.summary
+    tr = res.smoothed
+    week = res.week
+    span = f"{s['start_s']:.3f} - {s['end_s']:.3f} s of week ({s['span_s']:.1f} s)"
+    if week is not None:
+        a, b = utc_iso(week, [s["start_s"], s["end_s"]])
+        span += f", GPS week {week}: {a} to {b}"
+    kinds = s.get("solution_kinds", {})
+    run = {
+        "configuration": s.get("configuration", "-"), "IMU input": s.get("imu", "-"), "GNSS input": s.get("gnss", "-"),
+        "span": span, "IMU records": s.get("imu_records", "-"),
+        "IMU rate": f"{s['imu_rate_hz']:.2f} Hz" if "imu_rate_hz" in s else "-",
+        "GNSS fixes": s.get("gnss_fixes", "-"), "output epochs": f"{s['epochs']} at {s['output_rate_hz']:.2f} Hz",
+        "solution kinds": ", ".join(f"{k} {100 * v:.1f} %" for k, v in kinds.items()),
+        "standstill": f"{100 * s.get('stationary_fraction', 0):.1f} % of the IMU records",
+    }
+    outages = rs.gnss_outages(res)
+    truth = None
+    if truth_path is not None:
+        from .io import read_nav
+        truth = read_nav(truth_path)
+    parts = [f"<h1>landnav report: {html.escape(res.folder.name)}</h1>", "<h2>Run</h2><dl>"]
+    parts += [f"<dt>{html.escape(k)}</dt><dd>{html.escape(str(v))}</dd>" for k, v in run.items()]
+    parts.append("</dl><h2>Accuracy</h2><h3>Standard deviations (the filter's own figure)</h3>")
+    parts.append(_table(rs.std_stats(res)))
+    if truth is not None:
+        parts.append(f"<h3>Errors against the truth ({html.escape(str(truth_path))})</h3>")
+        parts.append(_table(rs.error_stats(rs.errors_against(res, truth))))
+    parts.append("<h2>Updates</h2>" + _table(rs.update_stats(res)))
+    parts.append("<h2>GNSS outages</h2>")
+    parts.append(_table(rs.outage_table(res, outages, truth)) if outages else "<p>None: every gap between accepted "
+                 "fixes is under three fix intervals.</p>")
+    parts.append("<h2>Figures</h2>")
+    captions = {"track": "Track in local east/north, coloured by horizontal std; GNSS outages ringed in red",
+                "errors": "Errors against the truth with +-3 sigma; outages shaded",
+                "imu_errors": "Estimated gyro and accelerometer biases with +-1 sigma",
+                "innovations": "Normalised innovations per update kind; dashed: the gate",
+                "outage_growth": "Horizontal error against time into an outage"}
+    parts += [_img(p, captions.get(k, k)) for k, p in figs.items()]
+    cfg = s.get("configuration_values")
+    if cfg:
+        parts.append("<h2>Configuration used</h2><pre>" + html.escape(json.dumps(cfg, indent=1)) + "</pre>")
+    doc = ("<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>landnav report</title>"
+           f"<style>{CSS}</style></head><body>" + "\n".join(parts) + "</body></html>\n")
+    if not figs:
+        raise InputError("no figures could be made", source=res.folder)
+    atomic_write_text(path, doc)
+    return path
