@@ -79,3 +79,37 @@ def test_thesis_pipeline_one_hour_132hz(benchmark):
         return thesis.mechanize(log, denoise=wavelet_denoise)
     s = benchmark.pedantic(pipeline, rounds=5, iterations=1, warmup_rounds=1)
     assert len(s.pos_m) == n
+
+
+@pytest.fixture(scope="module")
+def hour_results(hour_drive, tmp_path_factory):
+    """The hour-long drive processed and written as a results folder (18 000 epochs at 5 Hz)."""
+    from landnav.config import with_overrides
+    from landnav.integrate import process
+    from landnav.results import read_results, write_solution
+    from landnav.study import config_for_grade
+    out = tmp_path_factory.mktemp("hour")
+    sim.write(hour_drive, out / "data")
+    cfg = config_for_grade(sim.GRADES["mems-automotive"])
+    sol = process(hour_drive.imu, hour_drive.gnss, cfg, week=hour_drive.info["week"])
+    write_solution(sol, out, {"gps_week": hour_drive.info["week"], "configuration_values": cfg.values})
+    return read_results(out), out
+
+
+def test_export_all_formats_one_hour(benchmark, hour_results, tmp_path_factory):
+    """GeoJSON, KML, GPX, Parquet and CSV of the smoothed hour."""
+    from landnav.export import FORMATS, export
+    res, _ = hour_results
+    out = tmp_path_factory.mktemp("exp")
+    paths = benchmark.pedantic(export, args=(res, out, FORMATS), rounds=3, iterations=1)
+    assert len(paths) == 5
+
+
+def test_plots_and_report_one_hour(benchmark, hour_results, tmp_path_factory):
+    """Every figure (with the truth) and report.html of the hour."""
+    from landnav.report import write_report
+    res, folder = hour_results
+    out = tmp_path_factory.mktemp("rep")
+    p = benchmark.pedantic(write_report, args=(res, out / "report.html"), kwargs={"truth_path": folder / "data" / "truth.nav"},
+                           rounds=2, iterations=1)
+    assert p.stat().st_size > 100_000

@@ -399,7 +399,8 @@ def demo(
         _fail(e)
     Console().print(table)
     console.print(f"results in {out}/: forward.nav, smoothed.nav, summary.md, errors.png, outages.csv, "
-                  "outage_growth.png; the simulated input in data/")
+                  "outage_growth.png, track.geojson/.kml/.gpx/.parquet/.csv; the simulated input in data/")
+    console.print(f"open {(out / 'report.html').resolve()} in a browser to see the drive")
 
 
 @app.command()

@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import InputError
-from ..gpstime import gps_from_unix, week_and_sow
+from ..gpstime import GPS_EPOCH_UNIX_S, WEEK_S
 from ..types import GnssPositions, ImuIncrements
 from ..units import DEG, G0_M_S2
 
@@ -45,7 +45,7 @@ def axes_matrix(axes: str, source: str = "axes") -> np.ndarray:
 class Table:
     """A CSV or Parquet file's columns, with the file line of each row for messages."""
 
-    def __init__(self, path: str | Path, delimiter: str = ","):
+    def __init__(self, path: str | Path, delimiter: str = ",", text_columns: tuple = ()):
         self.path = Path(path)
         if not self.path.exists():
             raise InputError("file not found", source=self.path)
@@ -55,7 +55,8 @@ class Table:
                 self.df = pq.read_table(self.path).to_pandas()
                 self.first_line = None
             else:
-                self.df = pd.read_csv(self.path, sep=delimiter, skipinitialspace=True)
+                self.df = pd.read_csv(self.path, sep=delimiter, skipinitialspace=True,
+                                      dtype={c: str for c in text_columns if c})
                 self.first_line = 2
         except (pd.errors.ParserError, UnicodeDecodeError, OSError) as e:
             raise InputError(f"not a readable table: {e}", source=self.path) from None
@@ -74,8 +75,10 @@ class Table:
 
     def column(self, name: str, section: str, key: str, numeric: bool = True) -> np.ndarray:
         if name not in self.df.columns:
-            near = difflib.get_close_matches(name, list(self.df.columns), n=1, cutoff=0.5)
-            hint = f"; did you mean {near[0]!r}?" if near else ""
+            cols = list(self.df.columns)
+            near = difflib.get_close_matches(name, cols, n=1, cutoff=0.5)
+            near = near or [c for c in cols if c and (name.lower().startswith(c.lower()) or c.lower().startswith(name.lower()))][:1]
+            hint = f"; did you mean {near[0]!r}?" if near else "."
             raise InputError(f"{section}.{key} names column {name!r}, which is not in the file{hint} The columns are: "
                              f"{', '.join(map(repr, self.df.columns))}", source=self.path, line=1 if self.first_line else None)
         col = self.df[name]
@@ -87,6 +90,30 @@ class Table:
             i = int(np.argmax(bad))
             raise InputError(f"column {name!r} ({section}.{key}): {col.iloc[i]!r} is not a finite number", **self.where(i))
         return vals
+
+
+def _split_seconds(raw, unit: str) -> tuple[np.ndarray, np.ndarray]:
+    """Whole seconds (int64) and their fraction from a time column, without passing the whole
+    value through a double: Unix seconds as a double keep only 0.24 us, which at 200 Hz is
+    5e-5 of an interval and would show in every increment made from a rate."""
+    per_s = {"s": 1, "ms": 1000, "us": 1_000_000, "ns": 1_000_000_000}[unit]
+    a = np.asarray(raw)
+    if a.dtype.kind in "iu":
+        ints, frac = a.astype(np.int64), np.zeros(len(a))
+    else:
+        text = a.astype(str)
+        if a.dtype.kind == "f" or np.char.find(text, "e").max() >= 0 or np.char.find(text, "E").max() >= 0:
+            x = a.astype(float)
+            ints = np.floor(x).astype(np.int64)
+            frac = x - ints
+        else:
+            head, _dot, tail = (np.char.partition(np.char.strip(text), ".")[:, k] for k in range(3))
+            neg = np.char.startswith(head, "-")
+            ints = head.astype(np.int64)
+            frac = np.array([float("0." + t) if t else 0.0 for t in tail])
+            ints, frac = np.where(neg & (frac > 0), ints - 1, ints), np.where(neg & (frac > 0), 1 - frac, frac)
+    whole, rest = np.divmod(ints, per_s)
+    return whole, (rest + frac) / per_s
 
 
 def _times(t: Table, m: dict, section: str, leap_s: int) -> tuple[np.ndarray, int | None]:
@@ -103,24 +130,28 @@ def _times(t: Table, m: dict, section: str, leap_s: int) -> tuple[np.ndarray, in
             raise InputError(f"column {m['time']!r} is not ISO 8601 time: {e}", source=t.path) from None
         if stamps.dt.tz is None:
             stamps = stamps.dt.tz_localize(m["time_zone"])
-        unix = stamps.dt.tz_convert("UTC").astype("int64").to_numpy() * 1e-9
-        gps = gps_from_unix(unix, leap_s)
+        # pandas may keep s or us resolution: make it ns explicitly before taking the integers
+        ns = stamps.dt.tz_convert("UTC").dt.tz_localize(None).to_numpy().astype("datetime64[ns]").astype(np.int64)
+        whole, frac = np.divmod(ns, 1_000_000_000)
+        frac = frac * 1e-9
     else:
-        v = t.column(m["time"], section, "time") * TIME_SCALE[m["time_unit"]]
+        t.column(m["time"], section, "time")            # checks: present, numbers, finite
+        whole, frac = _split_seconds(t.df[m["time"]].to_numpy(), m["time_unit"])
         if epoch == "gps_week_seconds":
             week = m["gps_week"] if m["gps_week"] >= 0 else None
-            return v, week
-        gps = v if epoch == "gps" else gps_from_unix(v, leap_s)
-    weeks, sow = week_and_sow(gps)
+            return whole + frac, week
+    offset = 0 if epoch == "gps" else -int(GPS_EPOCH_UNIX_S) + int(leap_s)
+    g = whole + offset
+    weeks = g // int(WEEK_S)
     if len(np.unique(weeks)) > 1:
         i = int(np.argmax(weeks != weeks[0]))
         raise InputError(f"the data cross into GPS week {int(weeks[i])}: one week per run", **t.where(i))
-    return sow, int(weeks[0])
+    return (g - weeks * int(WEEK_S)) + frac, int(weeks[0])
 
 
 def read_imu_columns(path: str | Path, m: dict, leap_s: int = 18) -> tuple[ImuIncrements, int | None]:
     """IMU increments (body frame, SI) from a mapped CSV or Parquet file, and its GPS week."""
-    t = Table(path, m["delimiter"])
+    t = Table(path, m["delimiter"], (m["time"],))
     for key in ("gyro", "accel"):
         if not m[key]:
             raise InputError(f"[imu_columns] needs {key} = [\"x\", \"y\", \"z\"] (three column names)", source=t.path)
@@ -145,7 +176,7 @@ def read_imu_columns(path: str | Path, m: dict, leap_s: int = 18) -> tuple[ImuIn
 
 def read_gnss_columns(path: str | Path, m: dict, leap_s: int = 18) -> tuple[GnssPositions, int | None]:
     """GNSS antenna positions from a mapped CSV or Parquet file, and its GPS week."""
-    t = Table(path, m["delimiter"])
+    t = Table(path, m["delimiter"], (m["time"],))
     for key in ("lat", "lon", "height"):
         if not m[key]:
             raise InputError(f"[gnss_columns] needs {key} = \"<column>\"", source=t.path)

@@ -5,7 +5,8 @@ that damage is counted, not silently skipped).
   ``fixType >= ubx.min_fix_type`` (3 = 3D) and ``gnssFixOK``. Its iTOW is GPS time of week
   (ms); the GPS week comes from its UTC date plus the leap seconds (``time.leap_seconds``).
   std north = east = hAcc / sqrt(2) (hAcc is a horizontal radius), down = vAcc, velocity
-  std sAcc on each axis.
+  std sAcc on each axis (velocities with sAcc >= 1000 m/s in every epoch are left out: not
+  measured).
 - ESF-MEAS and ESF-RAW: gyro (data types 14, 13, 5 = x, y, z; deg/s * 2^-12) and accelerometer
   (16, 17, 18; m/s^2 * 2^-10) samples, rates times the sample interval, in the sensor's axes
   (``ubx.axes``, forward-right-down by default); speed (11; m/s * 1e-3) and a single wheel
@@ -35,6 +36,9 @@ ACCEL_TYPES = {16: 0, 17: 1, 18: 2}
 GYRO_LSB_DEG_S = 2.0 ** -12
 ACCEL_LSB_M_S2 = 2.0 ** -10
 SPEED_LSB_M_S = 1e-3
+# a speed accuracy this poor marks a NAV-PVT velocity as not measured (the writer uses it for
+# data without velocities; the reader leaves such velocities out)
+NO_VELOCITY_SACC_M_S = 1000.0
 
 
 @dataclass
@@ -175,8 +179,9 @@ def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = LEAP_
         hs = f[:, 4] / np.sqrt(2)
         std = np.stack([hs, hs, f[:, 5]], -1)
         vs = np.repeat(f[:, 9:10], 3, axis=1)
-        gnss = GnssPositions(f[:, 0], f[:, 1] * DEG, f[:, 2] * DEG, f[:, 3], np.maximum(std, 1e-3), f[:, 6:9],
-                             np.maximum(vs, 1e-3), source=str(path))
+        vel = f[:, 6:9] if (f[:, 9] < NO_VELOCITY_SACC_M_S).any() else None
+        gnss = GnssPositions(f[:, 0], f[:, 1] * DEG, f[:, 2] * DEG, f[:, 3], np.maximum(std, 1e-3), vel,
+                             None if vel is None else np.maximum(vs, 1e-3), source=str(path))
     imu = None
     if samples:
         t = np.array(sorted(samples))
@@ -211,6 +216,13 @@ def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = LEAP_
     return UbxLog(gnss, imu, odo, week, counts)
 
 
+def _e7(deg: float) -> float:
+    """A degree value that pyubx2's scaling (it truncates value / 1e-7 towards zero) turns
+    into the nearest 1e-7 deg, not the next one down."""
+    n = round(float(deg) * 1e7)
+    return (n + (0.25 if n >= 0 else -0.25)) * 1e-7
+
+
 def write_ubx(path: str | Path, gnss: GnssPositions | None, week: int, imu: ImuIncrements | None = None,
               leap_s: int = LEAP_SECONDS) -> None:
     """A UBX log through pyubx2's generator: NAV-PVT per fix and ESF-MEAS per IMU sample (the
@@ -222,11 +234,11 @@ def write_ubx(path: str | Path, gnss: GnssPositions | None, week: int, imu: ImuI
             t = float(gnss.time_s[k])
             utc = utc_from_gps(week, t, leap_s)
             v = gnss.v_n[k] if gnss.v_n is not None else np.zeros(3)
-            sacc = float(gnss.v_std_ned[k, 0]) if gnss.v_std_ned is not None else 0.1
+            sacc = float(gnss.v_std_ned[k, 0]) if gnss.v_std_ned is not None else NO_VELOCITY_SACC_M_S
             m = UBXMessage("NAV", "NAV-PVT", GET, iTOW=int(round(t * 1000)), year=utc.year, month=utc.month, day=utc.day,
                            hour=utc.hour, min=utc.minute, second=utc.second, validDate=1, validTime=1, fullyResolved=1,
-                           fixType=3, gnssFixOk=1, numSV=12, lat=float(gnss.lat_rad[k] / DEG),
-                           lon=float(gnss.lon_rad[k] / DEG), height=int(round(gnss.height_m[k] * 1000)),
+                           fixType=3, gnssFixOk=1, numSV=12, lat=_e7(gnss.lat_rad[k] / DEG),
+                           lon=_e7(gnss.lon_rad[k] / DEG), height=int(round(gnss.height_m[k] * 1000)),
                            hMSL=int(round(gnss.height_m[k] * 1000)),
                            hAcc=int(round(float(np.hypot(*gnss.std_ned_m[k, :2])) * 1000)),
                            vAcc=int(round(float(gnss.std_ned_m[k, 2]) * 1000)),
