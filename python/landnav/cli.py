@@ -264,6 +264,11 @@ def _export_and_report(res, out_dir: Path, formats: str, solution: str, report: 
         write_report(res, out_dir / "report.html", truth_path=truth)
 
 
+def _list_files(paths: dict) -> None:
+    for k, v in paths.items():
+        console.print(f"  {k}: {v}")
+
+
 @app.command("export")
 def export_cmd(
     folder: Annotated[Path, typer.Argument(help="a results folder of landnav process")],
@@ -284,8 +289,7 @@ def export_cmd(
         paths = write_exports(read_results(folder), out or folder, to, solution, leap_seconds)
     except InputError as e:
         _fail(e)
-    for k, v in paths.items():
-        console.print(f"  {k}: {v}")
+    _list_files(paths)
 
 
 @app.command("plot")
@@ -304,8 +308,7 @@ def plot_cmd(
         figs = make_figures(read_results(folder), out or folder, truth)
     except InputError as e:
         _fail(e)
-    for k, v in figs.items():
-        console.print(f"  {k}: {v}")
+    _list_files(figs)
 
 
 @app.command("report")
