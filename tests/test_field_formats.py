@@ -251,3 +251,42 @@ def test_readme_example_configuration_is_valid(tmp_path):
     cfg = load(tmp_path / "example.toml")
     assert cfg.get("imu_columns", "axes") == "right,forward,up"
     assert cfg.get("export", "formats")
+
+
+def test_parquet_imu_and_ubx_speeds(tmp_path, drive):
+    import pandas as pd
+    from landnav.integrate import Odometer
+    from landnav.io.ubx import read_ubx, write_ubx
+    _rotated_csv(tmp_path, drive)
+    df = pd.read_csv(tmp_path / "imu.csv", dtype={"t_unix": str})
+    df["t_ns"] = [int(a) * 1_000_000_000 + int(b.ljust(9, "0")) for a, b in (x.split(".") for x in df.t_unix)]
+    df.drop(columns="t_unix").to_parquet(tmp_path / "imu.parquet")
+    m = {"time": "t_ns", "time_unit": "ns", "time_epoch": "unix", "time_zone": "UTC", "gps_week": -1, "delimiter": ",",
+         "gyro": ["wx_dps", "wy_dps", "wz_dps"], "gyro_unit": "deg/s", "accel": ["ax_g", "ay_g", "az_g"],
+         "accel_unit": "g", "axes": "right,forward,up"}
+    imu, week = read_imu_columns(tmp_path / "imu.parquet", m)
+    assert week == WEEK
+    np.testing.assert_allclose(imu.dv_b, drive.imu.dv_b, rtol=1e-6, atol=1e-12)
+    odo = Odometer(drive.gnss.time_s + 0.5, np.linspace(0.0, 12.3456, len(drive.gnss)))
+    write_ubx(tmp_path / "odo.ubx", drive.gnss, WEEK, None, odometer=odo)
+    log = read_ubx(tmp_path / "odo.ubx")
+    np.testing.assert_allclose(log.odometer.speed_m_s, odo.speed_m_s, atol=0.5e-3)
+    np.testing.assert_allclose(log.odometer.time_s, odo.time_s, atol=1e-9)
+
+
+def test_process_command_on_a_ubx_log_with_exports_and_report(tmp_path, drive):
+    from typer.testing import CliRunner
+    from landnav.cli import app
+    from landnav.io.ubx import write_ubx
+    write_ubx(tmp_path / "drive.ubx", drive.gnss, WEEK, drive.imu)
+    _cfg(tmp_path, '[export]\nformats = "geojson,gpx"\n')
+    text = (tmp_path / "run.toml").read_text().replace("[input]\n", '[input]\nimu = "drive.ubx"\ngnss = "drive.ubx"\n')
+    (tmp_path / "run.toml").write_text(text)
+    r = CliRunner().invoke(app, ["process", "--config", str(tmp_path / "run.toml"), "--out", str(tmp_path / "res"),
+                                 "--report"])
+    assert r.exit_code == 0, r.output
+    for name in ("smoothed.nav", "track.geojson", "track.gpx", "report.html", "track.png"):
+        assert (tmp_path / "res" / name).stat().st_size > 1000, name
+    import json
+    s = json.loads((tmp_path / "res" / "summary.json").read_text())
+    assert s["gps_week"] == WEEK and s["reader_notes"]["ubx drive.ubx"]["nav_pvt"] == len(drive.gnss)

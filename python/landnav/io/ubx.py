@@ -223,10 +223,18 @@ def _e7(deg: float) -> float:
     return (n + (0.25 if n >= 0 else -0.25)) * 1e-7
 
 
+def _esf_meas(t_s: float, data: list[tuple[int, int]]) -> bytes:
+    from pyubx2 import GET, UBXMessage
+    payload = struct.pack("<IHH", int(round(t_s * 1000)), len(data) << 11, 0)
+    payload += b"".join(struct.pack("<I", (f & 0xFFFFFF) | (c << 24)) for f, c in data)
+    return UBXMessage(b"\x10", b"\x02", GET, payload=payload).serialize()
+
+
 def write_ubx(path: str | Path, gnss: GnssPositions | None, week: int, imu: ImuIncrements | None = None,
-              leap_s: int = LEAP_SECONDS) -> None:
-    """A UBX log through pyubx2's generator: NAV-PVT per fix and ESF-MEAS per IMU sample (the
-    mean rates of each increment, time tag = GPS time of week in ms), in time order."""
+              leap_s: int = LEAP_SECONDS, odometer=None) -> None:
+    """A UBX log through pyubx2's generator: NAV-PVT per fix, ESF-MEAS per IMU sample (the
+    mean rates of each increment, time tag = GPS time of week in ms) and per odometer speed
+    (data type 11), in time order."""
     from pyubx2 import GET, UBXMessage
     items = []
     if gnss is not None:
@@ -252,9 +260,10 @@ def write_ubx(path: str | Path, gnss: GnssPositions | None, week: int, imu: ImuI
         for k in range(len(imu)):
             data = [(int(round(w[k, i])), code) for code, i in GYRO_TYPES.items()]
             data += [(int(round(a[k, i])), code) for code, i in ACCEL_TYPES.items()]
-            payload = struct.pack("<IHH", int(round(imu.time_s[k] * 1000)), len(data) << 11, 0)
-            payload += b"".join(struct.pack("<I", (f & 0xFFFFFF) | (c << 24)) for f, c in data)
-            items.append((float(imu.time_s[k]), 1, UBXMessage(b"\x10", b"\x02", GET, payload=payload).serialize()))
+            items.append((float(imu.time_s[k]), 1, _esf_meas(float(imu.time_s[k]), data)))
+    if odometer is not None:
+        for t, v in zip(odometer.time_s, odometer.speed_m_s):
+            items.append((float(t), 2, _esf_meas(float(t), [(int(round(v / SPEED_LSB_M_S)), 11)])))
     items.sort(key=lambda x: (x[0], x[1]))
     from .table import atomic_write_bytes
     atomic_write_bytes(path, b"".join(b for _t, _o, b in items))
