@@ -73,3 +73,38 @@ def plot_innovations(updates, gates: dict, t0: float, path: str | Path, title: s
     axes[0, 0].set_title(title)
     axes[-1, 0].set_xlabel("time since start (s)")
     return _save(fig, path)
+
+
+def plot_error_grid(errors: dict, stds: dict, outages, path: str | Path,
+                    title: str = "Errors against the truth (dotted: +-3 sigma; grey: GNSS outage)") -> Path:
+    """Position, velocity and attitude error (north/east/down, roll/pitch/yaw) of each pass
+    with its +-3 sigma, outages shaded: nine panels."""
+    fig, axes = plt.subplots(3, 3, figsize=(14, 9), sharex=True)
+    t_ref = min(e.time_s[0] for e in errors.values())
+    rows = (("position (m)", "pos_ned_m", "pos_ned_m", 1.0, ("north", "east", "down")),
+            ("velocity (m/s)", "vel_ned_m_s", "vel_ned_m_s", 1.0, ("north", "east", "down")),
+            ("attitude (deg)", "att_rpy_rad", "att_rpy_rad", 1 / DEG, ("roll", "pitch", "yaw")))
+    for r, (label, ename, sname, scale, comps) in enumerate(rows):
+        for c in range(3):
+            ax = axes[r, c]
+            lim = 0.0
+            for name, e in errors.items():
+                sd = stds[name]
+                k = np.searchsorted(sd.time_s, e.time_s).clip(0, len(sd.time_s) - 1)
+                err = getattr(e, ename)[:, c] * scale
+                sig = getattr(sd, sname)[k, c] * scale
+                line, = ax.plot(e.time_s - t_ref, err, lw=0.8, label=name)
+                ax.plot(e.time_s - t_ref, 3 * sig, ":", lw=0.6, color=line.get_color())
+                ax.plot(e.time_s - t_ref, -3 * sig, ":", lw=0.6, color=line.get_color())
+                lim = max(lim, 2.0 * float(np.max(np.abs(err))))
+            if lim > 0:
+                ax.set_ylim(-lim, lim)
+            for a, b in outages:
+                ax.axvspan(a - t_ref, b - t_ref, color="0.85", zorder=0)
+            ax.set_title(f"{comps[c]} {label}", fontsize=9)
+            ax.grid(True, alpha=0.3)
+    axes[0, 0].legend(fontsize=8)
+    for ax in axes[-1]:
+        ax.set_xlabel("time since start (s)")
+    fig.suptitle(title)
+    return _save(fig, path)

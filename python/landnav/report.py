@@ -27,8 +27,8 @@ def _local_en(tr) -> tuple[np.ndarray, np.ndarray]:
 
 def make_figures(res: Results, out: str | Path, truth_path: str | Path | None = None) -> dict[str, Path]:
     """track.png, imu_errors.png, innovations.png; with a truth errors.png and outage_growth.png."""
-    from .plotting import plot_outage_growth, plot_solution_errors
-    from .plotting_run import plot_imu_errors, plot_innovations, plot_track
+    from .plotting import plot_outage_growth
+    from .plotting_run import plot_error_grid, plot_imu_errors, plot_innovations, plot_track
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     outages = rs.gnss_outages(res)
@@ -46,8 +46,8 @@ def make_figures(res: Results, out: str | Path, truth_path: str | Path | None = 
         from .io import read_nav
         truth = read_nav(truth_path)
         errs = rs.errors_against(res, truth)
-        figs["errors"] = plot_solution_errors(errs, {"forward": res.forward_std, "smoothed": res.smoothed_std}, outages,
-                                              out / "errors.png", "Errors against the truth (+-3 sigma dotted)")
+        figs["errors"] = plot_error_grid(errs, {"forward": res.forward_std, "smoothed": res.smoothed_std}, outages,
+                                         out / "errors.png")
         if outages:
             table = rs.outage_table(res, outages, truth)
             figs["outage_growth"] = plot_outage_growth(table.attrs["curve"], out / "outage_growth.png")
@@ -108,7 +108,7 @@ def write_report(res: Results, path: str | Path, truth_path: str | Path | None =
                  "fixes is under three fix intervals.</p>")
     parts.append("<h2>Figures</h2>")
     captions = {"track": "Track in local east/north, coloured by horizontal std; GNSS outages ringed in red",
-                "errors": "Errors against the truth with +-3 sigma; outages shaded",
+                "errors": "Position, velocity and attitude errors against the truth with +-3 sigma; outages shaded",
                 "imu_errors": "Estimated gyro and accelerometer biases with +-1 sigma",
                 "innovations": "Normalised innovations per update kind; dashed: the gate",
                 "outage_growth": "Horizontal error against time into an outage"}
