@@ -173,3 +173,51 @@ def test_static_drift_of_the_typical_unit_is_within_3x_of_table3():
     m = t.groupby("duration_s").mean()
     ratio = m.lowpass_m / m.study_lowpass_m
     assert ((ratio > 1 / 3) & (ratio < 3)).all(), ratio
+
+
+def test_landnav_process_runs_a_gyroview_log_both_ways(tmp_path):
+    """The same log through `landnav process`: full mode (the filter on the reduced sensor set)
+    and, with processing.mechanization = "thesis", the study's pipeline."""
+    import pandas as pd
+    from typer.testing import CliRunner
+    from landnav import sim, thesis
+    from landnav.cli import app
+    from landnav.io.gyroview import read_gyroview
+    from landnav.thesis_experiments import denoisers
+    r = CliRunner().invoke(app, ["thesis", "simulate", str(tmp_path / "s"), "--experiment", "survey", "--seed", "2"])
+    assert r.exit_code == 0, r.output
+    n = _cfg().values["imu_noise"]
+    text = f"""[input]
+imu = "s/gyroview.txt"
+gnss = "s/dgps.txt"
+imu_format = "gyroview"
+[imu_noise]
+arw_deg_sqrt_h = {n['arw_deg_sqrt_h']}
+vrw_m_s_sqrt_h = {n['vrw_m_s_sqrt_h']}
+gyro_bias_std_deg_h = {n['gyro_bias_std_deg_h']}
+accel_bias_std_mgal = {n['accel_bias_std_mgal']}
+gyro_scale_std_ppm = {n['gyro_scale_std_ppm']}
+accel_scale_std_ppm = {n['accel_scale_std_ppm']}
+[gnss]
+lever_arm_frd_m = [0.3, 0.0, -0.3]
+"""
+    (tmp_path / "full.toml").write_text(text)
+    r = CliRunner().invoke(app, ["process", "--config", str(tmp_path / "full.toml"), "--out", str(tmp_path / "full"),
+                                 "--truth", str(tmp_path / "s" / "truth.nav"), "--report"])
+    assert r.exit_code == 0, r.output
+    from landnav.evaluate import compare
+    from landnav.io import read_nav
+    e = compare(read_nav(tmp_path / "full" / "smoothed.nav"), read_nav(tmp_path / "s" / "truth.nav"))
+    assert np.sqrt(np.mean(e.horizontal_m ** 2)) < 0.5
+    assert (tmp_path / "full" / "report.html").exists()
+    (tmp_path / "thesis.toml").write_text(text + '[processing]\nmechanization = "thesis"\nthesis_denoiser = "wavelet"\n')
+    r = CliRunner().invoke(app, ["process", "--config", str(tmp_path / "thesis.toml"), "--out", str(tmp_path / "th")])
+    assert r.exit_code == 0, r.output
+    got = pd.read_csv(tmp_path / "th" / "thesis.csv")
+    log = read_gyroview(tmp_path / "s" / "gyroview.txt")
+    want = thesis.mechanize(log, denoise=denoisers(log.rate_hz)["wavelet"])
+    assert got.x_m.iloc[-1] == pytest.approx(want.pos_m[-1, 0], abs=1e-5)
+    (tmp_path / "bad.toml").write_text(text.replace('imu_format = "gyroview"\n', "") + '[processing]\nmechanization = "thesis"\n')
+    (tmp_path / "s" / "imu.txt").write_text("")
+    r = CliRunner().invoke(app, ["process", "--config", str(tmp_path / "bad.toml"), "--out", str(tmp_path / "b")])
+    assert r.exit_code == 2

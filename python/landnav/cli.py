@@ -220,7 +220,7 @@ def process(
     """GNSS/INS processing: forward filter and RTS smoother. Writes forward.nav, smoothed.nav,
     imu_err.txt and std.txt (and their smoothed_ twins), updates.csv and summary.json; with
     --export the map formats, with --report the plots and report.html."""
-    from .integrate import process as run_filter
+    from .pipeline import filter_run, thesis_run
     from .results import read_results, write_solution
 
     try:
@@ -230,8 +230,21 @@ def process(
             out_dir = out or cfg.path("output")
             if out_dir is None:
                 raise InputError("no output folder: give --out or outputpath in the configuration", source=config)
-            p.update(task, advance=1, description="filtering and smoothing")
-            sol = run_filter(run.imu, run.gnss, cfg, run.odometer, week=run.week)
+            if cfg.get("processing", "mechanization") == "thesis":
+                p.update(task, description="thesis mechanization")
+                table = thesis_run(run, cfg)
+                Path(out_dir).mkdir(parents=True, exist_ok=True)
+                from .io.table import atomic_write_text
+                atomic_write_text(Path(out_dir) / "thesis.csv", table.to_csv(index=False, float_format="%.6f"))
+                p.update(task, completed=4)
+        if cfg.get("processing", "mechanization") == "thesis":
+            r = table.iloc[-1]
+            console.print(f"thesis mode ({cfg.get('processing', 'thesis_denoiser')}): {len(table)} samples, end at "
+                          f"x {r.x_m:.2f} m, y {r.y_m:.2f} m -> {out_dir}/thesis.csv")
+            return
+        with _progress() as p:
+            task = p.add_task("filtering and smoothing", total=3)
+            sol = filter_run(run, cfg)
             p.update(task, advance=1, description="writing")
             write_solution(sol, out_dir, {"configuration": str(config), "imu": run.imu.source, "gnss": run.gnss.source,
                                           "gps_week": run.week, "imu_records": len(run.imu), "gnss_fixes": len(run.gnss),

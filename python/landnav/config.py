@@ -60,7 +60,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
     "input": {
         "imu": Key(str, ""), "gnss": Key(str, ""), "odometer": Key(str, ""),
         "gps_week": Key(int, -1, -1, 10000, "GPS week of files that carry none (KF-GINS text); -1 = unknown"),
-        "imu_format": _c("auto", "kfgins", "csv", "parquet", "ubx"),
+        "imu_format": _c("auto", "kfgins", "csv", "parquet", "ubx", "gyroview"),
         "gnss_format": _c("auto", "kfgins", "csv", "parquet", "ubx", "nmea"),
         "imu_rate_hz": Key(float, 200.0, 1.0, 10000.0, "Hz"),
         "start_s": Key(float, 0.0, 0.0, 604800.0, "s of week; 0 = the start of the data"),
@@ -143,6 +143,12 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "min_fix_type": Key(int, 3, 1, 5, "NAV-PVT fixType"),
         "wheel_tick_m": Key(float, 0.0, 0.0, 10.0, "m per tick; 0: ticks unused"),
         "esf_raw_tick_s": Key(float, 0.0, 0.0, 1.0, "s per ESF-RAW time-tag tick; 0: ESF-RAW unused"),
+    },
+    # how a Gyroview log (the RGA300CA's roll/pitch outputs, yaw gyro, accelerometers) is run
+    "processing": {
+        "mechanization": _c("full", "thesis"),
+        "thesis_denoiser": _c("lowpass", "wavelet", "none"),
+        "thesis_gain_m_s2": Key(float, 9.8071, 9.0, 10.5, "m/s^2"),
     },
     "time": {"leap_seconds": Key(int, 18, 0, 100, "s, GPS - UTC (18 since 2017-01-01)")},
     "export": {

@@ -123,7 +123,8 @@ def mounting_yaw_from(sol: Solution, speed_min_m_s: float = 2.0) -> float:
 NHC_VERTICAL_STD_M_S = 1e3
 
 
-def process_log(log: GyroviewLog, gnss: GnssPositions, cfg: Config, setup: dict | None = None) -> tuple[Solution, dict]:
+def process_log(log: GyroviewLog, gnss: GnssPositions, cfg: Config, setup: dict | None = None,
+                week: int | None = None) -> tuple[Solution, dict]:
     """The log through the filter and smoother (see the module docstring). With
     ``inclinometer.estimate_mounting``, a first pass without the non-holonomic constraint
     finds the unit's mounting yaw, and the second pass uses it. Returns the solution and the
@@ -147,5 +148,5 @@ def process_log(log: GyroviewLog, gnss: GnssPositions, cfg: Config, setup: dict 
         setup |= _start_at_rest(log, imu, gnss, stationary_mask(imu, gnss, cfg), cfg)
     cfg = with_overrides(cfg, setup, "reduced-set setup")
     stationary = stationary_mask(imu, gnss, cfg)
-    sol = process(imu, gnss, cfg, inclinometer=inclinometer(log, stationary, cfg))
+    sol = process(imu, gnss, cfg, week=week, inclinometer=inclinometer(log, stationary, cfg))
     return sol, setup

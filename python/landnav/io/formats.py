@@ -1,4 +1,5 @@
-"""Which reader a run's files need: KF-GINS text, a mapped CSV/Parquet, a UBX log or NMEA,
+"""Which reader a run's files need: KF-GINS text, a mapped CSV/Parquet, a UBX log, a
+Gyroview log (the RGA300CA) or NMEA,
 from ``input.imu_format`` / ``input.gnss_format`` or, on "auto", from the file. A file whose
 layout is not recognised gets one loud message: what was expected, what its first lines hold,
 and the configuration keys that would map it."""
@@ -22,6 +23,7 @@ class RunInputs:
     odometer: object | None
     week: int | None
     notes: dict
+    gyroview: object | None = None      # the log itself when the IMU is a Gyroview log
 
 
 def _first_lines(path: Path, n: int = 3) -> str:
@@ -79,7 +81,13 @@ def read_run(cfg, imu_path: Path, gnss_path: Path, odometer_path: Path | None = 
         return ubx_cache[path]
 
     imu_fmt = _format(imu_path, v["input"]["imu_format"], bool(v["imu_columns"]["gyro"]))
-    if imu_fmt == "ubx":
+    gyroview = None
+    if imu_fmt == "gyroview":
+        from ..reduced import increments
+        from .gyroview import read_gyroview
+        gyroview = read_gyroview(imu_path)
+        imu, w = increments(gyroview), None
+    elif imu_fmt == "ubx":
         log = ubx(imu_path)
         if log.imu is None:
             raise InputError("no ESF-MEAS gyro/accelerometer samples in the UBX log", source=imu_path)
@@ -121,4 +129,4 @@ def read_run(cfg, imu_path: Path, gnss_path: Path, odometer_path: Path | None = 
     if len(known) > 1:
         raise InputError(f"the IMU and GNSS files are in different GPS weeks ({sorted(known)})", source=gnss_path)
     week = known.pop() if known else None
-    return RunInputs(imu, gnss, odo, week, notes)
+    return RunInputs(imu, gnss, odo, week, notes, gyroview)
