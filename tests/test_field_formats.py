@@ -290,3 +290,18 @@ def test_process_command_on_a_ubx_log_with_exports_and_report(tmp_path, drive):
     import json
     s = json.loads((tmp_path / "res" / "summary.json").read_text())
     assert s["gps_week"] == WEEK and s["reader_notes"]["ubx drive.ubx"]["nav_pvt"] == len(drive.gnss)
+
+
+def test_simulate_also_writes_receiver_logs(tmp_path):
+    from typer.testing import CliRunner
+    from landnav.cli import app
+    from landnav.io.dgps import read_nmea
+    from landnav.io.ubx import read_ubx
+    r = CliRunner().invoke(app, ["simulate", "--scenario", "straight", "--grade", "perfect", "--rate", "50",
+                                 "--out", str(tmp_path), "--also", "ubx,nmea"])
+    assert r.exit_code == 0, r.output
+    log = read_ubx(tmp_path / "drive.ubx")
+    g = read_nmea(tmp_path / "gnss.nmea")
+    assert len(log.gnss) == len(g) and log.imu is not None and len(log.imu) > 10_000
+    r = CliRunner().invoke(app, ["simulate", "--scenario", "straight", "--out", str(tmp_path / "x"), "--also", "rinex"])
+    assert r.exit_code == 2 and "ubx or nmea" in r.output

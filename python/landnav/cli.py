@@ -67,6 +67,7 @@ def simulate(
     duration: Annotated[Optional[float], typer.Option(help="length of the static scenario (s)")] = None,
     start: Annotated[str, typer.Option(help="start position lat,lon (deg),height (m)")] = "45,10,100",
     heading: Annotated[float, typer.Option(help="initial heading (deg from north)")] = 30.0,
+    also: Annotated[Optional[str], typer.Option(help="also write the drive as receiver logs: ubx (drive.ubx: NAV-PVT + ESF-MEAS), nmea (gnss.nmea)")] = None,
 ) -> None:
     """Simulate a drive: exact IMU increments with a grade's errors, GNSS fixes, and the truth."""
     from . import sim
@@ -82,6 +83,17 @@ def simulate(
                                progress=lambda k: p.advance(task, k))
             p.update(task, description="writing files")
             paths = sim.write(res, out)
+            for fmt in [f.strip() for f in (also or "").split(",") if f.strip()]:
+                if fmt == "ubx":
+                    from .io.ubx import write_ubx
+                    paths["ubx"] = out / "drive.ubx"
+                    write_ubx(paths["ubx"], res.gnss, res.info["week"], res.imu)
+                elif fmt == "nmea":
+                    from .io.dgps import write_nmea
+                    paths["nmea"] = out / "gnss.nmea"
+                    write_nmea(paths["nmea"], res.gnss, res.info["week"])
+                else:
+                    raise InputError(f"--also {fmt!r}: ubx or nmea")
     except (ValueError, InputError) as e:
         _fail(e)
     info = res.info
