@@ -135,8 +135,9 @@ pub fn noise_density(noise: &ImuNoise) -> ErrVec {
 pub const DENSE: usize = BG_ID;
 
 /// Transition matrix and process noise over `dt`: `Phi = I + F dt + (F dt)^2 / 2` (the square
-/// by 3x3 blocks, F being block sparse) and `Q = Qc dt + (F Qc + Qc F^T) dt^2 / 2`, the
-/// second-order expansion of the integral of `Phi(s) Qc Phi(s)^T` (Qc diagonal: O(n^2)).
+/// by 3x3 blocks, F being block sparse) and `Q = Qc dt + (F Qc + Qc F^T) dt^2 / 2 +
+/// F Qc F^T dt^3 / 3`, the expansion of the integral of `Phi(s) Qc Phi(s)^T` to third order
+/// (Qc diagonal; the last term by blocks).
 pub fn discretise(f: &Cov, qc: &ErrVec, dt: f64) -> (Cov, Cov) {
     let fdt = f * dt;
     let mut sq = Cov::zeros();
@@ -164,6 +165,27 @@ pub fn discretise(f: &Cov, qc: &ErrVec, dt: f64) -> (Cov, Cov) {
             q[(i, j)] += 0.5 * dt * (fdt[(i, j)] * qc[j] + qc[i] * fdt[(j, i)]);
         }
     }
+    // the third-order term F Qc F^T dt^3 / 3 (by blocks): without it Q is indefinite when an
+    // attitude noise is large against the velocity noise (g^2 q_phi dt^2 / 4 > q_v, e.g. the
+    // unsensed tilt rate of a reduced sensor set), and the covariance loses definiteness
+    for bk in (0..N).step_by(3) {
+        let qk = Matrix3::from_diagonal(&Vector3::new(qc[bk], qc[bk + 1], qc[bk + 2]));
+        for bi in (0..N).step_by(3) {
+            if !nonzero(&fdt, bi, bk) {
+                continue;
+            }
+            let a = fdt.fixed_view::<3, 3>(bi, bk) * qk;
+            for bj in (0..N).step_by(3) {
+                if nonzero(&fdt, bj, bk) {
+                    let prod = a * fdt.fixed_view::<3, 3>(bj, bk).transpose() * (dt / 3.0);
+                    let mut dst = q.fixed_view_mut::<3, 3>(bi, bj);
+                    dst += prod;
+                }
+            }
+        }
+    }
+    // the (i, j) and (j, i) blocks were summed in different orders: make Q exactly symmetric
+    let q = 0.5 * (q + q.transpose());
     (phi, q)
 }
 
@@ -246,6 +268,43 @@ mod tests {
         let _ = q;
         let ratio = diff(0.1) / diff(0.05);
         assert!((6.0..10.0).contains(&ratio), "{ratio}");
+    }
+
+    #[test]
+    fn process_noise_stays_positive_semidefinite_with_a_large_tilt_noise() {
+        // a reduced sensor set: 1 deg/sqrt(s) of unsensed tilt noise against a VRW of
+        // 0.04 m/s/sqrt(h); at rest, f_b = -g. The second-order Q alone is indefinite here.
+        let noise = ImuNoise {
+            arw: 2.25 / 60.0 * 0.017453,
+            vrw: 0.04 / 60.0,
+            gb_std: 1e-4,
+            ab_std: 0.03,
+            gs_std: 1e-3,
+            as_std: 1e-3,
+            corr_time_s: 3600.0,
+            tilt_arw: 0.017453,
+        };
+        let d = Dynamics {
+            c_bn: Matrix3::identity(),
+            f_b: Vector3::new(0.0, 0.0, -9.8),
+            omega_ib_b: Vector3::zeros(),
+            v_n: Vector3::zeros(),
+            lat_rad: 0.5,
+            rm_h: 6.4e6,
+            rn_h: 6.4e6,
+            gravity: 9.8,
+            omega_ie_n: Vector3::new(7.29e-5 * 0.877, 0.0, -7.29e-5 * 0.479),
+            omega_en_n: Vector3::zeros(),
+        };
+        let f = system_matrix(&d, &noise);
+        let qc = noise_density(&noise);
+        let (_phi, q) = discretise(&f, &qc, 0.2);
+        let eig = q.symmetric_eigen().eigenvalues;
+        let (lo, hi) = (eig.min(), eig.max());
+        assert!(lo > -1e-12 * hi, "min eigenvalue {lo} of Q (max {hi})");
+        // and the velocity-attitude block the third-order term repairs is positive definite
+        let vphi = q.fixed_view::<6, 6>(V_ID, V_ID).into_owned();
+        assert!(vphi.cholesky().is_some());
     }
 
     #[test]
