@@ -84,7 +84,6 @@ def test_thesis_pipeline_one_hour_132hz(benchmark):
 @pytest.fixture(scope="module")
 def hour_results(hour_drive, tmp_path_factory):
     """The hour-long drive processed and written as a results folder (18 000 epochs at 5 Hz)."""
-    from landnav.config import with_overrides
     from landnav.integrate import process
     from landnav.results import read_results, write_solution
     from landnav.study import config_for_grade

@@ -1,6 +1,5 @@
 """Batches of drives on a local Dask cluster (two worker processes on loopback)."""
 
-import json
 import os
 import signal
 import subprocess
@@ -8,7 +7,6 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 import pytest
 

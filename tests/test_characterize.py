@@ -1,7 +1,5 @@
 """Sensor characterisation: Allan deviation, fitted noise terms, calibration, tuning."""
 
-import math
-import warnings
 
 import numpy as np
 import pytest

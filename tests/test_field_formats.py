@@ -1,8 +1,6 @@
 """Receiver logs and mapped tables in: a UBX log written by pyubx2's generator, an NMEA file and
 a CSV from a rotated sensor process to the native formats' trajectory; bad input is named."""
 
-import warnings
-
 import numpy as np
 import pytest
 

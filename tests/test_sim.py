@@ -9,7 +9,7 @@ from landnav import sim
 from landnav.sim import earth
 from landnav.sim.motion import Profile, accelerate, cruise, decelerate, hill, stand, turn
 from landnav.sim.sensors import GRADES, Grade, apply_errors
-from landnav.units import DEG, DEG_PER_H, DEG_PER_SQRT_H, G0_M_S2, M_S_PER_SQRT_H, MG
+from landnav.units import DEG, DEG_PER_H, DEG_PER_SQRT_H, G0_M_S2, M_S_PER_SQRT_H
 
 
 def test_profile_closed_forms():

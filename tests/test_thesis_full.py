@@ -108,7 +108,6 @@ def test_delay_leaves_a_rest_to_rest_distance_a_gain_scales_it():
 
 
 def test_inclinometer_waits_for_the_unit_to_settle():
-    from landnav import sim
     from landnav.reduced import inclinometer
     _s, log = _survey(1)
     still = np.zeros(len(log), dtype=bool)
@@ -180,7 +179,7 @@ def test_landnav_process_runs_a_gyroview_log_both_ways(tmp_path):
     and, with processing.mechanization = "thesis", the study's pipeline."""
     import pandas as pd
     from typer.testing import CliRunner
-    from landnav import sim, thesis
+    from landnav import thesis
     from landnav.cli import app
     from landnav.io.gyroview import read_gyroview
     from landnav.thesis_experiments import denoisers

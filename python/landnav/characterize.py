@@ -27,7 +27,7 @@ from . import _core
 from .errors import InputError, warn_counted
 from .preprocess import detect_stationary, runs_of
 from .types import ImuIncrements
-from .units import DEG, DEG_PER_H, DEG_PER_SQRT_H, G0_M_S2, M_S_PER_SQRT_H, MG, MGAL, PPM
+from .units import DEG, DEG_PER_H, DEG_PER_SQRT_H, M_S_PER_SQRT_H, MG, MGAL
 
 AXES = ("gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z")
 

@@ -25,8 +25,10 @@ def _local_en(tr) -> tuple[np.ndarray, np.ndarray]:
     return e, n
 
 
-def make_figures(res: Results, out: str | Path, truth_path: str | Path | None = None) -> dict[str, Path]:
-    """track.png, imu_errors.png, innovations.png; with a truth errors.png and outage_growth.png."""
+def make_figures(res: Results, out: str | Path, truth_path: str | Path | None = None, *, truth=None,
+                 errors: dict | None = None, outage_tab: pd.DataFrame | None = None) -> dict[str, Path]:
+    """track.png, imu_errors.png, innovations.png; with a truth (a nav file, or the trajectory
+    with its errors and outage table already computed) errors.png and outage_growth.png."""
     from .plotting import plot_outage_growth
     from .plotting_run import plot_error_grid, plot_imu_errors, plot_innovations, plot_track
     out = Path(out)
@@ -42,14 +44,15 @@ def make_figures(res: Results, out: str | Path, truth_path: str | Path | None = 
     figs["imu_errors"] = plot_imu_errors(res.forward_imu_errors.time_s, res.forward_imu_errors, res.forward_std,
                                          out / "imu_errors.png")
     figs["innovations"] = plot_innovations(res.updates, rs.gates(res), float(tr.time_s[0]), out / "innovations.png")
-    if truth_path is not None:
+    if truth is None and truth_path is not None:
         from .io import read_nav
         truth = read_nav(truth_path)
-        errs = rs.errors_against(res, truth)
+    if truth is not None:
+        errs = errors if errors is not None else rs.errors_against(res, truth)
         figs["errors"] = plot_error_grid(errs, {"forward": res.forward_std, "smoothed": res.smoothed_std}, outages,
                                          out / "errors.png")
         if outages:
-            table = rs.outage_table(res, outages, truth)
+            table = outage_tab if outage_tab is not None else rs.outage_table(res, outages, truth)
             figs["outage_growth"] = plot_outage_growth(table.attrs["curve"], out / "outage_growth.png")
     return figs
 
@@ -73,9 +76,15 @@ dl{display:grid;grid-template-columns:max-content auto;gap:.2em 1em}dt{font-weig
 def write_report(res: Results, path: str | Path, truth_path: str | Path | None = None) -> Path:
     """report.html beside its figures (which it also embeds, so the file stands alone)."""
     path = Path(path)
-    figs = make_figures(res, path.parent, truth_path)
+    outages = rs.gnss_outages(res)
+    truth = errors = None
+    if truth_path is not None:
+        from .io import read_nav
+        truth = read_nav(truth_path)
+        errors = rs.errors_against(res, truth)
+    outage_tab = rs.outage_table(res, outages, truth) if outages else None
+    figs = make_figures(res, path.parent, truth=truth, errors=errors, outage_tab=outage_tab)
     s = res.summary
-    tr = res.smoothed
     week = res.week
     span = f"{s['start_s']:.3f} - {s['end_s']:.3f} s of week ({s['span_s']:.1f} s)"
     if week is not None:
@@ -90,21 +99,16 @@ def write_report(res: Results, path: str | Path, truth_path: str | Path | None =
         "solution kinds": ", ".join(f"{k} {100 * v:.1f} %" for k, v in kinds.items()),
         "standstill": f"{100 * s.get('stationary_fraction', 0):.1f} % of the IMU records",
     }
-    outages = rs.gnss_outages(res)
-    truth = None
-    if truth_path is not None:
-        from .io import read_nav
-        truth = read_nav(truth_path)
     parts = [f"<h1>landnav report: {html.escape(res.folder.name)}</h1>", "<h2>Run</h2><dl>"]
     parts += [f"<dt>{html.escape(k)}</dt><dd>{html.escape(str(v))}</dd>" for k, v in run.items()]
     parts.append("</dl><h2>Accuracy</h2><h3>Standard deviations (the filter's own figure)</h3>")
     parts.append(_table(rs.std_stats(res)))
     if truth is not None:
         parts.append(f"<h3>Errors against the truth ({html.escape(str(truth_path))})</h3>")
-        parts.append(_table(rs.error_stats(rs.errors_against(res, truth))))
+        parts.append(_table(rs.error_stats(errors)))
     parts.append("<h2>Updates</h2>" + _table(rs.update_stats(res)))
     parts.append("<h2>GNSS outages</h2>")
-    parts.append(_table(rs.outage_table(res, outages, truth)) if outages else "<p>None: every gap between accepted "
+    parts.append(_table(outage_tab) if outage_tab is not None else "<p>None: every gap between accepted "
                  "fixes is under three fix intervals.</p>")
     parts.append("<h2>Figures</h2>")
     captions = {"track": "Track in local east/north, coloured by horizontal std; GNSS outages ringed in red",
