@@ -270,6 +270,22 @@ mod tests {
         assert!((6.0..10.0).contains(&ratio), "{ratio}");
     }
 
+    /// A level body at rest at 28.6 deg latitude, sensing `f_b` and the Earth rate `omega_ie_n`.
+    fn level_at_rest(f_b: Vector3<f64>, omega_ie_n: Vector3<f64>) -> Dynamics {
+        Dynamics {
+            c_bn: Matrix3::identity(),
+            f_b,
+            omega_ib_b: Vector3::zeros(),
+            v_n: Vector3::zeros(),
+            lat_rad: 0.5,
+            rm_h: 6.4e6,
+            rn_h: 6.4e6,
+            gravity: 9.8,
+            omega_ie_n,
+            omega_en_n: Vector3::zeros(),
+        }
+    }
+
     #[test]
     fn process_noise_stays_positive_semidefinite_with_a_large_tilt_noise() {
         // a reduced sensor set: 1 deg/sqrt(s) of unsensed tilt noise against a VRW of
@@ -284,18 +300,10 @@ mod tests {
             corr_time_s: 3600.0,
             tilt_arw: 0.017453,
         };
-        let d = Dynamics {
-            c_bn: Matrix3::identity(),
-            f_b: Vector3::new(0.0, 0.0, -9.8),
-            omega_ib_b: Vector3::zeros(),
-            v_n: Vector3::zeros(),
-            lat_rad: 0.5,
-            rm_h: 6.4e6,
-            rn_h: 6.4e6,
-            gravity: 9.8,
-            omega_ie_n: Vector3::new(7.29e-5 * 0.877, 0.0, -7.29e-5 * 0.479),
-            omega_en_n: Vector3::zeros(),
-        };
+        let d = level_at_rest(
+            Vector3::new(0.0, 0.0, -9.8),
+            Vector3::new(7.29e-5 * 0.877, 0.0, -7.29e-5 * 0.479),
+        );
         let f = system_matrix(&d, &noise);
         let qc = noise_density(&noise);
         let (_phi, q) = discretise(&f, &qc, 0.2);
@@ -319,18 +327,7 @@ mod tests {
             corr_time_s: 100.0,
             tilt_arw: 0.0,
         };
-        let d = Dynamics {
-            c_bn: Matrix3::identity(),
-            f_b: Vector3::zeros(),
-            omega_ib_b: Vector3::zeros(),
-            v_n: Vector3::zeros(),
-            lat_rad: 0.5,
-            rm_h: 6.4e6,
-            rn_h: 6.4e6,
-            gravity: 9.8,
-            omega_ie_n: Vector3::zeros(),
-            omega_en_n: Vector3::zeros(),
-        };
+        let d = level_at_rest(Vector3::zeros(), Vector3::zeros());
         let f = system_matrix(&d, &noise);
         let (phi, q) = discretise(&f, &noise_density(&noise), 0.1);
         let mut p = Cov::zeros();
