@@ -107,7 +107,8 @@ def _check_inputs(imu: ImuIncrements, gnss: GnssPositions, cfg: Config) -> None:
                          f"(imudatarate / input.imu_rate_hz): more than 1 % apart", source=imu.source)
 
 
-def _slice_time(imu: ImuIncrements, cfg: Config) -> ImuIncrements:
+def _slice_time(imu: ImuIncrements, cfg: Config) -> tuple[ImuIncrements, np.ndarray | None]:
+    """The records between input.start_s and input.end_s, and which were kept (None: all)."""
     start, end = cfg.get("input", "start_s"), cfg.get("input", "end_s")
     keep = np.ones(len(imu), dtype=bool)
     if start > 0:
@@ -117,9 +118,9 @@ def _slice_time(imu: ImuIncrements, cfg: Config) -> ImuIncrements:
     if not keep.any():
         raise InputError(f"no IMU records between start {start} s and end {end} s", source=imu.source)
     if keep.all():
-        return imu
+        return imu, None
     return ImuIncrements(imu.time_s[keep], imu.dtheta_b[keep], imu.dv_b[keep], imu.source,
-                         imu.lines[keep] if imu.lines is not None else None, imu.nominal_dt_s)
+                         imu.lines[keep] if imu.lines is not None else None, imu.nominal_dt_s), keep
 
 
 def initial_state(imu: ImuIncrements, gnss: GnssPositions, cfg: Config, stationary: np.ndarray) -> tuple[NavState, np.ndarray]:
@@ -160,13 +161,18 @@ def stationary_mask(imu: ImuIncrements, gnss: GnssPositions | None, cfg: Config)
 
 
 def process(imu: ImuIncrements, gnss: GnssPositions, cfg: Config, odometer: Odometer | None = None,
-            week: int | None = None, inclinometer: Inclinometer | None = None) -> Solution:
+            week: int | None = None, inclinometer: Inclinometer | None = None,
+            stationary: np.ndarray | None = None) -> Solution:
     """Forward filter and RTS smoother over the data (see the README, "GNSS/INS processing").
     With ``inclinometer``, its roll and pitch are measurements too, and the unsensed tilt rate
-    noise of the ``inclinometer`` section is added (a unit without roll and pitch gyros)."""
-    imu = _slice_time(imu, cfg)
+    noise of the ``inclinometer`` section is added (a unit without roll and pitch gyros).
+    ``stationary``: the standstill mask of ``imu`` (before slicing) when the caller has it."""
+    imu, kept = _slice_time(imu, cfg)
     _check_inputs(imu, gnss, cfg)
-    stationary = stationary_mask(imu, gnss, cfg)
+    if stationary is None:
+        stationary = stationary_mask(imu, gnss, cfg)
+    elif kept is not None:
+        stationary = stationary[kept]
     init, std0 = initial_state(imu, gnss, cfg, stationary)
     k = int(np.searchsorted(imu.time_s, init.time_s - 1e-6))
     if k >= len(imu) - 1:

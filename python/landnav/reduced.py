@@ -137,6 +137,7 @@ def process_log(log: GyroviewLog, gnss: GnssPositions, cfg: Config, setup: dict 
     if cfg.values["nhc"].get("vertical_std_m_s") is None:
         fixed["nhc"] = {"vertical_std_m_s": NHC_VERTICAL_STD_M_S}
     cfg = with_overrides(cfg, fixed, "reduced-set constraints")
+    stationary = stationary_mask(imu, gnss, cfg)   # no setup key changes the standstill detector
     if setup is None:
         setup = {}
         if cfg.get("inclinometer", "estimate_mounting") and cfg.get("nhc", "enabled"):
@@ -145,8 +146,7 @@ def process_log(log: GyroviewLog, gnss: GnssPositions, cfg: Config, setup: dict 
             roll, pitch, _ = cfg.get("vehicle", "mounting_rpy_deg")
             setup["vehicle"] = {"mounting_rpy_deg": [roll, pitch, mounting_yaw_from(first)]}
             cfg = with_overrides(cfg, setup, "estimated mounting")
-        setup |= _start_at_rest(log, imu, gnss, stationary_mask(imu, gnss, cfg), cfg)
+        setup |= _start_at_rest(log, imu, gnss, stationary, cfg)
     cfg = with_overrides(cfg, setup, "reduced-set setup")
-    stationary = stationary_mask(imu, gnss, cfg)
-    sol = process(imu, gnss, cfg, week=week, inclinometer=inclinometer(log, stationary, cfg))
+    sol = process(imu, gnss, cfg, week=week, inclinometer=inclinometer(log, stationary, cfg), stationary=stationary)
     return sol, setup
