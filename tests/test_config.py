@@ -167,3 +167,13 @@ def test_outage_command_end_to_end(kfgins_dir, tmp_path):
     assert r.exit_code == 0, r.output
     r = runner.invoke(app, ["outage", "--config", str(kfgins_dir / "kf-gins.yaml"), "--out", str(out)])
     assert r.exit_code != 0 and "give --outages, or --every with --length" in " ".join(r.output.split())
+
+
+def test_every_section_round_trips_through_toml(tmp_path):
+    from landnav import sim
+    from landnav.config import SCHEMA, load, toml_section
+    from landnav.study import config_for_grade
+    cfg = config_for_grade(sim.GRADES["mems-automotive"])
+    (tmp_path / "all.toml").write_text("".join(toml_section(cfg, s) for s in SCHEMA))
+    again = load(tmp_path / "all.toml")
+    assert again.values == cfg.values

@@ -23,20 +23,11 @@ def drive():
 
 
 def _cfg(tmp_path, text: str = "", rate: float = 100.0):
-    g = sim.GRADES["mems-automotive"]
-    base = config_for_grade(g).values
-    n = base["imu_noise"]
+    from landnav.config import toml_section
     p = tmp_path / "run.toml"
     p.write_text(f"""[input]
 imu_rate_hz = {rate}
-[imu_noise]
-arw_deg_sqrt_h = {n['arw_deg_sqrt_h']}
-vrw_m_s_sqrt_h = {n['vrw_m_s_sqrt_h']}
-gyro_bias_std_deg_h = {n['gyro_bias_std_deg_h']}
-accel_bias_std_mgal = {n['accel_bias_std_mgal']}
-gyro_scale_std_ppm = {n['gyro_scale_std_ppm']}
-accel_scale_std_ppm = {n['accel_scale_std_ppm']}
-[gnss]
+""" + toml_section(config_for_grade(sim.GRADES["mems-automotive"]), "imu_noise") + """[gnss]
 lever_arm_frd_m = [0.0, 0.0, -1.0]
 """ + text)
     return load(p)

@@ -185,19 +185,12 @@ def test_landnav_process_runs_a_gyroview_log_both_ways(tmp_path):
     from landnav.thesis_experiments import denoisers
     r = CliRunner().invoke(app, ["thesis", "simulate", str(tmp_path / "s"), "--experiment", "survey", "--seed", "2"])
     assert r.exit_code == 0, r.output
-    n = _cfg().values["imu_noise"]
-    text = f"""[input]
+    from landnav.config import toml_section
+    text = """[input]
 imu = "s/gyroview.txt"
 gnss = "s/dgps.txt"
 imu_format = "gyroview"
-[imu_noise]
-arw_deg_sqrt_h = {n['arw_deg_sqrt_h']}
-vrw_m_s_sqrt_h = {n['vrw_m_s_sqrt_h']}
-gyro_bias_std_deg_h = {n['gyro_bias_std_deg_h']}
-accel_bias_std_mgal = {n['accel_bias_std_mgal']}
-gyro_scale_std_ppm = {n['gyro_scale_std_ppm']}
-accel_scale_std_ppm = {n['accel_scale_std_ppm']}
-[gnss]
+""" + toml_section(_cfg(), "imu_noise") + """[gnss]
 lever_arm_frd_m = [0.3, 0.0, -0.3]
 """
     (tmp_path / "full.toml").write_text(text)

@@ -429,6 +429,21 @@ def with_overrides(cfg: Config, overrides: dict, where: str) -> Config:
     return out
 
 
+def toml_section(cfg: Config, section: str) -> str:
+    """One section of ``cfg`` as TOML text (keys without a value left out), e.g. to write a
+    configuration file from a checked one."""
+    def value(v):
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, str):
+            return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+        if isinstance(v, list):
+            return "[" + ", ".join(value(x) for x in v) + "]"
+        return repr(v)
+    lines = [f"[{section}]"] + [f"{k} = {value(v)}" for k, v in cfg.values[section].items() if v is not None]
+    return "\n".join(lines) + "\n"
+
+
 def defaults(**sections) -> Config:
     """A configuration from the schema defaults and keyword sections (for the API and tests),
     e.g. ``defaults(imu_noise={...}, init={...})``."""
