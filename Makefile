@@ -4,7 +4,7 @@ help: ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN{FS=":.*## "}{printf "  %-12s %s\n", $$1, $$2}'
 
 install: ## build the Rust core and install landnav with its test extras (editable)
-	pip install maturin && pip install --no-build-isolation -e ".[test]"
+	pip install maturin wheel && pip install --no-build-isolation -e ".[test]"
 
 test: ## all tests: Rust core, then Python
 	cargo test --locked --release -p landnav-core

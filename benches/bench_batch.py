@@ -10,7 +10,7 @@ import time
 from pathlib import Path
 
 from landnav import sim
-from landnav.batch import dask_client, read_manifest, run_batch
+from landnav.fleet.batch import dask_client, read_manifest, run_batch
 from landnav.demo import demo_config_text
 from landnav.sim.scenarios import _CITY_TURNS, _city_block
 from landnav.sim.motion import stand

@@ -45,7 +45,7 @@ def hour_drive():
 def test_gnss_ins_forward_and_smoother_one_hour(benchmark, hour_drive):
     """Forward EKF + RTS over 1 h of 200 Hz IMU with 1 Hz GNSS, through the Python API."""
     from landnav.config import defaults
-    from landnav.integrate import process
+    from landnav.processing.integrate import process
     g = sim.GRADES["mems-automotive"]
     cfg = defaults(imu_noise=dict(arw_deg_sqrt_h=g.arw_dpsh, vrw_m_s_sqrt_h=g.vrw_mpsph, gyro_bias_std_deg_h=g.gyro_bias_dph,
                                   accel_bias_std_mgal=g.accel_bias_mg * 980.665, gyro_scale_std_ppm=g.gyro_scale_ppm,
@@ -66,9 +66,9 @@ def test_allan_deviation_six_hours_six_axes(benchmark):
 
 def test_thesis_pipeline_one_hour_132hz(benchmark):
     """Bias removal, low-pass, db4 wavelet and thesis mechanization over 1 h at 132 Hz (475 200 samples)."""
-    from landnav import thesis
+    from landnav.thesis import mechanization as thesis
     from landnav.io.gyroview import GyroviewLog
-    from landnav.preprocess import lowpass_butter, wavelet_denoise
+    from landnav.processing.preprocess import lowpass_butter, wavelet_denoise
     n = 475_200
     rng = np.random.default_rng(1)
     t = np.arange(n) / 132.0
@@ -84,9 +84,9 @@ def test_thesis_pipeline_one_hour_132hz(benchmark):
 @pytest.fixture(scope="module")
 def hour_results(hour_drive, tmp_path_factory):
     """The hour-long drive processed and written as a results folder (18 000 epochs at 5 Hz)."""
-    from landnav.integrate import process
-    from landnav.results import read_results, write_solution
-    from landnav.study import config_for_grade
+    from landnav.processing.integrate import process
+    from landnav.output.results import read_results, write_solution
+    from landnav.fleet.study import config_for_grade
     out = tmp_path_factory.mktemp("hour")
     sim.write(hour_drive, out / "data")
     cfg = config_for_grade(sim.GRADES["mems-automotive"])
@@ -97,7 +97,7 @@ def hour_results(hour_drive, tmp_path_factory):
 
 def test_export_all_formats_one_hour(benchmark, hour_results, tmp_path_factory):
     """GeoJSON, KML, GPX, Parquet and CSV of the smoothed hour."""
-    from landnav.export import FORMATS, export
+    from landnav.output.export import FORMATS, export
     res, _ = hour_results
     out = tmp_path_factory.mktemp("exp")
     paths = benchmark.pedantic(export, args=(res, out, FORMATS), rounds=3, iterations=1)
@@ -106,7 +106,7 @@ def test_export_all_formats_one_hour(benchmark, hour_results, tmp_path_factory):
 
 def test_plots_and_report_one_hour(benchmark, hour_results, tmp_path_factory):
     """Every figure (with the truth) and report.html of the hour."""
-    from landnav.report import write_report
+    from landnav.output.report import write_report
     res, folder = hour_results
     out = tmp_path_factory.mktemp("rep")
     p = benchmark.pedantic(write_report, args=(res, out / "report.html"), kwargs={"truth_path": folder / "data" / "truth.nav"},

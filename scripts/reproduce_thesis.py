@@ -7,11 +7,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from landnav import sim, study, thesis_experiments as te
+from landnav import sim
+from landnav.fleet import study as study
+from landnav.thesis import experiments as te
 from landnav.cli import THESIS_MOUNTING_DEG, THESIS_SURVEY_KW
 from landnav.config import with_overrides
 from landnav.io.gyroview import GyroviewLog
-from landnav.plotting_thesis import plot_static_drift, plot_straight, plot_turntable
+from landnav.plotting.thesis import plot_static_drift, plot_straight, plot_turntable
 from landnav.sim.gyroview import gyroview_log
 from landnav.sim.motion import stand, turn
 

@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 
 from landnav import InputError, sim
-from landnav.batch import dask_client, read_manifest, run_batch, run_drive
+from landnav.fleet.batch import dask_client, read_manifest, run_batch, run_drive
 from landnav.demo import demo_config_text
 
 N_DRIVES = 8
@@ -100,7 +100,7 @@ def test_manifest_errors(fleet, tmp_path):
     csvm = tmp_path / "m.csv"
     csvm.write_text("name,imu,gnss,config,nhc.std_ms\n"
                     f"d,{fleet}/drive0/imu.txt,{fleet}/drive0/gnss.txt,{fleet}/config.toml,0.05\n")
-    from landnav.batch import check_overrides
+    from landnav.fleet.batch import check_overrides
     with pytest.raises(InputError, match="unknown key nhc.std_ms; did you mean 'std_m_s'"):
         check_overrides(read_manifest(csvm), str(csvm))
 
@@ -114,7 +114,7 @@ def test_unreachable_scheduler_fails_fast():
 
 
 def test_study_is_reproducible_from_its_seeds(client, tmp_path):
-    from landnav.study import run_study
+    from landnav.fleet.study import run_study
     a = run_study(["tactical"], [10.0], 2, "city", tmp_path / "a", client)
     b = run_study(["tactical"], [10.0], 2, "city", tmp_path / "b", None)
     pd.testing.assert_frame_equal(a, b)

@@ -8,7 +8,7 @@ from landnav import DataWarning, InputError, sim
 from landnav import characterize as ch
 from landnav.config import defaults
 from landnav.evaluate import compare
-from landnav.integrate import process
+from landnav.processing.integrate import process
 from landnav.io import write_imu
 from landnav.sim.motion import stand, turn
 from landnav.units import DEG, MG, MGAL

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from landnav import sim
-from landnav.export import FORMATS, export
-from landnav.integrate import process
-from landnav.results import read_results, write_solution
-from landnav.study import config_for_grade
+from landnav.output.export import FORMATS, export
+from landnav.processing.integrate import process
+from landnav.output.results import read_results, write_solution
+from landnav.fleet.study import config_for_grade
 from landnav.config import with_overrides
 from landnav.units import DEG
 
@@ -93,7 +93,7 @@ def test_every_export_reads_back_with_independent_readers(results):
 
 def test_outage_epochs_are_marked(results):
     res, out = results
-    from landnav.run_summary import gnss_outages
+    from landnav.output.summary import gnss_outages
     gaps = gnss_outages(res)
     t0 = res.forward.time_s[0]
     assert any(abs(a - (345600.0 + 100.0)) < 2.0 and b - a > 25 for a, b in gaps), (gaps, t0)
@@ -132,7 +132,7 @@ def test_report_renders_in_headless_chromium(results, tmp_path):
         if os.environ.get("LANDNAV_REQUIRE_BROWSER"):
             pytest.fail("chromium and chromedriver are required here (apt-get install chromium chromium-driver)")
         pytest.skip("no chromium/chromedriver (apt-get install chromium chromium-driver)")
-    from landnav.report import write_report
+    from landnav.output.report import write_report
     res, out = results
     html_path = write_report(res, tmp_path / "report.html", truth_path=out / "data" / "truth.nav")
     # self-contained: no external references at all

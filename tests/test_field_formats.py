@@ -7,11 +7,11 @@ import pytest
 from landnav import sim
 from landnav.config import load
 from landnav.errors import DataWarning, InputError
-from landnav.integrate import process
+from landnav.processing.integrate import process
 from landnav.io import write_gnss, write_imu
 from landnav.io.columns import axes_matrix, read_gnss_columns, read_imu_columns
 from landnav.io.formats import read_run
-from landnav.study import config_for_grade
+from landnav.fleet.study import config_for_grade
 from landnav.units import DEG, G0_M_S2
 
 WEEK = 2345
@@ -244,7 +244,7 @@ def test_readme_example_configuration_is_valid(tmp_path):
 
 def test_parquet_imu_and_ubx_speeds(tmp_path, drive):
     import pandas as pd
-    from landnav.integrate import Odometer
+    from landnav.types import Odometer
     from landnav.io.ubx import read_ubx, write_ubx
     _rotated_csv(tmp_path, drive)
     df = pd.read_csv(tmp_path / "imu.csv", dtype={"t_unix": str})

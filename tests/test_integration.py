@@ -9,9 +9,9 @@ from scipy.stats import chi2
 from landnav import InputError, sim
 from landnav.config import with_overrides
 from landnav.evaluate import compare, interpolate
-from landnav.integrate import process
-from landnav.outage import study, windows_every
-from landnav.study import LEVER_M, config_for_grade
+from landnav.processing.integrate import process
+from landnav.fleet.outage import study, windows_every
+from landnav.fleet.study import LEVER_M, config_for_grade
 from landnav.sim.sensors import GRADES
 
 LEVER = list(LEVER_M)
@@ -122,7 +122,7 @@ def test_configured_initialisation_runs_as_kf_gins_does():
 
 
 def test_odometer_updates_are_used():
-    from landnav.integrate import Odometer
+    from landnav.types import Odometer
     s = sim.simulate("city", GRADES["mems-automotive"], 1, lever_arm_b_m=LEVER)
     speed = np.linalg.norm(s.truth.v_n, axis=1)[::20] * (1 + 0.01)   # 10 Hz, 1 % scale factor
     odo = Odometer(s.truth.time_s[::20], speed)

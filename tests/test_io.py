@@ -166,7 +166,7 @@ def test_nav_file_with_two_weeks_and_gnss_with_zero_std(tmp_path):
 
 
 def test_odometer_file(tmp_path):
-    from landnav.results import read_odometer
+    from landnav.io.odometer import read_odometer
     p = _write(tmp_path, ["# sow speed", "100.0 1.5", "100.1 1.6"], "odo.txt")
     o = read_odometer(p)
     assert list(o.speed_m_s) == [1.5, 1.6]

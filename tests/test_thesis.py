@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 from landnav import DataWarning, InputError
-from landnav import thesis
+from landnav.thesis import mechanization as thesis
 from landnav.io.dgps import gps_seconds_of_week, read_nmea, read_trimble_csv
 from landnav.io.gyroview import GyroviewLog, read_gyroview, read_gyroview_blocks, write_gyroview
-from landnav.preprocess import lowpass_butter, lowpass_fir, remove_bias, wavelet_denoise
+from landnav.processing.preprocess import lowpass_butter, lowpass_fir, remove_bias, wavelet_denoise
 from landnav.units import DEG, G0_M_S2
 
 
@@ -183,7 +183,7 @@ def _turntable_log(scale=0.02, bias_deg_s=0.05):
 
 
 def test_turntable_recovers_scale_factor_and_bias(tmp_path):
-    from landnav import thesis_experiments as te
+    from landnav.thesis import experiments as te
     table, fit = te.turntable(_turntable_log(), [15, 30, 45, 60, 75, 90])
     assert fit["scale_factor"] == pytest.approx(0.02, rel=0.10)
     assert fit["bias_deg_s"] == pytest.approx(0.05, rel=0.10)
@@ -208,7 +208,8 @@ def test_simulated_inclinometer_sees_acceleration():
 
 
 def test_static_drift_table(tmp_path):
-    from landnav import sim, thesis_experiments as te
+    from landnav import sim
+    from landnav.thesis import experiments as te
     from landnav.sim.gyroview import gyroview_log
     log = gyroview_log(sim.simulate("static", "rga300ca", 1, rate_hz=132.0, duration_s=110.0))
     t = te.static_drift(log)
@@ -220,7 +221,8 @@ def test_static_drift_table(tmp_path):
 
 def test_straight_run_experiment(tmp_path):
     """Simulated second survey: ten rest-to-rest runs, DGPS at 1 Hz; thesis-mode errors per run."""
-    from landnav import sim, thesis_experiments as te
+    from landnav import sim
+    from landnav.thesis import experiments as te
     from landnav.io import write_gnss
     from landnav.sim.gyroview import gyroview_log
     s = sim.simulate("straight", "rga300ca", 1, rate_hz=132.0, gnss_std_ned_m=(0.3, 0.3, 0.5), lever_arm_b_m=(0, 0, -0.9))

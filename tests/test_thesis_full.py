@@ -20,7 +20,8 @@ def _survey(seed):
 
 
 def _cfg():
-    from landnav import sim, study
+    from landnav import sim
+    from landnav.fleet import study as study
     from landnav.config import with_overrides
     return with_overrides(study.config_for_grade(sim.GRADES["rga300ca"]),
                           {"gnss": {"lever_arm_frd_m": list(SURVEY["lever_arm_b_m"])}}, "test")
@@ -29,7 +30,7 @@ def _cfg():
 @pytest.fixture(scope="module")
 def comparison():
     import pandas as pd
-    from landnav import thesis_experiments as te
+    from landnav.thesis import experiments as te
     tables = []
     for seed in (1, 2):
         s, log = _survey(seed)
@@ -40,7 +41,7 @@ def comparison():
 def test_full_mode_beats_thesis_mode_on_the_survey(comparison):
     """At 100 m, DGPS-aided full mode at least 10x and free-inertial full mode (no DGPS from
     the run's start) at least 3x below thesis mode (mean absolute along-track error vs truth)."""
-    from landnav import thesis_experiments as te
+    from landnav.thesis import experiments as te
     table, _ = comparison
     summ = te.straight_summary(table).set_index("length_m")
     at100 = summ.loc[100.0]
@@ -58,7 +59,7 @@ def test_mounting_yaw_is_found(comparison):
 def test_thesis_survey_errors_are_of_the_study_order(comparison):
     """Mean absolute thesis-mode error per run length within a factor of 3 of one of the
     study's two columns (its columns differ by 7.5 % gain, so beyond 40 m one is near zero)."""
-    from landnav import thesis_experiments as te
+    from landnav.thesis import experiments as te
     table, _ = comparison
     summ = te.straight_summary(table)
     ours = summ.thesis_lowpass_m.to_numpy()
@@ -70,7 +71,7 @@ def test_thesis_survey_errors_are_of_the_study_order(comparison):
 def test_table9_denoisers_differ_by_a_gain():
     """Wavelet over low-pass X distance, every sample of Table 9: a constant ratio (a gain),
     not a constant difference (a delay or offset would give one)."""
-    from landnav.thesis_tables import TABLE9
+    from landnav.thesis.tables import TABLE9
     t = np.array(TABLE9)
     assert t.shape == (100, 7)
     ratio = t[:, 3] / t[:, 5]
@@ -85,8 +86,9 @@ def test_table9_denoisers_differ_by_a_gain():
 def test_delay_leaves_a_rest_to_rest_distance_a_gain_scales_it():
     """Why a gain, not a delay: a causal FIR's delay moves the whole run in time and a
     rest-to-rest distance stays; the filter's DC gain multiplies it."""
-    from landnav import sim, thesis
-    from landnav.preprocess import fir_taps, lowpass_fir
+    from landnav import sim
+    from landnav.thesis import mechanization as thesis
+    from landnav.processing.preprocess import fir_taps, lowpass_fir
     from landnav.sim.gyroview import gyroview_log
     from landnav.sim.motion import accelerate, cruise, decelerate, stand
     s = sim.simulate([stand(5), accelerate(5, 30), cruise(5), decelerate(5), stand(5)], "perfect", 1, rate_hz=132.0)
@@ -108,7 +110,7 @@ def test_delay_leaves_a_rest_to_rest_distance_a_gain_scales_it():
 
 
 def test_inclinometer_waits_for_the_unit_to_settle():
-    from landnav.reduced import inclinometer
+    from landnav.thesis.reduced import inclinometer
     _s, log = _survey(1)
     still = np.zeros(len(log), dtype=bool)
     still[1000:3000] = True
@@ -121,8 +123,8 @@ def test_inclinometer_waits_for_the_unit_to_settle():
 
 def test_reduced_start_needs_a_standstill_with_fixes():
     from landnav.io.gyroview import GyroviewLog
-    from landnav.outage import remove_windows
-    from landnav.reduced import process_log
+    from landnav.fleet.outage import remove_windows
+    from landnav.thesis.reduced import process_log
     s, log = _survey(1)
     t0 = log.time_s[0]
     with pytest.raises(InputError, match="no GNSS fix during the first standstill"):
@@ -165,7 +167,8 @@ def test_thesis_commands_take_overrides_and_write_figures(tmp_path):
 
 def test_static_drift_of_the_typical_unit_is_within_3x_of_table3():
     import pandas as pd
-    from landnav import sim, thesis_experiments as te
+    from landnav import sim
+    from landnav.thesis import experiments as te
     from landnav.sim.gyroview import gyroview_log
     t = pd.concat([te.static_drift(gyroview_log(sim.simulate("static", "rga300ca-typical", s, rate_hz=100.0,
                                                              duration_s=110.0), seed=s)) for s in range(1, 7)])
@@ -179,10 +182,10 @@ def test_landnav_process_runs_a_gyroview_log_both_ways(tmp_path):
     and, with processing.mechanization = "thesis", the study's pipeline."""
     import pandas as pd
     from typer.testing import CliRunner
-    from landnav import thesis
+    from landnav.thesis import mechanization as thesis
     from landnav.cli import app
     from landnav.io.gyroview import read_gyroview
-    from landnav.thesis_experiments import denoisers
+    from landnav.thesis.experiments import denoisers
     r = CliRunner().invoke(app, ["thesis", "simulate", str(tmp_path / "s"), "--experiment", "survey", "--seed", "2"])
     assert r.exit_code == 0, r.output
     from landnav.config import toml_section

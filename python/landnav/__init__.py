@@ -30,10 +30,10 @@ Savage (1998), strapdown algorithms; Shin (2005), low-cost INS; Groves (2013), P
 GNSS, Inertial, and Multisensor Integrated Navigation Systems; NIMA TR8350.2 (WGS84).
 """
 
-from ._core import __version__ as core_version
-from .errors import DataWarning, InputError
-from .mechanize import mechanize
-from .types import GnssPositions, ImuErrors, ImuIncrements, NavState, StateStd, Trajectory
+from landnav._core import __version__ as core_version
+from landnav.errors import DataWarning, InputError
+from landnav.processing.mechanize import mechanize
+from landnav.types import GnssPositions, ImuErrors, ImuIncrements, NavState, StateStd, Trajectory
 
 __version__ = "0.1.0"
 __all__ = ["DataWarning", "GnssPositions", "ImuErrors", "ImuIncrements", "InputError", "NavState",

@@ -1,3 +1,3 @@
-from .cli import main
+from landnav.cli import main
 
 main()

@@ -10,13 +10,13 @@ from pathlib import Path
 
 from rich.table import Table
 
-from . import config as cfgmod
-from . import sim
-from .evaluate import compare, summary
-from .integrate import process
-from .outage import outage_errors
-from .plotting import plot_outage_growth, plot_solution_errors
-from .results import write_solution
+from landnav import config as cfgmod
+from landnav import sim
+from landnav.evaluate import compare, summary
+from landnav.processing.integrate import process
+from landnav.fleet.outage import outage_errors
+from landnav.plotting.analysis import plot_outage_growth, plot_solution_errors
+from landnav.output.results import write_solution
 
 DEMO_GRADE = "mems-automotive"
 DEMO_OUTAGES_S = ((400.0, 430.0), (800.0, 830.0))   # from the start of the drive
@@ -103,9 +103,9 @@ def run_demo(out: Path, scenario: str, seed: int, progress) -> Table:
         (out / "summary.md").write_text("\n".join(lines) + "\n")
         (out / "accuracy.json").write_text(json.dumps(acc, indent=1) + "\n")
         p.update(task, advance=1, description="map formats and report")
-        from .export import FORMATS, export
-        from .report import write_report
-        from .results import read_results
+        from landnav.output.export import FORMATS, export
+        from landnav.output.report import write_report
+        from landnav.output.results import read_results
         res = read_results(out)
         export(res, out, FORMATS)
         write_report(res, out / "report.html", truth_path=out / "data" / "truth.nav")

@@ -14,9 +14,9 @@ from dataclasses import dataclass
 import numpy as np
 import pymap3d
 
-from .errors import InputError
-from .types import Trajectory
-from .units import DEG
+from landnav.errors import InputError
+from landnav.types import Trajectory
+from landnav.units import DEG
 
 
 @dataclass(frozen=True)

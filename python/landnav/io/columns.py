@@ -13,10 +13,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..errors import InputError
-from ..gpstime import GPS_EPOCH_UNIX_S, WEEK_S
-from ..types import GnssPositions, ImuIncrements
-from ..units import DEG, G0_M_S2
+from landnav.errors import InputError
+from landnav.gpstime import GPS_EPOCH_UNIX_S, WEEK_S
+from landnav.types import GnssPositions, ImuIncrements
+from landnav.units import DEG, G0_M_S2
 
 DIRECTIONS = {"forward": (1, 0, 0), "back": (-1, 0, 0), "right": (0, 1, 0), "left": (0, -1, 0),
               "down": (0, 0, 1), "up": (0, 0, -1)}

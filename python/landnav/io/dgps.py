@@ -17,11 +17,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError, warn_counted
-from ..types import GnssPositions
-from ..units import DEG
+from landnav.errors import InputError, warn_counted
+from landnav.types import GnssPositions
+from landnav.units import DEG
 
-from ..gpstime import LEAP_SECONDS, gps_seconds_of_week  # noqa: F401  (re-exported)
+from landnav.gpstime import LEAP_SECONDS, gps_seconds_of_week  # noqa: F401  (re-exported)
 
 
 def read_nmea(path: str | Path, uere_m: float = 1.0, with_week: bool = False):
@@ -138,8 +138,8 @@ def write_nmea(path: str | Path, gnss: GnssPositions, week: int, leap_s: int = L
     and GST (stds) per fix, with checksums (pynmea2): a receiver's log for tests and hand-offs.
     Latitude and longitude carry 7 decimals of minutes (0.2 mm)."""
     import pynmea2
-    from ..gpstime import utc_from_gps
-    from .table import atomic_write_text
+    from landnav.gpstime import utc_from_gps
+    from landnav.io.table import atomic_write_text
     out = []
     for k in range(len(gnss)):
         utc = utc_from_gps(week, float(gnss.time_s[k]), leap_s)

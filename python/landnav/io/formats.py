@@ -9,8 +9,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import InputError
-from ..types import GnssPositions, ImuIncrements
+from landnav.errors import InputError
+from landnav.types import GnssPositions, ImuIncrements
 
 KFGINS_IMU = "KF-GINS IMU text: 7 numbers a line (s of week, dtheta x y z in rad, dv x y z in m/s)"
 KFGINS_GNSS = "KF-GINS GNSS text: 7 numbers a line (s of week, lat lon in deg, h in m, std n e d in m)"
@@ -64,10 +64,10 @@ def _unrecognised(path: Path, what: str, expected: str, section: str, e: Excepti
 
 def read_run(cfg, imu_path: Path, gnss_path: Path, odometer_path: Path | None = None, strict: bool = False) -> RunInputs:
     """The IMU, GNSS and odometer data of a run in landnav's types."""
-    from . import read_gnss, read_imu
-    from .columns import read_gnss_columns, read_imu_columns
-    from .dgps import read_nmea
-    from .ubx import read_ubx
+    from landnav.io import read_gnss, read_imu
+    from landnav.io.columns import read_gnss_columns, read_imu_columns
+    from landnav.io.dgps import read_nmea
+    from landnav.io.ubx import read_ubx
     v = cfg.values
     leap = v["time"]["leap_seconds"]
     notes: dict = {}
@@ -83,8 +83,8 @@ def read_run(cfg, imu_path: Path, gnss_path: Path, odometer_path: Path | None = 
     imu_fmt = _format(imu_path, v["input"]["imu_format"], bool(v["imu_columns"]["gyro"]))
     gyroview = None
     if imu_fmt == "gyroview":
-        from ..reduced import increments
-        from .gyroview import read_gyroview
+        from landnav.io.gyroview import increments
+        from landnav.io.gyroview import read_gyroview
         gyroview = read_gyroview(imu_path)
         imu, w = increments(gyroview), None
     elif imu_fmt == "ubx":
@@ -123,7 +123,7 @@ def read_run(cfg, imu_path: Path, gnss_path: Path, odometer_path: Path | None = 
             raise _unrecognised(gnss_path, "GNSS", KFGINS_GNSS, "gnss_columns", e) from None
     weeks.append(w)
     if odometer_path is not None:
-        from ..results import read_odometer
+        from landnav.io.odometer import read_odometer
         odo = read_odometer(odometer_path)
     known = {x for x in weeks if x is not None}
     if len(known) > 1:

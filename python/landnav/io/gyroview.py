@@ -17,9 +17,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError, warn_counted
-from ..types import check_time
-from ..units import DEG, G0_M_S2
+from landnav.errors import InputError, warn_counted
+from landnav.types import ImuIncrements, check_time
+from landnav.units import DEG, G0_M_S2
 
 CANONICAL = ("time", "roll", "pitch", "yaw_rate", "accel_x", "accel_y", "accel_z")
 _NAMES = {
@@ -203,8 +203,17 @@ def read_gyroview(path: str | Path, **ranges) -> GyroviewLog:
 
 def write_gyroview(path: str | Path, log: GyroviewLog, sep: str = "\t") -> None:
     """The same layout: a header with units, then one record a line (s, deg, deg/s, g)."""
-    from .table import atomic_write_text
+    from landnav.io.table import atomic_write_text
     cols = np.column_stack([log.time_s, log.roll_rad / DEG, log.pitch_rad / DEG, log.yaw_rate_rad_s / DEG,
                             log.f_b / G0_M_S2])
     fmt = sep.join(["%.6f"] * 4 + ["%.8f"] * 3) + "\n"
     atomic_write_text(path, sep.join(HEADER) + "\n" + "".join(map(fmt.__mod__, map(tuple, cols.tolist()))))
+
+
+def increments(log: GyroviewLog) -> ImuIncrements:
+    """The log as IMU increments: rates times the sample intervals, zero roll and pitch rates."""
+    dt = np.diff(log.time_s, prepend=log.time_s[0] - 1.0 / log.rate_hz)
+    dtheta = np.zeros((len(log), 3))
+    dtheta[:, 2] = log.yaw_rate_rad_s * dt
+    return ImuIncrements(log.time_s, dtheta, log.f_b * dt[:, None], log.source, log.lines,
+                         first_dt_s=float(dt[0]))

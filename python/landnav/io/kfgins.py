@@ -23,10 +23,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError, warn_counted
-from ..types import GnssPositions, ImuErrors, ImuIncrements, StateStd, Trajectory
-from ..units import DEG, DEG_PER_H, MGAL, PPM
-from .table import read_table, write_table
+from landnav.errors import InputError, warn_counted
+from landnav.types import GnssPositions, ImuErrors, ImuIncrements, StateStd, Trajectory
+from landnav.units import DEG, DEG_PER_H, MGAL, PPM
+from landnav.io.table import read_table, write_table
 
 TIME_FMT = "%.9f"
 INCREMENT_FMT = "%.16e"

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..errors import InputError
+from landnav.errors import InputError
 
 
 def _data_line_numbers(raw: bytes) -> np.ndarray:

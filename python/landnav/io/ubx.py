@@ -24,11 +24,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError, warn_counted
-from ..gpstime import LEAP_SECONDS, gps_seconds_of_week, utc_from_gps
-from ..types import GnssPositions, ImuIncrements
-from ..units import DEG
-from .columns import axes_matrix
+from landnav.errors import InputError, warn_counted
+from landnav.gpstime import LEAP_SECONDS, gps_seconds_of_week, utc_from_gps
+from landnav.types import GnssPositions, ImuIncrements
+from landnav.units import DEG
+from landnav.io.columns import axes_matrix
 
 SYNC = b"\xb5\x62"
 GYRO_TYPES = {14: 0, 13: 1, 5: 2}
@@ -197,12 +197,12 @@ def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = LEAP_
                             first_dt_s=float(dt[0]))
     odo = None
     if speeds:
-        from ..integrate import Odometer
+        from landnav.types import Odometer
         sp = np.array(sorted(speeds))
         odo = Odometer(sp[:, 0], sp[:, 1], str(path))
     elif ticks:
         if s["wheel_tick_m"] > 0:
-            from ..integrate import Odometer
+            from landnav.types import Odometer
             tk = np.array(sorted(ticks))
             count = np.unwrap(tk[:, 1], period=1 << 23)
             v = np.diff(count) * s["wheel_tick_m"] / np.diff(tk[:, 0]) * tk[1:, 2]
@@ -265,7 +265,7 @@ def write_ubx(path: str | Path, gnss: GnssPositions | None, week: int, imu: ImuI
         for t, v in zip(odometer.time_s, odometer.speed_m_s):
             items.append((float(t), 2, _esf_meas(float(t), [(int(round(v / SPEED_LSB_M_S)), 11)])))
     items.sort(key=lambda x: (x[0], x[1]))
-    from .table import atomic_write_bytes
+    from landnav.io.table import atomic_write_bytes
     atomic_write_bytes(path, b"".join(b for _t, _o, b in items))
 
 

@@ -19,14 +19,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io import write_gnss, write_imu, write_imu_errors, write_nav
-from ..types import GnssPositions, ImuErrors, ImuIncrements, Trajectory
-from ..units import DEG
-from .gnss import simulate_gnss
-from .motion import Profile, Segment
-from .scenarios import SCENARIOS
-from .sensors import GRADES, Grade, SensorRealisation, apply_errors, grade as get_grade
-from .truth import true_increments, true_trajectory
+from landnav.io import write_gnss, write_imu, write_imu_errors, write_nav
+from landnav.types import GnssPositions, ImuErrors, ImuIncrements, Trajectory
+from landnav.units import DEG
+from landnav.sim.gnss import simulate_gnss
+from landnav.sim.motion import Profile, Segment
+from landnav.sim.scenarios import SCENARIOS
+from landnav.sim.sensors import GRADES, Grade, SensorRealisation, apply_errors, grade as get_grade
+from landnav.sim.truth import true_increments, true_trajectory
 
 __all__ = ["simulate", "static_imu", "write", "Simulation", "GRADES", "SCENARIOS", "Grade", "Profile", "Segment"]
 
@@ -108,7 +108,7 @@ def static_imu(grade: str | Grade, duration_s: float, seed: int = 1, *, rate_hz:
                sow0: float = DEFAULT_SOW0) -> tuple[ImuIncrements, SensorRealisation]:
     """A parked unit's log, fast for many hours: at rest the true increments are constant
     (Earth rate and the reaction to gravity in the body frame), so no trajectory is integrated."""
-    from . import earth
+    from landnav.sim import earth
     g = get_grade(grade) if isinstance(grade, str) else grade
     n = int(round(duration_s * rate_hz))
     dt = 1.0 / rate_hz

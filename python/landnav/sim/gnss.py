@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import earth
+from landnav.sim import earth
 
 
 def antenna_positions(lat, lon, h, rpy, lever_b):

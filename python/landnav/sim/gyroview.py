@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.signal import lfilter
 
-from ..io.gyroview import GyroviewLog
-from ..units import DEG
+from landnav.io.gyroview import GyroviewLog
+from landnav.units import DEG
 
 
 def gyroview_log(sim_result, tau_s: float = 1.0, angle_noise_deg: float = 0.05, seed: int = 1,
@@ -21,7 +21,7 @@ def gyroview_log(sim_result, tau_s: float = 1.0, angle_noise_deg: float = 0.05, 
     rate, accelerations. The increments' rates are taken as the sampled outputs, in the
     unit's axes: the vehicle's turned by ``mounting_rpy_deg``, which means what the filter's
     ``vehicle.mounting_rpy_deg`` means (their DCM takes vehicle-frame vectors to the unit's)."""
-    from .earth import dcm_from_euler
+    from landnav.sim.earth import dcm_from_euler
     imu = sim_result.imu
     dt = imu.dt_s
     r, p, y = (np.array([a]) * DEG for a in mounting_rpy_deg)

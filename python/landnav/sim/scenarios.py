@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .motion import Segment, accelerate, cruise, decelerate, hill, slope, stand, turn
+from landnav.sim.motion import Segment, accelerate, cruise, decelerate, hill, slope, stand, turn
 
 
 def static(duration_s: float = 600.0) -> list[Segment]:

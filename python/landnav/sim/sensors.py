@@ -21,7 +21,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy.signal import lfilter
 
-from ..units import DEG, DEG_PER_H, DEG_PER_SQRT_H, G0_M_S2, M_S_PER_SQRT_H, MG, PPM
+from landnav.units import DEG, DEG_PER_H, DEG_PER_SQRT_H, G0_M_S2, M_S_PER_SQRT_H, MG, PPM
 
 
 @dataclass(frozen=True)

@@ -19,8 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import earth
-from .motion import Profile
+from landnav.sim import earth
+from landnav.sim.motion import Profile
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(4)
 _CHUNK = 65536  # intervals per chunk: bounds memory for hour-long runs

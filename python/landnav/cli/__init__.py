@@ -13,8 +13,8 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from .errors import InputError
-from .units import DEG, G0_M_S2
+from landnav.errors import InputError
+from landnav.units import DEG, G0_M_S2
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="landnav: land-vehicle INS/GNSS post-processing. SI units inside; "
@@ -70,7 +70,7 @@ def simulate(
     also: Annotated[Optional[str], typer.Option(help="also write the drive as receiver logs: ubx (drive.ubx: NAV-PVT + ESF-MEAS), nmea (gnss.nmea)")] = None,
 ) -> None:
     """Simulate a drive: exact IMU increments with a grade's errors, GNSS fixes, and the truth."""
-    from . import sim
+    from landnav import sim
 
     try:
         with _progress() as p:
@@ -85,11 +85,11 @@ def simulate(
             paths = sim.write(res, out)
             for fmt in [f.strip() for f in (also or "").split(",") if f.strip()]:
                 if fmt == "ubx":
-                    from .io.ubx import write_ubx
+                    from landnav.io.ubx import write_ubx
                     paths["ubx"] = out / "drive.ubx"
                     write_ubx(paths["ubx"], res.gnss, res.info["week"], res.imu)
                 elif fmt == "nmea":
-                    from .io.dgps import write_nmea
+                    from landnav.io.dgps import write_nmea
                     paths["nmea"] = out / "gnss.nmea"
                     write_nmea(paths["nmea"], res.gnss, res.info["week"])
                 else:
@@ -104,7 +104,7 @@ def simulate(
 
 
 def _read_imu(path: Path, strict: bool, gyro_range: float, accel_range: float):
-    from .io import read_imu
+    from landnav.io import read_imu
 
     imu = read_imu(path, strict=strict)
     imu.check_range(gyro_range * DEG, accel_range * G0_M_S2)
@@ -112,8 +112,8 @@ def _read_imu(path: Path, strict: bool, gyro_range: float, accel_range: float):
 
 
 def _initial_state(imu, init_from: Optional[Path], init: Optional[str], init_time: Optional[float]):
-    from .io import read_nav
-    from .types import NavState
+    from landnav.io import read_nav
+    from landnav.types import NavState
 
     if (init_from is None) == (init is None):
         raise typer.BadParameter("give exactly one of --init-from and --init")
@@ -145,8 +145,8 @@ def mechanize(
     accel_range: Annotated[float, typer.Option(help="accelerometer range (g): a larger specific force is an error")] = 50.0,
 ) -> None:
     """Free-inertial navigation from an initial state (no aiding)."""
-    from .io import write_nav
-    from .mechanize import mechanize as run
+    from landnav.io import write_nav
+    from landnav.processing.mechanize import mechanize as run
 
     try:
         with _progress() as p:
@@ -171,8 +171,8 @@ def evaluate(
     at: Annotated[Optional[str], typer.Option(help="also report the errors at these times (s since the first common epoch), comma-separated")] = None,
 ) -> None:
     """Horizontal, vertical, velocity and attitude errors (m, m/s, deg) against a reference."""
-    from .evaluate import compare, summary
-    from .io import read_nav
+    from landnav.evaluate import compare, summary
+    from landnav.io import read_nav
 
     try:
         s = summary(compare(read_nav(nav), read_nav(truth)), _floats(at, None, "--at") if at else ())
@@ -194,8 +194,8 @@ def evaluate(
 
 def _load_run(config: Path, imu: Optional[Path], gnss: Optional[Path], odometer: Optional[Path], strict: bool):
     """The configuration and the run's data in landnav's types (any supported format)."""
-    from . import config as cfgmod
-    from .io.formats import read_run
+    from landnav import config as cfgmod
+    from landnav.io.formats import read_run
 
     cfg = cfgmod.load(config)
     imu_p = imu or cfg.path("imu")
@@ -232,8 +232,8 @@ def process(
     """GNSS/INS processing: forward filter and RTS smoother. Writes forward.nav, smoothed.nav,
     imu_err.txt and std.txt (and their smoothed_ twins), updates.csv and summary.json; with
     --export the map formats, with --report the plots and report.html."""
-    from .pipeline import filter_run, thesis_run
-    from .results import read_results, write_solution
+    from landnav.processing.pipeline import filter_run, thesis_run
+    from landnav.output.results import read_results, write_solution
 
     try:
         with _progress() as p:
@@ -246,7 +246,7 @@ def process(
                 p.update(task, description="thesis mechanization")
                 table = thesis_run(run, cfg)
                 Path(out_dir).mkdir(parents=True, exist_ok=True)
-                from .io.table import atomic_write_text
+                from landnav.io.table import atomic_write_text
                 atomic_write_text(Path(out_dir) / "thesis.csv", table.to_csv(index=False, float_format="%.6f"))
                 p.update(task, completed=4)
         if cfg.get("processing", "mechanization") == "thesis":
@@ -281,11 +281,11 @@ def process(
 
 def _export_and_report(res, out_dir: Path, formats: str, solution: str, report: bool, truth: Optional[Path],
                        leap_s: int) -> None:
-    from .export import export as write_exports
+    from landnav.output.export import export as write_exports
     if formats:
         write_exports(res, out_dir, formats, solution, leap_s)
     if report:
-        from .report import write_report
+        from landnav.output.report import write_report
         write_report(res, out_dir / "report.html", truth_path=truth)
 
 
@@ -305,8 +305,8 @@ def export_cmd(
     """Map-ready files of a solution: track.geojson (LineString + points with time, std and
     kind), track.kml (coloured by horizontal std), track.gpx, track.parquet (units in the
     schema), track.csv (units in the header)."""
-    from .export import export as write_exports
-    from .results import read_results
+    from landnav.output.export import export as write_exports
+    from landnav.output.results import read_results
 
     if solution not in ("smoothed", "forward"):
         _fail(InputError(f"--solution {solution!r}: smoothed or forward"))
@@ -326,8 +326,8 @@ def plot_cmd(
     """Figures of a solution: track (coloured by std, outages marked), IMU error estimates,
     normalised innovations per update kind with the gate; with --truth the errors with +-3
     sigma and the error growth in outages."""
-    from .report import make_figures
-    from .results import read_results
+    from landnav.output.report import make_figures
+    from landnav.output.results import read_results
 
     try:
         figs = make_figures(read_results(folder), out or folder, truth)
@@ -344,8 +344,8 @@ def report_cmd(
 ) -> None:
     """One self-contained HTML report (figures embedded; opens without a network): run and
     accuracy summaries, update statistics, outages, all plots."""
-    from .report import write_report
-    from .results import read_results
+    from landnav.output.report import write_report
+    from landnav.output.results import read_results
 
     try:
         path = write_report(read_results(folder), out or folder / "report.html", truth_path=truth)
@@ -370,9 +370,9 @@ def outage(
     the horizontal error (m) of each pass in each outage and its growth with time."""
     import json
 
-    from .io import read_nav
-    from .outage import study, windows_every
-    from .plotting import plot_outage_growth
+    from landnav.io import read_nav
+    from landnav.fleet.outage import study, windows_every
+    from landnav.plotting.analysis import plot_outage_growth
 
     try:
         cfg, run = _load_run(config, imu, gnss, odometer, False)
@@ -419,7 +419,7 @@ def demo(
     """The main job on an embedded drive: a simulated city drive with a MEMS IMU and 1 Hz GNSS with
     two 30 s outages, processed forward and smoothed, evaluated against the truth; writes the
     nav files, errors.png, outage_growth.png, outages.csv and summary.md."""
-    from .demo import run_demo
+    from landnav.demo import run_demo
 
     try:
         table = run_demo(out, scenario, seed, _progress)
@@ -443,10 +443,10 @@ def characterize(
 ) -> None:
     """Allan deviation of every axis with confidence intervals, fitted noise terms in filter
     units (deg/sqrt(h), m/s/sqrt(h), deg/h, mGal), and the filter's noise block."""
-    from . import characterize as ch
-    from .io import read_imu
-    from .plotting import plot_allan
-    from .sim import GRADES
+    from landnav import characterize as ch
+    from landnav.io import read_imu
+    from landnav.plotting.analysis import plot_allan
+    from landnav.sim import GRADES
 
     try:
         with _progress() as p:
@@ -501,9 +501,9 @@ def calibrate(
 ) -> None:
     """Calibration: accelerometer bias (mg), scale factor (ppm) and non-orthogonality from six
     static positions, or gyro scale factor (ppm) and bias (deg/h) from rotations of known angle."""
-    from . import _core
-    from . import characterize as ch
-    from .io import read_imu
+    from landnav import _core
+    from landnav import characterize as ch
+    from landnav.io import read_imu
 
     try:
         imu = read_imu(log)
@@ -542,7 +542,7 @@ def batch(
     force: Annotated[bool, typer.Option(help="redo drives already done")] = False,
 ) -> None:
     """Process many drives on Dask, one task per drive; failing drives are recorded, done drives skipped."""
-    from .batch import check_overrides, dask_client, read_manifest, run_batch
+    from landnav.fleet.batch import check_overrides, dask_client, read_manifest, run_batch
 
     try:
         drives = read_manifest(manifest)
@@ -575,10 +575,10 @@ def study(
 ) -> None:
     """Monte-Carlo outage study: distribution of the maximum horizontal error per outage (m),
     median, 68 % and 95 %, per grade and outage length (one outage every 300 s of each drive)."""
-    from .batch import dask_client
-    from .plotting import plot_study
-    from .sim import GRADES, SCENARIOS
-    from .study import run_study
+    from landnav.fleet.batch import dask_client
+    from landnav.plotting.analysis import plot_study
+    from landnav.sim import GRADES, SCENARIOS
+    from landnav.fleet.study import run_study
 
     try:
         gl = [g.strip() for g in grades.split(",") if g.strip()]
@@ -615,9 +615,9 @@ def thesis_static_drift(
     out: Annotated[Optional[Path], typer.Option(help="write the table as CSV here, and its figure as PNG beside it")] = None,
 ) -> None:
     """Thesis-mode position drift (m) after each duration, per denoiser, beside the study's Table 3."""
-    from . import thesis_experiments as te
-    from .io.gyroview import read_gyroview
-    from .plotting_thesis import plot_static_drift
+    from landnav.thesis import experiments as te
+    from landnav.io.gyroview import read_gyroview
+    from landnav.plotting.thesis import plot_static_drift
 
     try:
         table = te.static_drift(read_gyroview(log), [float(d) for d in _floats(durations, None, "--durations")], start)
@@ -643,9 +643,9 @@ def thesis_turntable(
     out: Annotated[Optional[Path], typer.Option(help="write the table as CSV here, and its figure as PNG beside it")] = None,
 ) -> None:
     """Measured angle per rotation (deg) beside the study's Table 6, and the yaw-rate scale factor and bias."""
-    from . import thesis_experiments as te
-    from .io.gyroview import read_gyroview
-    from .plotting_thesis import plot_turntable
+    from landnav.thesis import experiments as te
+    from landnav.io.gyroview import read_gyroview
+    from landnav.plotting.thesis import plot_turntable
 
     try:
         table, fit = te.turntable(read_gyroview(log), _floats(angles, None, "--angles"), _spans(spans, "--spans"))
@@ -678,11 +678,11 @@ def thesis_simulate(
     """Simulated RGA300CA Gyroview logs for the study's experiments: gyroview.txt, and for the
     survey dgps.txt (1 Hz, 0.5 m noise), truth.nav and the unit mounted 0.5/-0.5/3 deg
     (roll/pitch/yaw) on the car."""
-    from . import sim
-    from .io import write_gnss, write_nav
-    from .io.gyroview import GyroviewLog, write_gyroview
-    from .sim.gyroview import gyroview_log
-    from .sim.motion import stand, turn
+    from landnav import sim
+    from landnav.io import write_gnss, write_nav
+    from landnav.io.gyroview import GyroviewLog, write_gyroview
+    from landnav.sim.gyroview import gyroview_log
+    from landnav.sim.motion import stand, turn
 
     out.mkdir(parents=True, exist_ok=True)
     if experiment == "static":
@@ -736,11 +736,11 @@ def thesis_straight(
     """Per straight run: DGPS distance, thesis-mode along-track error (DGPS minus INS, m) and
     lateral drift (m) per denoiser, beside the study's Table 8; with --full, full mode's errors
     DGPS-aided and with no DGPS from each run's start on."""
-    from . import thesis_experiments as te
-    from .io import read_gnss, read_nav
-    from .io.dgps import read_nmea, read_trimble_csv
-    from .io.gyroview import read_gyroview
-    from .plotting_thesis import plot_straight
+    from landnav.thesis import experiments as te
+    from landnav.io import read_gnss, read_nav
+    from landnav.io.dgps import read_nmea, read_trimble_csv
+    from landnav.io.gyroview import read_gyroview
+    from landnav.plotting.thesis import plot_straight
 
     try:
         suffix = gnss.suffix.lower()
@@ -748,9 +748,9 @@ def thesis_straight(
         log = read_gyroview(imu)
         spans = _spans(runs, "--runs")
         if full:
-            from .config import load as load_config
-            from .sim import GRADES
-            from .study import config_for_grade
+            from landnav.config import load as load_config
+            from landnav.sim import GRADES
+            from landnav.fleet.study import config_for_grade
             cfg = load_config(config) if config else config_for_grade(GRADES["rga300ca"])
             table = te.full_mode_comparison(log, fixes, cfg, read_nav(truth) if truth else None, spans)
         else:

@@ -12,11 +12,11 @@ import numpy as np
 import pandas as pd
 import pymap3d
 
-from .errors import InputError
-from .gpstime import utc_iso
-from .io.table import atomic_write_text
-from .results import Results
-from . import run_summary as rs
+from landnav.errors import InputError
+from landnav.gpstime import utc_iso
+from landnav.io.table import atomic_write_text
+from landnav.output.results import Results
+from landnav.output import summary as rs
 
 
 def _local_en(tr) -> tuple[np.ndarray, np.ndarray]:
@@ -29,8 +29,8 @@ def make_figures(res: Results, out: str | Path, truth_path: str | Path | None = 
                  errors: dict | None = None, outage_tab: pd.DataFrame | None = None) -> dict[str, Path]:
     """track.png, imu_errors.png, innovations.png; with a truth (a nav file, or the trajectory
     with its errors and outage table already computed) errors.png and outage_growth.png."""
-    from .plotting import plot_outage_growth
-    from .plotting_run import plot_error_grid, plot_imu_errors, plot_innovations, plot_track
+    from landnav.plotting.analysis import plot_outage_growth
+    from landnav.plotting.run import plot_error_grid, plot_imu_errors, plot_innovations, plot_track
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     outages = rs.gnss_outages(res)
@@ -45,7 +45,7 @@ def make_figures(res: Results, out: str | Path, truth_path: str | Path | None = 
                                          out / "imu_errors.png")
     figs["innovations"] = plot_innovations(res.updates, rs.gates(res), float(tr.time_s[0]), out / "innovations.png")
     if truth is None and truth_path is not None:
-        from .io import read_nav
+        from landnav.io import read_nav
         truth = read_nav(truth_path)
     if truth is not None:
         errs = errors if errors is not None else rs.errors_against(res, truth)
@@ -79,7 +79,7 @@ def write_report(res: Results, path: str | Path, truth_path: str | Path | None =
     outages = rs.gnss_outages(res)
     truth = errors = None
     if truth_path is not None:
-        from .io import read_nav
+        from landnav.io import read_nav
         truth = read_nav(truth_path)
         errors = rs.errors_against(res, truth)
     outage_tab = rs.outage_table(res, outages, truth) if outages else None

@@ -13,11 +13,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .errors import InputError
-from .gpstime import LEAP_SECONDS, utc_datetime64, utc_iso
-from .io.table import atomic_write_bytes, atomic_write_text
-from .results import Results
-from .units import DEG
+from landnav.errors import InputError
+from landnav.gpstime import LEAP_SECONDS, utc_datetime64, utc_iso
+from landnav.io.table import atomic_write_bytes, atomic_write_text
+from landnav.output.results import Results
+from landnav.units import DEG
 
 FORMATS = ("geojson", "kml", "gpx", "parquet", "csv")
 # KML colours (aabbggrr) by horizontal std: green below 0.1 m ... red beyond 2 m
@@ -90,7 +90,7 @@ def write_kml(df: pd.DataFrame, path: Path, name: str) -> Path:
     free = df.kind.to_numpy() == "free"
     if free.any():
         out = kml.newfolder(name="free-inertial (no GNSS)")
-        from .preprocess import runs_of
+        from landnav.processing.standstill import runs_of
         for a, b in runs_of(free):
             p = out.newpoint(name=f"outage {df.sow_s.iloc[a]:.1f}-{df.sow_s.iloc[b - 1]:.1f} s", coords=[coords[a]])
             p.style.iconstyle.color = "ff0000ff"

@@ -24,8 +24,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .errors import InputError
-from .io.table import atomic_write_text
+from landnav.errors import InputError
+from landnav.io.table import atomic_write_text
 
 DONE = "done.json"
 
@@ -113,18 +113,19 @@ def _csv_value(v: str):
 
 def check_overrides(drives: list[Drive], manifest: str) -> None:
     """Every drive's configuration and overrides load (unknown keys named) before any task runs."""
-    from . import config as cfgmod
+    from landnav import config as cfgmod
     for d in drives:
         cfgmod.with_overrides(cfgmod.load(d.config), d.overrides, f"{manifest}, drive {d.name!r}")
 
 
 def run_drive(drive: dict, out_dir: str) -> dict:
     """One drive, start to finish; always returns its summary row (status ok or failed)."""
-    from . import config as cfgmod
-    from .evaluate import compare
-    from .integrate import process
-    from .io import read_gnss, read_imu, read_nav
-    from .results import read_odometer, write_solution
+    from landnav import config as cfgmod
+    from landnav.evaluate import compare
+    from landnav.processing.integrate import process
+    from landnav.io import read_gnss, read_imu, read_nav
+    from landnav.io.odometer import read_odometer
+    from landnav.output.results import write_solution
 
     d = Drive(**drive)
     out = Path(out_dir) / d.name

@@ -8,11 +8,12 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from . import thesis
-from .errors import InputError
-from .io.gyroview import GyroviewLog
-from .preprocess import lowpass_butter, runs_of, wavelet_denoise
-from .units import DEG
+from landnav.thesis import mechanization as thesis
+from landnav.errors import InputError
+from landnav.io.gyroview import GyroviewLog
+from landnav.processing.preprocess import lowpass_butter, wavelet_denoise
+from landnav.processing.standstill import runs_of
+from landnav.units import DEG
 
 STUDY_STATIC_DRIFT_M = {  # duration (s) -> mean position error (m)
     "wavelet": {10: 0.012, 30: 0.10, 50: 0.39, 70: 1.23, 100: 1.22},
@@ -89,7 +90,7 @@ def turntable(log: GyroviewLog, angles_deg, spans_s: list[tuple[float, float]] |
 def _study_straight(signed: bool) -> dict:
     """Table 9 per run length: mean of DGPS minus INS distance (signed: Table 8 prints it
     unsigned) or of its absolute value, per denoiser."""
-    from .thesis_tables import TABLE9
+    from landnav.thesis.tables import TABLE9
     t = np.array(TABLE9)
     out = {}
     for name, col in (("wavelet", 3), ("lowpass", 5)):
@@ -106,7 +107,7 @@ STUDY_STRAIGHT_M = _study_straight(False)         # ... mean absolute along-trac
 def find_runs(gnss, speed_min_m_s: float = 1.5, pad_s: float = 5.0) -> list[tuple[float, float]]:
     """Rest-to-rest runs as (start, end) times: where the DGPS speed exceeds ``speed_min_m_s``
     for 3 fixes or more, widened by ``pad_s`` of standstill and one fix interval each side."""
-    from .preprocess import gnss_speed
+    from landnav.processing.standstill import gnss_speed
     speed, _c = gnss_speed(gnss)
     moving = np.nan_to_num(speed) > speed_min_m_s
     # fewer than 3 fast fixes in a row is fix noise at a standstill (0.5 m noise makes 1.5 m/s
@@ -132,7 +133,7 @@ def straight_runs(log: GyroviewLog, gnss, speed_min_m_s: float = 1.5, pad_s: flo
     error (DGPS minus INS, signed, as Table 9) and lateral drift, for each denoiser. Runs are
     found by :func:`find_runs`, or given as (start, end) times. The log and the DGPS share
     one time base."""
-    from .sim.earth import radii
+    from landnav.sim.earth import radii
     runs = find_runs(gnss, speed_min_m_s, pad_s) if runs is None else runs
     rm, rn = radii(gnss.lat_rad)
     n_ = (gnss.lat_rad - gnss.lat_rad[0]) * (rm + gnss.height_m)
@@ -157,7 +158,7 @@ def straight_runs(log: GyroviewLog, gnss, speed_min_m_s: float = 1.5, pad_s: flo
 def _distance_m(traj, a: float, b: float) -> float:
     """Horizontal distance between a trajectory's positions at times a and b."""
     import pymap3d
-    from .evaluate import interpolate
+    from landnav.evaluate import interpolate
     p = interpolate(traj, np.array([a, b]))
     n, e, _d = pymap3d.geodetic2ned(p.lat_rad[1], p.lon_rad[1], p.height_m[1], p.lat_rad[0], p.lon_rad[0],
                                     p.height_m[0], deg=False)
@@ -172,9 +173,9 @@ def full_mode_comparison(log: GyroviewLog, gnss, cfg, truth=None, runs: list[tup
     it: forward is free inertial with constraints, as in real time, and ends on the run's
     closing standstill as thesis mode does). The reference is ``truth`` (a trajectory) when
     given, else the DGPS distance of :func:`straight_runs`."""
-    from .config import with_overrides
-    from .outage import remove_windows
-    from .reduced import process_log
+    from landnav.config import with_overrides
+    from landnav.fleet.outage import remove_windows
+    from landnav.thesis.reduced import process_log
     runs = find_runs(gnss, pad_s=pad_s) if runs is None else runs
     table = straight_runs(log, gnss, runs=runs, pad_s=pad_s)
     aided, setup = process_log(log, gnss, cfg)

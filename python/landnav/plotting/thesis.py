@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .plotting import _save, plt
+from landnav.plotting.analysis import _save, plt
 
 
 def plot_static_drift(table: pd.DataFrame, path: str | Path, title: str = "Static drift, thesis mode") -> Path:
@@ -50,7 +50,7 @@ def plot_straight(table: pd.DataFrame, path: str | Path, title: str = "Straight 
         series = [("lowpass_dx_m", "thesis, low-pass"), ("wavelet_dx_m", "thesis, wavelet")]
     for col, label in series:
         ax.plot(x, np.abs(table[col]), "o", label=label)
-    from .thesis_experiments import STUDY_STRAIGHT_M
+    from landnav.thesis.experiments import STUDY_STRAIGHT_M
     for name, marker in (("lowpass", "s"), ("wavelet", "^")):
         d = sorted(STUDY_STRAIGHT_M[name])
         ax.plot(d, [STUDY_STRAIGHT_M[name][k] for k in d], marker + "--", alpha=0.5, label=f"study, {name} (Table 8)")

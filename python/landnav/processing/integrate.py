@@ -9,25 +9,17 @@ import numpy as np
 import pandas as pd
 from scipy.stats import chi2
 
-from . import _core
-from .config import Config
-from .errors import InputError
-from .preprocess import auto_align, detect_stationary
-from .types import GnssPositions, ImuErrors, ImuIncrements, NavState, StateStd, Trajectory
-from .units import DEG, DEG_PER_H, DEG_PER_SQRT_H
+from landnav import _core
+from landnav.config import Config
+from landnav.errors import InputError
+from landnav.processing.alignment import auto_align
+from landnav.processing.standstill import detect_stationary
+from landnav.types import GnssPositions, ImuErrors, ImuIncrements, Inclinometer, NavState, Odometer, StateStd, Trajectory
+from landnav.units import DEG, DEG_PER_H, DEG_PER_SQRT_H
 
 UPDATE_KINDS = ("gnss_position", "gnss_velocity", "zupt", "zaru", "nhc", "odometer", "tilt")
 INNOVATION_UNITS = {"gnss_position": "m", "gnss_velocity": "m/s", "zupt": "m/s", "zaru": "rad/s", "nhc": "m/s",
                     "odometer": "m/s", "tilt": "rad"}
-
-
-@dataclass
-class Odometer:
-    """Wheel speed (m/s) at times (s of week)."""
-
-    time_s: np.ndarray
-    speed_m_s: np.ndarray
-    source: str = "<array>"
 
 
 def kinds_at(t: np.ndarray, updates: pd.DataFrame, aided_within_s: float = 1.5) -> np.ndarray:
@@ -47,17 +39,6 @@ def kinds_at(t: np.ndarray, updates: pd.DataFrame, aided_within_s: float = 1.5) 
     gnss = near(u.time_s[is_gnss], aided_within_s)
     cons = near(u.time_s[~is_gnss], 1e-4)    # at this very epoch (times as files keep them)
     return np.where(gnss, "gnss", np.where(cons, "constrained", "free"))
-
-
-@dataclass
-class Inclinometer:
-    """Roll and pitch measurements (rad) at times (s of week) with their stds (rad, shape
-    (n, 2); infinite where a sample must not be used)."""
-
-    time_s: np.ndarray
-    roll_pitch_rad: np.ndarray
-    std_rad: np.ndarray
-    source: str = "<array>"
 
 
 @dataclass

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .units import MG, MGAL
+from landnav.units import MG, MGAL
 
 OUTAGE_EVERY_S = 300.0
 OUTAGE_FIRST_S = 300.0
@@ -19,7 +19,7 @@ LEVER_M = (0.0, 0.0, -1.0)
 def config_for_grade(grade) -> "Config":  # noqa: F821
     """The filter configured with the simulated grade's noise (what characterisation gives),
     NHC and ZUPT on, automatic initialisation."""
-    from .config import defaults
+    from landnav.config import defaults
     g = grade
     noise = dict(arw_deg_sqrt_h=max(g.arw_dpsh, 1e-4), vrw_m_s_sqrt_h=max(g.vrw_mpsph, 1e-4),
                  gyro_bias_std_deg_h=max(g.gyro_bias_dph, g.gyro_instability_dph, 1e-3),
@@ -31,9 +31,9 @@ def config_for_grade(grade) -> "Config":  # noqa: F821
 
 def run_case(grade_name: str, seed: int, scenario: str, lengths_s: list[float]) -> list[dict]:
     """One (grade, seed): every outage of every length, as rows."""
-    from . import sim
-    from .outage import outage_errors, remove_windows
-    from .integrate import process
+    from landnav import sim
+    from landnav.fleet.outage import outage_errors, remove_windows
+    from landnav.processing.integrate import process
 
     grade = sim.GRADES[grade_name]
     s = sim.simulate(scenario, grade, seed, lever_arm_b_m=LEVER_M)

@@ -10,8 +10,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .evaluate import Errors  # noqa: E402
-from .units import DEG  # noqa: E402
+from landnav.evaluate import Errors  # noqa: E402
+from landnav.units import DEG  # noqa: E402
 
 
 def _save(fig, path: str | Path) -> Path:

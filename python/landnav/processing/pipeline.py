@@ -7,14 +7,14 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .errors import InputError
-from .integrate import Solution, process
+from landnav.errors import InputError
+from landnav.processing.integrate import Solution, process
 
 
 def filter_run(run, cfg) -> Solution:
     """Forward filter and smoother over a run's inputs (landnav.io.formats.RunInputs)."""
     if run.gyroview is not None:
-        from .reduced import process_log
+        from landnav.thesis.reduced import process_log
         sol, _setup = process_log(run.gyroview, run.gnss, cfg, week=run.week)
         return sol
     return process(run.imu, run.gnss, cfg, run.odometer, week=run.week)
@@ -23,8 +23,8 @@ def filter_run(run, cfg) -> Solution:
 def thesis_run(run, cfg) -> pd.DataFrame:
     """The study's mechanization of a Gyroview log: time, position and velocity in the local
     level frame of the start (x along the initial heading, y right, z down), yaw."""
-    from . import thesis
-    from .thesis_experiments import denoisers
+    from landnav.thesis import mechanization as thesis
+    from landnav.thesis.experiments import denoisers
     if run.gyroview is None:
         raise InputError("processing.mechanization = \"thesis\" needs a Gyroview log (the unit's roll and pitch "
                          "outputs): set input.imu_format = \"gyroview\"", source=run.imu.source)

@@ -16,9 +16,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import cumulative_trapezoid
 
-from .io.gyroview import GyroviewLog
-from .preprocess import remove_bias
-from .units import G0_M_S2
+from landnav.io.gyroview import GyroviewLog
+from landnav.processing.preprocess import remove_bias
+from landnav.units import G0_M_S2
 
 THESIS_GAIN_M_S2 = 9.8071
 

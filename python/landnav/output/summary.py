@@ -7,8 +7,8 @@ import numpy as np
 import pandas as pd
 from scipy.stats import chi2
 
-from .evaluate import compare
-from .results import Results
+from landnav.evaluate import compare
+from landnav.output.results import Results
 
 POSITION_KINDS = ("gnss_position",)
 
@@ -94,7 +94,7 @@ def outage_table(res: Results, outages, truth=None) -> pd.DataFrame:
         rows.append(row)
     table = pd.DataFrame(rows)
     if truth is not None and outages:
-        from .outage import outage_errors
+        from landnav.fleet.outage import outage_errors
         errs, curve = outage_errors(res, truth, outages)
         table["forward max error (m)"] = errs.forward_max_m.to_numpy()
         table["smoothed max error (m)"] = errs.smoothed_max_m.to_numpy()

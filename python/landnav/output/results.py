@@ -12,10 +12,9 @@ from dataclasses import dataclass
 
 import pandas as pd
 
-from .integrate import INNOVATION_UNITS, Odometer, Solution, kinds_at
-from .io import read_imu_errors, read_nav, read_std, write_imu_errors, write_nav, write_std
-from .io.table import atomic_write_text, read_table
-from .types import check_time
+from landnav.processing.integrate import INNOVATION_UNITS, Solution, kinds_at
+from landnav.io import read_imu_errors, read_nav, read_std, write_imu_errors, write_nav, write_std
+from landnav.io.table import atomic_write_text
 
 
 def write_solution(sol: Solution, out: str | Path, extra: dict | None = None) -> dict[str, Path]:
@@ -35,13 +34,6 @@ def write_solution(sol: Solution, out: str | Path, extra: dict | None = None) ->
     summary = sol.summary() | (extra or {})
     p["summary.json"].write_text(json.dumps(summary, indent=1) + "\n")
     return p
-
-
-def read_odometer(path: str | Path) -> Odometer:
-    """An odometer file: seconds of week, speed (m/s); whitespace separated, # comments."""
-    d, lines = read_table(path, (2,))
-    check_time(d[:, 0], str(path), lines)
-    return Odometer(np.ascontiguousarray(d[:, 0]), np.ascontiguousarray(d[:, 1]), str(path))
 
 
 @dataclass
@@ -73,7 +65,7 @@ class Results:
 
 
 def read_results(folder: str | Path) -> Results:
-    from .errors import InputError
+    from landnav.errors import InputError
     folder = Path(folder)
     need = ("forward.nav", "smoothed.nav", "std.txt", "smoothed_std.txt", "imu_err.txt", "smoothed_imu_err.txt",
             "updates.csv", "summary.json")

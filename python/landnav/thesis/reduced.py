@@ -22,22 +22,14 @@ import math
 
 import numpy as np
 
-from .config import Config, with_overrides
-from .errors import InputError
-from .integrate import Inclinometer, Solution, process, stationary_mask
-from .io.gyroview import GyroviewLog
-from .preprocess import drop_run_starts, runs_of
-from .types import GnssPositions, ImuIncrements
-from .units import DEG
-
-
-def increments(log: GyroviewLog) -> ImuIncrements:
-    """The log as IMU increments: rates times the sample intervals, zero roll and pitch rates."""
-    dt = np.diff(log.time_s, prepend=log.time_s[0] - 1.0 / log.rate_hz)
-    dtheta = np.zeros((len(log), 3))
-    dtheta[:, 2] = log.yaw_rate_rad_s * dt
-    return ImuIncrements(log.time_s, dtheta, log.f_b * dt[:, None], log.source, log.lines,
-                         first_dt_s=float(dt[0]))
+from landnav.config import Config, with_overrides
+from landnav.errors import InputError
+from landnav.types import Inclinometer
+from landnav.processing.integrate import Solution, process, stationary_mask
+from landnav.io.gyroview import GyroviewLog, increments
+from landnav.processing.standstill import drop_run_starts, runs_of
+from landnav.types import GnssPositions, ImuIncrements
+from landnav.units import DEG
 
 
 def inclinometer(log: GyroviewLog, stationary: np.ndarray, cfg: Config) -> Inclinometer:
@@ -85,7 +77,7 @@ def _start_at_rest(log: GyroviewLog, imu: ImuIncrements, gnss: GnssPositions, st
     yaw_std = math.degrees(2.0 * sig_h / math.hypot(n[g], e[g])) + abs(turned_moving) / DEG / 2 + 0.5
     roll, pitch = float(log.roll_rad[a:b].mean()), float(log.pitch_rad[a:b].mean())
     # the antenna mean over the standstill, moved to the IMU by the lever arm
-    from .sim.gnss import antenna_positions
+    from landnav.sim.gnss import antenna_positions
     lever = -np.asarray(cfg.get("gnss", "lever_arm_frd_m"), dtype=float)
     la, lo, h = antenna_positions(np.array([lat0]), np.array([lon0]), np.array([h0]), np.array([[roll, pitch, yaw]]),
                                   lever)
@@ -109,7 +101,7 @@ def mounting_yaw_from(sol: Solution, speed_min_m_s: float = 2.0) -> float:
     fast = np.linalg.norm(tr.v_n[:, :2], axis=1) > speed_min_m_s
     if fast.sum() < 10:
         raise InputError(f"the mounting estimate needs motion faster than {speed_min_m_s:g} m/s", source=tr.source)
-    from . import _core
+    from landnav import _core
     c_bn = _core.dcm_from_euler(np.ascontiguousarray(tr.rpy_rad[fast])).reshape(-1, 3, 3)
     v_b = np.einsum("kji,kj->ki", c_bn, tr.v_n[fast]).mean(axis=0)
     return math.degrees(math.atan2(v_b[1], v_b[0]))

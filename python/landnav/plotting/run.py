@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .plotting import _save, plt
-from .units import DEG
+from landnav.plotting.analysis import _save, plt
+from landnav.units import DEG
 
 
 def plot_track(east_m, north_m, std_h_m, outage_mask, path: str | Path, title: str = "Track") -> Path:

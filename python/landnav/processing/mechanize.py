@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _core
-from .errors import InputError
-from .types import ImuIncrements, NavState, Trajectory
+from landnav import _core
+from landnav.errors import InputError
+from landnav.types import ImuIncrements, NavState, Trajectory
 
 TIME_TOL_S = 1e-6
 """How close (s) the initial time must be to an IMU record time."""

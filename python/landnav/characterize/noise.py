@@ -23,11 +23,11 @@ import pandas as pd
 from scipy.optimize import nnls
 from scipy.stats import chi2
 
-from . import _core
-from .errors import InputError, warn_counted
-from .preprocess import detect_stationary, runs_of
-from .types import ImuIncrements
-from .units import DEG, DEG_PER_H, DEG_PER_SQRT_H, M_S_PER_SQRT_H, MG, MGAL
+from landnav import _core
+from landnav.errors import InputError, warn_counted
+from landnav.processing.standstill import detect_stationary, runs_of
+from landnav.types import ImuIncrements
+from landnav.units import DEG, DEG_PER_H, DEG_PER_SQRT_H, M_S_PER_SQRT_H, MG, MGAL
 
 AXES = ("gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z")
 
@@ -118,7 +118,7 @@ def fit_gauss_markov(a: Allan, sensor: str) -> dict:
     ``AVAR = N^2 / tau + AVAR_GM(tau; sigma, tau_c) + K^2 tau / 3``, by non-negative least
     squares at each correlation time of a log grid, keeping the best. This, not the flat-floor
     coefficient B, is what the filter's ``gyro_bias_std`` and ``corr_time`` mean."""
-    from .sim.sensors import gm_avar
+    from landnav.sim.sensors import gm_avar
     cols = slice(0, 3) if sensor == "gyro" else slice(3, 6)
     tau = a.tau_s
     avar = np.mean(a.adev[:, cols] ** 2, axis=1)

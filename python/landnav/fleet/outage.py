@@ -8,11 +8,12 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from .config import Config
-from .errors import InputError
-from .evaluate import compare
-from .integrate import Odometer, Solution, process
-from .types import GnssPositions, ImuIncrements, Trajectory
+from landnav.config import Config
+from landnav.errors import InputError
+from landnav.evaluate import compare
+from landnav.types import Odometer
+from landnav.processing.integrate import Solution, process
+from landnav.types import GnssPositions, ImuIncrements, Trajectory
 
 
 def windows_every(t_start: float, t_end: float, every_s: float, length_s: float, first_s: float | None = None):

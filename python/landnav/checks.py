@@ -1,0 +1,75 @@
+"""Checks the data types run on construction: shapes, finite values, strictly increasing
+time, geodetic ranges; each failure is an InputError naming the file line or sample."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from landnav.errors import InputError
+from landnav.units import DEG
+
+
+def where(source: str, lines: np.ndarray | None, i: int) -> dict:
+    """Keyword arguments for InputError locating record ``i`` (file line or sample index)."""
+    if lines is not None:
+        return {"source": source, "line": int(lines[i])}
+    return {"source": f"{source}, sample {i}"}
+
+
+def _float_array(name: str, a, shape_tail: tuple[int, ...], source: str) -> np.ndarray:
+    arr = np.asarray(a, dtype=np.float64)  # views stay views; the core makes its own contiguous
+    if arr.ndim != 1 + len(shape_tail) or arr.shape[1:] != shape_tail:
+        want = "(n" + "".join(f", {s}" for s in shape_tail) + ")"
+        raise InputError(f"{name}: expected shape {want}, got {arr.shape}", source=source)
+    return arr
+
+
+def _check_finite(name: str, arr: np.ndarray, source: str, lines: np.ndarray | None) -> None:
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        i = int(np.argmax(bad.reshape(len(arr), -1).any(axis=1)))
+        raise InputError(f"{name} is {arr.reshape(len(arr), -1)[i].tolist()}: not finite",
+                         **where(source, lines, i))
+
+
+def check_time(time_s: np.ndarray, source: str, lines: np.ndarray | None) -> None:
+    """Finite and strictly increasing; a repeated stamp and a step back are told apart."""
+    _check_finite("time", time_s, source, lines)
+    if len(time_s) < 2:
+        return
+    d = np.diff(time_s)
+    bad = d <= 0
+    if bad.any():
+        i = int(np.argmax(bad)) + 1
+        what = "duplicate time stamp" if d[i - 1] == 0 else "time goes backwards"
+        raise InputError(f"{what}: {float(time_s[i])!r} s after {float(time_s[i - 1])!r} s",
+                         **where(source, lines, i))
+
+
+def _lengths_agree(source: str, n: int, **arrays: np.ndarray | None) -> None:
+    for name, a in arrays.items():
+        if a is not None and len(a) != n:
+            raise InputError(f"{name} has {len(a)} rows, time has {n}", source=source)
+
+
+def _check_geodetic(lat_rad, lon_rad, source, lines) -> None:
+    for name, a, lo, hi in (("latitude", lat_rad, -90.0, 90.0), ("longitude", lon_rad, -180.0, 360.0)):
+        deg = np.atleast_1d(a) / DEG
+        bad = (deg < lo - 1e-9) | (deg > hi + 1e-9)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise InputError(f"{name} {float(deg[i])!r} deg is outside [{lo:g}, {hi:g}]", **where(source, lines, i))
+
+
+def _check_columns(obj, names: tuple[str, ...]) -> None:
+    src = obj.source
+    object.__setattr__(obj, "time_s", _float_array("time", obj.time_s, (), src))
+    n = len(obj.time_s)
+    if n == 0:
+        raise InputError("no records", source=src)
+    for name in names:
+        object.__setattr__(obj, name, _float_array(name, getattr(obj, name), (3,), src))
+    _lengths_agree(src, n, lines=obj.lines, **{k: getattr(obj, k) for k in names})
+    check_time(obj.time_s, src, obj.lines)
+    for name in names:
+        _check_finite(name, getattr(obj, name), src, obj.lines)

@@ -1,0 +1,99 @@
+"""Where the vehicle stands still: the standstill detector (specific-force spread, angular
+rate and GNSS speed over a window), GNSS speed from the fixes, and the runs of a mask."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from landnav import _core
+from landnav.types import GnssPositions, ImuIncrements
+
+
+def _moving(x: np.ndarray, w: int) -> tuple[np.ndarray, np.ndarray]:
+    """Centred moving mean and std over ``w`` samples (cumulative sums; edges shrink)."""
+    n = len(x)
+    c1 = np.concatenate(([0.0], np.cumsum(x)))
+    c2 = np.concatenate(([0.0], np.cumsum(x * x)))
+    lo = np.clip(np.arange(n) - w // 2, 0, n)
+    hi = np.clip(np.arange(n) + (w - w // 2), 0, n)
+    cnt = hi - lo
+    mean = (c1[hi] - c1[lo]) / cnt
+    var = np.maximum((c2[hi] - c2[lo]) / cnt - mean * mean, 0.0)
+    return mean, np.sqrt(var)
+
+
+def gnss_speed(gnss: GnssPositions) -> tuple[np.ndarray, np.ndarray]:
+    """Horizontal speed and course (rad) from central differences of the fixes, with the
+    velocity column when the file has one."""
+    if gnss.v_n is not None:
+        v = gnss.v_n
+        return np.hypot(v[:, 0], v[:, 1]), np.arctan2(v[:, 1], v[:, 0])
+    if len(gnss) < 2:
+        return np.zeros(len(gnss)), np.zeros(len(gnss))
+    rm, rn = _core.radii(np.ascontiguousarray(gnss.lat_rad))
+    t = gnss.time_s
+    vn = np.gradient(gnss.lat_rad, t) * (rm + gnss.height_m)
+    ve = np.gradient(np.unwrap(gnss.lon_rad), t) * (rn + gnss.height_m) * np.cos(gnss.lat_rad)
+    # a difference across an outage is no speed
+    gap = np.diff(t) > 1.5 * np.median(np.diff(t))
+    bad = np.zeros(len(t), dtype=bool)
+    bad[1:] |= gap
+    bad[:-1] |= gap
+    speed = np.where(bad, np.nan, np.hypot(vn, ve))
+    return speed, np.arctan2(ve, vn)
+
+
+def detect_stationary(imu: ImuIncrements, gnss: GnssPositions | None, window_s: float, accel_std_max: float,
+                      gyro_max_rad_s: float, gnss_speed_max: float, delay_s: float = 1.0) -> np.ndarray:
+    """True where the vehicle stands still: over every centred window around the sample no
+    specific-force axis varies by more than ``accel_std_max`` and the mean angular rate is small; where GNSS
+    fixes exist nearby (within one fix interval), their speed must be small too. The first
+    ``delay_s`` of each standstill are left out: the end of a smooth stop is quiet before the
+    wheels stop, and a zero-velocity update there pins a wrong velocity with a tiny std."""
+    dt = imu.dt_s
+    w = max(2, int(round(window_s / np.median(dt))))
+    # the std of each specific-force axis, not of its magnitude: a steady braking changes the
+    # direction of f far more than its size (|f| grows only by a^2 / 2g)
+    f = imu.dv_b / dt[:, None]
+    f_std = np.max([_moving(f[:, k], w)[1] for k in range(3)], axis=0)
+    rate = np.stack([_moving(imu.dtheta_b[:, k] / dt, w)[0] for k in range(3)], -1)
+    quiet = (f_std < accel_std_max) & (np.linalg.norm(rate, axis=1) < gyro_max_rad_s)
+    # a sample is still only if every window containing it is quiet: this erosion keeps the
+    # ZUPT off the last and first moments of motion, when a smooth stop looks quiet already
+    still = _moving(quiet.astype(float), w)[0] > 1 - 0.5 / w
+    if gnss is not None and len(gnss) > 1:
+        speed, _c = gnss_speed(gnss)
+        i = np.clip(np.searchsorted(gnss.time_s, imu.time_s), 1, len(gnss) - 1)
+        near_t = np.where(np.abs(gnss.time_s[i] - imu.time_s) < np.abs(gnss.time_s[i - 1] - imu.time_s), i, i - 1)
+        close = np.abs(gnss.time_s[near_t] - imu.time_s) <= 1.5 * np.median(np.diff(gnss.time_s))
+        s = speed[near_t]
+        still &= ~(close & ~(s < np.maximum(gnss_speed_max, _still_speed_noise(gnss)[near_t])))
+    return drop_run_starts(still, imu.time_s, delay_s)
+
+
+def _still_speed_noise(gnss: GnssPositions) -> np.ndarray:
+    """Per fix, the horizontal speed that a vehicle at rest exceeds with probability 1e-3 by
+    GNSS noise alone (Rayleigh): a 0.5 m fix noise makes 1.3 m/s of central-difference speed,
+    and a fixed threshold below that would veto every standstill."""
+    if gnss.v_n is not None and gnss.v_std_ned is not None:
+        sv = np.hypot(gnss.v_std_ned[:, 0], gnss.v_std_ned[:, 1]) / np.sqrt(2)
+    else:
+        dt = float(np.median(np.diff(gnss.time_s)))
+        sv = np.hypot(gnss.std_ned_m[:, 0], gnss.std_ned_m[:, 1]) / np.sqrt(2) / (np.sqrt(2) * dt)
+    return sv * np.sqrt(-2 * np.log(1e-3))
+
+
+def runs_of(mask: np.ndarray) -> list[tuple[int, int]]:
+    """The runs of True in ``mask`` as (start, end) sample indices, end exclusive."""
+    d = np.diff(np.r_[0, np.asarray(mask).astype(np.int8), 0])
+    return list(zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)))
+
+
+def drop_run_starts(mask: np.ndarray, t: np.ndarray, delay_s: float) -> np.ndarray:
+    """``mask`` without the first ``delay_s`` of each run of True."""
+    if delay_s <= 0 or not mask.any():
+        return mask
+    out = mask.copy()
+    for a, b in runs_of(mask):
+        out[a:min(b, int(np.searchsorted(t, t[a] + delay_s)))] = False
+    return out
