@@ -84,14 +84,15 @@ def test_thesis_pipeline_one_hour_132hz(benchmark):
 @pytest.fixture(scope="module")
 def hour_results(hour_drive, tmp_path_factory):
     """The hour-long drive processed and written as a results folder (18 000 epochs at 5 Hz)."""
-    from landnav.processing.integrate import process
-    from landnav.output.results import read_results, write_solution
-    from landnav.fleet.study import config_for_grade
+    from landnav.config import config_for_grade
+    from landnav.io.formats import RunInputs
+    from landnav.output.results import read_results, write_run
+    from landnav.processing.pipeline import run
     out = tmp_path_factory.mktemp("hour")
     sim.write(hour_drive, out / "data")
     cfg = config_for_grade(sim.GRADES["mems-automotive"])
-    sol = process(hour_drive.imu, hour_drive.gnss, cfg, week=hour_drive.info["week"])
-    write_solution(sol, out, {"gps_week": hour_drive.info["week"], "configuration_values": cfg.values})
+    sol = run(RunInputs(hour_drive.imu, hour_drive.gnss, week=hour_drive.info["week"]), cfg)
+    write_run(sol, out)
     return read_results(out), out
 
 

@@ -8,9 +8,9 @@ import numpy as np
 import pandas as pd
 
 from landnav import sim
-from landnav.fleet import study as study
+from landnav.config import config_for_grade
 from landnav.thesis import experiments as te
-from landnav.cli import THESIS_MOUNTING_DEG, THESIS_SURVEY_KW
+from landnav.thesis.logs import MOUNTING_DEG as THESIS_MOUNTING_DEG, SURVEY_KW as THESIS_SURVEY_KW
 from landnav.config import with_overrides
 from landnav.io.gyroview import GyroviewLog
 from landnav.plotting.thesis import plot_static_drift, plot_straight, plot_turntable
@@ -50,7 +50,7 @@ tables = []
 for s in SEEDS:
     d = sim.simulate("survey", GRADE, s, **THESIS_SURVEY_KW)
     log = gyroview_log(d, zero_time=False, mounting_rpy_deg=THESIS_MOUNTING_DEG, seed=s)
-    cfg = with_overrides(study.config_for_grade(sim.GRADES["rga300ca"]),
+    cfg = with_overrides(config_for_grade(sim.GRADES["rga300ca"]),
                          {"gnss": {"lever_arm_frd_m": list(THESIS_SURVEY_KW["lever_arm_b_m"])}}, "reproduction")
     t = te.full_mode_comparison(log, d.gnss, cfg, d.truth)
     t["seed"] = s

@@ -172,7 +172,7 @@ def test_outage_command_end_to_end(kfgins_dir, tmp_path):
 def test_every_section_round_trips_through_toml(tmp_path):
     from landnav import sim
     from landnav.config import SCHEMA, load, toml_section
-    from landnav.fleet.study import config_for_grade
+    from landnav.config import config_for_grade
     cfg = config_for_grade(sim.GRADES["mems-automotive"])
     (tmp_path / "all.toml").write_text("".join(toml_section(cfg, s) for s in SCHEMA))
     again = load(tmp_path / "all.toml")

@@ -10,9 +10,10 @@ import pytest
 
 from landnav import sim
 from landnav.output.export import FORMATS, export
-from landnav.processing.integrate import process
-from landnav.output.results import read_results, write_solution
-from landnav.fleet.study import config_for_grade
+from landnav.io.formats import RunInputs
+from landnav.output.results import read_results, write_run
+from landnav.processing.pipeline import run
+from landnav.config import config_for_grade
 from landnav.config import with_overrides
 from landnav.units import DEG
 
@@ -26,9 +27,8 @@ def results(tmp_path_factory):
                      outages_s=[(100.0, 130.0)])
     sim.write(s, out / "data")
     cfg = with_overrides(config_for_grade(sim.GRADES["mems-automotive"]), {"input": {"imu_rate_hz": 100.0}}, "test")
-    sol = process(s.imu, s.gnss, cfg, week=WEEK)
-    write_solution(sol, out, {"gps_week": WEEK, "configuration_values": cfg.values, "imu_records": len(s.imu),
-                              "imu_rate_hz": 100.0, "gnss_fixes": len(s.gnss)})
+    sol = run(RunInputs(s.imu, s.gnss, week=WEEK), cfg)
+    write_run(sol, out)
     return read_results(out), out
 
 

@@ -11,7 +11,7 @@ from landnav.processing.integrate import process
 from landnav.io import write_gnss, write_imu
 from landnav.io.columns import axes_matrix, read_gnss_columns, read_imu_columns
 from landnav.io.formats import read_run
-from landnav.fleet.study import config_for_grade
+from landnav.config import config_for_grade
 from landnav.units import DEG, G0_M_S2
 
 WEEK = 2345

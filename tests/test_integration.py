@@ -11,7 +11,9 @@ from landnav.config import with_overrides
 from landnav.evaluate import compare, interpolate
 from landnav.processing.integrate import process
 from landnav.fleet.outage import study, windows_every
-from landnav.fleet.study import LEVER_M, config_for_grade
+from landnav.io.formats import RunInputs
+from landnav.fleet.study import LEVER_M
+from landnav.config import config_for_grade
 from landnav.sim.sensors import GRADES
 
 LEVER = list(LEVER_M)
@@ -95,8 +97,8 @@ def test_constraints_and_smoothing_shrink_outage_errors():
     g = GRADES["mems-automotive"]
     s = sim.simulate("long", g, 1, lever_arm_b_m=LEVER)
     w = windows_every(s.truth.time_s[0], s.truth.time_s[-1], 300.0, 60.0)
-    with_c = study(s.imu, s.gnss, matched_config(g, nhc={"std_m_s": 0.05}), w, s.truth).table
-    none = study(s.imu, s.gnss, matched_config(g, nhc={"enabled": False}, zupt={"enabled": False}), w, s.truth).table
+    with_c = study(RunInputs(s.imu, s.gnss), matched_config(g, nhc={"std_m_s": 0.05}), w, s.truth).table
+    none = study(RunInputs(s.imu, s.gnss), matched_config(g, nhc={"enabled": False}, zupt={"enabled": False}), w, s.truth).table
     assert len(w) == 12
     assert none.forward_max_m.mean() > 5 * with_c.forward_max_m.mean()        # measured 5.6x
     assert with_c.forward_max_m.max() > 3 * with_c.smoothed_max_m.max()       # measured 9.7x
@@ -128,8 +130,8 @@ def test_odometer_updates_are_used():
     odo = Odometer(s.truth.time_s[::20], speed)
     w = [(s.truth.time_s[0] + 400, s.truth.time_s[0] + 460)]
     cfg = matched_config(GRADES["mems-automotive"], odometer={"scale_factor": 0.01, "std_m_s": 0.05})
-    with_odo = study(s.imu, s.gnss, cfg, w, s.truth, odo)
-    without = study(s.imu, s.gnss, cfg, w, s.truth)
+    with_odo = study(RunInputs(s.imu, s.gnss, odo), cfg, w, s.truth)
+    without = study(RunInputs(s.imu, s.gnss), cfg, w, s.truth)
     assert (with_odo.solution.updates.kind == "odometer").sum() > 1000
     assert with_odo.table.forward_max_m[0] < without.table.forward_max_m[0]
 

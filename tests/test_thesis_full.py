@@ -21,9 +21,9 @@ def _survey(seed):
 
 def _cfg():
     from landnav import sim
-    from landnav.fleet import study as study
+    from landnav.config import config_for_grade
     from landnav.config import with_overrides
-    return with_overrides(study.config_for_grade(sim.GRADES["rga300ca"]),
+    return with_overrides(config_for_grade(sim.GRADES["rga300ca"]),
                           {"gnss": {"lever_arm_frd_m": list(SURVEY["lever_arm_b_m"])}}, "test")
 
 
@@ -123,12 +123,12 @@ def test_inclinometer_waits_for_the_unit_to_settle():
 
 def test_reduced_start_needs_a_standstill_with_fixes():
     from landnav.io.gyroview import GyroviewLog
-    from landnav.fleet.outage import remove_windows
+    from landnav.processing.pipeline import withhold_fixes
     from landnav.thesis.reduced import process_log
     s, log = _survey(1)
     t0 = log.time_s[0]
     with pytest.raises(InputError, match="no GNSS fix during the first standstill"):
-        process_log(log, remove_windows(s.gnss, [(t0 - 1, t0 + 29.0)]), _cfg())
+        process_log(log, withhold_fixes(s.gnss, [(t0 - 1, t0 + 29.0)]), _cfg())
     short = log.time_s < t0 + 1.0          # one second: no standstill of 2 s
     cut = GyroviewLog(log.time_s[short], log.roll_rad[short], log.pitch_rad[short], log.yaw_rate_rad_s[short],
                       log.f_b[short], log.source)

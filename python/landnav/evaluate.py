@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pymap3d
@@ -17,6 +18,9 @@ import pymap3d
 from landnav.errors import InputError
 from landnav.types import Trajectory
 from landnav.units import DEG
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 @dataclass(frozen=True)
@@ -113,3 +117,27 @@ def summary(err: Errors, at_s: Sequence[float] = ()) -> dict:
     if at:
         out["at"] = at
     return out
+
+
+def outage_errors(sol, reference: Trajectory, windows) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Per-outage error table and the error-growth curve of a solution (anything with
+    ``forward`` and ``smoothed`` trajectories) processed with GNSS withheld in ``windows``."""
+    import pandas as pd
+    rows, growth = [], []
+    errs = {name: compare(traj, reference) for name, traj in (("forward", sol.forward), ("smoothed", sol.smoothed))}
+    for i, (a, b) in enumerate(windows):
+        row = {"outage": i + 1, "start_s": a, "end_s": b, "length_s": b - a}
+        for name, e in errs.items():
+            m = (e.time_s >= a) & (e.time_s <= b)
+            if not m.any():
+                raise InputError(f"outage {a:.1f}..{b:.1f} s lies outside the processed span")
+            h = e.horizontal_m[m]
+            row |= {f"{name}_max_m": float(h.max()), f"{name}_rms_m": float(np.sqrt(np.mean(h * h))),
+                    f"{name}_end_m": float(h[-1])}
+            growth.append(pd.DataFrame({"pass": name, "outage": i + 1, "time_into_s": e.time_s[m] - a,
+                                        "horizontal_m": h}))
+        rows.append(row)
+    g = pd.concat(growth)
+    g["second"] = np.floor(g["time_into_s"]).astype(int)
+    curve = g.groupby(["pass", "second"]).horizontal_m.agg(["mean", "max"]).reset_index()
+    return pd.DataFrame(rows), curve

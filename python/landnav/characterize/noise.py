@@ -293,3 +293,26 @@ def rotation_calibration(imu: ImuIncrements, angles_deg, min_static_s: float = 2
         resid = r[:, 0] - design @ np.array([gain, bias])
         out["xyz"[ax]] = {"scale": gain - 1.0, "bias_rad_s": bias, "residual_deg": resid / DEG, "rotations": len(r)}
     return out
+
+
+def six_position_at(imu: ImuIncrements, lat_deg: float, height_m: float) -> tuple[dict, float]:
+    """:func:`six_position` with the normal gravity (m/s^2) of the site, which it returns too."""
+    g = float(_core.normal_gravity(np.array([lat_deg * DEG]), np.array([height_m]))[0])
+    return six_position(imu, g), g
+
+
+def write_allan_results(out, a: Allan, terms: pd.DataFrame, title: str) -> pd.DataFrame:
+    """allan.csv (the deviation of every axis with its confidence interval), noise.csv (the
+    fitted terms in filter units, returned) and allan.png in ``out``."""
+    from pathlib import Path
+
+    from landnav.plotting.analysis import plot_allan
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    cols = {f"adev_{n}": a.adev[:, k] for k, n in enumerate(AXES)}
+    cols |= {f"lo_{n}": a.lo[:, k] for k, n in enumerate(AXES)} | {f"hi_{n}": a.hi[:, k] for k, n in enumerate(AXES)}
+    pd.DataFrame({"tau_s": a.tau_s, **cols, "edf": a.edf}).to_csv(out / "allan.csv", index=False, float_format="%.6g")
+    units = in_filter_units(terms)
+    units.to_csv(out / "noise.csv", float_format="%.6g")
+    plot_allan(a, terms, out / "allan.png", title)
+    return units

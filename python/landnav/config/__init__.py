@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from landnav.errors import InputError
-from landnav.units import DEG, DEG_PER_H, DEG_PER_SQRT_H, M_S_PER_SQRT_H, MGAL, PPM
+from landnav.units import DEG, DEG_PER_H, DEG_PER_SQRT_H, M_S_PER_SQRT_H, MG, MGAL, PPM
 
 VEC3 = "vec3"
 STR3 = "str3"   # three column names
@@ -455,3 +455,15 @@ def _read(path: Path) -> str:
         return path.read_text()
     except FileNotFoundError:
         raise InputError("configuration file not found", source=path) from None
+
+
+def config_for_grade(grade, lever_arm_frd_m=(0.0, 0.0, -1.0)) -> Config:
+    """The filter configured with a simulated grade's noise (what characterisation gives),
+    NHC and ZUPT on, automatic initialisation; the antenna at ``lever_arm_frd_m`` (m)."""
+    g = grade
+    noise = dict(arw_deg_sqrt_h=max(g.arw_dpsh, 1e-4), vrw_m_s_sqrt_h=max(g.vrw_mpsph, 1e-4),
+                 gyro_bias_std_deg_h=max(g.gyro_bias_dph, g.gyro_instability_dph, 1e-3),
+                 accel_bias_std_mgal=max(g.accel_bias_mg, g.accel_instability_mg, 1e-3) * MG / MGAL,
+                 gyro_scale_std_ppm=max(g.gyro_scale_ppm, 1.0), accel_scale_std_ppm=max(g.accel_scale_ppm, 1.0),
+                 corr_time_h=1.0)
+    return defaults(imu_noise=noise, gnss={"lever_arm_frd_m": list(lever_arm_frd_m)})

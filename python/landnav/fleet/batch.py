@@ -120,38 +120,23 @@ def check_overrides(drives: list[Drive], manifest: str) -> None:
 
 def run_drive(drive: dict, out_dir: str) -> dict:
     """One drive, start to finish; always returns its summary row (status ok or failed)."""
-    from landnav import config as cfgmod
-    from landnav.evaluate import compare
-    from landnav.processing.integrate import process
-    from landnav.io import read_gnss, read_imu, read_nav
-    from landnav.io.odometer import read_odometer
-    from landnav.output.results import write_solution
+    from landnav.io import read_nav
+    from landnav.output.results import write_run
+    from landnav.processing.pipeline import ThesisSolution, load, run
 
     d = Drive(**drive)
     out = Path(out_dir) / d.name
     t0 = time.perf_counter()
     row: dict = {"drive": d.name, "status": "ok", "error": ""}
     try:
-        cfg = cfgmod.with_overrides(cfgmod.load(d.config), d.overrides, f"drive {d.name!r}")
-        imu, gnss = read_imu(d.imu), read_gnss(d.gnss)
-        odo = read_odometer(d.odometer) if d.odometer else None
-        sol = process(imu, gnss, cfg, odo)
-        write_solution(sol, out, {"drive": d.name, "imu": d.imu, "gnss": d.gnss})
-        s = sol.summary()
-        v = sol.forward.v_n
-        dist = float(np.sum(np.linalg.norm(0.5 * (v[1:] + v[:-1]), axis=1) * np.diff(sol.forward.time_s)))
-        row |= {"start_s": s["start_s"], "span_s": s["span_s"], "distance_m": dist,
-                "updates_used": int(sum(u["accepted"] for u in s["updates"].values())),
-                "updates_rejected": int(sum(u["rejected"] for u in s["updates"].values())),
-                "gnss_aided_fraction": s["solution_kinds"]["gnss"]}
-        for name, sd in (("forward", sol.forward_std), ("smoothed", sol.smoothed_std)):
-            h = np.hypot(sd.pos_ned_m[:, 0], sd.pos_ned_m[:, 1])
-            row |= {f"{name}_hstd_median_m": float(np.median(h)), f"{name}_hstd_max_m": float(h.max())}
-        if d.truth:
-            truth = read_nav(d.truth)
-            for name, traj in (("forward", sol.forward), ("smoothed", sol.smoothed)):
-                e = compare(traj, truth).horizontal_m
-                row |= {f"{name}_herr_rms_m": float(np.sqrt(np.mean(e * e))), f"{name}_herr_max_m": float(e.max())}
+        cfg, inputs = load(d.config, d.imu, d.gnss, d.odometer or None, overrides=d.overrides)
+        sol = run(inputs, cfg)
+        write_run(sol, out, {"drive": d.name})
+        if isinstance(sol, ThesisSolution):
+            t = sol.table
+            row |= {"start_s": float(t.time_s.iloc[0]), "span_s": float(t.time_s.iloc[-1] - t.time_s.iloc[0])}
+        else:
+            row |= _summary_row(sol, read_nav(d.truth) if d.truth else None)
     except Exception as e:  # a failing drive is a row, not the end of the batch
         row |= {"status": "failed", "error": f"{type(e).__name__}: {e}"}
         if not isinstance(e, (InputError, ValueError, OSError)):
@@ -160,6 +145,26 @@ def run_drive(drive: dict, out_dir: str) -> dict:
     if row["status"] == "ok":
         out.mkdir(parents=True, exist_ok=True)
         atomic_write_text(out / DONE, json.dumps(row, indent=1) + "\n")
+    return row
+
+
+def _summary_row(sol, truth) -> dict:
+    """A filter solution's summary row: span, distance, updates, std and truth errors."""
+    from landnav.evaluate import compare
+    s = sol.summary()
+    v = sol.forward.v_n
+    dist = float(np.sum(np.linalg.norm(0.5 * (v[1:] + v[:-1]), axis=1) * np.diff(sol.forward.time_s)))
+    row = {"start_s": s["start_s"], "span_s": s["span_s"], "distance_m": dist,
+           "updates_used": int(sum(u["accepted"] for u in s["updates"].values())),
+           "updates_rejected": int(sum(u["rejected"] for u in s["updates"].values())),
+           "gnss_aided_fraction": s["solution_kinds"]["gnss"]}
+    for name, sd in (("forward", sol.forward_std), ("smoothed", sol.smoothed_std)):
+        h = np.hypot(sd.pos_ned_m[:, 0], sd.pos_ned_m[:, 1])
+        row |= {f"{name}_hstd_median_m": float(np.median(h)), f"{name}_hstd_max_m": float(h.max())}
+    if truth is not None:
+        for name, traj in (("forward", sol.forward), ("smoothed", sol.smoothed)):
+            e = compare(traj, truth).horizontal_m
+            row |= {f"{name}_herr_rms_m": float(np.sqrt(np.mean(e * e))), f"{name}_herr_max_m": float(e.max())}
     return row
 
 

@@ -1,22 +1,23 @@
-"""GNSS-outage studies: remove the fixes in windows, process, and measure how far the
+"""GNSS-outage studies on one drive: withhold the fixes in windows, run, and measure how far the
 bridged (forward) and smoothed solutions wander from a reference during each outage."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from landnav.config import Config
 from landnav.errors import InputError
-from landnav.evaluate import compare
-from landnav.types import Odometer
-from landnav.processing.integrate import Solution, process
-from landnav.types import GnssPositions, ImuIncrements, Trajectory
+from landnav.evaluate import outage_errors
+from landnav.io.formats import RunInputs
+from landnav.processing.integrate import Solution
+from landnav.processing.pipeline import Windows, run
+from landnav.trajectory import Trajectory
 
 
-def windows_every(t_start: float, t_end: float, every_s: float, length_s: float, first_s: float | None = None):
+def windows_every(t_start: float, t_end: float, every_s: float, length_s: float, first_s: float | None = None) -> Windows:
     """Outage windows of ``length_s`` every ``every_s`` seconds (absolute times), the first
     starting ``first_s`` (default ``every_s``) after ``t_start``, all ending before ``t_end``."""
     if not (every_s > 0 and length_s > 0):
@@ -30,56 +31,62 @@ def windows_every(t_start: float, t_end: float, every_s: float, length_s: float,
     return out
 
 
-def remove_windows(gnss: GnssPositions, windows) -> GnssPositions:
-    keep = np.ones(len(gnss), dtype=bool)
-    for a, b in windows:
-        keep &= ~((gnss.time_s >= a) & (gnss.time_s < b))
-    if not keep.any():
-        raise InputError("the outages remove every GNSS fix", source=gnss.source)
-    sel = (lambda a: None if a is None else a[keep])
-    return GnssPositions(gnss.time_s[keep], gnss.lat_rad[keep], gnss.lon_rad[keep], gnss.height_m[keep],
-                         gnss.std_ned_m[keep], sel(gnss.v_n), sel(gnss.v_std_ned), gnss.source,
-                         None if gnss.lines is None else gnss.lines[keep])
+def windows_for(inputs: RunInputs, relative: Windows | None = None, every_s: float | None = None,
+                length_s: float | None = None) -> Windows:
+    """Absolute outage windows: ``relative`` ones (s from the start of the IMU data), or one of
+    ``length_s`` every ``every_s``."""
+    t0, t1 = float(inputs.imu.time_s[0]), float(inputs.imu.time_s[-1])
+    if relative is not None and every_s is None and length_s is None:
+        if not relative:
+            raise InputError("no outage window given")
+        return [(t0 + a, t0 + b) for a, b in relative]
+    if relative is None and every_s is not None and length_s is not None:
+        return windows_every(t0, t1, every_s, length_s)
+    raise InputError("give --outages, or --every with --length")
 
 
 @dataclass
 class OutageStudy:
     table: pd.DataFrame     # one row per outage: start, end, max and RMS horizontal error of each pass
     growth: pd.DataFrame    # error against time into the outage, by pass (per second, mean and max)
-    solution: Solution      # the processed run with the outages
+    solution: Solution      # the run with the fixes withheld
     reference_kind: str
 
+    def summary(self) -> dict:
+        t = self.table
+        return {"reference": self.reference_kind, "outages": len(t),
+                "forward_max_m": float(t.forward_max_m.max()), "smoothed_max_m": float(t.smoothed_max_m.max()),
+                "forward_mean_of_max_m": float(t.forward_max_m.mean()),
+                "smoothed_mean_of_max_m": float(t.smoothed_max_m.mean())}
 
-def study(imu: ImuIncrements, gnss: GnssPositions, cfg: Config, windows, reference: Trajectory | None = None,
-          odometer: Odometer | None = None) -> OutageStudy:
-    """Process with the fixes inside ``windows`` (absolute times) removed and compare both
-    passes with ``reference`` (a truth), or else with the smoothed full-GNSS solution."""
+
+def study(inputs: RunInputs, cfg: Config, windows: Windows, reference: Trajectory | None = None) -> OutageStudy:
+    """Run with the fixes inside ``windows`` (absolute times) withheld and compare both passes
+    with ``reference`` (a truth), or else with the smoothed solution of the run with all GNSS."""
     kind = "truth"
     if reference is None:
-        reference = process(imu, gnss, cfg, odometer).smoothed
+        full = run(inputs, cfg)
+        if not isinstance(full, Solution):
+            raise InputError("an outage study needs the GNSS/INS filter, not processing.mechanization = \"thesis\"")
+        reference = full.smoothed
         kind = "smoothed solution with all GNSS"
-    sol = process(imu, remove_windows(gnss, windows), cfg, odometer)
+    sol = run(inputs, cfg, withhold=windows)
+    if not isinstance(sol, Solution):
+        raise InputError("an outage study needs the GNSS/INS filter, not processing.mechanization = \"thesis\"")
     table, curve = outage_errors(sol, reference, windows)
     return OutageStudy(table, curve, sol, kind)
 
 
-def outage_errors(sol: Solution, reference: Trajectory, windows) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """Per-outage error table and the error-growth curve of a solution processed with outages."""
-    rows, growth = [], []
-    errs = {name: compare(traj, reference) for name, traj in (("forward", sol.forward), ("smoothed", sol.smoothed))}
-    for i, (a, b) in enumerate(windows):
-        row = {"outage": i + 1, "start_s": a, "end_s": b, "length_s": b - a}
-        for name, e in errs.items():
-            m = (e.time_s >= a) & (e.time_s <= b)
-            if not m.any():
-                raise InputError(f"outage {a:.1f}..{b:.1f} s lies outside the processed span")
-            h = e.horizontal_m[m]
-            row |= {f"{name}_max_m": float(h.max()), f"{name}_rms_m": float(np.sqrt(np.mean(h * h))),
-                    f"{name}_end_m": float(h[-1])}
-            growth.append(pd.DataFrame({"pass": name, "outage": i + 1, "time_into_s": e.time_s[m] - a,
-                                        "horizontal_m": h}))
-        rows.append(row)
-    g = pd.concat(growth)
-    g["second"] = np.floor(g["time_into_s"]).astype(int)
-    curve = g.groupby(["pass", "second"]).horizontal_m.agg(["mean", "max"]).reset_index()
-    return pd.DataFrame(rows), curve
+def write_study(res: OutageStudy, out: str | Path) -> dict[str, Path]:
+    """The run with the outages as a results folder (write_run), outages.csv, outage_growth.csv
+    and .png; summary.json holds the outage summary under "outage_study"."""
+    from landnav.output.results import write_run
+    from landnav.plotting.analysis import plot_outage_growth
+    out = Path(out)
+    paths = write_run(res.solution, out, {"outage_study": res.summary()})
+    paths["outages.csv"] = out / "outages.csv"
+    paths["outage_growth.csv"] = out / "outage_growth.csv"
+    res.table.to_csv(paths["outages.csv"], index=False, float_format="%.4f")
+    res.growth.to_csv(paths["outage_growth.csv"], index=False, float_format="%.4f")
+    paths["outage_growth.png"] = plot_outage_growth(res.growth, out / "outage_growth.png")
+    return paths

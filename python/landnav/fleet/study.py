@@ -9,35 +9,23 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from landnav.units import MG, MGAL
 
 OUTAGE_EVERY_S = 300.0
 OUTAGE_FIRST_S = 300.0
 LEVER_M = (0.0, 0.0, -1.0)
 
 
-def config_for_grade(grade) -> "Config":  # noqa: F821
-    """The filter configured with the simulated grade's noise (what characterisation gives),
-    NHC and ZUPT on, automatic initialisation."""
-    from landnav.config import defaults
-    g = grade
-    noise = dict(arw_deg_sqrt_h=max(g.arw_dpsh, 1e-4), vrw_m_s_sqrt_h=max(g.vrw_mpsph, 1e-4),
-                 gyro_bias_std_deg_h=max(g.gyro_bias_dph, g.gyro_instability_dph, 1e-3),
-                 accel_bias_std_mgal=max(g.accel_bias_mg, g.accel_instability_mg, 1e-3) * MG / MGAL,
-                 gyro_scale_std_ppm=max(g.gyro_scale_ppm, 1.0), accel_scale_std_ppm=max(g.accel_scale_ppm, 1.0),
-                 corr_time_h=1.0)
-    return defaults(imu_noise=noise, gnss={"lever_arm_frd_m": list(LEVER_M)})
-
-
 def run_case(grade_name: str, seed: int, scenario: str, lengths_s: list[float]) -> list[dict]:
     """One (grade, seed): every outage of every length, as rows."""
     from landnav import sim
-    from landnav.fleet.outage import outage_errors, remove_windows
-    from landnav.processing.integrate import process
+    from landnav.config import config_for_grade
+    from landnav.evaluate import outage_errors
+    from landnav.io.formats import RunInputs
+    from landnav.processing.pipeline import run
 
     grade = sim.GRADES[grade_name]
     s = sim.simulate(scenario, grade, seed, lever_arm_b_m=LEVER_M)
-    cfg = config_for_grade(grade)
+    cfg = config_for_grade(grade, LEVER_M)
     t0, t1 = s.truth.time_s[0], s.truth.time_s[-1]
     rows = []
     for length in lengths_s:
@@ -46,7 +34,7 @@ def run_case(grade_name: str, seed: int, scenario: str, lengths_s: list[float]) 
         if not windows:
             continue
         try:
-            sol = process(s.imu, remove_windows(s.gnss, windows), cfg)
+            sol = run(RunInputs(s.imu, s.gnss, week=s.info["week"]), cfg, withhold=windows)
         except Exception as e:  # a diverged run is a result of the study, not its end
             rows.append({"grade": grade_name, "length_s": float(length), "seed": seed, "outage": 0,
                          "start_s": np.nan, "forward_max_m": np.nan, "smoothed_max_m": np.nan,

@@ -153,3 +153,10 @@ def write_nmea(path: str | Path, gnss: GnssPositions, week: int, leap_s: int = L
         sn, se, sd = (f"{x:.4f}" for x in gnss.std_ned_m[k])
         out.append(str(pynmea2.GST("GP", "GST", (hms, "", "", "", "", sn, se, sd))))
     atomic_write_text(path, "\r\n".join(out) + "\r\n")
+
+
+def read_dgps(path: str | Path):
+    """A DGPS log by its name: NMEA (``.nmea``), Trimble CSV (``.csv``), else KF-GINS gnss.txt."""
+    from landnav.io.kfgins import read_gnss
+    suffix = Path(path).suffix.lower()
+    return read_nmea(path) if suffix == ".nmea" else read_trimble_csv(path) if suffix == ".csv" else read_gnss(path)

@@ -6,11 +6,12 @@ and the configuration keys that would map it."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from landnav.errors import InputError
-from landnav.types import GnssPositions, ImuIncrements
+from landnav.io.gyroview import GyroviewLog
+from landnav.types import GnssPositions, ImuIncrements, Odometer
 
 KFGINS_IMU = "KF-GINS IMU text: 7 numbers a line (s of week, dtheta x y z in rad, dv x y z in m/s)"
 KFGINS_GNSS = "KF-GINS GNSS text: 7 numbers a line (s of week, lat lon in deg, h in m, std n e d in m)"
@@ -18,12 +19,25 @@ KFGINS_GNSS = "KF-GINS GNSS text: 7 numbers a line (s of week, lat lon in deg, h
 
 @dataclass
 class RunInputs:
+    """A run's data in landnav's types, whatever files they came from."""
+
     imu: ImuIncrements
     gnss: GnssPositions
-    odometer: object | None
-    week: int | None
-    notes: dict
-    gyroview: object | None = None      # the log itself when the IMU is a Gyroview log
+    odometer: Odometer | None = None
+    week: int | None = None
+    notes: dict = field(default_factory=dict)   # the readers' counts, the configuration file
+    gyroview: GyroviewLog | None = None         # the log itself when the IMU is a Gyroview log
+
+    def describe(self) -> dict:
+        """What the run was given, for its summary.json."""
+        d = {"imu": self.imu.source, "gnss": self.gnss.source, "gps_week": self.week, "imu_records": len(self.imu),
+             "gnss_fixes": len(self.gnss), "imu_rate_hz": 1.0 / self.imu.nominal_dt_s,
+             "reader_notes": {k: v for k, v in self.notes.items() if k != "configuration"}}
+        if self.odometer is not None:
+            d["odometer"] = self.odometer.source
+        if "configuration" in self.notes:
+            d["configuration"] = self.notes["configuration"]
+        return d
 
 
 def _first_lines(path: Path, n: int = 3) -> str:

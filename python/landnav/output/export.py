@@ -165,3 +165,16 @@ def export(res: Results, out: str | Path, formats, solution: str = "smoothed", l
                     "gpx": lambda: write_gpx(df, p, name), "parquet": lambda: write_parquet(df, p, info),
                     "csv": lambda: write_csv(df, p)}[f]()
     return paths
+
+
+def export_and_report(out_dir: str | Path, formats: str, solution: str = "smoothed", report: bool = False,
+                      truth: str | Path | None = None, leap_s: int = LEAP_SECONDS) -> dict[str, Path]:
+    """The map formats (comma-separated) and, with ``report``, report.html of a results folder."""
+    from landnav.output.report import write_report
+    from landnav.output.results import read_results
+    out_dir = Path(out_dir)
+    res = read_results(out_dir)
+    paths = export(res, out_dir, formats, solution, leap_s) if formats else {}
+    if report:
+        paths["report"] = write_report(res, out_dir / "report.html", truth_path=truth)
+    return paths

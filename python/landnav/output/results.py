@@ -1,39 +1,58 @@
-"""Writing a GNSS/INS solution: nav files, IMU errors and stds of both passes, the updates
-table and a summary."""
+"""A run's results folder: written by :func:`write_run` (every command's one writer) and read
+back by :func:`read_results` (export, plots, report)."""
 
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-
-from dataclasses import dataclass
-
 import pandas as pd
 
-from landnav.processing.integrate import INNOVATION_UNITS, Solution, kinds_at
 from landnav.io import read_imu_errors, read_nav, read_std, write_imu_errors, write_nav, write_std
 from landnav.io.table import atomic_write_text
+from landnav.processing.integrate import INNOVATION_UNITS, kinds_at
 
 
-def write_solution(sol: Solution, out: str | Path, extra: dict | None = None) -> dict[str, Path]:
+def write_run(sol, out: str | Path, extra: dict | None = None) -> dict[str, Path]:
+    """A run's results folder, as every command writes it: for a filter solution
+    forward.nav, smoothed.nav, imu_err.txt, std.txt (and their smoothed_ twins), updates.csv
+    and summary.json; for a thesis-mode solution thesis.csv and summary.json. The summary
+    holds the solution's own summary, what the run was given (``sol.meta``) and ``extra``."""
+    from landnav.processing.pipeline import ThesisSolution
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    p = {name: out / name for name in ("forward.nav", "smoothed.nav", "imu_err.txt", "std.txt",
-                                       "smoothed_imu_err.txt", "smoothed_std.txt", "updates.csv", "summary.json")}
-    write_nav(p["forward.nav"], sol.forward)
-    write_nav(p["smoothed.nav"], sol.smoothed)
-    write_imu_errors(p["imu_err.txt"], sol.forward_imu_errors)
-    write_std(p["std.txt"], sol.forward_std)
-    write_imu_errors(p["smoothed_imu_err.txt"], sol.smoothed_imu_errors)
-    write_std(p["smoothed_std.txt"], sol.smoothed_std)
-    u = sol.updates.copy()
-    u["innovation_unit"] = u["kind"].map(INNOVATION_UNITS)
-    atomic_write_text(p["updates.csv"], u.to_csv(index=False, float_format="%.12g"))
-    summary = sol.summary() | (extra or {})
-    p["summary.json"].write_text(json.dumps(summary, indent=1) + "\n")
+    if isinstance(sol, ThesisSolution):
+        p = {"thesis.csv": out / "thesis.csv", "summary.json": out / "summary.json"}
+        atomic_write_text(p["thesis.csv"], sol.table.to_csv(index=False, float_format="%.6f"))
+        t = sol.table
+        summary = {"mechanization": "thesis", "denoiser": sol.denoiser, "samples": len(t),
+                   "start_s": float(t.time_s.iloc[0]), "end_s": float(t.time_s.iloc[-1])}
+    else:
+        p = {name: out / name for name in ("forward.nav", "smoothed.nav", "imu_err.txt", "std.txt",
+                                           "smoothed_imu_err.txt", "smoothed_std.txt", "updates.csv", "summary.json")}
+        write_nav(p["forward.nav"], sol.forward)
+        write_nav(p["smoothed.nav"], sol.smoothed)
+        write_imu_errors(p["imu_err.txt"], sol.forward_imu_errors)
+        write_std(p["std.txt"], sol.forward_std)
+        write_imu_errors(p["smoothed_imu_err.txt"], sol.smoothed_imu_errors)
+        write_std(p["smoothed_std.txt"], sol.smoothed_std)
+        u = sol.updates.copy()
+        u["innovation_unit"] = u["kind"].map(INNOVATION_UNITS)
+        atomic_write_text(p["updates.csv"], u.to_csv(index=False, float_format="%.12g"))
+        summary = sol.summary()
+    summary |= sol.meta | (extra or {})
+    atomic_write_text(p["summary.json"], json.dumps(summary, indent=1, default=_json_default) + "\n")
     return p
+
+
+def _json_default(x):
+    if isinstance(x, np.generic):
+        return x.item()
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    raise TypeError(f"{type(x).__name__} is not JSON serialisable")
 
 
 @dataclass

@@ -94,7 +94,7 @@ def outage_table(res: Results, outages, truth=None) -> pd.DataFrame:
         rows.append(row)
     table = pd.DataFrame(rows)
     if truth is not None and outages:
-        from landnav.fleet.outage import outage_errors
+        from landnav.evaluate import outage_errors
         errs, curve = outage_errors(res, truth, outages)
         table["forward max error (m)"] = errs.forward_max_m.to_numpy()
         table["smoothed max error (m)"] = errs.smoothed_max_m.to_numpy()

@@ -3,7 +3,7 @@ smoother, and the results as landnav types."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
@@ -53,6 +53,7 @@ class Solution:
     initial: NavState
     stationary_fraction: float
     timing_s: dict
+    meta: dict = field(default_factory=dict)   # what the run was given (landnav.processing.pipeline)
 
     def kind_of_epochs(self, aided_within_s: float = 1.5) -> np.ndarray:
         """Per forward epoch: "gnss" (an accepted fix within ``aided_within_s``), "constrained"

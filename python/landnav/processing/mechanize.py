@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 from landnav import _core
@@ -48,3 +50,28 @@ def mechanize(imu: ImuIncrements, init: NavState, week: int | None = None) -> Tr
                           np.ascontiguousarray(dt), **prev)
     time_s = np.concatenate(([init.time_s], t[start:]))
     return Trajectory.from_rows(time_s, out, week=week, source="mechanization")
+
+
+def initial_state_from(imu: ImuIncrements, init_from: str | Path | None = None, init: list[float] | None = None,
+                       init_time: float | None = None) -> tuple[NavState, int | None]:
+    """The initial state of a free-inertial run and the GPS week it implies: the epoch of the
+    nav file ``init_from`` (a truth) at the IMU start (or at ``init_time``), or ``init`` =
+    [lat, lon (deg), h (m), vn, ve, vd (m/s), roll, pitch, yaw (deg)] at ``init_time``
+    (default the first IMU record). Exactly one of the two."""
+    from landnav.io import read_nav
+    if (init_from is None) == (init is None):
+        raise InputError("give exactly one of --init-from and --init")
+    if init_from is not None:
+        truth = read_nav(init_from)
+        lo = imu.time_s[0] - 1.01 * imu.nominal_dt_s
+        k = np.flatnonzero((truth.time_s >= lo) & (truth.time_s <= imu.time_s[-1]))
+        if init_time is not None:
+            k = k[np.abs(truth.time_s[k] - init_time) < TIME_TOL_S]
+        if not len(k):
+            raise InputError(f"no epoch at the start of the IMU data ({float(imu.time_s[0])!r} s)"
+                             + (f" or at --init-time {init_time!r}" if init_time is not None else ""),
+                             source=init_from)
+        return truth.state(int(k[0])), truth.week
+    assert init is not None
+    t0 = init_time if init_time is not None else float(imu.time_s[0])
+    return NavState.from_degrees(t0, init, source="--init"), None

@@ -143,3 +143,23 @@ def _json_default(o):
     if isinstance(o, np.generic):
         return o.item()
     raise TypeError(f"cannot serialise {type(o)}")
+
+
+def write_receiver_logs(res, out: str | Path, formats: str) -> dict[str, Path]:
+    """The drive as receiver logs too: ``ubx`` (drive.ubx: NAV-PVT + ESF-MEAS) and/or ``nmea``
+    (gnss.nmea: RMC, GGA, GST), comma-separated."""
+    from landnav.errors import InputError
+    out = Path(out)
+    paths: dict[str, Path] = {}
+    for fmt in [f.strip() for f in formats.split(",") if f.strip()]:
+        if fmt == "ubx":
+            from landnav.io.ubx import write_ubx
+            paths["ubx"] = out / "drive.ubx"
+            write_ubx(paths["ubx"], res.gnss, res.info["week"], res.imu)
+        elif fmt == "nmea":
+            from landnav.io.dgps import write_nmea
+            paths["nmea"] = out / "gnss.nmea"
+            write_nmea(paths["nmea"], res.gnss, res.info["week"])
+        else:
+            raise InputError(f"--also {fmt!r}: ubx or nmea")
+    return paths

@@ -174,11 +174,14 @@ def full_mode_comparison(log: GyroviewLog, gnss, cfg, truth=None, runs: list[tup
     closing standstill as thesis mode does). The reference is ``truth`` (a trajectory) when
     given, else the DGPS distance of :func:`straight_runs`."""
     from landnav.config import with_overrides
-    from landnav.fleet.outage import remove_windows
-    from landnav.thesis.reduced import process_log
+    from landnav.io.formats import RunInputs
+    from landnav.io.gyroview import increments
+    from landnav.processing.pipeline import run
     runs = find_runs(gnss, pad_s=pad_s) if runs is None else runs
     table = straight_runs(log, gnss, runs=runs, pad_s=pad_s)
-    aided, setup = process_log(log, gnss, cfg)
+    inputs = RunInputs(increments(log), gnss, gyroview=log)
+    aided = run(inputs, cfg)
+    setup = aided.meta["reduced_set_setup"]
     rows = []
     for r, (a, b) in zip(table.itertuples(), runs):
         d = _distance_m(truth, a, b) if truth is not None else r.gps_distance_m
@@ -189,7 +192,7 @@ def full_mode_comparison(log: GyroviewLog, gnss, cfg, truth=None, runs: list[tup
         row["full_dgps_m"] = d - _distance_m(aided.smoothed, a, b)
         # the same mounting and start (heading from the first run's DGPS track) as aided
         upto = with_overrides(cfg, {"input": {"end_s": b}}, f"run {r.run}")
-        free, _ = process_log(log, remove_windows(gnss, [(a, np.inf)]), upto, setup)
+        free = run(inputs, upto, withhold=[(a, np.inf)], setup=setup)
         row["full_free_m"] = d - _distance_m(free.forward, a, b)
         rows.append(row)
     out = pd.DataFrame(rows)

@@ -1,0 +1,80 @@
+"""The ``landnav`` application and what every command shares: the console (errors on stderr,
+one line each, never wrapped), option parsing, progress bars and the one way to fail."""
+
+from __future__ import annotations
+
+from typing import NoReturn
+
+import typer
+from rich.console import Console
+from rich.markup import escape
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.table import Table
+
+app = typer.Typer(add_completion=False, no_args_is_help=True,
+                  help="landnav: land-vehicle INS/GNSS post-processing. SI units inside; "
+                       "degrees, g and deg/h only at the edges, named in each option.")
+thesis_app = typer.Typer(add_completion=False, no_args_is_help=True,
+                         help="The 2004 study's experiments on Gyroview logs, printed beside the study's tables.")
+app.add_typer(thesis_app, name="thesis")
+
+# soft_wrap: a message is one line whatever the width (a log file, a pipe, CI)
+console = Console(stderr=True, soft_wrap=True)
+out = Console(soft_wrap=False)
+
+
+def floats(text: str, n: int | None, what: str) -> list[float]:
+    try:
+        vals = [float(x) for x in text.split(",")]
+    except ValueError:
+        raise typer.BadParameter(f"{what}: expected comma-separated numbers, got {text!r}") from None
+    if n is not None and len(vals) != n:
+        raise typer.BadParameter(f"{what}: expected {n} comma-separated numbers, got {len(vals)}")
+    return vals
+
+
+def spans(text: str | None, option: str) -> list[tuple[float, float]] | None:
+    """``"a:b,c:d"`` as [(a, b), (c, d)] (seconds), or None."""
+    if not text:
+        return None
+    res = []
+    for part in text.split(","):
+        if not part.strip():
+            continue
+        try:
+            a, b = (float(x) for x in part.split(":"))
+        except ValueError:
+            raise typer.BadParameter(f"{option}: {part.strip()!r} is not start:end in seconds") from None
+        if not b > a:
+            raise typer.BadParameter(f"{option}: {part.strip()!r} ends before it starts")
+        res.append((a, b))
+    return res
+
+
+def progress() -> Progress:
+    return Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.percentage:>3.0f}%"),
+                    TimeElapsedColumn(), console=console, transient=True)
+
+
+def fail(e: Exception) -> NoReturn:
+    console.print(f"[bold red]error:[/] {escape(str(e))}", highlight=False)
+    raise typer.Exit(2)
+
+
+def list_files(paths: dict) -> None:
+    for k, v in paths.items():
+        console.print(f"  {k}: {v}")
+
+
+def table(title: str, columns, rows, justify: str = "right") -> Table:
+    t = Table(title=title)
+    for c in columns:
+        t.add_column(c, justify=justify)  # type: ignore[arg-type]
+    for r in rows:
+        t.add_row(*r)
+    return t
+
+
+def updates_table(summary: dict, title: str) -> Table:
+    return table(title, ("update", "accepted", "rejected"),
+                 [(k, str(v["accepted"]), str(v["rejected"])) for k, v in summary["updates"].items()])

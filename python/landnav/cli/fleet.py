@@ -1,0 +1,170 @@
+"""``landnav outage``, ``score``, ``batch``, ``study`` and ``demo``: runs of one or many drives."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from landnav.cli.app import app, console, fail, floats, out as stdout, progress, spans, table
+from landnav.errors import InputError
+
+
+@app.command()
+def outage(
+    config: Annotated[Path, typer.Option(help="KF-GINS YAML or landnav TOML configuration")],
+    out: Annotated[Path, typer.Option(help="output folder: the run with the outages as landnav process writes it, outages.csv, outage_growth.csv/png")],
+    imu: Annotated[Optional[Path], typer.Option(help="IMU file, any supported format (default: from the configuration)")] = None,
+    gnss: Annotated[Optional[Path], typer.Option(help="GNSS file, any supported format (default: from the configuration)")] = None,
+    odometer: Annotated[Optional[Path], typer.Option(help="odometer file: seconds of week, speed (m/s)")] = None,
+    outages: Annotated[Optional[str], typer.Option(help="outage windows START:END,... (s from the start of the IMU data)")] = None,
+    every: Annotated[Optional[float], typer.Option(help="one outage every this many seconds (s)")] = None,
+    length: Annotated[Optional[float], typer.Option(help="length of each outage (s), with --every")] = None,
+    truth: Annotated[Optional[Path], typer.Option(help="reference nav file; default: the smoothed full-GNSS solution")] = None,
+) -> None:
+    """GNSS-outage study: withhold the fixes in windows, process forward and smoothed, and report
+    the horizontal error (m) of each pass in each outage and its growth with time."""
+    from landnav.fleet.outage import study, windows_for, write_study
+    from landnav.io import read_nav
+    from landnav.processing.pipeline import load
+
+    try:
+        cfg, inputs = load(config, imu, gnss, odometer)
+        wins = windows_for(inputs, spans(outages, "--outages") if outages is not None else None, every, length)
+        ref = read_nav(truth) if truth else None
+        with progress() as p:
+            p.add_task(f"{len(wins)} outages: processing", total=None)
+            res = study(inputs, cfg, wins, ref)
+        write_study(res, out)
+    except InputError as e:
+        fail(e)
+    t0 = float(inputs.imu.time_s[0])
+    stdout.print(table(f"GNSS outages against the {res.reference_kind}: horizontal error (m)",
+                       ("outage", "start (s)", "length (s)", "forward max", "forward RMS", "smoothed max", "smoothed RMS"),
+                       [(str(r.outage), f"{r.start_s - t0:.0f}", f"{r.length_s:.0f}", f"{r.forward_max_m:.2f}",
+                         f"{r.forward_rms_m:.2f}", f"{r.smoothed_max_m:.2f}", f"{r.smoothed_rms_m:.2f}")
+                        for r in res.table.itertuples()]))
+
+
+@app.command()
+def score(
+    config: Annotated[Path, typer.Option(help="KF-GINS YAML or landnav TOML configuration")],
+    out: Annotated[Path, typer.Option(help="output folder: the run without the withheld fixes as landnav process writes it, scores.csv")],
+    withhold: Annotated[str, typer.Option(help="LENGTH:FIRST:EVERY (s): windows of LENGTH, the first FIRST after the vehicle first moves, one every EVERY")] = "20:20:50",
+    imu: Annotated[Optional[Path], typer.Option(help="IMU file, any supported format (default: from the configuration)")] = None,
+    gnss: Annotated[Optional[Path], typer.Option(help="GNSS file, any supported format (default: from the configuration)")] = None,
+    odometer: Annotated[Optional[Path], typer.Option(help="odometer file: seconds of week, speed (m/s)")] = None,
+) -> None:
+    """Withholding score on a drive without truth: withhold the GNSS fixes in windows and report
+    the largest horizontal distance (m) of each pass from the withheld fixes per window, beside
+    linear interpolation across the window (the floor an INS must beat)."""
+    from landnav.fleet.score import score as run_score, write_score
+    from landnav.processing.pipeline import load
+
+    try:
+        cfg, inputs = load(config, imu, gnss, odometer)
+        with progress() as p:
+            p.add_task("withholding and processing", total=None)
+            res = run_score(inputs, cfg, withhold)
+        write_score(res, out)
+    except InputError as e:
+        fail(e)
+    s = res.summary()
+    rows = [(str(r.window), f"{r.start_s:.1f}", str(r.fixes), f"{r.forward_max_m:.2f}", f"{r.smoothed_max_m:.2f}",
+             f"{r.interpolation_max_m:.2f}") for r in res.table.itertuples()]
+    rows.append(("mean", "", str(s["withheld_fixes"]), f"{s['forward_mean_of_max_m']:.2f}",
+                 f"{s['smoothed_mean_of_max_m']:.2f}", f"{s['interpolation_mean_of_max_m']:.2f}"))
+    stdout.print(table(f"withheld {withhold}: max horizontal error at the withheld fixes (m)",
+                       ("window", "start (s of week)", "fixes", "forward", "smoothed", "interpolation"), rows))
+    console.print(f"results in {out}/")
+
+
+@app.command()
+def demo(
+    out: Annotated[Path, typer.Option(help="output folder")] = Path("landnav-demo"),
+    scenario: Annotated[str, typer.Option(help="static, straight, survey, city or long")] = "city",
+    seed: Annotated[int, typer.Option(help="random seed")] = 1,
+) -> None:
+    """The main job on an embedded drive: a simulated city drive with a MEMS IMU and 1 Hz GNSS with
+    two 30 s outages, processed forward and smoothed, evaluated against the truth; writes the
+    nav files, errors.png, outage_growth.png, outages.csv, summary.md, map files and report.html."""
+    from landnav.demo import run_demo
+
+    try:
+        with progress() as p:
+            task = p.add_task("demo", total=5)
+            res = run_demo(out, scenario, seed, step=lambda d: p.update(task, advance=1, description=d))
+    except (InputError, ValueError) as e:
+        fail(e)
+    stdout.print(table(res.title, res.header, res.rows))
+    console.print(f"results in {out}/: forward.nav, smoothed.nav, summary.md, errors.png, outages.csv, "
+                  "outage_growth.png, track.geojson/.kml/.gpx/.parquet/.csv; the simulated input in data/")
+    console.print(f"open {(out / 'report.html').resolve()} in a browser to see the drive")
+
+
+@app.command()
+def batch(
+    manifest: Annotated[Path, typer.Argument(help="TOML or CSV list of drives (imu, gnss, config, optional odometer, truth, overrides)")],
+    out: Annotated[Path, typer.Option(help="output folder: <drive>/ as landnav process writes it, summary.parquet")],
+    scheduler: Annotated[Optional[str], typer.Option(help="Dask scheduler address, e.g. tcp://host:8786; default: a local cluster")] = None,
+    workers: Annotated[int, typer.Option(help="worker processes of the local cluster")] = 2,
+    threads: Annotated[int, typer.Option(help="threads per worker of the local cluster")] = 1,
+    force: Annotated[bool, typer.Option(help="redo drives already done")] = False,
+) -> None:
+    """Process many drives on Dask, one task per drive; failing drives are recorded, done drives skipped."""
+    from landnav.fleet.batch import check_overrides, dask_client, read_manifest, run_batch
+
+    try:
+        drives = read_manifest(manifest)
+        check_overrides(drives, str(manifest))
+        with dask_client(scheduler, workers, threads) as client, progress() as p:
+            task = p.add_task(f"{len(drives)} drives", total=len(drives))
+            done = run_batch(drives, out, client, force, on_done=lambda row: p.advance(task))
+    except InputError as e:
+        fail(e)
+    rows = [(r["drive"], r["status"], f"{r.get('span_s', float('nan')):.0f}", str(r.get("updates_used", "")),
+             str(r.get("updates_rejected", "")), f"{r.get('wall_s', float('nan')):.2f}", str(r.get("error", ""))[:60])
+            for r in done.to_dict("records")]
+    stdout.print(table(f"batch: {len(done)} drives -> {out}/summary.parquet",
+                       ("drive", "status", "span (s)", "updates used", "rejected", "wall (s)", "error"), rows, "left"))
+    failed = sum(r[1] == "failed" for r in rows)
+    if failed:
+        console.print(f"[yellow]{failed} drive(s) failed; see summary.parquet[/]")
+
+
+@app.command()
+def study(
+    out: Annotated[Path, typer.Option(help="output folder: study.parquet, study_summary.parquet/csv, study.png")],
+    grades: Annotated[str, typer.Option(help="IMU grades, comma-separated")] = "rga300ca,mems-automotive,tactical",
+    outage_lengths: Annotated[str, typer.Option(help="outage lengths (s), comma-separated")] = "10,30,60,120",
+    seeds: Annotated[int, typer.Option(help="seeds per grade (simulated drives)")] = 100,
+    scenario: Annotated[str, typer.Option(help="static, straight, survey, city or long")] = "city",
+    scheduler: Annotated[Optional[str], typer.Option(help="Dask scheduler address; default: a local cluster")] = None,
+    workers: Annotated[int, typer.Option(help="worker processes of the local cluster")] = 2,
+) -> None:
+    """Monte-Carlo outage study: distribution of the maximum horizontal error per outage (m),
+    median, 68 % and 95 %, per grade and outage length (one outage every 300 s of each drive)."""
+    from landnav.fleet.batch import dask_client
+    from landnav.plotting.analysis import plot_study
+    from landnav.sim import GRADES, SCENARIOS
+    from landnav.fleet.study import run_study
+
+    try:
+        gl = [g.strip() for g in grades.split(",") if g.strip()]
+        for g in gl:
+            if g not in GRADES:
+                raise InputError(f"unknown grade {g!r}; choose from {', '.join(GRADES)}")
+        if scenario not in SCENARIOS:
+            raise InputError(f"unknown scenario {scenario!r}; choose from {', '.join(SCENARIOS)}")
+        lengths = floats(outage_lengths, None, "--outage-lengths")
+        with dask_client(scheduler, workers) as client, progress() as p:
+            task = p.add_task(f"{len(gl) * seeds} simulated drives", total=len(gl) * seeds)
+            summ = run_study(gl, lengths, seeds, scenario, out, client, on_done=lambda: p.advance(task))
+        plot_study(summ, out / "study.png")
+    except InputError as e:
+        fail(e)
+    stdout.print(table(f"maximum horizontal error per outage (m), {seeds} seeds, '{scenario}' drives",
+                       ("grade", "length (s)", "pass", "outages", "median", "68 %", "95 %"),
+                       [(r.grade, f"{r.length_s:g}", r._3, str(r.outages), f"{r.median_m:.2f}", f"{r.p68_m:.2f}",
+                         f"{r.p95_m:.2f}") for r in summ.itertuples()]))

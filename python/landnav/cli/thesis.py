@@ -1,0 +1,140 @@
+"""``landnav thesis ...``: the 2004 study's experiments on Gyroview logs."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from landnav.cli.app import console, fail, floats, out as stdout, spans as parse_spans, thesis_app
+from landnav.errors import InputError
+from landnav.cli.app import table as make_table
+
+
+@thesis_app.command("static-drift")
+def thesis_static_drift(
+    log: Annotated[Path, typer.Argument(help="Gyroview log of the unit at rest")],
+    durations: Annotated[str, typer.Option(help="run lengths (s), comma-separated")] = "10,30,50,70,100",
+    start: Annotated[Optional[float], typer.Option(help="time of the log (s) where the runs start; default its start")] = None,
+    out: Annotated[Optional[Path], typer.Option(help="write the table as CSV here, and its figure as PNG beside it")] = None,
+) -> None:
+    """Thesis-mode position drift (m) after each duration, per denoiser, beside the study's Table 3."""
+    from landnav.thesis import experiments as te
+    from landnav.io.gyroview import read_gyroview
+    from landnav.plotting.thesis import plot_static_drift
+
+    try:
+        table = te.static_drift(read_gyroview(log), [float(d) for d in floats(durations, None, "--durations")], start)
+    except InputError as e:
+        fail(e)
+    if out:
+        table.to_csv(out, index=False, float_format="%.4f")
+        plot_static_drift(table, out.with_suffix(".png"), f"Static drift of {log.name}, thesis mode")
+    stdout.print(make_table(f"static drift of {log.name} (m); low-pass: Butterworth {te.LOWPASS_CUTOFF_HZ:g} Hz, zero-phase",
+                            ("duration (s)", "none", "low-pass", "study low-pass", "wavelet", "study wavelet"),
+                            [(f"{r.duration_s:g}", f"{r.none_m:.3f}", f"{r.lowpass_m:.3f}", f"{r.study_lowpass_m:.3f}",
+                              f"{r.wavelet_m:.3f}", f"{r.study_wavelet_m:.3f}") for r in table.itertuples()]))
+
+
+@thesis_app.command("turntable")
+def thesis_turntable(
+    log: Annotated[Path, typer.Argument(help="Gyroview log of yaw rotations between standstills")],
+    angles: Annotated[str, typer.Option(help="the rotations' true angles (deg), comma-separated, in order")] = "15,30,45,60,75,90",
+    spans: Annotated[Optional[str], typer.Option(help="the rotations as start:end times (s), comma-separated; default found between standstills")] = None,
+    out: Annotated[Optional[Path], typer.Option(help="write the table as CSV here, and its figure as PNG beside it")] = None,
+) -> None:
+    """Measured angle per rotation (deg) beside the study's Table 6, and the yaw-rate scale factor and bias."""
+    from landnav.thesis import experiments as te
+    from landnav.io.gyroview import read_gyroview
+    from landnav.plotting.thesis import plot_turntable
+
+    try:
+        table, fit = te.turntable(read_gyroview(log), floats(angles, None, "--angles"), parse_spans(spans, "--spans"))
+    except InputError as e:
+        fail(e)
+    if out:
+        table.to_csv(out, index=False, float_format="%.4f")
+        plot_turntable(table, out.with_suffix(".png"), f"Turntable {log.name}")
+    stdout.print(make_table(f"turntable {log.name}: scale factor {fit['scale_factor'] * 100:.3f} %, bias {fit['bias_deg_s']:.4f} deg/s",
+                            ("angle (deg)", "measured", "error", "study measured"),
+                            [(f"{r.angle_deg:g}", f"{r.measured_deg:.3f}", f"{r.error_deg:+.3f}", f"{r.study_measured_deg:.3f}")
+                             for r in table.itertuples()]))
+
+
+@thesis_app.command("simulate")
+def thesis_simulate(
+    out: Annotated[Path, typer.Argument(help="output folder")],
+    experiment: Annotated[str, typer.Option(help="static (110 s at rest, 100 Hz), turntable (15..90 deg) or survey (straight runs, 132 Hz)")] = "survey",
+    seed: Annotated[int, typer.Option(help="random seed of the sensor and DGPS errors")] = 1,
+    scale: Annotated[float, typer.Option(help="turntable: yaw-rate scale-factor error added (ratio)")] = 0.02,
+    bias: Annotated[float, typer.Option(help="turntable: yaw-rate bias added (deg/s)")] = 0.05,
+    grade: Annotated[str, typer.Option(help="sensor grade: rga300ca-typical (fitted to the study's static test) or rga300ca (datasheet maxima)")] = "rga300ca-typical",
+) -> None:
+    """Simulated RGA300CA Gyroview logs for the study's experiments: gyroview.txt, and for the
+    survey dgps.txt (1 Hz, 0.5 m noise), truth.nav and the unit mounted 0.5/-0.5/3 deg
+    (roll/pitch/yaw) on the car."""
+    from landnav.thesis.logs import write_experiment
+
+    try:
+        write_experiment(out, experiment, seed, scale, bias, grade)
+    except InputError as e:
+        fail(e)
+    console.print(f"{experiment} (seed {seed}) -> {out}/")
+
+
+@thesis_app.command("straight")
+def thesis_straight(
+    imu: Annotated[Path, typer.Option(help="Gyroview log of the survey (one time base with the DGPS)")],
+    gnss: Annotated[Path, typer.Option(help="DGPS: NMEA (.nmea), Trimble CSV (.csv) or KF-GINS gnss.txt")],
+    out: Annotated[Optional[Path], typer.Option(help="write the table as CSV here, and its figure as PNG beside it")] = None,
+    speed_min: Annotated[float, typer.Option(help="DGPS speed (m/s) above which the vehicle is on a run")] = 1.5,
+    runs: Annotated[Optional[str], typer.Option(help="the runs as start:end times (s), comma-separated; default found from the DGPS speed")] = None,
+    full: Annotated[bool, typer.Option(help="also run the log through full mode (the GNSS/INS filter on the reduced sensor set)")] = False,
+    config: Annotated[Optional[Path], typer.Option(help="full mode's TOML configuration; default the RGA300CA datasheet noise")] = None,
+    truth: Annotated[Optional[Path], typer.Option(help="reference trajectory (.nav) for the errors instead of the DGPS distances")] = None,
+) -> None:
+    """Per straight run: DGPS distance, thesis-mode along-track error (DGPS minus INS, m) and
+    lateral drift (m) per denoiser, beside the study's Table 8; with --full, full mode's errors
+    DGPS-aided and with no DGPS from each run's start on."""
+    from landnav.thesis import experiments as te
+    from landnav.io import read_nav
+    from landnav.io.dgps import read_dgps
+    from landnav.io.gyroview import read_gyroview
+    from landnav.plotting.thesis import plot_straight
+
+    try:
+        fixes = read_dgps(gnss)
+        log = read_gyroview(imu)
+        run_spans = parse_spans(runs, "--runs")
+        if full:
+            from landnav.config import config_for_grade, load as load_config
+            from landnav.sim import GRADES
+            cfg = load_config(config) if config else config_for_grade(GRADES["rga300ca"])
+            table = te.full_mode_comparison(log, fixes, cfg, read_nav(truth) if truth else None, run_spans)
+        else:
+            table = te.straight_runs(log, fixes, speed_min, runs=run_spans)
+    except InputError as e:
+        fail(e)
+    if out:
+        table.to_csv(out, index=False, float_format="%.4f")
+        plot_straight(table, out.with_suffix(".png"), f"Straight runs of {imu.name}: along-track error")
+    if full:
+        ref = table.attrs["reference"]
+        rows = [(str(r.run), f"{r.reference_m:.2f}", f"{r.thesis_lowpass_m:+.2f}", f"{r.thesis_wavelet_m:+.2f}",
+                 f"{r.full_dgps_m:+.3f}", f"{r.full_free_m:+.2f}", *_study(te, r.reference_m)) for r in table.itertuples()]
+        stdout.print(make_table(f"straight runs of {imu.name}: along-track error, {ref} minus measured (m)",
+                                ("run", f"{ref} (m)", "thesis low-pass", "thesis wavelet", "full, DGPS", "full, no DGPS",
+                                 "study low-pass", "study wavelet"), rows))
+        return
+    rows = [(str(r.run), f"{r.gps_distance_m:.2f}", f"{r.none_dx_m:+.2f}", f"{r.lowpass_dx_m:+.2f}", f"{r.wavelet_dx_m:+.2f}",
+             f"{r.lowpass_y_m:+.2f}", *_study(te, r.gps_distance_m)) for r in table.itertuples()]
+    stdout.print(make_table(f"straight runs of {imu.name}: along-track error, DGPS minus INS (m); Table 8 prints unsigned means",
+                            ("run", "DGPS (m)", "none", "low-pass", "wavelet", "lateral, low-pass (m)", "study low-pass",
+                             "study wavelet"), rows))
+
+
+def _study(te, distance_m: float) -> tuple[str, str]:
+    """The study's mean errors (low-pass, wavelet) for a run of this length (to 10 m)."""
+    key = int(round(distance_m / 10.0) * 10)
+    return tuple(f"{te.STUDY_STRAIGHT_M[k].get(key, float('nan')):.2f}" for k in ("lowpass", "wavelet"))  # type: ignore[return-value]

@@ -1,0 +1,122 @@
+"""Withholding scores: how well a run bridges GNSS gaps on a real drive with no truth. Fixes
+are withheld in windows (``LENGTH:FIRST:EVERY`` seconds: windows of LENGTH, the first FIRST
+after the vehicle first moves, one every EVERY), the drive is run without them, and each pass
+is scored by its largest horizontal distance from the withheld fixes in each window (the
+solution moved to the antenna by the lever arm). Linear interpolation of the fixes across each
+window is scored too: the floor any INS must beat."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pymap3d
+
+from landnav.config import Config
+from landnav.errors import InputError
+from landnav.evaluate import interpolate
+from landnav.io.formats import RunInputs
+from landnav.processing.integrate import Solution
+from landnav.processing.pipeline import Windows, run
+from landnav.processing.standstill import gnss_speed
+from landnav.sim.gnss import antenna_positions
+from landnav.types import GnssPositions
+
+MOVING_SPEED_M_S = 1.0   # the vehicle "first moves" at the first fix faster than this
+
+
+def parse_spec(text: str) -> tuple[float, float, float]:
+    """``"LENGTH:FIRST:EVERY"`` (s) as floats, each checked."""
+    try:
+        length, first, every = (float(x) for x in text.split(":"))
+    except ValueError:
+        raise InputError(f"--withhold {text!r}: expected LENGTH:FIRST:EVERY in seconds, e.g. 20:20:50") from None
+    if not (length > 0 and first >= 0 and every >= length):
+        raise InputError(f"--withhold {text!r}: LENGTH > 0, FIRST >= 0 and EVERY >= LENGTH (s)")
+    return length, first, every
+
+
+def first_motion_s(gnss: GnssPositions, speed_m_s: float = MOVING_SPEED_M_S) -> float:
+    """The time of the first fix faster than ``speed_m_s``."""
+    speed, _course = gnss_speed(gnss)
+    moving = np.flatnonzero(np.nan_to_num(speed) > speed_m_s)
+    if not len(moving):
+        raise InputError(f"the vehicle never moves faster than {speed_m_s:g} m/s: nothing to score", source=gnss.source)
+    return float(gnss.time_s[moving[0]])
+
+
+def score_windows(gnss: GnssPositions, length_s: float, first_s: float, every_s: float) -> Windows:
+    """The withheld windows; each ends before the last fix so that it is closed by a fix."""
+    a = first_motion_s(gnss) + first_s
+    out = []
+    while a + length_s < gnss.time_s[-1]:
+        out.append((a, a + length_s))
+        a += every_s
+    if not out:
+        raise InputError(f"no {length_s:g} s window fits after the vehicle first moves", source=gnss.source)
+    return out
+
+
+@dataclass
+class Score:
+    table: pd.DataFrame     # per window: fixes withheld, max horizontal error of forward, smoothed, interpolation
+    solution: Solution      # the run without the withheld fixes
+
+    def summary(self) -> dict:
+        t = self.table
+        return {"windows": len(t), "withheld_fixes": int(t.fixes.sum()),
+                **{f"{k}_mean_of_max_m": float(t[f"{k}_max_m"].mean()) for k in ("forward", "smoothed", "interpolation")},
+                **{f"{k}_worst_m": float(t[f"{k}_max_m"].max()) for k in ("forward", "smoothed", "interpolation")}}
+
+
+def _horizontal_m(lat, lon, h, ref_lat, ref_lon, ref_h) -> np.ndarray:
+    n, e, _d = pymap3d.geodetic2ned(lat, lon, h, ref_lat, ref_lon, ref_h, deg=False)
+    return np.hypot(n, e)
+
+
+def score(inputs: RunInputs, cfg: Config, spec: str) -> Score:
+    """Run with the fixes of the ``spec`` windows withheld and score both passes (see above)."""
+    length, first, every = parse_spec(spec)
+    gnss = inputs.gnss
+    windows = score_windows(gnss, length, first, every)
+    sol = run(inputs, cfg, withhold=windows)
+    if not isinstance(sol, Solution):
+        raise InputError("scores need the GNSS/INS filter, not processing.mechanization = \"thesis\"")
+    lever = np.asarray(cfg.get("gnss", "lever_arm_frd_m"), dtype=float)
+    rows = []
+    for i, (a, b) in enumerate(windows, 1):
+        m = (gnss.time_s >= a) & (gnss.time_s < b)
+        t = gnss.time_s[m]
+        row = {"window": i, "start_s": a, "end_s": b, "fixes": int(m.sum())}
+        before, after = np.flatnonzero(gnss.time_s < a), np.flatnonzero(gnss.time_s >= b)
+        if not m.any() or not len(before) or not len(after):
+            # nothing withheld (a real gap) or no fix to close it: nothing to score here
+            rows.append(row | {f"{k}_max_m": np.nan for k in ("forward", "smoothed", "interpolation")})
+            continue
+        for name, tr in (("forward", sol.forward), ("smoothed", sol.smoothed)):
+            inside = (t >= tr.time_s[0]) & (t <= tr.time_s[-1])
+            if not inside.all():
+                raise InputError(f"window {a:.1f}..{b:.1f} s lies outside the processed span", source=gnss.source)
+            p = interpolate(tr, t)
+            lat, lon, h = antenna_positions(p.lat_rad, p.lon_rad, p.height_m, p.rpy_rad, lever)
+            row[f"{name}_max_m"] = float(_horizontal_m(lat, lon, h, gnss.lat_rad[m], gnss.lon_rad[m],
+                                                       gnss.height_m[m]).max())
+        before, after = before[-1], after[0]
+        w = (t - gnss.time_s[before]) / (gnss.time_s[after] - gnss.time_s[before])
+        lerp = [x[before] + (x[after] - x[before]) * w for x in (gnss.lat_rad, gnss.lon_rad, gnss.height_m)]
+        row["interpolation_max_m"] = float(_horizontal_m(*lerp, gnss.lat_rad[m], gnss.lon_rad[m], gnss.height_m[m]).max())
+        rows.append(row)
+    return Score(pd.DataFrame(rows), sol)
+
+
+def write_score(res: Score, out: str | Path) -> dict[str, Path]:
+    """The run without the withheld fixes as a results folder (write_run) and scores.csv;
+    summary.json holds the scores' summary under "score"."""
+    from landnav.output.results import write_run
+    out = Path(out)
+    paths = write_run(res.solution, out, {"score": res.summary()})
+    paths["scores.csv"] = out / "scores.csv"
+    res.table.to_csv(paths["scores.csv"], index=False, float_format="%.4f")
+    return paths
