@@ -14,9 +14,14 @@ bench: ## speed benchmarks (Python API and Rust core)
 	python3 -m pytest benches --benchmark-only
 	cargo run --release -p landnav-core --example throughput
 
-lint: ## formatting and clippy
+lint: ## formatting, clippy, ruff and mypy
 	cargo fmt --check
 	cargo clippy --all-targets -- -D warnings
+	ruff check python tests scripts benches
+	mypy
 
 demo: ## run the demo into landnav-demo/
 	landnav demo
+
+figures: ## regenerate every README figure (docs/figures.md) and check the README against them
+	python3 scripts/readme_figures.py --check

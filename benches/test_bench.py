@@ -24,11 +24,13 @@ def test_mechanize_one_hour_200hz(benchmark, hour):
 
 
 def test_simulate_long_scenario(benchmark):
+    """Simulating the `long` scenario (1 h, 200 Hz, with sensor errors)."""
     s = benchmark.pedantic(sim.simulate, args=("long", "mems-automotive", 1), rounds=2, iterations=1)
     assert s.info["duration_s"] > 3500
 
 
 def test_read_imu_720000_lines(benchmark, hour, tmp_path_factory):
+    """Reading a 720 000-line IMU file (KF-GINS text)."""
     p = tmp_path_factory.mktemp("b") / "imu.txt"
     write_imu(p, hour.imu)
     imu = benchmark.pedantic(read_imu, args=(p,), rounds=3, iterations=1)

@@ -6,6 +6,7 @@ table from the stored benchmark results.
     python scripts/readme_figures.py --check --fast   # regenerate the quick sections; fail where the README differs
     python scripts/readme_figures.py --only demo,outages
     python scripts/readme_figures.py --bench          # run the benchmarks first (benches/results.json)
+    python scripts/readme_figures.py --apply          # copy docs/figures.md's blocks into the README
 
 A README block is marked ``<!-- figures:NAME -->`` ... ``<!-- /figures:NAME -->``; its body is
 exactly what the section NAME prints. ``--fast`` leaves out the sections marked slow (minutes of
@@ -62,6 +63,66 @@ def demo() -> str:
 
 def matched(grade, **sections):
     return with_overrides(config_for_grade(grade, LEVER_M), sections, "readme figures")
+
+
+@section("mechanization")
+def mechanization() -> str:
+    """Free-inertial accuracy with perfect sensors, the coning test (printed by the Rust test)
+    and the pyins cross-check."""
+    import subprocess
+
+    import landnav
+    rows = []
+    s = sim.simulate("static", "perfect", duration_s=3600.0, start=(45.0, 7.0, 300.0), heading_deg=123.0)
+    e = compare(landnav.mechanize(s.imu, s.truth.state(0)), s.truth)
+    rows.append(["1 h at rest at 45 deg N, perfect sensors, 200 Hz", "< 1 cm horizontal, < 10 cm vertical",
+                 f"{e.horizontal_m.max():.2g} m, {np.abs(e.vertical_m).max():.2g} m"])
+    s = sim.simulate("city", "perfect", 1)
+    e = compare(landnav.mechanize(s.imu, s.truth.state(0)), s.truth)
+    rows.append(["simulator `city`, 20 min, perfect sensors, 200 Hz", "< 1 m horizontal",
+                 f"{e.horizontal_m.max() * 1e3:.2g} mm (attitude {np.degrees(np.abs(e.att_rpy_rad).max()):.1g} deg)"])
+    s = sim.simulate("straight", "perfect", 1)
+    e = compare(landnav.mechanize(s.imu, s.truth.state(0)), s.truth)
+    rows.append(["simulator `straight`, perfect sensors", "< 2 cm", f"{e.horizontal_m.max() * 1e6:.2g} um"])
+    out = subprocess.run(["cargo", "test", "--locked", "--release", "-q", "-p", "landnav-core", "--test", "coning", "--",
+                          "--nocapture"], cwd=ROOT, capture_output=True, text=True, check=True).stdout
+    m = re.search(r"single (\S+) \(analytic (\S+)\), two-sample (\S+) \(analytic (\S+)\)", out)
+    assert m, out
+    d1, a1, d2, a2 = (float(x) for x in m.groups())
+    rows.append(["classic coning, beta 0.5 deg, 5 Hz, 100 Hz updates", "drift = the algorithm's analytic error",
+                 f"single-sample {d1:.4e} rad/s (analytic {a1:.4e}); two-sample {d2:.4e} (analytic {a2:.4e}), "
+                 f"{d1 / d2:.0f}x smaller"])
+    rows.append(["pyins (python-ins 1.0.1), same increments, `city` at sea level", "agree to the algorithms' level",
+                 _pyins_row()])
+    return md_table(["test", "requirement", "measured"], rows)
+
+
+def _pyins_row() -> str:
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("pyins_check", ROOT / "tests" / "test_pyins_crosscheck.py")
+    mod = importlib.util.module_from_spec(spec)  # the test's own comparison, run once
+    spec.loader.exec_module(mod)
+    s, ours, theirs = mod.pyins_and_landnav()
+    e = compare(ours, theirs)
+    worst = max(compare(nav, s.truth).horizontal_m.max() for nav in (ours, theirs))
+    return (f"{e.horizontal_m.max() * 1e3:.1f} mm horizontal, {np.abs(e.vertical_m).max() * 1e3:.1f} mm vertical, "
+            f"{np.degrees(np.abs(e.att_rpy_rad).max()):.0e} deg attitude over 20 min; each within "
+            f"{worst * 1e3:.1f} mm of the truth")
+
+
+@section("drift")
+def drift() -> str:
+    """Free-inertial drift by grade on the simulated city drive, seed 1."""
+    import landnav
+    from landnav.evaluate import summary
+    rows = []
+    for g in ("navigation", "tactical", "mems-automotive", "rga300ca"):
+        s = sim.simulate("city", g, 1)
+        r = summary(compare(landnav.mechanize(s.imu, s.truth.state(0)), s.truth), at_s=(10, 60, 300))
+        rows.append([g, *(f"{r['at'][a]['horizontal_m']:.3g}" for a in ("10", "60", "300")),
+                     f"{r['horizontal_m']['max']:.3g}", f"{r['yaw_deg']['max']:.3g}"])
+    return md_table(["grade", "horizontal at 10 s (m)", "at 60 s (m)", "at 300 s (m)", "max over 20 min (m)",
+                     "yaw max (deg)"], rows)
 
 
 @section("accuracy")
@@ -180,26 +241,43 @@ def thesis_straight() -> str:
             + f"\n\nMounting yaw found: {min(yaws):.1f}-{max(yaws):.1f} deg over the seeds (simulated {MOUNTING_DEG[2]:g}).")
 
 
+NOISY = sim.Grade("noisy", "test", arw_dpsh=0.15, gyro_flicker_dph=2.0, gyro_rrw_dphsh=6.0, vrw_mpsph=0.05,
+                  accel_flicker_mg=0.02, accel_rrw_mgsh=0.2, flicker_band_s=(5.0, 30000.0))
+
+
 @section("characterize", slow=True)
 def characterize() -> str:
-    """The noise fit of a 6 h static log at 200 Hz, seed 1 and seeds 1-6."""
+    """The noise fit of a 6 h static log at 200 Hz (the grade of tests/test_characterize.py),
+    seed 1 and seeds 1-6; and a filter tuned from a 2 h log's noise block."""
     from landnav import characterize as ch
-    g = sim.Grade("char", arw_dpsh=0.15, vrw_mpsph=0.05, gyro_bias_dph=0.0, gyro_instability_dph=2.0,
-                  accel_bias_mg=0.0, accel_instability_mg=0.02, gyro_rrw_dph_sqrt_h=6.0, accel_rrw_mg_sqrt_h=0.2)
-    fits = []
-    for seed in range(1, 7):
-        s = sim.simulate("static", g, seed, duration_s=6 * 3600.0)
-        fits.append(ch.in_filter_units(ch.fit(ch.allan(s.imu))))
+    from landnav.units import MG, MGAL
+    fits = [ch.in_filter_units(ch.fit(ch.allan(sim.static_imu(NOISY, 6 * 3600.0, seed)[0]))) for seed in range(1, 7)]
     names = [("random_walk", "gyro", "ARW (deg/sqrt(h))", 0.15), ("random_walk", "accel", "VRW (m/s/sqrt(h))", 0.05),
              ("bias_instability", "gyro", "gyro bias instability (deg/h)", 2.0),
-             ("bias_instability", "accel", "accel bias instability (mGal)", 19.6),
+             ("bias_instability", "accel", "accel bias instability (mGal)", 0.02 * MG / MGAL),
              ("rate_random_walk", "gyro", "gyro rate random walk (deg/h/sqrt(h))", 6.0),
-             ("rate_random_walk", "accel", "accel rate random walk (mGal/sqrt(h))", 196.0)]
+             ("rate_random_walk", "accel", "accel rate random walk (mGal/sqrt(h))", 0.2 * MG / MGAL)]
+    def pct(x: float) -> str:
+        return f"{x:+.1f}" if abs(x) < 1 else f"{x:+.0f}"
+
     rows = []
     for term, sensor, label, truth in names:
         v = [float(f.loc[sensor, term]) for f in fits]
-        rows.append([label, f"{truth:g}", f"{v[0]:.3g}", f"{min(v):.3g}-{max(v):.3g}"])
-    return md_table(["term", "simulated", "fitted (triad), seed 1", "over seeds 1-6"], rows)
+        fmt = (lambda x: f"{x:.3f}") if term == "random_walk" else (lambda x: f"{x:.3g}")
+        rows.append([label, fmt(truth), fmt(v[0]), f"{fmt(min(v))}-{fmt(max(v))} "
+                     f"({pct(100 * (min(v) / truth - 1))} to {pct(100 * (max(v) / truth - 1))} %)"])
+    return md_table(["term", "simulated", "fitted (triad), seed 1", "over seeds 1-6"], rows) + "\n\n" + _tuned()
+
+
+def _tuned() -> str:
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("char_check", ROOT / "tests" / "test_characterize.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    rms = mod.tuned_filter_rms()
+    return (f"A filter tuned from `--write-config` (2 h static log of the same unit) gives a forward RMS of "
+            f"{rms['characterised']:.3f} m on a drive with three 60 s outages, the filter given the simulated parameters "
+            f"{rms['true']:.3f} m, one tuned from the datasheet maxima {rms['datasheet']:.3f} m.")
 
 
 @section("study", slow=True)
@@ -209,9 +287,15 @@ def study() -> str:
     from landnav.fleet.study import run_study
     with tempfile.TemporaryDirectory() as d, dask_client(None, 2) as client:
         summ = run_study(["tactical", "mems-automotive", "rga300ca"], [10, 30, 60, 120], 20, "city", d, client)
+    def fmt(v: float, length: float) -> str:
+        t = f"{v:.2f}" if v < 10 else f"{v:.3g}"
+        return f"**{t}**" if length == 60 else t    # the question's column
+
     rows = []
-    for (grade, p), g in summ.groupby(["grade", "pass"], sort=False):
-        rows.append([grade, p] + [f"{v:.3g}" for v in g.sort_values("length_s").p95_m])
+    for grade in ("tactical", "mems-automotive", "rga300ca"):
+        for p in ("forward", "smoothed"):
+            g = summ[(summ.grade == grade) & (summ["pass"] == p)].sort_values("length_s")
+            rows.append([grade, p] + [fmt(v, L) for v, L in zip(g.p95_m, g.length_s)])
     return md_table(["grade", "pass", "10 s", "30 s", "60 s", "120 s"], rows)
 
 
@@ -236,10 +320,13 @@ def run_benchmarks() -> None:
                     f"--benchmark-json={raw}"], cwd=ROOT, check=True)
     data = json.loads(raw.read_text())
     raw.unlink()
+    import ast
+    docs = {f.name: " ".join((ast.get_docstring(f) or f.name).split()) for f in ast.walk(ast.parse(
+        (ROOT / "benches" / "test_bench.py").read_text())) if isinstance(f, ast.FunctionDef)}
     items = []
     for b in data["benchmarks"]:
         st = b["stats"]
-        doc = (b.get("extra_info") or {}).get("what") or b["name"]
+        doc = docs.get(b["name"].split("[")[0], b["name"])
         items.append({"what": doc, "figure": f"{st['mean']:.3g} s mean (min {st['min']:.3g} s, {st['rounds']} rounds)"})
     cpu = "unknown CPU"
     try:
@@ -253,7 +340,7 @@ def run_benchmarks() -> None:
     BENCH_JSON.write_text(json.dumps(out, indent=1) + "\n")
 
 
-MARK = re.compile(r"<!-- figures:(?P<name>[\w-]+) -->\n(?P<body>.*?)\n<!-- /figures:(?P=name) -->", re.S)
+MARK = re.compile(r"<!-- figures:(?P<name>[\w-]+) -->\n(?P<body>(?:.*?\n)?)<!-- /figures:(?P=name) -->", re.S)
 
 
 def main() -> int:
@@ -263,7 +350,14 @@ def main() -> int:
     ap.add_argument("--fast", action="store_true", help="leave out the slow sections")
     ap.add_argument("--only", help="comma-separated section names")
     ap.add_argument("--bench", action="store_true", help="run the benchmarks first (benches/results.json)")
+    ap.add_argument("--apply", action="store_true", help="copy the blocks of docs/figures.md into the README (no runs)")
     a = ap.parse_args()
+    if a.apply:
+        stored = {m["name"]: m["body"] for m in MARK.finditer((ROOT / "docs" / "figures.md").read_text())}
+        text = README.read_text()
+        README.write_text(MARK.sub(lambda m: f"<!-- figures:{m['name']} -->\n{stored.get(m['name'], m['body']).rstrip()}"
+                                             f"\n<!-- /figures:{m['name']} -->", text))
+        return 0
     if a.bench:
         run_benchmarks()
     names = [n for n in (a.only.split(",") if a.only else SECTIONS) if not (a.fast and SECTIONS[n][1])]

@@ -37,7 +37,7 @@ def test_fitted_terms_of_a_six_hour_log(six_hours):
 
 
 def test_allan_deviation_agrees_with_allantools(six_hours):
-    allantools = pytest.importorskip("allantools")
+    import allantools   # pinned by the test extras: a broken oracle fails, never skips
     imu, a = six_hours
     tau0 = imu.nominal_dt_s
     for k in (0, 4):
@@ -62,10 +62,10 @@ def test_six_position_calibration():
     gamma = float(earth.gravity(lat, h))
     dtheta, dv = [], []
     for rpy in ((0, 0, 0), (180, 0, 0), (90, 0, 0), (-90, 0, 0), (0, 90, 0), (0, -90, 0)):
-        c_nb = earth.dcm_from_euler(*np.radians(rpy)).T
+        c_bn = earth.dcm_from_euler(*np.radians(rpy)).T
         n = int(30 * rate)
-        dtheta.append(np.tile(c_nb @ earth.omega_ie_n(lat) / rate, (n, 1)))
-        dv.append(np.tile(c_nb @ [0, 0, -gamma] / rate, (n, 1)))
+        dtheta.append(np.tile(c_bn @ earth.omega_ie_n(lat) / rate, (n, 1)))
+        dv.append(np.tile(c_bn @ [0, 0, -gamma] / rate, (n, 1)))
         m = int(3 * rate)   # turning to the next position: 30 deg/s about x, gravity swinging
         ang = np.linspace(0, np.pi / 2, m)
         dtheta.append(np.tile([np.radians(30) / rate, 0, 0], (m, 1)))
@@ -98,9 +98,10 @@ def test_turntable_recovers_a_2_percent_scale_factor():
         ch.rotation_calibration(imu, angles[:5])
 
 
-def test_filter_tuned_from_characterisation():
-    """A unit characterised from a 2 h static log, its noise block into the filter: as good as
-    the filter given the simulated truth's parameters, better than the datasheet maxima."""
+def tuned_filter_rms() -> dict:
+    """Forward horizontal RMS (m) of a drive with outages for the filter given the simulated
+    parameters, the noise block characterised from a 2 h static log, and the datasheet maxima
+    (also run by scripts/readme_figures.py)."""
     unit = sim.Grade("unit", "test", gyro_bias_dph=20.0, gyro_instability_dph=3.0, gyro_corr_time_s=600.0,
                      arw_dpsh=0.3, accel_bias_mg=1.0, accel_instability_mg=0.05, accel_corr_time_s=600.0, vrw_mpsph=0.1)
     imu, _ = sim.static_imu(unit, 2 * 3600.0, 11)
@@ -116,6 +117,13 @@ def test_filter_tuned_from_characterisation():
     for name, noise in (("true", true), ("characterised", block), ("datasheet", sheet)):
         sol = process(s.imu, s.gnss, defaults(imu_noise=noise, init=init, gnss={"lever_arm_frd_m": [0, 0, -1.0]}))
         rms[name] = float(np.sqrt(np.mean(compare(sol.forward, s.truth).horizontal_m ** 2)))
+    return rms
+
+
+def test_filter_tuned_from_characterisation():
+    """A unit characterised from a 2 h static log, its noise block into the filter: as good as
+    the filter given the simulated truth's parameters, better than the datasheet maxima."""
+    rms = tuned_filter_rms()
     assert abs(rms["characterised"] / rms["true"] - 1) < 0.10, rms
     assert rms["datasheet"] > rms["characterised"], rms
 

@@ -129,7 +129,7 @@ def test_report_renders_in_headless_chromium(results, tmp_path):
     and a screenshot that is not blank."""
     browser, driver_path = _chromium(), shutil.which("chromedriver")
     if browser is None or driver_path is None:
-        if os.environ.get("LANDNAV_REQUIRE_BROWSER"):
+        if os.environ.get("LANDNAV_REQUIRE_BROWSER") or os.environ.get("CI"):
             pytest.fail("chromium and chromedriver are required here (apt-get install chromium chromium-driver)")
         pytest.skip("no chromium/chromedriver (apt-get install chromium chromium-driver)")
     from landnav.output.report import write_report

@@ -15,12 +15,13 @@ import landnav
 from landnav import sim
 from landnav.evaluate import compare
 
-pyins_strapdown = pytest.importorskip("pyins.strapdown")
-pyins_util = pytest.importorskip("pyins.util")
+# pinned by the test extras (python-ins): a broken oracle fails, never skips
+import pyins.strapdown as pyins_strapdown  # noqa: E402
+import pyins.util as pyins_util  # noqa: E402
 
 
-@pytest.fixture(scope="module")
-def both():
+def pyins_and_landnav():
+    """The city drive at sea level mechanized by both (also run by scripts/readme_figures.py)."""
     s = sim.simulate("city", "perfect", 1, start=(45.0, 10.0, 0.0))
     u = pyins_util
     df = pd.DataFrame(np.hstack([s.imu.dtheta_b, s.imu.dv_b]), index=s.imu.time_s,
@@ -39,6 +40,11 @@ def both():
                                 T.alt.values, T[u.VEL_COLS].values, np.radians(T[u.RPH_COLS].values))
     ours = landnav.mechanize(s.imu, tr.state(k))
     return s, ours, theirs
+
+
+@pytest.fixture(scope="module")
+def both():
+    return pyins_and_landnav()
 
 
 def test_landnav_and_pyins_agree(both):

@@ -145,8 +145,8 @@ def test_same_seed_same_imu_and_the_info_records_the_draws():
     np.testing.assert_allclose(bias * DEG_PER_H, a.sensors.gyro_bias_rad_s)
     # mean increment over the stand = Earth rate in body + bias (+ GM part)
     mean_rate = a.imu.dtheta_b.mean(axis=0) / 0.005
-    c_nb = earth.dcm_from_euler(*a.truth.rpy_rad[0]).T
-    w_ie_b = c_nb @ earth.omega_ie_n(a.truth.lat_rad[0])
+    c_bn = earth.dcm_from_euler(*a.truth.rpy_rad[0]).T
+    w_ie_b = c_bn @ earth.omega_ie_n(a.truth.lat_rad[0])
     expect = w_ie_b + a.sensors.gyro_bias_rad_s + a.sensors.gyro_bias_gm_rad_s.mean(axis=0)
     np.testing.assert_allclose(mean_rate, expect, atol=3 * 0.15 * DEG_PER_SQRT_H / math.sqrt(5.0))
 

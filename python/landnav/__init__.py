@@ -12,12 +12,22 @@ Frames
 - b: body, forward-right-down; readers rotate other mountings into it.
 - e: ECEF on the WGS84 ellipsoid; geodetic latitude, longitude, ellipsoidal height.
 - Attitude: quaternion ``q_nb`` inside the core, Euler ZYX at the edges,
-  ``C_bn = Rz(yaw) Ry(pitch) Rx(roll)`` rotates body vectors into n.
+  ``C_nb = Rz(yaw) Ry(pitch) Rx(roll)`` rotates body vectors into n.
 
 Variable naming
 ---------------
-Frames are suffixes (``v_n``, ``f_b``, ``c_bn``, ``omega_ie_n``), units too where not SI
-(``lat_deg``, ``accel_x_g``). Inside everything is SI and radians.
+Frames are suffixes (``v_n``, ``f_b``, ``omega_ie_n``), units too where not SI (``lat_deg``,
+``accel_x_g``). A rotation ``x_ab`` (``q_ab``, ``c_ab``) maps vectors from frame b into frame a,
+``v_a = c_ab v_b``: ``c_nb`` takes body vectors into n, ``c_vb`` into the vehicle frame. The
+filter's state blocks and update kinds come from the Rust core (``landnav.processing.states``).
+Inside everything is SI and radians.
+
+Packages
+--------
+``io`` readers and writers; ``config``; ``processing`` (standstill, alignment, mechanization,
+the filter, the one run path ``pipeline``); ``thesis`` (the 2004 study); ``characterize``;
+``output`` (results folder, exports, report); ``plotting``; ``fleet`` (batches, studies,
+outages, scores); ``sim``; ``cli``.
 
 Units
 -----

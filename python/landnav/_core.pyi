@@ -30,10 +30,10 @@ def radii(lat_rad: F64) -> tuple[F64, F64]:
     """Meridian and prime-vertical radii of curvature (m)."""
 
 def dcm_from_euler(rpy: F64) -> F64:
-    """(n, 3) roll, pitch, yaw -> (n, 9) row-major C_bn."""
+    """(n, 3) roll, pitch, yaw -> (n, 9) row-major C_nb."""
 
-def euler_from_dcm(c_bn: F64) -> F64: ...
-def quat_from_dcm(c_bn: F64) -> F64:
+def euler_from_dcm(c_nb: F64) -> F64: ...
+def quat_from_dcm(c_nb: F64) -> F64:
     """(n, 9) -> (n, 4) q_nb as w, x, y, z."""
 
 def dcm_from_quat(q_nb: F64) -> F64: ...
@@ -71,3 +71,10 @@ def integrate(
 
 def overlapping_avar(theta: F64, tau0: float, ms: list[int]) -> F64:
     """Overlapping Allan variance of increments from their running sum (length n + 1)."""
+
+# the engine's layouts (see landnav.processing.states)
+N_STATES: int
+STATE_BLOCKS: list[tuple[str, int]]
+OUTPUT_ROW: list[tuple[str, int, int]]
+UPDATE_KINDS: list[str]
+UPDATE_COLUMNS: list[str]

@@ -3,20 +3,23 @@ time, geodetic ranges; each failure is an InputError naming the file line or sam
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from landnav.errors import InputError
 from landnav.units import DEG
 
 
-def where(source: str, lines: np.ndarray | None, i: int) -> dict:
+def where(source: str, lines: np.ndarray | None, i: int) -> dict[str, Any]:
     """Keyword arguments for InputError locating record ``i`` (file line or sample index)."""
     if lines is not None:
         return {"source": source, "line": int(lines[i])}
     return {"source": f"{source}, sample {i}"}
 
 
-def _float_array(name: str, a, shape_tail: tuple[int, ...], source: str) -> np.ndarray:
+def _float_array(name: str, a: ArrayLike, shape_tail: tuple[int, ...], source: str) -> np.ndarray:
     arr = np.asarray(a, dtype=np.float64)  # views stay views; the core makes its own contiguous
     if arr.ndim != 1 + len(shape_tail) or arr.shape[1:] != shape_tail:
         want = "(n" + "".join(f", {s}" for s in shape_tail) + ")"
@@ -52,7 +55,7 @@ def _lengths_agree(source: str, n: int, **arrays: np.ndarray | None) -> None:
             raise InputError(f"{name} has {len(a)} rows, time has {n}", source=source)
 
 
-def _check_geodetic(lat_rad, lon_rad, source, lines) -> None:
+def _check_geodetic(lat_rad: ArrayLike, lon_rad: ArrayLike, source: str, lines: np.ndarray | None) -> None:
     for name, a, lo, hi in (("latitude", lat_rad, -90.0, 90.0), ("longitude", lon_rad, -180.0, 360.0)):
         deg = np.atleast_1d(a) / DEG
         bad = (deg < lo - 1e-9) | (deg > hi + 1e-9)
@@ -61,7 +64,7 @@ def _check_geodetic(lat_rad, lon_rad, source, lines) -> None:
             raise InputError(f"{name} {float(deg[i])!r} deg is outside [{lo:g}, {hi:g}]", **where(source, lines, i))
 
 
-def _check_columns(obj, names: tuple[str, ...]) -> None:
+def _check_columns(obj: Any, names: tuple[str, ...]) -> None:
     src = obj.source
     object.__setattr__(obj, "time_s", _float_array("time", obj.time_s, (), src))
     n = len(obj.time_s)

@@ -7,6 +7,7 @@ from __future__ import annotations
 import datetime as dt
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 LEAP_SECONDS = 18
 GPS_EPOCH = dt.datetime(1980, 1, 6, tzinfo=dt.timezone.utc)
@@ -14,12 +15,12 @@ GPS_EPOCH_UNIX_S = 315964800.0
 WEEK_S = 604800.0
 
 
-def gps_from_unix(unix_s, leap_s: int = LEAP_SECONDS):
+def gps_from_unix(unix_s: ArrayLike, leap_s: int = LEAP_SECONDS) -> np.ndarray:
     """GPS seconds since the GPS epoch from Unix (UTC) seconds."""
     return np.asarray(unix_s, dtype=float) - GPS_EPOCH_UNIX_S + leap_s
 
 
-def week_and_sow(gps_s) -> tuple[np.ndarray, np.ndarray]:
+def week_and_sow(gps_s: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """GPS week and seconds of week from GPS seconds since the epoch."""
     g = np.asarray(gps_s, dtype=float)
     week = np.floor(g / WEEK_S)
@@ -32,20 +33,22 @@ def gps_seconds_of_week(when: dt.datetime, leap_s: int = LEAP_SECONDS) -> tuple[
     return week, s - week * WEEK_S
 
 
-def utc_datetime64(week: int, sow_s, leap_s: int = LEAP_SECONDS) -> np.ndarray:
+def utc_datetime64(week: int, sow_s: ArrayLike, leap_s: int = LEAP_SECONDS) -> np.ndarray:
     """UTC as datetime64[ns], in integer nanoseconds (a float of Unix seconds keeps only
     0.25 us)."""
     sow = np.asarray(sow_s, dtype=float)
     whole = np.floor(sow)
     base = int(week) * int(WEEK_S) + int(GPS_EPOCH_UNIX_S) - int(leap_s)
     ns = (base + whole.astype(np.int64)) * 1_000_000_000 + np.round((sow - whole) * 1e9).astype(np.int64)
-    return ns.astype("datetime64[ns]")
+    out: np.ndarray = ns.astype("datetime64[ns]")
+    return out
 
 
-def utc_iso(week: int, sow_s, leap_s: int = LEAP_SECONDS, digits: int = 3) -> list[str]:
+def utc_iso(week: int, sow_s: ArrayLike, leap_s: int = LEAP_SECONDS, digits: int = 3) -> list[str]:
     """ISO 8601 UTC strings ("2026-12-14T01:02:03.250Z") of GPS week and seconds of week."""
     unit = {0: "s", 3: "ms", 6: "us", 9: "ns"}[digits]
-    return [s + "Z" for s in np.datetime_as_string(utc_datetime64(week, sow_s, leap_s), unit=unit)]
+    stamps = np.datetime_as_string(utc_datetime64(week, sow_s, leap_s), unit=unit)  # type: ignore[call-overload]
+    return [str(s) + "Z" for s in stamps]
 
 
 def utc_from_gps(week: int, sow_s: float, leap_s: int = LEAP_SECONDS) -> dt.datetime:

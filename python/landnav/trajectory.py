@@ -5,6 +5,7 @@ construction (see landnav.checks)."""
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -133,7 +134,7 @@ class NavState:
                                  source=self.source)
 
     @classmethod
-    def from_degrees(cls, time_s: float, values, source: str = "initial state") -> NavState:
+    def from_degrees(cls, time_s: float, values: Iterable[float], source: str = "initial state") -> NavState:
         """From ``lat, lon (deg), h (m), vn, ve, vd (m/s), roll, pitch, yaw (deg)``."""
         vals = [float(x) for x in values]
         if len(vals) != 9:

@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from landnav.checks import _check_finite, _check_geodetic, _float_array, _lengths_agree, check_time, where  # noqa: F401
 from landnav.errors import InputError
@@ -99,10 +100,11 @@ class ImuIncrements:
                 i, axis = np.unravel_index(int(np.argmax(bad)), bad.shape)
                 raise InputError(
                     f"{name} {rate[i, axis] * scale:.6g} {unit} on axis {'xyz'[axis]} is beyond "
-                    f"the sensor range {lim * scale:.6g} {unit}", **where(self.source, self.lines, i))
+                    f"the sensor range {lim * scale:.6g} {unit}", **where(self.source, self.lines, int(i)))
 
     @classmethod
-    def from_rates(cls, time_s, omega_b_rad_s, f_b_m_s2, source: str = "<array>") -> ImuIncrements:
+    def from_rates(cls, time_s: ArrayLike, omega_b_rad_s: ArrayLike, f_b_m_s2: ArrayLike,
+                   source: str = "<array>") -> ImuIncrements:
         """Increments from sampled rates with the true sample intervals (trapezoid rule).
 
         ``n`` samples give ``n - 1`` increments, at ``time_s[1:]``.

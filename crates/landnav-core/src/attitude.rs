@@ -1,7 +1,7 @@
 //! Attitude algebra in landnav's conventions, as thin named functions over nalgebra.
 //!
-//! Euler angles are ZYX (yaw, then pitch, then roll): `C_bn = Rz(yaw) Ry(pitch) Rx(roll)`,
-//! so `C_bn` rotates body (forward-right-down) vectors into NED. The quaternion `q_nb` is the
+//! Euler angles are ZYX (yaw, then pitch, then roll): `C_nb = Rz(yaw) Ry(pitch) Rx(roll)`,
+//! so `C_nb` rotates body (forward-right-down) vectors into NED. The quaternion `q_nb` is the
 //! same rotation. Rotation vectors `phi` give `q = [cos(|phi|/2), sin(|phi|/2) phi/|phi|]`.
 
 use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
@@ -9,7 +9,7 @@ use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
 /// Roll, pitch, yaw (rad).
 pub type Euler = Vector3<f64>;
 
-/// `C_bn` from roll, pitch, yaw (rad).
+/// `C_nb` from roll, pitch, yaw (rad).
 pub fn dcm_from_euler(rpy: &Euler) -> Matrix3<f64> {
     let (sr, cr) = rpy.x.sin_cos();
     let (sp, cp) = rpy.y.sin_cos();
@@ -27,21 +27,21 @@ pub fn dcm_from_euler(rpy: &Euler) -> Matrix3<f64> {
     )
 }
 
-/// Roll, pitch, yaw (rad) from `C_bn`; yaw in (-pi, pi], pitch in [-pi/2, pi/2].
+/// Roll, pitch, yaw (rad) from `C_nb`; yaw in (-pi, pi], pitch in [-pi/2, pi/2].
 /// Pitch uses atan2 rather than asin so that it keeps full precision near +-90 deg.
-pub fn euler_from_dcm(c_bn: &Matrix3<f64>) -> Euler {
-    let roll = c_bn[(2, 1)].atan2(c_bn[(2, 2)]);
-    let pitch = (-c_bn[(2, 0)]).atan2((c_bn[(2, 1)].powi(2) + c_bn[(2, 2)].powi(2)).sqrt());
-    let yaw = c_bn[(1, 0)].atan2(c_bn[(0, 0)]);
+pub fn euler_from_dcm(c_nb: &Matrix3<f64>) -> Euler {
+    let roll = c_nb[(2, 1)].atan2(c_nb[(2, 2)]);
+    let pitch = (-c_nb[(2, 0)]).atan2((c_nb[(2, 1)].powi(2) + c_nb[(2, 2)].powi(2)).sqrt());
+    let yaw = c_nb[(1, 0)].atan2(c_nb[(0, 0)]);
     Vector3::new(roll, pitch, yaw)
 }
 
-/// `q_nb` from `C_bn` (nalgebra's robust rotation-matrix conversion).
-pub fn quat_from_dcm(c_bn: &Matrix3<f64>) -> UnitQuaternion<f64> {
-    UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*c_bn))
+/// `q_nb` from `C_nb` (nalgebra's robust rotation-matrix conversion).
+pub fn quat_from_dcm(c_nb: &Matrix3<f64>) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*c_nb))
 }
 
-/// `C_bn` from `q_nb`.
+/// `C_nb` from `q_nb`.
 pub fn dcm_from_quat(q_nb: &UnitQuaternion<f64>) -> Matrix3<f64> {
     q_nb.to_rotation_matrix().into_inner()
 }

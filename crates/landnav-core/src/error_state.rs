@@ -2,7 +2,7 @@
 //! Groves 2013, ch. 14.2).
 //!
 //! States (all "computed minus true"): position error in NED metres, velocity error NED,
-//! attitude error `phi` in the nav frame (`C_bn_computed = (I - [phi x]) C_bn`), residual gyro
+//! attitude error `phi` in the nav frame (`C_nb_computed = (I - [phi x]) C_nb`), residual gyro
 //! and accelerometer biases, gyro and accelerometer scale-factor errors. Biases and scale
 //! factors are first-order Gauss-Markov processes.
 
@@ -16,6 +16,17 @@ pub const BG_ID: usize = 9;
 pub const BA_ID: usize = 12;
 pub const SG_ID: usize = 15;
 pub const SA_ID: usize = 18;
+
+/// The state's blocks of three, by name and first index (the one layout, exported to Python).
+pub const BLOCKS: [(&str, usize); 7] = [
+    ("position", P_ID),
+    ("velocity", V_ID),
+    ("attitude", PHI_ID),
+    ("gyro_bias", BG_ID),
+    ("accel_bias", BA_ID),
+    ("gyro_scale", SG_ID),
+    ("accel_scale", SA_ID),
+];
 
 pub type Cov = SMatrix<f64, N, N>;
 pub type ErrVec = SVector<f64, N>;
@@ -46,7 +57,7 @@ pub struct ImuNoise {
 
 /// What the system matrix needs about the interval.
 pub struct Dynamics {
-    pub c_bn: Matrix3<f64>,
+    pub c_nb: Matrix3<f64>,
     /// mean corrected specific force and angular rate over the interval, body frame
     pub f_b: Vector3<f64>,
     pub omega_ib_b: Vector3<f64>,
@@ -83,13 +94,13 @@ pub fn system_matrix(d: &Dynamics, noise: &ImuNoise) -> Cov {
         V_ID,
         &(-skew(&(2.0 * d.omega_ie_n + d.omega_en_n))),
     );
-    set_block(&mut f, V_ID, PHI_ID, &skew(&(d.c_bn * d.f_b)));
-    set_block(&mut f, V_ID, BA_ID, &d.c_bn);
+    set_block(&mut f, V_ID, PHI_ID, &skew(&(d.c_nb * d.f_b)));
+    set_block(&mut f, V_ID, BA_ID, &d.c_nb);
     set_block(
         &mut f,
         V_ID,
         SA_ID,
-        &(d.c_bn * Matrix3::from_diagonal(&d.f_b)),
+        &(d.c_nb * Matrix3::from_diagonal(&d.f_b)),
     );
     // attitude: the transport rate's dependence on the velocity error
     let mut dw = Matrix3::zeros();
@@ -98,12 +109,12 @@ pub fn system_matrix(d: &Dynamics, noise: &ImuNoise) -> Cov {
     dw[(2, 1)] = -d.lat_rad.tan() / d.rn_h;
     set_block(&mut f, PHI_ID, V_ID, &dw);
     set_block(&mut f, PHI_ID, PHI_ID, &(-skew(&omega_in)));
-    set_block(&mut f, PHI_ID, BG_ID, &(-d.c_bn));
+    set_block(&mut f, PHI_ID, BG_ID, &(-d.c_nb));
     set_block(
         &mut f,
         PHI_ID,
         SG_ID,
-        &(-d.c_bn * Matrix3::from_diagonal(&d.omega_ib_b)),
+        &(-d.c_nb * Matrix3::from_diagonal(&d.omega_ib_b)),
     );
     let beta = -1.0 / noise.corr_time_s;
     for i in BG_ID..N {
@@ -273,7 +284,7 @@ mod tests {
     /// A level body at rest at 28.6 deg latitude, sensing `f_b` and the Earth rate `omega_ie_n`.
     fn level_at_rest(f_b: Vector3<f64>, omega_ie_n: Vector3<f64>) -> Dynamics {
         Dynamics {
-            c_bn: Matrix3::identity(),
+            c_nb: Matrix3::identity(),
             f_b,
             omega_ib_b: Vector3::zeros(),
             v_n: Vector3::zeros(),

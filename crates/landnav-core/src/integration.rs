@@ -4,13 +4,15 @@
 //!
 //! Why the covariance runs slower than the mechanization: the error dynamics of a land
 //! vehicle change over seconds, not milliseconds, so evaluating `F` from the mean specific
-//! force and rate of each covariance interval (10 Hz by default) loses nothing measurable,
-//! and it makes the 21x21 algebra (about 90 % of the run time) 20 times cheaper at 200 Hz.
+//! force and rate of each covariance interval (`Config::cov_dt_s`: 0.2 s, 5 Hz, by default)
+//! loses nothing measurable (5, 10 and 20 Hz agree within 0.3 %), and it makes the 21x21
+//! algebra 40 times cheaper at 200 Hz.
 //!
 //! What the smoother stores, and why: one record per covariance epoch with `Phi`, the prior
-//! and posterior covariances and the fed-back correction (3 x 441 + 21 doubles, 11 kB). At
-//! 10 Hz an hour is 36 000 records, about 0.4 GB; states at the IMU rate are not stored
-//! (the smoothed solution is given at the covariance epochs, where the corrections are known).
+//! and posterior covariances and the fed-back correction, packed (`smoother::Store`: upper
+//! triangles, the diagonal rows of `Phi` as diagonals; 684 doubles, 5.5 kB). At 5 Hz an hour
+//! is 18 000 records, about 0.1 GB; states at the IMU rate are not stored (the smoothed
+//! solution is given at the covariance epochs, where the corrections are known).
 
 use crate::attitude::{euler_from_quat, quat_from_rotvec};
 use crate::earth::EarthAt;
@@ -471,7 +473,7 @@ impl Pass {
         let t_prop = std::time::Instant::now();
         let s = &nom.s;
         let e = EarthAt::new(s.lat_rad, s.height_m, &s.v_n);
-        let c_bn = s.q_nb.to_rotation_matrix().into_inner();
+        let c_nb = s.q_nb.to_rotation_matrix().into_inner();
         let (f_b, w_b) = if *acc_dt > 0.0 {
             (*acc_dv / *acc_dt, *acc_th / *acc_dt)
         } else {
@@ -479,7 +481,7 @@ impl Pass {
         };
         let phi = if *acc_dt > 0.0 {
             let d = Dynamics {
-                c_bn,
+                c_nb,
                 f_b,
                 omega_ib_b: w_b,
                 v_n: s.v_n,
@@ -500,7 +502,7 @@ impl Pass {
         div.timing.propagation += t_prop.elapsed().as_secs_f64();
         let t_upd = std::time::Instant::now();
         let mut dx_total = ErrVec::zeros();
-        let omega_nb_b = w_b - c_bn.transpose() * (e.omega_ie_n + e.omega_en_n);
+        let omega_nb_b = w_b - c_nb.transpose() * (e.omega_ie_n + e.omega_en_n);
 
         let mut apply = |m_kind: Kind,
                          dim: usize,

@@ -9,12 +9,19 @@
 //! | navigation frame `n` | local-level North-East-Down (NED) |
 //! | body frame `b` | forward-right-down |
 //! | earth frame `e` | ECEF, WGS84; geodetic latitude, longitude, ellipsoidal height |
-//! | attitude | quaternion `q_nb` (rotates body vectors into `n`); Euler ZYX at the edges, `C_bn = Rz(yaw) Ry(pitch) Rx(roll)` |
+//! | attitude | quaternion `q_nb` (rotates body vectors into `n`); Euler ZYX at the edges, `C_nb = Rz(yaw) Ry(pitch) Rx(roll)` |
 //! | units | SI and radians everywhere in this crate |
 //! | IMU input | increments over each interval: `dtheta_b` (rad), `dv_b` (m/s), interval length `dt` (s) |
 //!
-//! Names carry frames: `v_n` is a velocity resolved in `n`, `c_bn` rotates `b` vectors into `n`,
+//! Names carry frames: `v_n` is a velocity resolved in `n`; a rotation `x_ab` (quaternion
+//! `q_ab`, matrix `c_ab`) maps vectors from frame `b` into frame `a` (`v_a = c_ab v_b`), so
+//! `q_nb` and `c_nb` take body vectors into `n` and `c_vb` takes them into the vehicle frame;
 //! `omega_ie_n` is the rotation rate of `e` relative to `i`, resolved in `n`.
+//!
+//! The error state's layout is `error_state::BLOCKS` (position, velocity, attitude, gyro and
+//! accelerometer biases and scale factors, three each) and the update kinds are
+//! `measurements::Kind::ALL`; the Python package reads both from the binding instead of
+//! repeating them.
 //!
 //! What the types do **not** guarantee: frames are documented in names, not checked by the
 //! compiler; a `Vector3` called `v_n` is only as right as the code that filled it.

@@ -5,7 +5,7 @@
 //!
 //! 1. velocity: the body increment gets the rotational-motion term `dtheta x dv / 2` and
 //!    the two-sample sculling term `(dtheta_prev x dv + dv_prev x dtheta) / 12`, is rotated
-//!    with `C_bn(t_{k-1})` and the half-interval nav-frame rotation `(I - [zeta x] / 2)`, and
+//!    with `C_nb(t_{k-1})` and the half-interval nav-frame rotation `(I - [zeta x] / 2)`, and
 //!    Coriolis and normal gravity are added at mid-interval;
 //! 2. position: trapezoidal in latitude, longitude and height with the radii at mid-interval;
 //! 3. attitude: `q_nb(k) = q(-zeta) q_nb(k-1) q(phi)`, where `phi = dtheta + dtheta_prev x

@@ -10,11 +10,11 @@ use nalgebra::Vector3;
 fn one_hour_at_rest_drifts_less_than_a_centimetre() {
     let (lat, lon, h) = (45f64.to_radians(), 7f64.to_radians(), 300.0);
     let rpy = Vector3::new(10f64.to_radians(), -5f64.to_radians(), 120f64.to_radians());
-    let c_nb = dcm_from_euler(&rpy).transpose();
+    let c_bn = dcm_from_euler(&rpy).transpose();
     let dt = 0.005;
     let n = 720_000;
-    let dtheta_b = c_nb * omega_ie_n(lat) * dt;
-    let dv_b = c_nb * Vector3::new(0.0, 0.0, -normal_gravity_m_s2(lat, h)) * dt;
+    let dtheta_b = c_bn * omega_ie_n(lat) * dt;
+    let dv_b = c_bn * Vector3::new(0.0, 0.0, -normal_gravity_m_s2(lat, h)) * dt;
     let mut dtheta = Vec::with_capacity(3 * n);
     let mut dv = Vec::with_capacity(3 * n);
     for _ in 0..n {

@@ -46,7 +46,7 @@ fn put_quat(q: &UnitQuaternion<f64>, o: &mut [f64]) {
     o.copy_from_slice(&[q.w, q.i, q.j, q.k]);
 }
 
-/// (n, 3) roll, pitch, yaw (rad) -> (n, 9) row-major C_bn.
+/// (n, 3) roll, pitch, yaw (rad) -> (n, 9) row-major C_nb.
 #[pyfunction]
 pub fn dcm_from_euler<'py>(
     py: Python<'py>,
@@ -57,29 +57,29 @@ pub fn dcm_from_euler<'py>(
     })
 }
 
-/// (n, 9) row-major C_bn -> (n, 3) roll, pitch, yaw (rad).
+/// (n, 9) row-major C_nb -> (n, 3) roll, pitch, yaw (rad).
 #[pyfunction]
 pub fn euler_from_dcm<'py>(
     py: Python<'py>,
-    c_bn: PyReadonlyArray2<'py, f64>,
+    c_nb: PyReadonlyArray2<'py, f64>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    map_rows(py, c_bn, 9, 3, "c_bn", |i, o| {
+    map_rows(py, c_nb, 9, 3, "c_nb", |i, o| {
         o.copy_from_slice(att::euler_from_dcm(&dcm(i)).as_slice())
     })
 }
 
-/// (n, 9) row-major C_bn -> (n, 4) q_nb (w, x, y, z).
+/// (n, 9) row-major C_nb -> (n, 4) q_nb (w, x, y, z).
 #[pyfunction]
 pub fn quat_from_dcm<'py>(
     py: Python<'py>,
-    c_bn: PyReadonlyArray2<'py, f64>,
+    c_nb: PyReadonlyArray2<'py, f64>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    map_rows(py, c_bn, 9, 4, "c_bn", |i, o| {
+    map_rows(py, c_nb, 9, 4, "c_nb", |i, o| {
         put_quat(&att::quat_from_dcm(&dcm(i)), o)
     })
 }
 
-/// (n, 4) q_nb (w, x, y, z) -> (n, 9) row-major C_bn.
+/// (n, 4) q_nb (w, x, y, z) -> (n, 9) row-major C_nb.
 #[pyfunction]
 pub fn dcm_from_quat<'py>(
     py: Python<'py>,

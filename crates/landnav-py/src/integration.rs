@@ -32,6 +32,27 @@ fn vec3<'py>(d: &Bound<'py, PyDict>, key: &str) -> PyResult<Vector3<f64>> {
 /// Width of an output row: time, 9 states, 21 stds, 12 IMU errors.
 const ROW: usize = 1 + 9 + N + 12;
 
+/// The blocks of an output row (name, first column, end column), exported to Python.
+pub const ROW_BLOCKS: [(&str, usize, usize); 4] = [
+    ("time_s", 0, 1),
+    ("state", 1, 10),
+    ("std", 10, 10 + N),
+    ("imu_errors", 10 + N, ROW),
+];
+
+/// The columns of an updates row, exported to Python.
+pub const UPDATE_COLUMNS: [&str; 9] = [
+    "time_s",
+    "kind",
+    "dim",
+    "innovation_1",
+    "innovation_2",
+    "innovation_3",
+    "nis",
+    "accepted",
+    "forced",
+];
+
 fn epochs<'py>(py: Python<'py>, e: &[Epoch]) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let mut v = Vec::with_capacity(e.len() * ROW);
     for r in e {
@@ -201,7 +222,7 @@ pub fn integrate<'py>(
     let d = PyDict::new(py);
     d.set_item("forward", epochs(py, &out.forward)?)?;
     d.set_item("smoothed", epochs(py, &out.smoothed)?)?;
-    let mut u = Vec::with_capacity(out.updates.len() * 9);
+    let mut u = Vec::with_capacity(out.updates.len() * UPDATE_COLUMNS.len());
     let flag = |b: bool| if b { 1.0 } else { 0.0 };
     for r in &out.updates {
         u.extend_from_slice(&[
@@ -218,7 +239,7 @@ pub fn integrate<'py>(
     }
     d.set_item(
         "updates",
-        PyArray1::from_vec(py, u).reshape([out.updates.len(), 9])?,
+        PyArray1::from_vec(py, u).reshape([out.updates.len(), UPDATE_COLUMNS.len()])?,
     )?;
     let tm = PyDict::new(py);
     tm.set_item("total_s", out.timing.total)?;

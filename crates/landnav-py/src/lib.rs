@@ -7,11 +7,22 @@ mod earth;
 mod integration;
 mod mechanization;
 
+use landnav_core::error_state::{BLOCKS, N};
+use landnav_core::measurements::Kind;
 use pyo3::prelude::*;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    // the layouts Python slices by: defined here once, never mirrored by hand
+    m.add(
+        "UPDATE_KINDS",
+        Kind::ALL.iter().map(|k| k.name()).collect::<Vec<_>>(),
+    )?;
+    m.add("STATE_BLOCKS", BLOCKS.to_vec())?;
+    m.add("N_STATES", N)?;
+    m.add("OUTPUT_ROW", integration::ROW_BLOCKS.to_vec())?;
+    m.add("UPDATE_COLUMNS", integration::UPDATE_COLUMNS.to_vec())?;
     m.add_function(wrap_pyfunction!(mechanization::mechanize, m)?)?;
     m.add_function(wrap_pyfunction!(integration::integrate, m)?)?;
     m.add_function(wrap_pyfunction!(earth::normal_gravity, m)?)?;

@@ -2,3 +2,4 @@
 calibration from six static positions or rotations of known angle (``calibrate``)."""
 
 from landnav.characterize.noise import *  # noqa: F401,F403
+from landnav.characterize.calibrate import *  # noqa: F401,F403,E402

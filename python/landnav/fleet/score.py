@@ -3,7 +3,9 @@ are withheld in windows (``LENGTH:FIRST:EVERY`` seconds: windows of LENGTH, the 
 after the vehicle first moves, one every EVERY), the drive is run without them, and each pass
 is scored by its largest horizontal distance from the withheld fixes in each window (the
 solution moved to the antenna by the lever arm). Linear interpolation of the fixes across each
-window is scored too: the floor any INS must beat."""
+window is scored too: the floor any INS must beat. A window that holds no fix, has no fix
+after it, or lies before the solution starts is listed unscored (NaN) and counted apart; the
+means are over the scored windows."""
 
 from __future__ import annotations
 
@@ -66,7 +68,8 @@ class Score:
 
     def summary(self) -> dict:
         t = self.table
-        return {"windows": len(t), "withheld_fixes": int(t.fixes.sum()),
+        return {"windows": len(t), "scored_windows": int(t.forward_max_m.notna().sum()),
+                "withheld_fixes": int(t.fixes.sum()),
                 **{f"{k}_mean_of_max_m": float(t[f"{k}_max_m"].mean()) for k in ("forward", "smoothed", "interpolation")},
                 **{f"{k}_worst_m": float(t[f"{k}_max_m"].max()) for k in ("forward", "smoothed", "interpolation")}}
 
@@ -95,10 +98,11 @@ def score(inputs: RunInputs, cfg: Config, spec: str) -> Score:
             # nothing withheld (a real gap) or no fix to close it: nothing to score here
             rows.append(row | {f"{k}_max_m": np.nan for k in ("forward", "smoothed", "interpolation")})
             continue
+        if t[0] < sol.forward.time_s[0] or t[-1] > sol.forward.time_s[-1]:
+            # the solution starts later (the automatic initialisation waits for speed): not scored
+            rows.append(row | {f"{k}_max_m": np.nan for k in ("forward", "smoothed", "interpolation")})
+            continue
         for name, tr in (("forward", sol.forward), ("smoothed", sol.smoothed)):
-            inside = (t >= tr.time_s[0]) & (t <= tr.time_s[-1])
-            if not inside.all():
-                raise InputError(f"window {a:.1f}..{b:.1f} s lies outside the processed span", source=gnss.source)
             p = interpolate(tr, t)
             lat, lon, h = antenna_positions(p.lat_rad, p.lon_rad, p.height_m, p.rpy_rad, lever)
             row[f"{name}_max_m"] = float(_horizontal_m(lat, lon, h, gnss.lat_rad[m], gnss.lon_rad[m],

@@ -12,7 +12,8 @@ import pandas as pd
 
 from landnav.io import read_imu_errors, read_nav, read_std, write_imu_errors, write_nav, write_std
 from landnav.io.table import atomic_write_text
-from landnav.processing.integrate import INNOVATION_UNITS, kinds_at
+from landnav.processing.integrate import kinds_at
+from landnav.processing.states import INNOVATION_UNITS
 
 
 def write_run(sol, out: str | Path, extra: dict | None = None) -> dict[str, Path]:

@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-from scipy.stats import chi2
 
 from landnav.evaluate import compare
+from landnav.processing.states import normalised_gate
 from landnav.output.results import Results
 
 POSITION_KINDS = ("gnss_position",)
@@ -62,7 +62,7 @@ def gates(res: Results) -> dict[str, float]:
     out = {}
     for kind, g in res.updates.groupby("kind"):
         dim = int(g.dim.iloc[0])
-        out[kind] = float(np.sqrt(chi2.ppf(p, dim) / dim)) if p < 1 else np.inf
+        out[kind] = normalised_gate(p, dim)
     return out
 
 

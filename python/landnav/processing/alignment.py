@@ -44,8 +44,8 @@ def auto_align(imu: ImuIncrements, gnss: GnssPositions, stationary: np.ndarray, 
     # the course is noisy in proportion to GNSS noise over speed
     sig_h = float(np.hypot(*gnss.std_ned_m[g, :2]))
     att_std[2] = max(1.0 * DEG, math.atan2(2.0 * sig_h, speed[g]))
-    c_bn = _core.dcm_from_euler(np.array([[roll, pitch, yaw]])).reshape(3, 3)
-    l_n = c_bn @ lever_b
+    c_nb = _core.dcm_from_euler(np.array([[roll, pitch, yaw]])).reshape(3, 3)
+    l_n = c_nb @ lever_b
     rm, rn = (float(x[0]) for x in _core.radii(np.array([gnss.lat_rad[g]])))
     lat = gnss.lat_rad[g] - l_n[0] / (rm + gnss.height_m[g])
     lon = gnss.lon_rad[g] - l_n[1] / ((rn + gnss.height_m[g]) * math.cos(lat))

@@ -7,19 +7,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
-from scipy.stats import chi2
 
 from landnav import _core
 from landnav.config import Config
 from landnav.errors import InputError
 from landnav.processing.alignment import auto_align
 from landnav.processing.standstill import detect_stationary
+from landnav.processing.states import ROW, STATE, UPDATE_COLUMNS, UPDATE_KINDS, chi2_gates
 from landnav.types import GnssPositions, ImuErrors, ImuIncrements, Inclinometer, NavState, Odometer, StateStd, Trajectory
 from landnav.units import DEG, DEG_PER_H, DEG_PER_SQRT_H
-
-UPDATE_KINDS = ("gnss_position", "gnss_velocity", "zupt", "zaru", "nhc", "odometer", "tilt")
-INNOVATION_UNITS = {"gnss_position": "m", "gnss_velocity": "m/s", "zupt": "m/s", "zaru": "rad/s", "nhc": "m/s",
-                    "odometer": "m/s", "tilt": "rad"}
 
 
 def kinds_at(t: np.ndarray, updates: pd.DataFrame, aided_within_s: float = 1.5) -> np.ndarray:
@@ -119,19 +115,22 @@ def initial_state(imu: ImuIncrements, gnss: GnssPositions, cfg: Config, stationa
     lever = np.array(cfg.get("gnss", "lever_arm_frd_m"))
     state, att_std = auto_align(imu, gnss, stationary, i["auto_speed_m_s"], lever,
                                 cfg.get("vehicle", "mounting_rpy_deg")[2] * DEG)
-    std[0:3] = np.maximum(gnss.std_ned_m[int(np.argmin(np.abs(gnss.time_s - state.time_s)))], 0.05) * 2
-    std[3:6] = 0.5
-    std[6:9] = att_std
+    std[STATE["position"]] = np.maximum(gnss.std_ned_m[int(np.argmin(np.abs(gnss.time_s - state.time_s)))], 0.05) * 2
+    std[STATE["velocity"]] = 0.5
+    std[STATE["attitude"]] = att_std
     return state, std
 
 
 def _trajectory(rows: np.ndarray, week, source) -> tuple[Trajectory, StateStd, ImuErrors]:
-    t = rows[:, 0]
-    traj = Trajectory.from_rows(t, np.ascontiguousarray(rows[:, 1:10]), week=week, source=source)
-    s = rows[:, 10:31]
-    std = StateStd(t, s[:, 0:3], s[:, 3:6], s[:, 6:9], s[:, 9:12], s[:, 12:15], s[:, 15:18], s[:, 18:21], source=source)
-    e = rows[:, 31:43]
-    errs = ImuErrors(t, e[:, 0:3], e[:, 3:6], e[:, 6:9], e[:, 9:12], source=source)
+    t = rows[:, ROW["time_s"]][:, 0]
+    traj = Trajectory.from_rows(t, np.ascontiguousarray(rows[:, ROW["state"]]), week=week, source=source)
+    s = rows[:, ROW["std"]]
+    std = StateStd(t, *(s[:, STATE[b]] for b in ("position", "velocity", "attitude", "gyro_bias", "accel_bias",
+                                                 "gyro_scale", "accel_scale")), source=source)
+    e = rows[:, ROW["imu_errors"]]   # the estimates of the IMU error blocks, in the state's order
+    first = STATE["gyro_bias"].start
+    errs = ImuErrors(t, *(e[:, STATE[b].start - first:STATE[b].stop - first]
+                          for b in ("gyro_bias", "accel_bias", "gyro_scale", "accel_scale")), source=source)
     return traj, std, errs
 
 
@@ -163,7 +162,7 @@ def process(imu: ImuIncrements, gnss: GnssPositions, cfg: Config, odometer: Odom
     prev = np.concatenate([imu.dtheta_b[k], imu.dv_b[k], [dt[k]]])
     sl = slice(k + 1, None)
     p = cfg.get("filter", "gate_probability")
-    gate = [np.inf] + ([float(chi2.ppf(p, m)) for m in (1, 2, 3)] if p < 1 else [np.inf] * 3)
+    gate = chi2_gates(p)
     settings = cfg.settings() | {"gate": gate}
     c = np.ascontiguousarray
     tilt = {}
@@ -191,11 +190,13 @@ def process(imu: ImuIncrements, gnss: GnssPositions, cfg: Config, odometer: Odom
     fwd, fstd, ferr = _trajectory(out["forward"], week, "forward")
     smo, sstd, serr = _trajectory(out["smoothed"], week, "smoothed")
     u = out["updates"]
-    dim = u[:, 2].astype(int)
+    col = {name: u[:, i] for name, i in UPDATE_COLUMNS.items()}
+    dim = col["dim"].astype(int)
     updates = pd.DataFrame({
-        "time_s": u[:, 0], "kind": np.array(UPDATE_KINDS)[u[:, 1].astype(int)], "dim": dim,
-        "innovation_1": u[:, 3], "innovation_2": np.where(dim >= 2, u[:, 4], np.nan),
-        "innovation_3": np.where(dim >= 3, u[:, 5], np.nan), "nis": u[:, 6],
-        "normalised_innovation": np.sqrt(u[:, 6] / dim), "accepted": u[:, 7] > 0.5, "forced": u[:, 8] > 0.5,
+        "time_s": col["time_s"], "kind": np.array(UPDATE_KINDS)[col["kind"].astype(int)], "dim": dim,
+        "innovation_1": col["innovation_1"], "innovation_2": np.where(dim >= 2, col["innovation_2"], np.nan),
+        "innovation_3": np.where(dim >= 3, col["innovation_3"], np.nan), "nis": col["nis"],
+        "normalised_innovation": np.sqrt(col["nis"] / dim), "accepted": col["accepted"] > 0.5,
+        "forced": col["forced"] > 0.5,
     })
     return Solution(fwd, smo, fstd, sstd, ferr, serr, updates, init, float(stationary[sl].mean()), dict(out["timing"]))

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -38,12 +39,12 @@ class ThesisSolution:
 
     table: object          # pandas.DataFrame
     denoiser: str
-    meta: dict = field(default_factory=dict)
+    meta: dict[str, Any] = field(default_factory=dict)
 
 
 def load(config: str | Path, imu: str | Path | None = None, gnss: str | Path | None = None,
          odometer: str | Path | None = None, strict: bool = False,
-         overrides: dict | None = None) -> tuple[Config, RunInputs]:
+         overrides: dict[str, Any] | None = None) -> tuple[Config, RunInputs]:
     """The configuration (with ``overrides``, checked like the file) and the run's data in
     landnav's types, from any supported format; files default to those the configuration
     names."""
@@ -69,14 +70,15 @@ def withhold_fixes(gnss: GnssPositions, windows: Windows) -> GnssPositions:
         keep &= ~((gnss.time_s >= a) & (gnss.time_s < b))
     if not keep.any():
         raise InputError("the withheld windows remove every GNSS fix", source=gnss.source)
-    sel = (lambda a: None if a is None else a[keep])
+    def sel(a: np.ndarray | None) -> np.ndarray | None:
+        return None if a is None else a[keep]
     return GnssPositions(gnss.time_s[keep], gnss.lat_rad[keep], gnss.lon_rad[keep], gnss.height_m[keep],
                          gnss.std_ned_m[keep], sel(gnss.v_n), sel(gnss.v_std_ned), gnss.source,
                          None if gnss.lines is None else gnss.lines[keep])
 
 
 def run(inputs: RunInputs, cfg: Config, withhold: Windows | None = None,
-        setup: dict | None = None) -> Solution | ThesisSolution:
+        setup: dict[str, Any] | None = None) -> Solution | ThesisSolution:
     """The run's solution (see the module docstring). ``setup``: for a Gyroview log, the
     mounting and start found by an earlier run of the same log (reused instead of estimated
     again, as a calibration drive would be)."""
@@ -98,7 +100,7 @@ def run(inputs: RunInputs, cfg: Config, withhold: Windows | None = None,
     return sol
 
 
-def _thesis(inputs: RunInputs, cfg: Config, meta: dict) -> ThesisSolution:
+def _thesis(inputs: RunInputs, cfg: Config, meta: dict[str, Any]) -> ThesisSolution:
     import pandas as pd
 
     from landnav.thesis import mechanization as thesis

@@ -113,9 +113,9 @@ def static_imu(grade: str | Grade, duration_s: float, seed: int = 1, *, rate_hz:
     n = int(round(duration_s * rate_hz))
     dt = 1.0 / rate_hz
     lat = lat_deg * DEG
-    c_nb = earth.dcm_from_euler(*(np.radians(np.asarray(rpy_deg, float)))).T
-    w_b = c_nb @ earth.omega_ie_n(lat)
-    f_b = c_nb @ np.array([0.0, 0.0, -float(earth.gravity(lat, height_m))])
+    c_bn = earth.dcm_from_euler(*(np.radians(np.asarray(rpy_deg, float)))).T
+    w_b = c_bn @ earth.omega_ie_n(lat)
+    f_b = c_bn @ np.array([0.0, 0.0, -float(earth.gravity(lat, height_m))])
     dts = np.full(n, dt)
     dtheta, dv, real = apply_errors(g, np.tile(w_b * dt, (n, 1)), np.tile(f_b * dt, (n, 1)), dts,
                                     np.random.default_rng(seed))

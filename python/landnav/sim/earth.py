@@ -49,7 +49,7 @@ def omega_en_n(lat_rad, height_m, v_n):
 
 
 def dcm_from_euler(roll, pitch, yaw):
-    """C_bn = Rz(yaw) Ry(pitch) Rx(roll), shape (n, 3, 3)."""
+    """C_nb = Rz(yaw) Ry(pitch) Rx(roll), shape (n, 3, 3)."""
     sr, cr = np.sin(roll), np.cos(roll)
     sp, cp = np.sin(pitch), np.cos(pitch)
     sy, cy = np.sin(yaw), np.cos(yaw)

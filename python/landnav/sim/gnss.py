@@ -11,8 +11,8 @@ def antenna_positions(lat, lon, h, rpy, lever_b):
     """Antenna latitude, longitude, height from the IMU's, with the lever arm in the body frame
     (forward-right-down, m). Exact to 1e-9 m for arms of metres (curvature over the arm is
     negligible)."""
-    c_bn = earth.dcm_from_euler(rpy[:, 0], rpy[:, 1], rpy[:, 2])
-    d_n = c_bn @ np.asarray(lever_b, dtype=float)
+    c_nb = earth.dcm_from_euler(rpy[:, 0], rpy[:, 1], rpy[:, 2])
+    d_n = c_nb @ np.asarray(lever_b, dtype=float)
     rm, rn = earth.radii(lat)
     return (lat + d_n[:, 0] / (rm + h), lon + d_n[:, 1] / ((rn + h) * np.cos(lat)), h - d_n[:, 2])
 

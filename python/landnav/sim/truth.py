@@ -8,8 +8,8 @@ The increments are what ideal integrating sensors output: the integrals over eac
 the angular rate ``omega_ib_b`` and specific force ``f_b`` resolved in the instantaneous body
 frame, by the same quadrature, from
 
-    omega_ib_b = omega_nb_b + C_nb (omega_ie_n + omega_en_n)
-    f_b        = C_nb (dv_n/dt + (2 omega_ie_n + omega_en_n) x v_n - g_n)
+    omega_ib_b = omega_nb_b + C_bn (omega_ie_n + omega_en_n)
+    f_b        = C_bn (dv_n/dt + (2 omega_ie_n + omega_en_n) x v_n - g_n)
 
 with ``dv_n/dt`` and ``omega_nb_b`` analytic from the profile's derivatives (Groves 2013,
 eq. 5.53-5.54). Nothing here calls the mechanization it is used to test.
@@ -101,15 +101,15 @@ def true_increments(profile: Profile, t: np.ndarray, lat: np.ndarray, h: np.ndar
         nodes = _interval_nodes(tt)
         v_n, vdot_n, omega_nb_b, theta, psi = _kinematics(profile, nodes)
         lat_n, h_n = _at_nodes(lat[a:b + 1]), _at_nodes(h[a:b + 1])
-        c_bn = earth.dcm_from_euler(np.zeros_like(theta), theta, psi)
+        c_nb = earth.dcm_from_euler(np.zeros_like(theta), theta, psi)
         w_ie = earth.omega_ie_n(lat_n)
         w_en = earth.omega_en_n(lat_n, h_n, v_n)
         g_n = np.zeros_like(v_n)
         g_n[..., 2] = earth.gravity(lat_n, h_n)
         f_n = vdot_n + np.cross(2 * w_ie + w_en, v_n) - g_n
-        # C_nb x = C_bn^T x
-        omega_ib_b = omega_nb_b + np.einsum("...ji,...j->...i", c_bn, w_ie + w_en)
-        f_b = np.einsum("...ji,...j->...i", c_bn, f_n)
+        # C_bn x = C_nb^T x
+        omega_ib_b = omega_nb_b + np.einsum("...ji,...j->...i", c_nb, w_ie + w_en)
+        f_b = np.einsum("...ji,...j->...i", c_nb, f_n)
         dt = np.diff(tt)
         dtheta[a:b] = _integrate(omega_ib_b, dt)
         dv[a:b] = _integrate(f_b, dt)

@@ -54,7 +54,7 @@ def mechanize(log: GyroviewLog, denoise: Callable[[np.ndarray], np.ndarray] | No
     cr, sr = np.cos(log.roll_rad), np.sin(log.roll_rad)
     cp, sp = np.cos(log.pitch_rad), np.sin(log.pitch_rad)
     cy, sy = np.cos(yaw), np.sin(yaw)
-    # C_bn = Rz(yaw) Ry(pitch) Rx(roll), applied row by row without building n 3x3 matrices
+    # C_nb = Rz(yaw) Ry(pitch) Rx(roll), applied row by row without building n 3x3 matrices
     ax, ay, az = a[:, 0], a[:, 1], a[:, 2]
     level = np.stack([
         cp * cy * ax + (sr * sp * cy - cr * sy) * ay + (cr * sp * cy + sr * sy) * az,

@@ -102,8 +102,8 @@ def mounting_yaw_from(sol: Solution, speed_min_m_s: float = 2.0) -> float:
     if fast.sum() < 10:
         raise InputError(f"the mounting estimate needs motion faster than {speed_min_m_s:g} m/s", source=tr.source)
     from landnav import _core
-    c_bn = _core.dcm_from_euler(np.ascontiguousarray(tr.rpy_rad[fast])).reshape(-1, 3, 3)
-    v_b = np.einsum("kji,kj->ki", c_bn, tr.v_n[fast]).mean(axis=0)
+    c_nb = _core.dcm_from_euler(np.ascontiguousarray(tr.rpy_rad[fast])).reshape(-1, 3, 3)
+    v_b = np.einsum("kji,kj->ki", c_nb, tr.v_n[fast]).mean(axis=0)
     return math.degrees(math.atan2(v_b[1], v_b[0]))
 
 

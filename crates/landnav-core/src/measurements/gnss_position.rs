@@ -1,5 +1,5 @@
-//! GNSS antenna position. The antenna is at `r + C_bn l_b`; with `C_bn_computed = (I - [phi x]) C_bn`
-//! the predicted antenna position errs by `dr + [C_bn l_b x] phi`.
+//! GNSS antenna position. The antenna is at `r + C_nb l_b`; with `C_nb_computed = (I - [phi x]) C_nb`
+//! the predicted antenna position errs by `dr + [C_nb l_b x] phi`.
 
 use super::{Kind, Measurement};
 use crate::error_state::{skew, PHI_ID, P_ID};

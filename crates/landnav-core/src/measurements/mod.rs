@@ -25,6 +25,32 @@ pub enum Kind {
     Tilt = 6,
 }
 
+impl Kind {
+    /// Every kind, in the order of its code.
+    pub const ALL: [Kind; 7] = [
+        Kind::GnssPosition,
+        Kind::GnssVelocity,
+        Kind::Zupt,
+        Kind::Zaru,
+        Kind::Nhc,
+        Kind::Odometer,
+        Kind::Tilt,
+    ];
+
+    /// The name in the updates table and in the configuration.
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::GnssPosition => "gnss_position",
+            Kind::GnssVelocity => "gnss_velocity",
+            Kind::Zupt => "zupt",
+            Kind::Zaru => "zaru",
+            Kind::Nhc => "nhc",
+            Kind::Odometer => "odometer",
+            Kind::Tilt => "tilt",
+        }
+    }
+}
+
 pub struct Measurement<const M: usize> {
     pub kind: Kind,
     pub z: SVector<f64, M>,

@@ -1,9 +1,9 @@
 //! Non-holonomic constraint: a wheeled vehicle does not slide sideways or jump, so the lateral
 //! and vertical velocity of its reference point in the vehicle frame are zero.
 //!
-//! `v_v = C_vb (C_nb v_n + omega_nb_b x l_b)`, with `C_vb` the IMU-to-vehicle mounting rotation
+//! `v_v = C_vb (C_bn v_n + omega_nb_b x l_b)`, with `C_vb` the IMU-to-vehicle mounting rotation
 //! and `l_b` the reference point (e.g. the rear axle centre) from the IMU, body frame. With
-//! `C_nb_computed = C_nb (I + [phi x])`: `dv_b = C_nb dv - C_nb [v_n x] phi`.
+//! `C_bn_computed = C_bn (I + [phi x])`: `dv_b = C_bn dv - C_bn [v_n x] phi`.
 
 use super::{Kind, Measurement};
 use crate::error_state::{skew, PHI_ID, V_ID};
@@ -19,9 +19,9 @@ pub(super) fn vehicle_velocity(
     omega_nb_b: &Vector3<f64>,
     lever_b: &Vector3<f64>,
 ) -> (Vector3<f64>, Matrix3<f64>, Matrix3<f64>) {
-    let c_nb = s.q_nb.inverse().to_rotation_matrix().into_inner();
-    let v_v = c_vb * (c_nb * s.v_n + omega_nb_b.cross(lever_b));
-    let hv = c_vb * c_nb;
+    let c_bn = s.q_nb.inverse().to_rotation_matrix().into_inner();
+    let v_v = c_vb * (c_bn * s.v_n + omega_nb_b.cross(lever_b));
+    let hv = c_vb * c_bn;
     (v_v, hv, -hv * skew(&s.v_n))
 }
 

@@ -1,6 +1,6 @@
 //! Roll and pitch measured by an inclinometer (e.g. the Crossbow RGA300CA's angle outputs).
 //!
-//! Only the third row of `C_bn` (the body axes' down components) fixes roll and pitch:
+//! Only the third row of `C_nb` (the body axes' down components) fixes roll and pitch:
 //! `roll = atan2(c32, c33)`, `pitch = atan2(-c31, hypot(c32, c33))`. With
 //! `C_true = (I + [phi x]) C_computed` that row moves by `[-phi_e, phi_n, 0] C`, so the
 //! innovation `z = computed - measured = -J phi`, `J` the angles' derivative by that row

@@ -1,5 +1,5 @@
 //! Zero-velocity update (the vehicle stands still: `v_n = 0`) and zero angular-rate update
-//! (the body turns only with the Earth: the corrected gyro rate equals `C_nb omega_ie_n`, so
+//! (the body turns only with the Earth: the corrected gyro rate equals `C_bn omega_ie_n`, so
 //! what remains is the residual gyro bias).
 
 use super::{Kind, Measurement};

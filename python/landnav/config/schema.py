@@ -1,0 +1,172 @@
+"""The configuration schema: every section and key with its type, default, range and unit, and
+how KF-GINS YAML keys map onto it. One schema checks both dialects."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+VEC3 = "vec3"
+STR3 = "str3"   # three column names
+
+
+@dataclass(frozen=True)
+class Key:
+    kind: type | str
+    default: Any
+    lo: float = -math.inf
+    hi: float = math.inf
+    unit: str = ""
+    required: bool = False
+    choices: tuple = ()
+
+
+def _c(default: str, *choices: str) -> Key:
+    """A string key that must be one of ``choices``."""
+    return Key(str, default, choices=(default, *choices))
+
+
+TIME_KEYS = {
+    "time": Key(str, ""),
+    "time_unit": _c("s", "ms", "us", "ns"),
+    "time_epoch": _c("gps_week_seconds", "gps", "unix", "iso8601"),
+    "time_zone": Key(str, "UTC"),
+    "gps_week": Key(int, -1, -1, 10000, "week; needed to date seconds of week (ISO times in exports)"),
+    "delimiter": Key(str, ","),
+}
+
+
+def _v(default, lo=-math.inf, hi=math.inf, unit="", required=False):
+    return Key(VEC3, default, lo, hi, unit, required)
+
+
+SCHEMA: dict[str, dict[str, Key]] = {
+    "input": {
+        "imu": Key(str, ""), "gnss": Key(str, ""), "odometer": Key(str, ""),
+        "gps_week": Key(int, -1, -1, 10000, "GPS week of files that carry none (KF-GINS text); -1 = unknown"),
+        "imu_format": _c("auto", "kfgins", "csv", "parquet", "ubx", "gyroview"),
+        "gnss_format": _c("auto", "kfgins", "csv", "parquet", "ubx", "nmea"),
+        "imu_rate_hz": Key(float, 200.0, 1.0, 10000.0, "Hz"),
+        "start_s": Key(float, 0.0, 0.0, 604800.0, "s of week; 0 = the start of the data"),
+        "end_s": Key(float, -1.0, -1.0, 604800.0, "s of week; -1 = the end of the data"),
+        "output": Key(str, ""),
+    },
+    "init": {
+        "mode": Key(str, "auto"),
+        "position_deg_deg_m": _v(None, -1000.0, 20000.0, "deg, deg, m"),
+        "velocity_ned_m_s": _v([0.0, 0.0, 0.0], -200.0, 200.0, "m/s"),
+        "attitude_rpy_deg": _v(None, -360.0, 360.0, "deg"),
+        "gyro_bias_deg_h": _v([0.0] * 3, -1e5, 1e5, "deg/h"),
+        "accel_bias_mgal": _v([0.0] * 3, -1e6, 1e6, "mGal"),
+        "gyro_scale_ppm": _v([0.0] * 3, -1e5, 1e5, "ppm"),
+        "accel_scale_ppm": _v([0.0] * 3, -1e5, 1e5, "ppm"),
+        "position_std_ned_m": _v([1.0, 1.0, 2.0], 1e-6, 1e4, "m"),
+        "velocity_std_ned_m_s": _v([0.1, 0.1, 0.1], 1e-6, 100.0, "m/s"),
+        "attitude_std_rpy_deg": _v([1.0, 1.0, 5.0], 1e-6, 45.0, "deg"),
+        "gyro_bias_std_deg_h": _v(None, 0.0, 1e5, "deg/h"),
+        "accel_bias_std_mgal": _v(None, 0.0, 1e6, "mGal"),
+        "gyro_scale_std_ppm": _v(None, 0.0, 1e5, "ppm"),
+        "accel_scale_std_ppm": _v(None, 0.0, 1e5, "ppm"),
+        "auto_speed_m_s": Key(float, 5.0, 0.5, 100.0, "m/s"),
+    },
+    "imu_noise": {
+        "arw_deg_sqrt_h": Key(float, None, 1e-6, 100.0, "deg/sqrt(h)", True),
+        "vrw_m_s_sqrt_h": Key(float, None, 1e-6, 10.0, "m/s/sqrt(h)", True),
+        "gyro_bias_std_deg_h": Key(float, None, 0.0, 1e5, "deg/h", True),
+        "accel_bias_std_mgal": Key(float, None, 0.0, 1e6, "mGal", True),
+        "gyro_scale_std_ppm": Key(float, None, 0.0, 1e5, "ppm", True),
+        "accel_scale_std_ppm": Key(float, None, 0.0, 1e5, "ppm", True),
+        "corr_time_h": Key(float, 1.0, 1e-4, 1000.0, "h"),
+    },
+    "gnss": {
+        "lever_arm_frd_m": _v([0.0, 0.0, 0.0], -50.0, 50.0, "m"),
+        "use_velocity": Key(bool, True),
+    },
+    "vehicle": {
+        "mounting_rpy_deg": _v([0.0, 0.0, 0.0], -180.0, 180.0, "deg"),
+        "reference_point_frd_m": _v([0.0, 0.0, 0.0], -50.0, 50.0, "m"),
+    },
+    "nhc": {"enabled": Key(bool, True), "std_m_s": Key(float, 0.1, 1e-4, 10.0, "m/s"),
+            "vertical_std_m_s": Key(float, None, 1e-4, 1e4, "m/s; default std_m_s")},
+    "zupt": {
+        "enabled": Key(bool, True),
+        "std_m_s": Key(float, 0.01, 1e-5, 1.0, "m/s"),
+        "zaru_std_deg_s": Key(float, 0.01, 1e-6, 10.0, "deg/s"),
+        "window_s": Key(float, 1.0, 0.05, 60.0, "s"),
+        "delay_s": Key(float, 1.0, 0.0, 60.0, "s"),
+        "accel_std_max_m_s2": Key(float, 0.15, 1e-4, 10.0, "m/s^2"),
+        "gyro_max_deg_s": Key(float, 0.5, 1e-4, 50.0, "deg/s"),
+        "gnss_speed_max_m_s": Key(float, 0.3, 1e-3, 10.0, "m/s"),
+        "speed_max_m_s": Key(float, 0.5, 1e-3, 10.0, "m/s"),
+    },
+    # a unit with an inclinometer and one yaw gyro (the RGA300CA): see landnav.reduced
+    "inclinometer": {
+        "std_deg": Key(float, 0.2, 1e-4, 10.0, "deg"),
+        "moving_std_deg": Key(float, 0.0, 0.0, 90.0, "deg; 0: used at standstill only"),
+        "settle_s": Key(float, 4.0, 0.0, 600.0, "s after a stop"),
+        "zupt_speed_max_m_s": Key(float, 2.0, 1e-3, 10.0, "m/s; replaces zupt.speed_max_m_s"),
+        "tilt_rate_noise_deg_sqrt_h": Key(float, 10.0, 0.0, 1e4, "deg/sqrt(h)"),
+        "unsensed_gyro_bias_std_deg_h": Key(float, 20.0, 0.0, 1e5, "deg/h"),
+        "unsensed_zaru_std_deg_h": Key(float, 1.0, 1e-3, 1e5, "deg/h"),
+        "estimate_mounting": Key(bool, True),
+    },
+    # generic CSV / Parquet files: which column is what (see the README's example file)
+    "imu_columns": TIME_KEYS | {
+        "gyro": Key(STR3, None), "gyro_unit": _c("rad/s", "deg/s", "rad", "deg"),
+        "accel": Key(STR3, None), "accel_unit": _c("m/s^2", "g", "mg", "m/s"),
+        "axes": Key(str, "forward,right,down"),
+    },
+    "gnss_columns": TIME_KEYS | {
+        "lat": Key(str, ""), "lon": Key(str, ""), "height": Key(str, ""), "latlon_unit": _c("deg", "rad"),
+        "std": Key(STR3, None), "horizontal_std": Key(str, ""), "vertical_std": Key(str, ""),
+        "std_unit": _c("m", "mm"), "velocity": Key(STR3, None), "velocity_std": Key(STR3, None),
+    },
+    "ubx": {
+        "sensor_time_offset_s": Key(float, 0.0, -1e9, 1e9, "s; GPS time of week = ESF time tag + this"),
+        "axes": Key(str, "forward,right,down"),
+        "min_fix_type": Key(int, 3, 1, 5, "NAV-PVT fixType"),
+        "wheel_tick_m": Key(float, 0.0, 0.0, 10.0, "m per tick; 0: ticks unused"),
+        "esf_raw_tick_s": Key(float, 0.0, 0.0, 1.0, "s per ESF-RAW time-tag tick; 0: ESF-RAW unused"),
+    },
+    # how a Gyroview log (the RGA300CA's roll/pitch outputs, yaw gyro, accelerometers) is run
+    "processing": {
+        "mechanization": _c("full", "thesis"),
+        "thesis_denoiser": _c("lowpass", "wavelet", "none"),
+        "thesis_gain_m_s2": Key(float, 9.8071, 9.0, 10.5, "m/s^2"),
+    },
+    "time": {"leap_seconds": Key(int, 18, 0, 100, "s, GPS - UTC (18 since 2017-01-01)")},
+    "export": {
+        "formats": Key(str, "", unit="comma-separated: geojson, kml, gpx, parquet, csv"),
+        "solution": _c("smoothed", "forward"),
+        "report": Key(bool, False),
+    },
+    "odometer": {"scale_factor": Key(float, 0.0, -0.5, 0.5, "ratio"), "std_m_s": Key(float, 0.1, 1e-4, 10.0, "m/s")},
+    "filter": {
+        "covariance_rate_hz": Key(float, 5.0, 0.1, 1000.0, "Hz"),
+        "gate_probability": Key(float, 0.9999, 0.5, 1.0, "probability; 1 disables gating"),
+        "divergence_sigma": Key(float, 100.0, 3.0, 1e6, "sigma"),
+        "divergence_s": Key(float, 10.0, 0.1, 1e5, "s"),
+        "gnss_reject_limit": Key(int, 5, 0, 1000, "fixes in a row; 0 = never force"),
+        "check_covariance": Key(bool, False),
+    },
+}
+
+# KF-GINS YAML keys -> (section, key, factor to landnav's key units)
+KFGINS_KEYS: dict[str, tuple[str, str]] = {
+    "imupath": ("input", "imu"), "gnsspath": ("input", "gnss"), "outputpath": ("input", "output"),
+    "imudatarate": ("input", "imu_rate_hz"), "starttime": ("input", "start_s"), "endtime": ("input", "end_s"),
+    "initpos": ("init", "position_deg_deg_m"), "initvel": ("init", "velocity_ned_m_s"),
+    "initatt": ("init", "attitude_rpy_deg"), "initgyrbias": ("init", "gyro_bias_deg_h"),
+    "initaccbias": ("init", "accel_bias_mgal"), "initgyrscale": ("init", "gyro_scale_ppm"),
+    "initaccscale": ("init", "accel_scale_ppm"), "initposstd": ("init", "position_std_ned_m"),
+    "initvelstd": ("init", "velocity_std_ned_m_s"), "initattstd": ("init", "attitude_std_rpy_deg"),
+    "initbgstd": ("init", "gyro_bias_std_deg_h"), "initbastd": ("init", "accel_bias_std_mgal"),
+    "initsgstd": ("init", "gyro_scale_std_ppm"), "initsastd": ("init", "accel_scale_std_ppm"),
+    "antlever": ("gnss", "lever_arm_frd_m"),
+}
+KFGINS_NOISE = {"arw": "arw_deg_sqrt_h", "vrw": "vrw_m_s_sqrt_h", "gbstd": "gyro_bias_std_deg_h",
+                "abstd": "accel_bias_std_mgal", "gsstd": "gyro_scale_std_ppm", "asstd": "accel_scale_std_ppm",
+                "corrtime": "corr_time_h"}
+KFGINS_REQUIRED = ("imudatarate", "initpos", "initvel", "initatt", "initposstd", "initvelstd", "initattstd",
+                   "imunoise", "antlever")
