@@ -296,7 +296,10 @@ def study() -> str:
         for p in ("forward", "smoothed"):
             g = summ[(summ.grade == grade) & (summ["pass"] == p)].sort_values("length_s")
             rows.append([grade, p] + [fmt(v, L) for v, L in zip(g.p95_m, g.length_s)])
-    return md_table(["grade", "pass", "10 s", "30 s", "60 s", "120 s"], rows)
+    fwd = summ[summ["pass"] == "forward"]
+    failed = [f"{r.grade} at {r.length_s:g} s: {r.failed_runs}" for r in fwd.itertuples() if r.failed_runs]
+    return (md_table(["grade", "pass", "10 s", "30 s", "60 s", "120 s"], rows)
+            + "\n\nDiverged runs (of 20 per cell): " + (", ".join(failed) if failed else "none") + ".")
 
 
 @section("timings")

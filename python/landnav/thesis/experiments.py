@@ -51,10 +51,12 @@ def static_drift(log: GyroviewLog, durations_s=(10, 30, 50, 70, 100), start_s: f
 
 
 def turntable(log: GyroviewLog, angles_deg, spans_s: list[tuple[float, float]] | None = None) -> tuple[pd.DataFrame, dict]:
-    """Each rotation's measured angle (the yaw rate integrated between standstills, bias from
-    the standstills' mean), its error, and the least-squares scale factor and bias. The
-    rotations are found between standstills, or given as (start, end) times ``spans_s``
-    (the standstills are then what lies between them)."""
+    """Each rotation's measured angle (the yaw rate integrated between standstills, less the
+    fitted bias), its error, and the yaw gyro's scale factor and bias with their standard errors
+    and correlation (:func:`landnav.characterize.calibrate.fit_scale_and_bias`: the rests
+    observe the bias, the rotations the scale factor). The rotations are found between
+    standstills, or given as (start, end) times ``spans_s`` (the standstills are then what lies
+    between them)."""
     r = log.yaw_rate_rad_s
     dt = np.diff(log.time_s, prepend=log.time_s[0] - 1 / log.rate_hz)
     w = max(3, int(log.rate_hz))
@@ -74,18 +76,24 @@ def turntable(log: GyroviewLog, angles_deg, spans_s: list[tuple[float, float]] |
     angles = [float(a) for a in angles_deg]
     if len(spans) != len(angles):
         raise InputError(f"found {len(spans)} rotations between standstills, {len(angles)} angles given", source=log.source)
-    bias = float(np.concatenate([r[a:b] for a, b in runs]).mean())
-    rows, design, meas = [], [], []
+    from landnav.characterize.calibrate import fit_scale_and_bias, rest_noise, shrink
+    rests = shrink(runs, w // 2)     # the rests' edges hold the turns' start and end
+    fit = fit_scale_and_bias([float(np.sum(r[a:b] * dt[a:b])) for a, b in spans], [a * DEG for a in angles],
+                             [float(np.sum(dt[a:b])) for a, b in spans],
+                             [float(np.sum(r[a:b] * dt[a:b])) for a, b in rests],
+                             [float(np.sum(dt[a:b])) for a, b in rests], rest_noise(r, dt, rests))
+    rows = []
     for (a, b), ang in zip(spans, angles):
         raw = float(np.sum(r[a:b] * dt[a:b]))
         T = float(np.sum(dt[a:b]))
-        measured = (raw - bias * T) / DEG
+        measured = (raw - fit.bias_rad_s * T) / DEG
         rows.append({"angle_deg": ang, "measured_deg": measured, "error_deg": measured - ang, "duration_s": T,
                      "study_measured_deg": STUDY_TURNTABLE_DEG.get(int(round(abs(ang))), np.nan)})
-        design.append([ang * DEG, T])
-        meas.append(raw)
-    (gain, b_ls), *_ = np.linalg.lstsq(np.array(design), np.array(meas), rcond=None)
-    return pd.DataFrame(rows), {"scale_factor": gain - 1.0, "bias_deg_s": b_ls / DEG, "static_bias_deg_s": bias / DEG}
+    return pd.DataFrame(rows), {"scale_factor": fit.scale, "bias_deg_s": fit.bias_rad_s / DEG,
+                                "scale_factor_se": fit.scale_se, "bias_se_deg_s": fit.bias_se_rad_s / DEG,
+                                "correlation": fit.correlation, "arw_deg_sqrt_h": fit.arw_rad_sqrt_s / DEG * 60.0,
+                                "rest_s": fit.rest_s, "warnings": fit.warnings}
+
 
 def _study_straight(signed: bool) -> dict:
     """Table 9 per run length: mean of DGPS minus INS distance (signed: Table 8 prints it

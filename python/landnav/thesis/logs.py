@@ -19,13 +19,17 @@ TURNTABLE_ANGLES_DEG = (15, 30, 45, 60, 75, 90)
 EXPERIMENTS = ("static", "turntable", "survey")
 
 
-def turntable_log(seed: int, scale: float, bias_deg_s: float) -> GyroviewLog:
-    """15 deg/s rotations of the study's angles between 10 s standstills, perfect sensors, the
-    yaw rate given a scale-factor error ``scale`` (ratio) and a bias (deg/s)."""
-    segs = [stand(10)]
+def turntable_log(seed: int, scale: float, bias_deg_s: float, arw_dpsh: float = 0.0, rest_s: float = 10.0) -> GyroviewLog:
+    """15 deg/s rotations of the study's angles between ``rest_s`` standstills at 45 deg N, the yaw
+    rate given a scale-factor error ``scale`` (ratio), a bias (deg/s) and white noise of
+    ``arw_dpsh`` (deg/sqrt(h); 2.25 is the RGA300CA datasheet's). The gyro also senses the
+    Earth's rate about the vertical (-10.6 deg/h on the down axis here): a turntable fit
+    counts it into the bias."""
+    segs = [stand(rest_s)]
     for a in TURNTABLE_ANGLES_DEG:
-        segs += [turn(a / 15, a), stand(10)]
-    g = gyroview_log(sim.simulate(segs, "perfect", seed, rate_hz=132.0), seed=seed)
+        segs += [turn(a / 15, a), stand(rest_s)]
+    grade = sim.Grade("turntable", "white yaw-rate noise only", arw_dpsh=arw_dpsh) if arw_dpsh else "perfect"
+    g = gyroview_log(sim.simulate(segs, grade, seed, rate_hz=132.0), seed=seed)
     return GyroviewLog(g.time_s, g.roll_rad, g.pitch_rad, g.yaw_rate_rad_s * (1 + scale) + bias_deg_s * DEG, g.f_b)
 
 
