@@ -115,3 +115,31 @@ def test_plots_and_report_one_hour(benchmark, hour_results, tmp_path_factory):
     p = benchmark.pedantic(write_report, args=(res, out / "report.html"), kwargs={"truth_path": folder / "data" / "truth.nav"},
                            rounds=2, iterations=1)
     assert p.stat().st_size > 100_000
+
+
+def test_turntable_experiment(benchmark):
+    """The study's turntable experiment on its log (rest-based bias, scale factor, standard errors), 132 Hz."""
+    from landnav.thesis import experiments as te
+    from landnav.thesis.logs import TURNTABLE_ANGLES_DEG, turntable_log
+    log = turntable_log(1, 0.015, -0.08, 2.25, rest_s=20.0)
+    _table, fit = benchmark(te.turntable, log, TURNTABLE_ANGLES_DEG)
+    assert abs(fit["scale_factor"] - 0.015) < 0.0015
+
+
+def test_six_position_calibration(benchmark):
+    """Six-position accelerometer calibration with standard errors, 30 s per position at 100 Hz."""
+    from landnav import characterize as ch
+    from landnav.sim.calibration import six_position_log
+    imu, _real, gamma = six_position_log(sim.Grade("cal", "bench", accel_bias_mg=30.0, vrw_mpsph=0.15), 1)
+    r = benchmark(ch.six_position, imu, gamma)
+    assert abs(r["bias_m_s2"]).max() > 0
+
+
+def test_rotation_calibration(benchmark):
+    """Gyro calibration from six rotations and seven 20 s rests at 100 Hz."""
+    from landnav import characterize as ch
+    from landnav.sim.calibration import rotation_log
+    angles = [90, -90, 180, -180, 360, -360]
+    imu = rotation_log(angles, 1, 0.01, np.radians(0.1), 2.25)
+    r = benchmark(ch.rotation_calibration, imu, angles)
+    assert abs(r["z"]["scale"] - 0.01) < 0.0005

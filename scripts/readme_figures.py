@@ -188,13 +188,16 @@ def thesis_static() -> str:
     from landnav.plotting.thesis import plot_static_drift
     from landnav.thesis import experiments as te
     from landnav.thesis.logs import static_log
-    static = pd.concat([te.static_drift(static_log(s)) for s in THESIS_SEEDS]).groupby("duration_s").mean().reset_index()
+    runs = pd.concat([te.static_drift(static_log(s)) for s in THESIS_SEEDS])
+    static = runs.groupby("duration_s").mean().reset_index()
+    spread = runs.groupby("duration_s").std(ddof=1).reset_index()
     out = _thesis_dir()
     static.to_csv(out / "static_drift.csv", index=False, float_format="%.4f")
     plot_static_drift(static, out / "static_drift.png", f"Static drift, thesis mode, mean of seeds {THESIS_SEEDS}")
     return md_table(["time at rest (s)", "low-pass (m)", "study low-pass", "wavelet (m)", "study wavelet", "no denoising (m)"],
-                    [[f"{r.duration_s:g}", f"{r.lowpass_m:.3f}", f"{r.study_lowpass_m:.3f}", f"{r.wavelet_m:.3f}",
-                      f"{r.study_wavelet_m:.3f}", f"{r.none_m:.3f}"] for r in static.itertuples()])
+                    [[f"{r.duration_s:g}", f"{r.lowpass_m:.3f} +- {sd.lowpass_m:.3f}", f"{r.study_lowpass_m:.3f}",
+                      f"{r.wavelet_m:.3f} +- {sd.wavelet_m:.3f}", f"{r.study_wavelet_m:.3f}", f"{r.none_m:.3f} +- {sd.none_m:.3f}"]
+                     for r, sd in zip(static.itertuples(), spread.itertuples())])
 
 
 @section("thesis-turntable")
@@ -207,14 +210,23 @@ def thesis_turntable() -> str:
     out = _thesis_dir()
     tt.to_csv(out / "turntable.csv", index=False, float_format="%.4f")
     plot_turntable(tt, out / "turntable.png", "Turntable: 2 % scale factor, 0.05 deg/s bias simulated")
-    return (f"Fit: scale factor {fit['scale_factor'] * 100:.3f} %, bias {fit['bias_deg_s']:.4f} deg/s.\n\n"
+    fits = [te.turntable(turntable_log(seed, 0.02, 0.05, 2.25, rest_s=20.0), TURNTABLE_ANGLES_DEG)[1] for seed in range(1, 21)]
+    sf = np.array([f["scale_factor"] for f in fits])
+    bs = np.array([f["bias_deg_s"] for f in fits])
+    return (f"Fit, noise-free: scale factor {fit['scale_factor'] * 100:.3f} %, bias {fit['bias_deg_s']:.4f} deg/s (the 0.05 "
+            f"deg/s and the Earth's rate about the vertical, -0.0030 deg/s at 45 deg N); at the datasheet's ARW of 2.25 "
+            f"deg/sqrt(h) with 20 s rests, over 20 seeds: scale factor {sf.mean() * 100:.3f} +- {sf.std(ddof=1) * 100:.3f} % "
+            f"(reported standard error {np.mean([f['scale_factor_se'] for f in fits]) * 100:.3f} %), bias "
+            f"{bs.mean():.4f} +- {bs.std(ddof=1):.4f} deg/s (reported {np.mean([f['bias_se_deg_s'] for f in fits]):.4f}), "
+            f"correlation {np.mean([f['correlation'] for f in fits]):+.2f}.\n\n"
             + md_table(["rotation (deg)", "measured (deg)", "study measured (deg)"],
                        [[f"{r.angle_deg:g}", f"{r.measured_deg:.3f}", f"{r.study_measured_deg:.3f}"] for r in tt.itertuples()]))
 
 
 @section("thesis-straight")
 def thesis_straight() -> str:
-    """Table 8: straight runs, thesis and full mode, 8 seeds (docs/thesis/straight_*)."""
+    """Table 8: straight runs, thesis and full mode, 8 seeds (docs/thesis/straight_*); +- the
+    seeds' std of the absolute error."""
     from landnav.plotting.thesis import plot_straight
     from landnav.thesis import experiments as te
     from landnav.thesis.logs import MOUNTING_DEG, SURVEY_KW, survey
@@ -233,8 +245,11 @@ def thesis_straight() -> str:
     plot_straight(allruns, out / "straight_runs.png", f"Straight runs, seeds {THESIS_SEEDS}: |truth - measured|")
     summ = te.straight_summary(allruns)
     summ.to_csv(out / "straight_summary.csv", index=False, float_format="%.4f")
-    rows = [[f"{r.length_m:g}", f"{r.thesis_lowpass_m:.2f}", f"{r.thesis_wavelet_m:.2f}", f"{r.study_lowpass_m:.2f}",
-             f"{r.study_wavelet_m:.2f}", f"{r.lateral_lowpass_m:.2f}", f"{r.full_dgps_m:.3f}", f"{r.full_free_m:.2f}",
+    a = allruns.assign(length_m=(allruns.reference_m / 10).round() * 10)
+    sd = a.groupby("length_m")[["thesis_lowpass_m", "full_dgps_m", "full_free_m"]].agg(lambda x: float(np.std(np.abs(x), ddof=1)))
+    rows = [[f"{r.length_m:g}", f"{r.thesis_lowpass_m:.2f} +- {sd.thesis_lowpass_m[r.length_m]:.2f}",
+             f"{r.thesis_wavelet_m:.2f}", f"{r.study_lowpass_m:.2f}", f"{r.study_wavelet_m:.2f}", f"{r.lateral_lowpass_m:.2f}",
+             f"{r.full_dgps_m:.3f} +- {sd.full_dgps_m[r.length_m]:.3f}", f"{r.full_free_m:.2f} +- {sd.full_free_m[r.length_m]:.2f}",
              f"{r.factor_dgps:.0f}x", f"{r.factor_free:.1f}x"] for r in summ.itertuples()]
     return (md_table(["run (m)", "thesis low-pass", "thesis wavelet", "study low-pass", "study wavelet", "thesis lateral",
                       "full, DGPS", "full, no DGPS", "factor DGPS", "factor no DGPS"], rows)

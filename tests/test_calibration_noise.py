@@ -9,7 +9,7 @@ import pytest
 
 from landnav import characterize as ch
 from landnav import sim
-from landnav.sim.motion import stand, turn
+from landnav.sim.calibration import rotation_log, six_position_log
 from landnav.thesis import experiments as te
 from landnav.thesis.logs import TURNTABLE_ANGLES_DEG, turntable_log
 from landnav.units import DEG, MG
@@ -53,47 +53,21 @@ def test_turntable_without_rests_warns_that_it_cannot_separate():
     assert any("cannot separate" in w for w in fit["warnings"]), fit
 
 
-def _rotation_log(seed, scale, bias_rad_s):
-    angles = [90, -90, 180, -180, 360, -360]
-    segs = [stand(20)]
-    for ang in angles:
-        segs += [turn(abs(ang) / 30.0, ang), stand(20)]
-    s = sim.simulate(segs, "perfect", 1, rate_hz=100.0)
-    rng = np.random.default_rng(seed)
-    dt = s.imu.dt_s
-    th = s.imu.dtheta_b.copy()
-    th[:, 2] = th[:, 2] * (1 + scale) + bias_rad_s * dt + rng.normal(0, ARW_DPSH * DEG / 60 * np.sqrt(dt))
-    return sim.ImuIncrements(s.imu.time_s, th, s.imu.dv_b), angles
+ROTATIONS_DEG = [90, -90, 180, -180, 360, -360]
 
 
 def test_rotation_calibration_under_datasheet_noise():
     """1 % scale factor, 0.1 deg/s bias (the datasheet's limits), ARW 2.25: the README's
     tolerances, scale to 0.05 % (5 % of it) and bias to 10 %."""
-    rs = [ch.rotation_calibration(*_rotation_log(s, 0.01, 0.1 * DEG))["z"] for s in SEEDS]
+    rs = [ch.rotation_calibration(rotation_log(ROTATIONS_DEG, s, 0.01, 0.1 * DEG, ARW_DPSH), ROTATIONS_DEG)["z"]
+          for s in SEEDS]
     bias_true = 0.1 * DEG + 1.01 * EARTH_DOWN_RAD_S
     _check([r["scale"] for r in rs], [r["scale_se"] for r in rs], 0.01, 0.05, "scale")
     _check([r["bias_rad_s"] for r in rs], [r["bias_se_rad_s"] for r in rs], bias_true, 0.10, "bias")
 
 
-def _six_position_log(seed):
-    g = sim.Grade("rga300ca-accel", "datasheet limits", accel_bias_mg=30.0, accel_scale_ppm=10000.0,
-                  accel_misalign_deg=0.2, vrw_mpsph=VRW_MPSPH, arw_dpsh=ARW_DPSH)
-    from landnav.sim import earth
-    rate, lat, h = 100.0, 45.0 * DEG, 200.0
-    gamma = float(earth.gravity(lat, h))
-    dtheta, dv = [], []
-    for rpy in ((0, 0, 0), (180, 0, 0), (90, 0, 0), (-90, 0, 0), (0, 90, 0), (0, -90, 0)):
-        c_bn = earth.dcm_from_euler(*np.radians(rpy)).T
-        n = int(30 * rate)
-        dtheta.append(np.tile(c_bn @ earth.omega_ie_n(lat) / rate, (n, 1)))
-        dv.append(np.tile(c_bn @ [0, 0, -gamma] / rate, (n, 1)))
-        m = int(3 * rate)   # turning to the next position: 30 deg/s about x, gravity swinging
-        ang = np.linspace(0, np.pi / 2, m)
-        dtheta.append(np.tile([np.radians(30) / rate, 0, 0], (m, 1)))
-        dv.append(np.stack([np.zeros(m), np.sin(ang), -np.cos(ang)], -1) * gamma / rate)
-    th, v, real = sim.sensors.apply_errors(g, np.vstack(dtheta), np.vstack(dv), np.full(sum(map(len, dv)), 1 / rate),
-                                           np.random.default_rng(seed))
-    return sim.ImuIncrements(345600 + np.arange(1, len(v) + 1) / rate, th, v), real, gamma
+RGA300CA_ACCEL = sim.Grade("rga300ca-accel", "datasheet limits", accel_bias_mg=30.0, accel_scale_ppm=10000.0,
+                           accel_misalign_deg=0.2, vrw_mpsph=VRW_MPSPH, arw_dpsh=ARW_DPSH)
 
 
 def test_six_position_calibration_under_datasheet_noise():
@@ -103,7 +77,7 @@ def test_six_position_calibration_under_datasheet_noise():
     errs = {"bias": [], "scale": [], "mis": []}
     ses = {"bias": [], "scale": [], "mis": []}
     for s in SEEDS:
-        imu, real, gamma = _six_position_log(s)
+        imu, real, gamma = six_position_log(RGA300CA_ACCEL, s)
         r = ch.six_position(imu, gamma)
         errs["bias"].append(r["bias_m_s2"] - real.accel_bias_m_s2)
         errs["scale"].append(r["scale"] - real.accel_scale)
@@ -118,3 +92,18 @@ def test_six_position_calibration_under_datasheet_noise():
         assert (np.sum(np.abs(e) < tol, axis=0) >= 19).all(), (k, np.abs(e).max(axis=0))
         ratio = se.mean(axis=0) / spread
         assert ((ratio > 1 / 1.5) & (ratio < 1.5)).all(), (k, ratio)
+
+
+def test_noise_fit_standard_errors_at_datasheet_noise():
+    """1 h static logs at 100 Hz with the RGA300CA's white noise (ARW 2.25 deg/sqrt(h), VRW
+    0.15 m/s/sqrt(h)): the fitted random walks within 5 % of truth in every seed (the README's
+    bar for the presets), and their standard errors match the seeds' spread."""
+    from landnav.units import DEG_PER_SQRT_H, M_S_PER_SQRT_H
+    g = sim.Grade("rga300ca-white", "datasheet white noise", arw_dpsh=ARW_DPSH, vrw_mpsph=VRW_MPSPH)
+    fits = [ch.fit(ch.allan(sim.static_imu(g, 3600.0, s, rate_hz=100.0)[0])) for s in SEEDS]
+    for row, truth in (("gyro", ARW_DPSH * DEG_PER_SQRT_H), ("accel", VRW_MPSPH * M_S_PER_SQRT_H),
+                       ("gyro_x", ARW_DPSH * DEG_PER_SQRT_H), ("accel_z", VRW_MPSPH * M_S_PER_SQRT_H)):
+        e = np.array([f.loc[row, "random_walk"] for f in fits])
+        se = np.array([f.loc[row, "random_walk_se"] for f in fits])
+        assert (np.abs(e / truth - 1) < 0.05).all(), (row, e / truth - 1)
+        assert 1 / 1.5 < se.mean() / e.std(ddof=1) < 1.5, (row, se.mean(), e.std(ddof=1))

@@ -57,22 +57,9 @@ def test_confidence_intervals_bracket_and_widen(six_hours):
 def test_six_position_calibration():
     g = sim.Grade("cal", "test", accel_bias_mg=5.0, accel_scale_ppm=3000.0, accel_misalign_deg=0.2,
                   vrw_mpsph=0.03, arw_dpsh=0.1)
-    from landnav.sim import earth
-    rate, lat, h = 100.0, 45.0 * DEG, 200.0
-    gamma = float(earth.gravity(lat, h))
-    dtheta, dv = [], []
-    for rpy in ((0, 0, 0), (180, 0, 0), (90, 0, 0), (-90, 0, 0), (0, 90, 0), (0, -90, 0)):
-        c_bn = earth.dcm_from_euler(*np.radians(rpy)).T
-        n = int(30 * rate)
-        dtheta.append(np.tile(c_bn @ earth.omega_ie_n(lat) / rate, (n, 1)))
-        dv.append(np.tile(c_bn @ [0, 0, -gamma] / rate, (n, 1)))
-        m = int(3 * rate)   # turning to the next position: 30 deg/s about x, gravity swinging
-        ang = np.linspace(0, np.pi / 2, m)
-        dtheta.append(np.tile([np.radians(30) / rate, 0, 0], (m, 1)))
-        dv.append(np.stack([np.zeros(m), np.sin(ang), -np.cos(ang)], -1) * gamma / rate)
-    dtheta, dv = np.vstack(dtheta), np.vstack(dv)
-    th, v, real = sim.sensors.apply_errors(g, dtheta, dv, np.full(len(dv), 1 / rate), np.random.default_rng(4))
-    imu = sim.ImuIncrements(345600 + np.arange(1, len(v) + 1) / rate, th, v)
+    from landnav.sim.calibration import six_position_log
+    imu, real, gamma = six_position_log(g, 4)
+    th, v = imu.dtheta_b, imu.dv_b
     r = ch.six_position(imu, gamma)
     assert np.abs(r["bias_m_s2"] - real.accel_bias_m_s2).max() < 0.1 * MG
     assert np.abs(r["scale"] - real.accel_scale).max() < 100e-6

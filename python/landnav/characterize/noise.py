@@ -94,10 +94,19 @@ BASIS_NAMES = ("quantization", "random_walk", "bias_instability", "rate_random_w
 def _fit_avar(tau: np.ndarray, avar: np.ndarray, edf: np.ndarray) -> dict:
     basis = np.stack([3 / tau ** 2, 1 / tau, np.full_like(tau, 2 * math.log(2) / math.pi), tau / 3], -1)
     ok = np.isfinite(avar) & (avar > 0)
-    # relative weights; the longest taus (few clusters) count less
-    w = np.sqrt(edf[ok]) / avar[ok]
-    coef, _ = nnls(basis[ok] * w[:, None], avar[ok] * w)
-    return {n: math.sqrt(c) for n, c in zip(BASIS_NAMES, coef)}
+    # an Allan variance with edf degrees of freedom has a std of sqrt(2 / edf) of itself:
+    # weights from it, so the longest taus (few clusters) count less
+    w = np.sqrt(edf[ok] / 2.0) / avar[ok]
+    a_w = basis[ok] * w[:, None]
+    coef, _ = nnls(a_w, avar[ok] * w)
+    # standard errors of the terms the fit kept (delta method on the active set; the Allan
+    # variances at octave taus are taken as independent)
+    se = np.full(len(coef), np.nan)
+    act = coef > 0
+    if act.any():
+        cov = np.linalg.pinv(a_w[:, act].T @ a_w[:, act])
+        se[act] = np.sqrt(np.diag(cov)) / (2.0 * np.sqrt(coef[act]))
+    return {n: math.sqrt(c) for n, c in zip(BASIS_NAMES, coef)} | {f"{n}_se": float(e) for n, e in zip(BASIS_NAMES, se)}
 
 
 def fit(a: Allan) -> pd.DataFrame:
@@ -138,13 +147,17 @@ def fit_gauss_markov(a: Allan, sensor: str) -> dict:
 def in_filter_units(terms: pd.DataFrame) -> pd.DataFrame:
     """The fitted terms in the units of the filter configuration: deg/sqrt(h), m/s/sqrt(h),
     deg/h, mGal; rate random walk in deg/h/sqrt(h) and mGal/sqrt(h); quantization in urad and
-    mm/s."""
+    mm/s. ``random_walk_se`` is the random walk's standard error (tested against the spread
+    over seeds); the fit's other terms have none here: the Allan variances at neighbouring
+    cluster times are correlated, which a least-squares error would ignore (measured: half the
+    true spread for the bias instability)."""
     out = []
     for axis, r in terms.iterrows():
         gyro = str(axis).startswith("gyro")
         out.append({
             "axis": axis,
             "random_walk": r.random_walk / (DEG_PER_SQRT_H if gyro else M_S_PER_SQRT_H),
+            "random_walk_se": r.get("random_walk_se", np.nan) / (DEG_PER_SQRT_H if gyro else M_S_PER_SQRT_H),
             "random_walk_unit": "deg/sqrt(h)" if gyro else "m/s/sqrt(h)",
             "bias_instability": r.bias_instability / (DEG_PER_H if gyro else MGAL),
             "bias_instability_unit": "deg/h" if gyro else "mGal",

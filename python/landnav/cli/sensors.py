@@ -47,7 +47,7 @@ def characterize(
         fail(e)
     stdout.print(table(f"Noise terms of {static_log.name} ({len(imu) * imu.nominal_dt_s / 3600:.2f} h)",
                        ("axis", "random walk", "bias instability", "rate random walk"),
-                       [(axis, f"{r.random_walk:.4g} {r.random_walk_unit}",
+                       [(axis, f"{r.random_walk:.4g} +- {r.random_walk_se:.2g} {r.random_walk_unit}",
                          f"{r.bias_instability:.4g} {r.bias_instability_unit}",
                          f"{r.rate_random_walk:.4g} {r.rate_random_walk_unit}") for axis, r in units.iterrows()]))
     if grade:
@@ -78,17 +78,23 @@ def calibrate(
             raise typer.BadParameter("give --six-position or --rotations")
         if six_position:
             r, g = ch.six_position_at(imu, lat, height)
-            rows = [("xyz"[k], f"{r['bias_m_s2'][k] / MG:.4f}", f"{r['scale'][k] * 1e6:.1f}",
-                     ", ".join(f"{1e3 * r['misalignment'][k, j]:.3f}" for j in range(3) if j != k),
+            rows = [("xyz"[k], f"{r['bias_m_s2'][k] / MG:.4f} +- {r['bias_se_m_s2'][k] / MG:.4f}",
+                     f"{r['scale'][k] * 1e6:.1f} +- {r['scale_se'][k] * 1e6:.1f}",
+                     ", ".join(f"{1e3 * r['misalignment'][k, j]:.3f} +- {1e3 * r['misalignment_se'][k, j]:.3f}"
+                               for j in range(3) if j != k),
                      f"{abs(r['residual_m_s2'][:, k]).max() / MG:.4f}") for k in range(3)]
-            t = table(f"six-position calibration (g = {g:.6f} m/s^2)",
+            t = table(f"six-position calibration (g = {g:.6f} m/s^2; +- 1 sigma from the static samples' noise)",
                       ("axis", "bias (mg)", "scale factor (ppm)", "non-orthogonality (mrad)", "max residual (mg)"), rows)
         else:
             rot = ch.rotation_calibration(imu, floats(rotations, None, "--rotations"))
-            t = table("gyro calibration from rotations",
-                      ("axis", "rotations", "scale factor (ppm)", "bias (deg/h)", "max residual (deg)"),
-                      [(ax, str(v["rotations"]), f"{v['scale'] * 1e6:.1f}", f"{v['bias_rad_s'] / DEG_PER_H:.3f}",
-                        f"{abs(v['residual_deg']).max():.4f}") for ax, v in rot.items()])
+            t = table("gyro calibration from rotations and rests (+- 1 sigma)",
+                      ("axis", "rotations", "scale factor (ppm)", "bias (deg/h)", "correlation", "max residual (deg)"),
+                      [(ax, str(v["rotations"]), f"{v['scale'] * 1e6:.1f} +- {v['scale_se'] * 1e6:.1f}",
+                        f"{v['bias_rad_s'] / DEG_PER_H:.3f} +- {v['bias_se_rad_s'] / DEG_PER_H:.3f}",
+                        f"{v['correlation']:+.2f}", f"{abs(v['residual_deg']).max():.4f}") for ax, v in rot.items()])
+            for ax, v in rot.items():
+                for w in v["warnings"]:
+                    console.print(f"[yellow]warning:[/] axis {ax}: {w}", highlight=False)
     except InputError as e:
         fail(e)
     stdout.print(t)

@@ -56,10 +56,16 @@ def thesis_turntable(
     if out:
         table.to_csv(out, index=False, float_format="%.4f")
         plot_turntable(table, out.with_suffix(".png"), f"Turntable {log.name}")
-    stdout.print(make_table(f"turntable {log.name}: scale factor {fit['scale_factor'] * 100:.3f} %, bias {fit['bias_deg_s']:.4f} deg/s",
+    stdout.print(make_table(f"turntable {log.name}: measured angle per rotation (deg)",
                             ("angle (deg)", "measured", "error", "study measured"),
                             [(f"{r.angle_deg:g}", f"{r.measured_deg:.3f}", f"{r.error_deg:+.3f}", f"{r.study_measured_deg:.3f}")
                              for r in table.itertuples()]))
+    stdout.print(f"scale factor {fit['scale_factor'] * 100:.3f} +- {fit['scale_factor_se'] * 100:.3f} %, "
+                 f"bias {fit['bias_deg_s']:.4f} +- {fit['bias_se_deg_s']:.4f} deg/s (1 sigma; the Earth's rate about "
+                 f"the vertical is in the bias), correlation {fit['correlation']:+.2f}; from {fit['rest_s']:.0f} s of "
+                 f"rests and a rate noise of {fit['arw_deg_sqrt_h']:.2f} deg/sqrt(h)")
+    for w in fit["warnings"]:
+        console.print(f"[yellow]warning:[/] {w}", highlight=False)
 
 
 @thesis_app.command("simulate")
