@@ -324,7 +324,17 @@ def timings() -> str:
         raise SystemExit(f"{BENCH_JSON} is missing: run python scripts/readme_figures.py --bench")
     r = json.loads(BENCH_JSON.read_text())
     rows = [[b["what"], b["figure"]] for b in r["benchmarks"]]
-    return f"{r['machine']}, {r['date']} (`python scripts/readme_figures.py --bench`):\n\n" + md_table(["what", "time"], rows)
+    text = f"{r['machine']}, {r['date']} (`python scripts/readme_figures.py --bench`):\n\n" + md_table(["what", "time"], rows)
+    engine = [b["extra"] for b in r["benchmarks"] if "propagation_s" in b.get("extra", {})]
+    if engine:
+        e = engine[0]
+        text += (f"\n\nThe engine's own split of the forward EKF + RTS hour (`summary.json`, `engine_timing_s`, last "
+                 f"round): {e['total_s']:.2f} s in the Rust core, of which mechanization at 200 Hz and bookkeeping "
+                 f"{e['mechanization_and_rest_s']:.2f} s, covariance propagation {e['propagation_s']:.2f} s, updates "
+                 f"{e['updates_s']:.2f} s, smoothing {e['smoothing_s']:.2f} s (a 21x21 inverse and four 21x21 products "
+                 f"per epoch); the rest of the benchmark's time is Python: the standstill detector, checks, and "
+                 f"building the result types.")
+    return text
 
 
 def run_benchmarks() -> None:
@@ -345,7 +355,8 @@ def run_benchmarks() -> None:
     for b in data["benchmarks"]:
         st = b["stats"]
         doc = docs.get(b["name"].split("[")[0], b["name"])
-        items.append({"what": doc, "figure": f"{st['mean']:.3g} s mean (min {st['min']:.3g} s, {st['rounds']} rounds)"})
+        items.append({"what": doc, "figure": f"{st['mean']:.3g} s mean (min {st['min']:.3g} s, {st['rounds']} rounds)",
+                      "extra": b.get("extra_info") or {}})
     cpu = "unknown CPU"
     try:
         cpu = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name"))
