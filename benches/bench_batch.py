@@ -1,7 +1,8 @@
 """Scaling of `landnav batch`: 16 simulated 10-minute drives (mems-automotive, 200 Hz, 1 Hz
 GNSS) in a plain loop, and on a local Dask cluster of 1 and 2 worker processes.
 
-Run: python3 benches/bench_batch.py [WORKDIR]. Cluster start-up is outside the timings.
+Run: python3 benches/bench_batch.py [WORKDIR] [--json OUT]. Cluster start-up is outside the
+timings; with --json the figures are written to OUT too (scripts/readme_figures.py --bench).
 """
 
 import sys
@@ -31,7 +32,13 @@ def make_fleet(d: Path, n: int = 16) -> Path:
 
 
 def main() -> None:
-    work = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(tempfile.mkdtemp())
+    args = sys.argv[1:]
+    json_out = None
+    if "--json" in args:
+        k = args.index("--json")
+        json_out = Path(args[k + 1])
+        del args[k:k + 2]
+    work = Path(args[0]) if args else Path(tempfile.mkdtemp())
     work.mkdir(parents=True, exist_ok=True)
     manifest = work / "fleet.toml"
     if not manifest.exists():
@@ -61,6 +68,10 @@ def main() -> None:
     print(f"dask, 1 worker with 2 threads: {threads:.2f} s (the engine releases the GIL; reading and writing text do not)")
     print(f"speed-up 1 -> 2 workers: {times[1] / times[2]:.2f}x; Dask overhead over the loop on 1 worker: "
           f"{100 * (times[1] - loop) / loop:.1f} % ({(times[1] - loop) / len(drives) * 1000:.0f} ms a drive)")
+    if json_out:
+        import json
+        json_out.write_text(json.dumps({"drives": len(drives), "loop_s": loop, "dask_1_s": times[1], "dask_2_s": times[2],
+                                        "threads_2_s": threads}) + "\n")
 
 
 if __name__ == "__main__":

@@ -357,6 +357,27 @@ def run_benchmarks() -> None:
         doc = docs.get(b["name"].split("[")[0], b["name"])
         items.append({"what": doc, "figure": f"{st['mean']:.3g} s mean (min {st['min']:.3g} s, {st['rounds']} rounds)",
                       "extra": b.get("extra_info") or {}})
+    # the Rust core alone (its example prints five runs) and the Dask scaling of batch runs
+    rust = subprocess.run(["cargo", "run", "--locked", "--release", "-q", "-p", "landnav-core", "--example", "throughput"],
+                          cwd=ROOT, capture_output=True, text=True, check=True).stdout
+    secs = [float(m) for m in re.findall(r"epochs in ([0-9.]+) s", rust)]
+    n = int(re.search(r"(\d+) epochs in", rust).group(1))
+    items.append({"what": f"Mechanization of {n} epochs in the Rust core alone (examples/throughput.rs).",
+                  "figure": f"{np.mean(secs):.3g} s mean (min {min(secs):.3g} s, {len(secs)} rounds: "
+                            f"{n / min(secs) / 1e6:.1f} M epochs/s)"})
+    with tempfile.TemporaryDirectory() as d:
+        subprocess.run([sys.executable, str(ROOT / "benches" / "bench_batch.py"), d, "--json", f"{d}/batch.json"],
+                       cwd=ROOT, check=True, capture_output=True)
+        bb = json.loads(Path(f"{d}/batch.json").read_text())
+    k = bb["drives"]
+    items += [
+        {"what": f"`landnav batch`, {k} simulated 10-minute drives (200 Hz, read + process + write), plain loop "
+                 "(benches/bench_batch.py).", "figure": f"{bb['loop_s']:.3g} s ({bb['loop_s'] / k:.3f} s a drive)"},
+        {"what": "The same on a LocalCluster, 1 worker / 2 workers.",
+         "figure": f"{bb['dask_1_s']:.3g} s / {bb['dask_2_s']:.3g} s: speed-up {bb['dask_1_s'] / bb['dask_2_s']:.2f}x; "
+                   f"Dask's overhead on 1 worker {100 * (bb['dask_1_s'] - bb['loop_s']) / bb['loop_s']:.0f} %"},
+        {"what": "The same on 1 worker with 2 threads.",
+         "figure": f"{bb['threads_2_s']:.3g} s: {bb['dask_1_s'] / bb['threads_2_s']:.2f}x over 1 thread"}]
     cpu = "unknown CPU"
     try:
         cpu = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name"))

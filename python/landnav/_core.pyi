@@ -1,5 +1,7 @@
 """Type stub of the compiled landnav-core binding. Arrays are float64, SI units and radians."""
 
+from typing import Any
+
 import numpy as np
 import numpy.typing as npt
 
@@ -41,8 +43,8 @@ def quat_from_rotvec(phi: F64) -> F64: ...
 def rotvec_from_quat(q: F64) -> F64: ...
 
 def integrate(
-    settings: dict,
-    init: dict,
+    settings: dict[str, Any],
+    init: dict[str, Any],
     imu_t: F64,
     dtheta_b: F64,
     dv_b: F64,
@@ -58,8 +60,8 @@ def integrate(
     tilt_rp: F64 | None = None,
     tilt_std: F64 | None = None,
     prev: F64 | None = None,
-) -> dict:
-    """Forward EKF and RTS smoother over a whole run (see landnav.integrate.process).
+) -> dict[str, Any]:
+    """Forward EKF and RTS smoother over a whole run (see landnav.processing.integrate.process).
 
     settings: the engine settings in SI (landnav.config.Config.settings() plus "gate").
     init: {"time_s", "state" (9), "imu_errors" (12), "std" (21)}.

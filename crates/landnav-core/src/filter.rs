@@ -25,7 +25,8 @@ pub fn update<const S: usize, const M: usize>(
     let s = h * ph_t + r;
     let chol = s.cholesky()?;
     let nis = z.dot(&chol.solve(z));
-    if nis > gate {
+    // written so that a NaN NIS fails the gate (NaN > gate would be false and let it through)
+    if !(nis <= gate) {
         return Some(Outcome {
             nis,
             accepted: false,
@@ -91,6 +92,33 @@ mod tests {
         let expect = ikh * p0 * ikh.transpose() + k * r * k.transpose();
         update(&mut p, &h, &Vector2::new(0.3, -0.1), &r, f64::INFINITY).unwrap();
         assert!((p - expect).abs().max() < 1e-14);
+    }
+
+    #[test]
+    fn a_nan_innovation_fails_the_gate() {
+        let mut p = Matrix2::identity();
+        let h = Matrix2::identity();
+        let o = update(
+            &mut p,
+            &h,
+            &Vector2::new(f64::NAN, 0.0),
+            &Matrix2::identity(),
+            9.0,
+        )
+        .unwrap();
+        assert!(!o.accepted && o.dx == Vector2::zeros() && p == Matrix2::identity());
+        let o = update(
+            &mut p,
+            &h,
+            &Vector2::new(f64::NAN, 0.0),
+            &Matrix2::identity(),
+            f64::INFINITY,
+        )
+        .unwrap();
+        assert!(
+            !o.accepted,
+            "even with the gate disabled a NaN is not fed back"
+        );
     }
 
     #[test]

@@ -142,6 +142,7 @@ pub struct Timing {
 pub enum RunError {
     Diverged { time_s: f64, sigma: f64, kind: Kind },
     NotPositiveDefinite { time_s: f64 },
+    NonFinite { time_s: f64, kind: Kind },
     Input(String),
 }
 
@@ -153,6 +154,11 @@ impl fmt::Display for RunError {
                 "the filter diverged at {time_s:.3} s: {kind:?} innovations beyond {sigma:.0} sigma for the divergence period"
             ),
             Self::NotPositiveDefinite { time_s } => write!(f, "covariance lost positive definiteness at {time_s:.3} s"),
+            Self::NonFinite { time_s, kind } => write!(
+                f,
+                "the state or covariance became non-finite at {time_s:.3} s in a {} update",
+                kind.name()
+            ),
             Self::Input(s) => write!(f, "{s}"),
         }
     }
@@ -498,7 +504,8 @@ impl Pass {
         } else {
             Cov::identity()
         };
-        let prior = *p;
+        // the prior the smoother sees; a forced GNSS fix widens it too (see below)
+        let mut prior = *p;
         div.timing.propagation += t_prop.elapsed().as_secs_f64();
         let t_upd = std::time::Instant::now();
         let mut dx_total = ErrVec::zeros();
@@ -513,6 +520,12 @@ impl Pass {
                          forced: bool|
          -> Result<(), RunError> {
             let out = res.ok_or(RunError::NotPositiveDefinite { time_s: t })?;
+            if !out.nis.is_finite() || !out.dx.iter().all(|x| x.is_finite()) {
+                return Err(RunError::NonFinite {
+                    time_s: t,
+                    kind: m_kind,
+                });
+            }
             updates.push(UpdateRecord {
                 time_s: t,
                 kind: m_kind,
@@ -524,7 +537,7 @@ impl Pass {
             });
             let sigma = (out.nis / dim as f64).sqrt();
             let since = &mut div.since[m_kind as usize];
-            if sigma > cfg.divergence_sigma {
+            if !(sigma <= cfg.divergence_sigma) {
                 let start = *since.get_or_insert(t);
                 if t - start >= cfg.divergence_s {
                     return Err(RunError::Diverged {
@@ -565,8 +578,11 @@ impl Pass {
             if rejected {
                 div.gnss_rejected_in_row += 1;
                 if cfg.gnss_reject_limit > 0 && div.gnss_rejected_in_row > cfg.gnss_reject_limit {
+                    // the widening is process noise at this epoch: the smoother's prior gets
+                    // it too, or its gain treats the forced jump as drift and spreads it back
                     for i in 0..3 {
                         p[(P_ID + i, P_ID + i)] += m.z[i] * m.z[i];
+                        prior[(P_ID + i, P_ID + i)] += m.z[i] * m.z[i];
                     }
                     r = filter::apply(p, &m, f64::INFINITY);
                     forced = true;

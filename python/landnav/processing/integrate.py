@@ -74,6 +74,32 @@ class Solution:
                                   "rpy_deg": (self.initial.rpy_rad / DEG).tolist()}}
 
 
+def _first_non_finite(name: str, t: np.ndarray, values: np.ndarray, source: str, allow_inf: bool = False) -> None:
+    """An InputError naming the time of the first non-finite sample (NaN and, unless
+    ``allow_inf``, infinity): the engine's gates and checks are not where bad input is found."""
+    v = np.asarray(values, dtype=float).reshape(len(t), -1)
+    bad = np.isnan(v) if allow_inf else ~np.isfinite(v)
+    bad = bad.any(axis=1) | ~np.isfinite(np.asarray(t, dtype=float))
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise InputError(f"{name} is {v[i].tolist()[0] if v.shape[1] == 1 else v[i].tolist()} at {float(t[i]):.3f} s",
+                         source=source)
+
+
+def check_finite_inputs(gnss: GnssPositions, odometer: Odometer | None, inclinometer: Inclinometer | None) -> None:
+    """Every sample the engine gets is finite (IMU and GNSS positions check themselves on
+    construction; an inclinometer std may be infinite: that sample is not used)."""
+    if gnss.v_n is not None:
+        _first_non_finite("GNSS velocity", gnss.time_s, gnss.v_n, gnss.source)
+        if gnss.v_std_ned is not None:
+            _first_non_finite("GNSS velocity std", gnss.time_s, gnss.v_std_ned, gnss.source)
+    if odometer is not None:
+        _first_non_finite("odometer speed", odometer.time_s, odometer.speed_m_s, odometer.source)
+    if inclinometer is not None:
+        _first_non_finite("inclinometer roll/pitch", inclinometer.time_s, inclinometer.roll_pitch_rad, inclinometer.source)
+        _first_non_finite("inclinometer std", inclinometer.time_s, inclinometer.std_rad, inclinometer.source, allow_inf=True)
+
+
 def _check_inputs(imu: ImuIncrements, gnss: GnssPositions, cfg: Config) -> None:
     if gnss.time_s[-1] < imu.time_s[0] or gnss.time_s[0] > imu.time_s[-1]:
         raise InputError(f"GNSS ({gnss.time_s[0]:.3f}..{gnss.time_s[-1]:.3f} s) and IMU ({imu.time_s[0]:.3f}.."
@@ -150,6 +176,7 @@ def process(imu: ImuIncrements, gnss: GnssPositions, cfg: Config, odometer: Odom
     ``stationary``: the standstill mask of ``imu`` (before slicing) when the caller has it."""
     imu, kept = _slice_time(imu, cfg)
     _check_inputs(imu, gnss, cfg)
+    check_finite_inputs(gnss, odometer, inclinometer)
     if stationary is None:
         stationary = stationary_mask(imu, gnss, cfg)
     elif kept is not None:
