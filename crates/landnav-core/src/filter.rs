@@ -25,8 +25,8 @@ pub fn update<const S: usize, const M: usize>(
     let s = h * ph_t + r;
     let chol = s.cholesky()?;
     let nis = z.dot(&chol.solve(z));
-    // written so that a NaN NIS fails the gate (NaN > gate would be false and let it through)
-    if !(nis <= gate) {
+    // a NaN NIS fails the gate (NaN > gate alone is false and would let it through)
+    if nis.is_nan() || nis > gate {
         return Some(Outcome {
             nis,
             accepted: false,

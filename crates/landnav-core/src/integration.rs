@@ -537,7 +537,7 @@ impl Pass {
             });
             let sigma = (out.nis / dim as f64).sqrt();
             let since = &mut div.since[m_kind as usize];
-            if !(sigma <= cfg.divergence_sigma) {
+            if sigma.is_nan() || sigma > cfg.divergence_sigma {
                 let start = *since.get_or_insert(t);
                 if t - start >= cfg.divergence_s {
                     return Err(RunError::Diverged {
