@@ -51,3 +51,16 @@ def test_non_finite_inputs_are_errors_naming_the_time():
     speed[100] = np.nan
     with pytest.raises(InputError, match=rf"odometer speed is nan at {t[100]:.3f} s"):
         run(RunInputs(s.imu, s.gnss, Odometer(t, speed)), cfg)
+
+
+def test_fixes_outside_the_imu_span_are_counted_not_moved():
+    s = sim.simulate("straight", "tactical", 1, lever_arm_b_m=LEVER)
+    cfg = config_for_grade(sim.GRADES["tactical"], LEVER)
+    keep = s.imu.time_s < s.imu.time_s[0] + 0.8 * (s.imu.time_s[-1] - s.imu.time_s[0])
+    imu = type(s.imu)(s.imu.time_s[keep], s.imu.dtheta_b[keep], s.imu.dv_b[keep])
+    sol = run(RunInputs(imu, s.gnss), cfg)
+    out = sol.summary()["gnss_fixes_outside_span"]
+    assert out["after_end"] == int((s.gnss.time_s > imu.time_s[-1]).sum()) > 0
+    assert out["before_start"] == int((s.gnss.time_s <= sol.initial.time_s + 1e-9).sum())
+    used = sol.updates[sol.updates.kind == "gnss_position"]
+    assert used.time_s.min() > sol.initial.time_s and used.time_s.max() <= imu.time_s[-1]

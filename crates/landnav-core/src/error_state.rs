@@ -1,10 +1,17 @@
 //! The 21-state error model of the loosely coupled filter (phi-angle form; Shin 2005, ch. 4;
 //! Groves 2013, ch. 14.2).
 //!
-//! States (all "computed minus true"): position error in NED metres, velocity error NED,
-//! attitude error `phi` in the nav frame (`C_nb_computed = (I - [phi x]) C_nb`), residual gyro
-//! and accelerometer biases, gyro and accelerometer scale-factor errors. Biases and scale
-//! factors are first-order Gauss-Markov processes.
+//! The states and their signs (this is the one place they are defined; the feedback in
+//! `integration.rs` and every measurement's `H` follow it):
+//!
+//! - navigation errors are **computed minus true**: position error in NED metres, velocity
+//!   error NED, attitude error `phi` in the nav frame (`C_nb_computed = (I - [phi x]) C_nb`);
+//!   feedback subtracts them (`v_n -= dv`, the attitude rotated by `+phi`);
+//! - IMU error states are **true minus estimated**: the residual gyro and accelerometer
+//!   biases and scale-factor errors, i.e. what the current estimates (subtracted from the raw
+//!   increments, `(raw - b dt) / (1 + s)`) still lack; feedback adds them to the estimates.
+//!
+//! Biases and scale factors are first-order Gauss-Markov processes.
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 

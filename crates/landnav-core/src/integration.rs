@@ -127,6 +127,9 @@ pub struct Output {
     pub smoothed: Vec<Epoch>,
     pub updates: Vec<UpdateRecord>,
     pub timing: Timing,
+    /// GNSS fixes not used because they lie outside the processed span: at or before the
+    /// initial time, and after the last IMU record (counted, never moved into the span)
+    pub gnss_outside: (usize, usize),
 }
 
 /// Where the run's time went (s). Mechanization is the rest: `total - propagation - updates - smoothing`.
@@ -182,7 +185,7 @@ impl Nominal {
         }
     }
 
-    /// Closed-loop feedback of an estimated error (computed minus true).
+    /// Closed-loop feedback of an estimated error (signs: `error_state` module docs).
     fn feedback(&mut self, dx: &ErrVec) {
         let e = EarthAt::new(self.s.lat_rad, self.s.height_m, &self.s.v_n);
         self.s.lat_rad -= dx[P_ID] / e.rm_h;
@@ -271,6 +274,7 @@ pub fn run(cfg: &Config, init: &Init, inp: &Inputs) -> Result<Output, RunError> 
     let started = std::time::Instant::now();
     // a fix at the initial time itself would duplicate the initial epoch: start after it
     let mut g = inp.gnss_t.partition_point(|&tg| tg <= t + 1e-9);
+    let gnss_before = g;
     let mut next_cov = t + cfg.cov_dt_s;
     let mut ps = Pass {
         nom,
@@ -309,7 +313,8 @@ pub fn run(cfg: &Config, init: &Init, inp: &Inputs) -> Result<Output, RunError> 
         }
         // GNSS fixes inside this interval: split the increment at each (linear in time)
         while g < ng && inp.gnss_t[g] <= t_k + 1e-9 {
-            let tg = inp.gnss_t[g].max(t);
+            // strictly inside (t, t_k] by construction: every earlier fix was consumed
+            let tg = inp.gnss_t[g];
             let lam = ((tg - t) / inc.dt_s).clamp(0.0, 1.0);
             if lam > 1e-9 {
                 let part = ImuIncrement {
@@ -359,6 +364,7 @@ pub fn run(cfg: &Config, init: &Init, inp: &Inputs) -> Result<Output, RunError> 
         smoothed,
         updates: ps.updates,
         timing,
+        gnss_outside: (gnss_before, ng - g),
     })
 }
 

@@ -79,12 +79,30 @@ impl fmt::Display for MechanizationError {
 
 impl std::error::Error for MechanizationError {}
 
-/// Rotation vector of the body over the current interval from two successive angle increments:
-/// `dtheta + dtheta_prev x dtheta / 12`, the two-sample (previous-epoch) coning correction,
-/// exact for an angular rate linear in time (Savage 1998, part 1, eq. 40).
+/// Rotation vector of the body over the current interval from two successive angle increments
+/// of equal intervals: `dtheta + dtheta_prev x dtheta / 12`, the two-sample (previous-epoch)
+/// coning correction, exact to third order for an angular rate linear in time (Savage 1998,
+/// part 1, eq. 40).
 #[inline]
 pub fn coning_rotation_vector(dtheta_prev: &Vector3<f64>, dtheta: &Vector3<f64>) -> Vector3<f64> {
     dtheta + dtheta_prev.cross(dtheta) / 12.0
+}
+
+/// The weight of the two-sample coning and sculling cross products when the previous interval
+/// lasted `h_prev` and the current one `h` (1/12 when they are equal).
+///
+/// For a rate linear in time, `omega = w0 + w1 t` over `[-h_prev, h]`, the coning integral over
+/// the current interval is `(1/2) int alpha x omega dt = h^3 / 12 (w0 x w1)`, while the
+/// increments give `dtheta_prev x dtheta = h_prev h (h_prev + h) / 2 (w0 x w1)`; their ratio is
+/// `h^2 / (6 h_prev (h_prev + h))`. The sculling terms follow the same algebra. Increments are
+/// split unequally wherever a GNSS fix falls inside an IMU interval.
+#[inline]
+pub fn two_sample_weight(h_prev: f64, h: f64) -> f64 {
+    if h_prev == h || h_prev.is_nan() || h_prev <= 0.0 {
+        1.0 / 12.0
+    } else {
+        h * h / (6.0 * h_prev * (h_prev + h))
+    }
 }
 
 /// One mechanization step. `dv_n_prev` is the velocity change of the previous step, used only
@@ -109,7 +127,8 @@ pub fn step(
     let omega_in_n = e.omega_ie_n + e.omega_en_n;
     let zeta = omega_in_n * dt;
     let rot = 0.5 * cur.dtheta_b.cross(&cur.dv_b);
-    let scul = (prev.dtheta_b.cross(&cur.dv_b) + prev.dv_b.cross(&cur.dtheta_b)) / 12.0;
+    let wgt = two_sample_weight(prev.dt_s, dt);
+    let scul = (prev.dtheta_b.cross(&cur.dv_b) + prev.dv_b.cross(&cur.dtheta_b)) * wgt;
     let dv_f_bn = s.q_nb * (cur.dv_b + rot + scul);
     let dv_f_n = dv_f_bn - 0.5 * zeta.cross(&dv_f_bn);
     let dv_gc_n = (e.gravity_n - (2.0 * e.omega_ie_n + e.omega_en_n).cross(&v_ext)) * dt;
@@ -129,7 +148,7 @@ pub fn step(
 
     // Attitude, with the transport rate of the now known mid-interval velocity.
     let zeta = (e.omega_ie_n + transport_rate_inv(e.tan_lat, e.inv_rm_h, e.inv_rn_h, &v_mid)) * dt;
-    let phi = coning_rotation_vector(&prev.dtheta_b, &cur.dtheta_b);
+    let phi = cur.dtheta_b + prev.dtheta_b.cross(&cur.dtheta_b) * wgt;
     let q = quat_from_rotvec(&(-zeta)) * s.q_nb * quat_from_rotvec(&phi);
     let q_nb = UnitQuaternion::new_normalize(q.into_inner());
 
@@ -236,4 +255,57 @@ pub fn mechanize_run(
         ]);
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Rates linear in time over an unequal pair of intervals, the integrals by Simpson's rule
+    /// on a fine grid (the integrands are polynomials: exact to rounding).
+    #[test]
+    fn two_sample_terms_with_unequal_intervals_match_the_linear_rate_integrals() {
+        let (w0, w1) = (Vector3::new(0.3, -0.2, 0.1), Vector3::new(-2.0, 1.5, 0.7));
+        let (f0, f1) = (Vector3::new(1.0, 0.4, -9.8), Vector3::new(0.5, -3.0, 0.2));
+        for (h1, h) in [(0.01, 0.003), (0.002, 0.008), (0.005, 0.005)] {
+            let inc = |a: Vector3<f64>, b: Vector3<f64>, t0: f64, t1: f64| {
+                a * (t1 - t0) + b * (t1 * t1 - t0 * t0) / 2.0
+            };
+            let (dth_p, dth) = (inc(w0, w1, -h1, 0.0), inc(w0, w1, 0.0, h));
+            let (dv_p, dv) = (inc(f0, f1, -h1, 0.0), inc(f0, f1, 0.0, h));
+            let n = 2000;
+            let (mut coning, mut sculling) = (Vector3::zeros(), Vector3::zeros());
+            for i in 0..=n {
+                let t = h * i as f64 / n as f64;
+                let c = if i == 0 || i == n {
+                    1.0
+                } else if i % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
+                let (alpha, v) = (inc(w0, w1, 0.0, t), inc(f0, f1, 0.0, t));
+                let (w, f) = (w0 + w1 * t, f0 + f1 * t);
+                coning += alpha.cross(&w) * (0.5 * c);
+                sculling += (alpha.cross(&f) + v.cross(&w)) * (0.5 * c);
+            }
+            coning *= h / n as f64 / 3.0;
+            sculling *= h / n as f64 / 3.0;
+            let wgt = two_sample_weight(h1, h);
+            let c_est = dth_p.cross(&dth) * wgt;
+            let s_est = (dth_p.cross(&dv) + dv_p.cross(&dth)) * wgt;
+            assert!(
+                (c_est - coning).norm() < 1e-12 * coning.norm(),
+                "coning {h1} {h}: {c_est} vs {coning}"
+            );
+            assert!(
+                (s_est - sculling).norm() < 1e-9 * sculling.norm(),
+                "sculling {h1} {h}: {s_est} vs {sculling}"
+            );
+            if h1 != h {
+                // the equal-interval weight is wrong here
+                assert!((dth_p.cross(&dth) / 12.0 - coning).norm() > 0.1 * coning.norm());
+            }
+        }
+    }
 }

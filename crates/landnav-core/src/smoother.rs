@@ -53,7 +53,9 @@ impl<const S: usize> Store<S> {
             }
         }
         for i in self.dense..S {
-            debug_assert!(
+            // checked in release builds too: a full row stored as its diagonal would silently
+            // change the smoother (252 comparisons an epoch for the 21-state filter)
+            assert!(
                 (0..S).all(|j| j == i || phi[(i, j)] == 0.0),
                 "Phi row {i} is not diagonal"
             );

@@ -52,7 +52,8 @@ fn rts_equals_batch_least_squares() {
         zs.push(if (15..22).contains(&k) { None } else { Some(z) });
     }
     // forward pass, closed loop: the nominal carries the estimate, the error state is reset
-    let mut store = Store::<S>::new(S, k_n + 1);
+    // packed as the filter packs it: the damped velocity rows of Phi are diagonal
+    let mut store = Store::<S>::new(2, k_n + 1);
     let mut nominal = Vec::new();
     let mut xh = m0;
     let mut p = p0;

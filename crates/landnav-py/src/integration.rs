@@ -251,5 +251,6 @@ pub fn integrate<'py>(
         out.timing.total - out.timing.propagation - out.timing.updates - out.timing.smoothing,
     )?;
     d.set_item("timing", tm)?;
+    d.set_item("gnss_outside", out.gnss_outside)?;
     Ok(d)
 }

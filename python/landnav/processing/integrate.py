@@ -49,6 +49,7 @@ class Solution:
     initial: NavState
     stationary_fraction: float
     timing_s: dict
+    gnss_outside: tuple[int, int] = (0, 0)      # fixes not used: at/before the start, after the end
     meta: dict = field(default_factory=dict)   # what the run was given (landnav.processing.pipeline)
 
     def kind_of_epochs(self, aided_within_s: float = 1.5) -> np.ndarray:
@@ -69,6 +70,7 @@ class Solution:
                 "output_rate_hz": float((len(t) - 1) / max(t[-1] - t[0], 1e-9)), "updates": per,
                 "solution_kinds": self.solution_kinds(),
                 "stationary_fraction": self.stationary_fraction, "engine_timing_s": self.timing_s,
+                "gnss_fixes_outside_span": {"before_start": self.gnss_outside[0], "after_end": self.gnss_outside[1]},
                 "initial_state": {"time_s": self.initial.time_s, "lat_deg": self.initial.lat_rad / DEG,
                                   "lon_deg": self.initial.lon_rad / DEG, "height_m": self.initial.height_m,
                                   "rpy_deg": (self.initial.rpy_rad / DEG).tolist()}}
@@ -226,4 +228,7 @@ def process(imu: ImuIncrements, gnss: GnssPositions, cfg: Config, odometer: Odom
         "normalised_innovation": np.sqrt(col["nis"] / dim), "accepted": col["accepted"] > 0.5,
         "forced": col["forced"] > 0.5,
     })
-    return Solution(fwd, smo, fstd, sstd, ferr, serr, updates, init, float(stationary[sl].mean()), dict(out["timing"]))
+    # fixes before an automatic start are expected (they found the start): counted, not warned
+    before, after = out["gnss_outside"]
+    return Solution(fwd, smo, fstd, sstd, ferr, serr, updates, init, float(stationary[sl].mean()), dict(out["timing"]),
+                    (int(before), int(after)))
