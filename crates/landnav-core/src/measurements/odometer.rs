@@ -16,11 +16,11 @@ pub fn measure(
     scale_factor: f64,
     std_m_s: f64,
 ) -> Measurement<1> {
-    let (v_v, hv, hphi) = vehicle_velocity(s, c_vb, omega_nb_b, lever_b);
+    let vv = vehicle_velocity(s, c_vb, omega_nb_b, lever_b);
     Measurement {
         kind: Kind::Odometer,
-        z: Vector1::new(v_v.x - speed_m_s / (1.0 + scale_factor)),
-        h: rows_into(&hv, &hphi, [0]),
+        z: Vector1::new(vv.v_v.x - speed_m_s / (1.0 + scale_factor)),
+        h: rows_into(&vv, [0]),
         r: Matrix1::new(std_m_s * std_m_s),
     }
 }

@@ -3,7 +3,7 @@
 //! what remains is the residual gyro bias).
 
 use super::{Kind, Measurement};
-use crate::error_state::{BG_ID, V_ID};
+use crate::error_state::{skew, BG_ID, PHI_ID, V_ID};
 use crate::mechanization::NavState;
 use nalgebra::{Matrix3, SMatrix, Vector3};
 
@@ -26,10 +26,14 @@ pub fn zaru(
     omega_ie_n: &Vector3<f64>,
     std_rad_s: &Vector3<f64>,
 ) -> Measurement<3> {
-    let z = omega_ib_b - s.q_nb.inverse() * omega_ie_n;
+    let c_bn = s.q_nb.inverse().to_rotation_matrix().into_inner();
+    let z = omega_ib_b - c_bn * omega_ie_n;
     let mut h = SMatrix::<f64, 3, 21>::zeros();
     h.fixed_view_mut::<3, 3>(0, BG_ID)
         .copy_from(&Matrix3::identity());
+    // C_bn_computed = C_bn (I + [phi x]): the predicted Earth rate moves by -C_bn [phi x] omega_ie
+    h.fixed_view_mut::<3, 3>(0, PHI_ID)
+        .copy_from(&(c_bn * skew(omega_ie_n)));
     Measurement {
         kind: Kind::Zaru,
         z,
