@@ -107,3 +107,20 @@ def test_noise_fit_standard_errors_at_datasheet_noise():
         se = np.array([f.loc[row, "random_walk_se"] for f in fits])
         assert (np.abs(e / truth - 1) < 0.05).all(), (row, e / truth - 1)
         assert 1 / 1.5 < se.mean() / e.std(ddof=1) < 1.5, (row, se.mean(), e.std(ddof=1))
+
+
+def test_static_drift_standard_error_at_datasheet_noise():
+    """600 s static logs of the RGA300CA at its datasheet noise: the experiment's mean drift over
+    a log's non-overlapping runs, and its standard error, against the spread of that mean over
+    20 seeds; the mean within 3x of the study's Table 3 (the datasheet's VRW drifts faster)."""
+    from landnav.sim.gyroview import gyroview_log
+    tables = [te.static_drift(gyroview_log(sim.simulate("static", "rga300ca", s, rate_hz=100.0, duration_s=600.0),
+                                           seed=s), [10, 30]) for s in SEEDS]
+    for k, d in enumerate((10, 30)):
+        for name in ("none", "lowpass"):
+            m = np.array([t[f"{name}_mean_m"][k] for t in tables])
+            se = np.array([t[f"{name}_se_m"][k] for t in tables])
+            assert 1 / 1.5 < se.mean() / m.std(ddof=1) < 1.5, (d, name, se.mean(), m.std(ddof=1))
+            study = te.STUDY_STATIC_DRIFT_M[name if name != "none" else "lowpass"][d]
+            assert study / 3 < m.mean() < 3 * study, (d, name, m.mean(), study)
+    assert tables[0].pieces.tolist() == [59, 19]

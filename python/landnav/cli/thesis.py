@@ -31,10 +31,17 @@ def thesis_static_drift(
     if out:
         table.to_csv(out, index=False, float_format="%.4f")
         plot_static_drift(table, out.with_suffix(".png"), f"Static drift of {log.name}, thesis mode")
-    stdout.print(make_table(f"static drift of {log.name} (m); low-pass: Butterworth {te.LOWPASS_CUTOFF_HZ:g} Hz, zero-phase",
+    def cell(r, name: str) -> str:
+        first = f"{getattr(r, name + '_m'):.3f}"
+        if r.pieces < 2:
+            return first
+        return f"{first} (mean of {r.pieces}: {getattr(r, name + '_mean_m'):.3f} +- {getattr(r, name + '_se_m'):.3f})"
+
+    stdout.print(make_table(f"static drift of {log.name} (m), the first run and, where the log holds more, the mean of "
+                            f"all runs +- its standard error; low-pass: Butterworth {te.LOWPASS_CUTOFF_HZ:g} Hz, zero-phase",
                             ("duration (s)", "none", "low-pass", "study low-pass", "wavelet", "study wavelet"),
-                            [(f"{r.duration_s:g}", f"{r.none_m:.3f}", f"{r.lowpass_m:.3f}", f"{r.study_lowpass_m:.3f}",
-                              f"{r.wavelet_m:.3f}", f"{r.study_wavelet_m:.3f}") for r in table.itertuples()]))
+                            [(f"{r.duration_s:g}", cell(r, "none"), cell(r, "lowpass"), f"{r.study_lowpass_m:.3f}",
+                              cell(r, "wavelet"), f"{r.study_wavelet_m:.3f}") for r in table.itertuples()]))
 
 
 @thesis_app.command("turntable")

@@ -30,9 +30,13 @@ def denoisers(rate_hz: float) -> dict:
 
 
 def static_drift(log: GyroviewLog, durations_s=(10, 30, 50, 70, 100), start_s: float | None = None) -> pd.DataFrame:
-    """Horizontal position error at the end of each duration, every log cut from its start (or
+    """Horizontal position error at the end of each duration, the log cut from its start (or
     from ``start_s``, a time of the log) and processed as its own run (as the study's zeroed
-    runs were), for each denoiser."""
+    runs were), for each denoiser: ``{denoiser}_m``. Where the log holds more than one run of
+    a duration after the start, every non-overlapping one is processed too: ``pieces``, their
+    mean ``{denoiser}_mean_m`` and its standard error ``{denoiser}_se_m`` (std / sqrt(pieces);
+    each run removes its own mean, so the runs are nearly independent). The study's Table 3
+    values are ``study_{denoiser}_m``."""
     t0 = float(log.time_s[0]) if start_s is None else float(start_s)
     if not log.time_s[0] <= t0 < log.time_s[-1]:
         raise InputError(f"start {t0:g} s is outside the log ({log.time_s[0]:g}..{log.time_s[-1]:g} s)", source=log.source)
@@ -40,11 +44,18 @@ def static_drift(log: GyroviewLog, durations_s=(10, 30, 50, 70, 100), start_s: f
     for d in durations_s:
         if t0 + d > log.time_s[-1] + 1e-9:
             raise InputError(f"the log lasts {log.time_s[-1] - t0:.1f} s from {t0:g} s, shorter than {d} s", source=log.source)
-        piece = cut_log(log, t0, t0 + d, f"static run of {d} s")
-        row = {"duration_s": d}
-        for name, f in denoisers(log.rate_hz).items():
-            s = thesis.mechanize(piece, denoise=f)
-            row[f"{name}_m"] = float(np.hypot(*s.pos_m[-1, :2]))
+        n_pieces = int((log.time_s[-1] + 1e-9 - t0) // d)
+        drift: dict[str, list[float]] = {name: [] for name in denoisers(log.rate_hz)}
+        for i in range(n_pieces):
+            piece = cut_log(log, t0 + i * d, t0 + (i + 1) * d, f"static run of {d} s")
+            for name, f in denoisers(log.rate_hz).items():
+                drift[name].append(float(np.hypot(*thesis.mechanize(piece, denoise=f).pos_m[-1, :2])))
+        row = {"duration_s": d, "pieces": n_pieces}
+        for name, x in drift.items():
+            a = np.asarray(x)
+            row[f"{name}_m"] = float(a[0])
+            row[f"{name}_mean_m"] = float(a.mean())
+            row[f"{name}_se_m"] = float(a.std(ddof=1) / np.sqrt(len(a))) if len(a) > 1 else np.nan
             row[f"study_{name}_m"] = STUDY_STATIC_DRIFT_M.get(name, {}).get(d, np.nan)
         rows.append(row)
     return pd.DataFrame(rows)
