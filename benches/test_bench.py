@@ -143,3 +143,28 @@ def test_rotation_calibration(benchmark):
     imu = rotation_log(angles, 1, 0.01, np.radians(0.1), 2.25)
     r = benchmark(ch.rotation_calibration, imu, angles)
     assert abs(r["z"]["scale"] - 0.01) < 0.0005
+
+
+def test_poses_at_the_imu_rate_one_hour(benchmark, hour_drive):
+    """The hour's solution at every IMU record (765 000 epochs: forward and smoothed trajectories, stds, IMU errors)."""
+    from landnav.config import config_for_grade
+    from landnav.io.formats import RunInputs
+    from landnav.processing.pipeline import run
+    from landnav.processing.poses import at_times, output_times
+    sol = run(RunInputs(hour_drive.imu, hour_drive.gnss), config_for_grade(sim.GRADES["mems-automotive"]), nominal=True)
+    t = output_times(sol, hour_drive.imu.time_s, "imu")
+    p = benchmark.pedantic(at_times, args=(sol, t), rounds=2, iterations=1)
+    assert len(p.smoothed) == len(t)
+
+
+def test_write_results_at_the_imu_rate_one_hour(benchmark, hour_drive, tmp_path_factory):
+    """Writing the hour's results folder at the IMU rate (six text files of 765 000 lines; Python's text writer)."""
+    from landnav.config import config_for_grade
+    from landnav.io.formats import RunInputs
+    from landnav.output.results import write_run
+    from landnav.processing.pipeline import run
+    from landnav.processing.poses import output_times
+    sol = run(RunInputs(hour_drive.imu, hour_drive.gnss), config_for_grade(sim.GRADES["mems-automotive"]), nominal=True)
+    t = output_times(sol, hour_drive.imu.time_s, "imu")
+    out = tmp_path_factory.mktemp("imu_rate")
+    benchmark.pedantic(write_run, args=(sol, out), kwargs={"times": t}, rounds=1, iterations=1)

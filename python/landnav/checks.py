@@ -27,7 +27,7 @@ def _float_array(name: str, a: ArrayLike, shape_tail: tuple[int, ...], source: s
     return arr
 
 
-def _check_finite(name: str, arr: np.ndarray, source: str, lines: np.ndarray | None) -> None:
+def check_finite(name: str, arr: np.ndarray, source: str, lines: np.ndarray | None) -> None:
     bad = ~np.isfinite(arr)
     if bad.any():
         i = int(np.argmax(bad.reshape(len(arr), -1).any(axis=1)))
@@ -37,7 +37,7 @@ def _check_finite(name: str, arr: np.ndarray, source: str, lines: np.ndarray | N
 
 def check_time(time_s: np.ndarray, source: str, lines: np.ndarray | None) -> None:
     """Finite and strictly increasing; a repeated stamp and a step back are told apart."""
-    _check_finite("time", time_s, source, lines)
+    check_finite("time", time_s, source, lines)
     if len(time_s) < 2:
         return
     d = np.diff(time_s)
@@ -75,4 +75,4 @@ def _check_columns(obj: Any, names: tuple[str, ...]) -> None:
     _lengths_agree(src, n, lines=obj.lines, **{k: getattr(obj, k) for k in names})
     check_time(obj.time_s, src, obj.lines)
     for name in names:
-        _check_finite(name, getattr(obj, name), src, obj.lines)
+        check_finite(name, getattr(obj, name), src, obj.lines)

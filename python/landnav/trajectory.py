@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from landnav.checks import _check_columns, _check_finite, _check_geodetic, _float_array, _lengths_agree, check_time, where
+from landnav.checks import _check_columns, check_finite, _check_geodetic, _float_array, _lengths_agree, check_time, where
 from landnav.errors import InputError
 from landnav.units import DEG
 
@@ -60,7 +60,7 @@ class Trajectory:
                        v_n=self.v_n, rpy_rad=self.rpy_rad, lines=self.lines)
         check_time(self.time_s, src, self.lines)
         for name in ("lat_rad", "lon_rad", "height_m", "v_n", "rpy_rad"):
-            _check_finite(name, getattr(self, name), src, self.lines)
+            check_finite(name, getattr(self, name), src, self.lines)
         _check_geodetic(self.lat_rad, self.lon_rad, src, self.lines)
 
     def __len__(self) -> int:
@@ -76,7 +76,7 @@ class Trajectory:
         if rows.ndim != 2 or rows.shape != (len(time_s), 9):
             raise InputError(f"rows: expected shape ({len(time_s)}, 9), got {rows.shape}", source=source)
         check_time(time_s, source, None)
-        _check_finite("state", rows, source, None)
+        check_finite("state", rows, source, None)
         _check_geodetic(rows[:, 0], rows[:, 1], source, None)
         t = object.__new__(cls)
         for name, value in (("time_s", time_s), ("lat_rad", rows[:, 0]), ("lon_rad", rows[:, 1]),

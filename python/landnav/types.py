@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike
 
-from landnav.checks import _check_finite, _check_geodetic, _float_array, _lengths_agree, check_time, where  # noqa: F401
+from landnav.checks import check_finite, _check_geodetic, _float_array, _lengths_agree, check_time, where  # noqa: F401
 from landnav.errors import InputError
 from landnav.trajectory import ImuErrors, NavState, StateStd, Trajectory  # noqa: F401
 from landnav.units import DEG
@@ -59,8 +59,8 @@ class ImuIncrements:
             raise InputError("no IMU records", source=src)
         _lengths_agree(src, n, dtheta_b=self.dtheta_b, dv_b=self.dv_b, lines=self.lines)
         check_time(self.time_s, src, self.lines)
-        _check_finite("delta-theta", self.dtheta_b, src, self.lines)
-        _check_finite("delta-v", self.dv_b, src, self.lines)
+        check_finite("delta-theta", self.dtheta_b, src, self.lines)
+        check_finite("delta-v", self.dv_b, src, self.lines)
         if self.first_dt_s is not None and not self.first_dt_s > 0:
             raise InputError(f"first interval {self.first_dt_s} s is not positive", source=src)
 
@@ -114,8 +114,8 @@ class ImuIncrements:
         f = _float_array("f_b", f_b_m_s2, (3,), source)
         _lengths_agree(source, len(t), omega_b=w, f_b=f)
         check_time(t, source, None)
-        _check_finite("angular rate", w, source, None)
-        _check_finite("specific force", f, source, None)
+        check_finite("angular rate", w, source, None)
+        check_finite("specific force", f, source, None)
         if len(t) < 2:
             raise InputError("need at least two rate samples to form an increment", source=source)
         dt = np.diff(t)[:, None]
@@ -165,7 +165,7 @@ class GnssPositions:
         check_time(self.time_s, src, self.lines)
         for name in ("lat_rad", "lon_rad", "height_m", "std_ned_m", "v_n", "v_std_ned"):
             if getattr(self, name) is not None:
-                _check_finite(name, getattr(self, name), src, self.lines)
+                check_finite(name, getattr(self, name), src, self.lines)
         _check_geodetic(self.lat_rad, self.lon_rad, src, self.lines)
         for name in ("std_ned_m", "v_std_ned"):
             a = getattr(self, name)

@@ -68,6 +68,10 @@ pub struct Config {
     /// verify after every epoch that the covariance is symmetric positive definite (a
     /// Cholesky factorisation; for tests and debugging, about 1 us an epoch)
     pub check_spd: bool,
+    /// also return the nominal state at every IMU record and every fix time, as propagated
+    /// (before that time's updates): with the covariance epochs' corrections it gives the
+    /// solution at any time (`Output::nominal`)
+    pub nominal_output: bool,
 }
 
 /// Initial state, IMU error estimates and their standard deviations.
@@ -130,6 +134,9 @@ pub struct Output {
     /// GNSS fixes not used because they lie outside the processed span: at or before the
     /// initial time, and after the last IMU record (counted, never moved into the span)
     pub gnss_outside: (usize, usize),
+    /// with `Config::nominal_output`: rows of time and the 9 navigation states (as
+    /// `Epoch::state`) at every IMU record and fix time, before that time's updates
+    pub nominal: Vec<f64>,
 }
 
 /// Where the run's time went (s). Mechanization is the rest: `total - propagation - updates - smoothing`.
@@ -287,6 +294,7 @@ pub fn run(cfg: &Config, init: &Init, inp: &Inputs) -> Result<Output, RunError> 
         records: Store::new(es::DENSE, capacity),
         nominals: Vec::with_capacity(capacity),
         forward: Vec::with_capacity(capacity),
+        nominal: Vec::with_capacity(if cfg.nominal_output { 10 * (n + ng + 1) } else { 0 }),
         updates: Vec::new(),
         div: Divergence {
             timing: Timing::default(),
@@ -330,6 +338,9 @@ pub fn run(cfg: &Config, init: &Init, inp: &Inputs) -> Result<Output, RunError> 
                 };
             }
             t = tg;
+            if cfg.nominal_output {
+                ps.record_nominal(t);
+            }
             let at_cov = t >= next_cov - 1e-6;
             ps.epoch(cfg, &qc, inp, k, Some(g), at_cov, t)?;
             if at_cov {
@@ -341,6 +352,9 @@ pub fn run(cfg: &Config, init: &Init, inp: &Inputs) -> Result<Output, RunError> 
             ps.advance(&inc);
         }
         t = t_k;
+        if cfg.nominal_output {
+            ps.record_nominal(t);
+        }
         if t >= next_cov - 1e-6 && ps.acc_dt > 0.0 {
             ps.epoch(cfg, &qc, inp, k, None, true, t)?;
             next_cov += cfg.cov_dt_s * ((t - next_cov) / cfg.cov_dt_s + 1.0).floor().max(1.0);
@@ -365,6 +379,7 @@ pub fn run(cfg: &Config, init: &Init, inp: &Inputs) -> Result<Output, RunError> 
         updates: ps.updates,
         timing,
         gnss_outside: (gnss_before, ng - g),
+        nominal: ps.nominal,
     })
 }
 
@@ -432,6 +447,8 @@ struct Pass {
     records: Store<N>,
     nominals: Vec<(f64, [f64; 9], [f64; 12])>,
     forward: Vec<Epoch>,
+    /// the propagated nominal at IMU and fix times (empty unless `Config::nominal_output`)
+    nominal: Vec<f64>,
     updates: Vec<UpdateRecord>,
     div: Divergence,
     /// the next odometer sample
@@ -441,6 +458,15 @@ struct Pass {
 }
 
 impl Pass {
+    fn record_nominal(&mut self, t: f64) {
+        // a fix at an IMU record's time was recorded before its update: keep that one
+        if self.nominal.len() >= 10 && (self.nominal[self.nominal.len() - 10] - t).abs() < 1e-9 {
+            return;
+        }
+        self.nominal.push(t);
+        self.nominal.extend_from_slice(&self.nom.state_row());
+    }
+
     #[inline]
     fn advance(&mut self, inc: &ImuIncrement) {
         let (s, dvn) = step(&self.nom.s, &self.prev, inc, &self.dv_n_prev);

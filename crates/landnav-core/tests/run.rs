@@ -41,6 +41,7 @@ fn config() -> Config {
         divergence_s: 10.0,
         tilt_moving: false,
         check_spd: true,
+        nominal_output: true,
     }
 }
 
@@ -107,6 +108,10 @@ fn a_unit_at_rest_is_levelled_and_the_smoother_never_widens_the_std() {
     assert_eq!(out.forward.len(), 1 + (secs / 0.2) as usize);
     assert_eq!(out.smoothed.len(), out.forward.len());
     assert_eq!(out.gnss_outside, (0, 0));
+    // the nominal at every IMU record and fix time (the fixes fall on IMU records here), in
+    // time order, and before the updates: at a fix it differs from the forward posterior
+    assert_eq!(out.nominal.len(), 10 * n);
+    assert!(out.nominal.chunks(10).zip(&imu_t).all(|(r, t)| r[0] == *t));
     let fixes = out
         .updates
         .iter()

@@ -128,6 +128,7 @@ pub fn integrate<'py>(
         divergence_s: get(settings, "divergence_s")?,
         gnss_reject_limit: get(settings, "gnss_reject_limit")?,
         check_spd: get(settings, "check_spd")?,
+        nominal_output: get::<bool>(settings, "nominal_output").unwrap_or(false),
         tilt_moving: get(settings, "tilt_moving")?,
     };
     let st: Vec<f64> = get(init, "state")?;
@@ -252,5 +253,7 @@ pub fn integrate<'py>(
     )?;
     d.set_item("timing", tm)?;
     d.set_item("gnss_outside", out.gnss_outside)?;
+    let rows = out.nominal.len() / 10;
+    d.set_item("nominal", PyArray1::from_vec(py, out.nominal).reshape([rows, 10])?)?;
     Ok(d)
 }

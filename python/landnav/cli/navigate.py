@@ -122,14 +122,18 @@ def process(
     export: Annotated[Optional[str], typer.Option(help="also export: geojson,kml,gpx,parquet,csv (default: export.formats)")] = None,
     report: Annotated[bool, typer.Option("--report", help="also write report.html (plots and tables, self-contained)")] = False,
     truth: Annotated[Optional[Path], typer.Option(help="reference nav file for the plots and report's errors")] = None,
+    rate: Annotated[Optional[str], typer.Option(help="output rate: imu (every IMU record) or Hz dividing the IMU rate; default output.rate_hz or the 5 Hz covariance epochs")] = None,
+    at: Annotated[Optional[Path], typer.Option(help="event times file (s of week, one a line): events.nav with the smoothed pose and std at each")] = None,
 ) -> None:
     """GNSS/INS processing: forward filter and RTS smoother. Writes forward.nav, smoothed.nav,
     imu_err.txt and std.txt (and their smoothed_ twins), updates.csv and summary.json; with
     --export the map formats, with --report the plots and report.html. With
     processing.mechanization = "thesis" the 2004 study's pipeline instead (thesis.csv)."""
+    from landnav.output.events import read_events, write_events
     from landnav.output.export import export_and_report
     from landnav.output.results import write_run
     from landnav.processing.pipeline import ThesisSolution, load, run
+    from landnav.processing.poses import output_times
 
     try:
         with progress() as p:
@@ -139,9 +143,16 @@ def process(
             if out_dir is None:
                 raise InputError("no output folder: give --out or outputpath in the configuration", source=config)
             p.update(task, advance=1, description="filtering and smoothing")
-            sol = run(inputs, cfg)
+            want = rate if rate is not None else (cfg.get("output", "rate_hz") or None)
+            sol = run(inputs, cfg, nominal=bool(want or at))
             p.update(task, advance=1, description="writing")
-            write_run(sol, out_dir)
+            times = output_times(sol, inputs.imu.time_s, want) if want and not isinstance(sol, ThesisSolution) else None
+            write_run(sol, out_dir, times=times)
+            if at is not None and not isinstance(sol, ThesisSolution):
+                counts = write_events(sol, read_events(at), Path(out_dir) / "events.nav")
+                if counts["outside"]:
+                    console.print(f"[yellow]warning:[/] {counts['outside']} of {counts['events']} events lie outside the "
+                                  "processed span (kind \"outside\" in events.nav)", highlight=False)
             p.update(task, advance=1, description="exports and report")
             formats = export if export is not None else cfg.get("export", "formats")
             want_report = report or cfg.get("export", "report")

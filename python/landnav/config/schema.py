@@ -141,6 +141,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "solution": _c("smoothed", "forward"),
         "report": Key(bool, False),
     },
+    # the solution's output times: the covariance epochs (0) or every IMU record at that rate
+    "output": {"rate_hz": Key(float, 0.0, 0.0, 10000.0, "Hz; 0 = the covariance epochs; the IMU rate or a divisor of it")},
     "odometer": {"scale_factor": Key(float, 0.0, -0.5, 0.5, "ratio"), "std_m_s": Key(float, 0.1, 1e-4, 10.0, "m/s")},
     "filter": {
         "covariance_rate_hz": Key(float, 5.0, 0.1, 1000.0, "Hz"),

@@ -16,11 +16,13 @@ from landnav.processing.integrate import kinds_at
 from landnav.processing.states import INNOVATION_UNITS
 
 
-def write_run(sol, out: str | Path, extra: dict | None = None) -> dict[str, Path]:
+def write_run(sol, out: str | Path, extra: dict | None = None, times: np.ndarray | None = None) -> dict[str, Path]:
     """A run's results folder, as every command writes it: for a filter solution
     forward.nav, smoothed.nav, imu_err.txt, std.txt (and their smoothed_ twins), updates.csv
     and summary.json; for a thesis-mode solution thesis.csv and summary.json. The summary
-    holds the solution's own summary, what the run was given (``sol.meta``) and ``extra``."""
+    holds the solution's own summary, what the run was given (``sol.meta``) and ``extra``.
+    ``times``: write the trajectories, stds and IMU errors at these times instead of the
+    covariance epochs (:func:`landnav.processing.poses.at_times`; the IMU rate or a divisor)."""
     from landnav.processing.pipeline import ThesisSolution
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -33,16 +35,22 @@ def write_run(sol, out: str | Path, extra: dict | None = None) -> dict[str, Path
     else:
         p = {name: out / name for name in ("forward.nav", "smoothed.nav", "imu_err.txt", "std.txt",
                                            "smoothed_imu_err.txt", "smoothed_std.txt", "updates.csv", "summary.json")}
-        write_nav(p["forward.nav"], sol.forward)
-        write_nav(p["smoothed.nav"], sol.smoothed)
-        write_imu_errors(p["imu_err.txt"], sol.forward_imu_errors)
-        write_std(p["std.txt"], sol.forward_std)
-        write_imu_errors(p["smoothed_imu_err.txt"], sol.smoothed_imu_errors)
-        write_std(p["smoothed_std.txt"], sol.smoothed_std)
+        src = sol
+        if times is not None:
+            from landnav.processing.poses import at_times
+            src = at_times(sol, times)
+        write_nav(p["forward.nav"], src.forward)
+        write_nav(p["smoothed.nav"], src.smoothed)
+        write_imu_errors(p["imu_err.txt"], src.forward_imu_errors)
+        write_std(p["std.txt"], src.forward_std)
+        write_imu_errors(p["smoothed_imu_err.txt"], src.smoothed_imu_errors)
+        write_std(p["smoothed_std.txt"], src.smoothed_std)
         u = sol.updates.copy()
         u["innovation_unit"] = u["kind"].map(INNOVATION_UNITS)
         atomic_write_text(p["updates.csv"], u.to_csv(index=False, float_format="%.12g"))
         summary = sol.summary()
+        if times is not None:
+            summary["output"] = {"epochs": int(len(times)), "rate_hz": float((len(times) - 1) / max(times[-1] - times[0], 1e-9))}
     summary |= sol.meta | (extra or {})
     atomic_write_text(p["summary.json"], json.dumps(summary, indent=1, default=_json_default) + "\n")
     return p

@@ -50,6 +50,7 @@ class Solution:
     stationary_fraction: float
     timing_s: dict
     gnss_outside: tuple[int, int] = (0, 0)      # fixes not used: at/before the start, after the end
+    nominal: np.ndarray | None = None           # (m, 10): time and nav states at IMU/fix times (poses.py)
     meta: dict = field(default_factory=dict)   # what the run was given (landnav.processing.pipeline)
 
     def kind_of_epochs(self, aided_within_s: float = 1.5) -> np.ndarray:
@@ -171,11 +172,13 @@ def stationary_mask(imu: ImuIncrements, gnss: GnssPositions | None, cfg: Config)
 
 def process(imu: ImuIncrements, gnss: GnssPositions, cfg: Config, odometer: Odometer | None = None,
             week: int | None = None, inclinometer: Inclinometer | None = None,
-            stationary: np.ndarray | None = None) -> Solution:
+            stationary: np.ndarray | None = None, nominal: bool = False) -> Solution:
     """Forward filter and RTS smoother over the data (see the README, "GNSS/INS processing").
     With ``inclinometer``, its roll and pitch are measurements too, and the unsensed tilt rate
     noise of the ``inclinometer`` section is added (a unit without roll and pitch gyros).
-    ``stationary``: the standstill mask of ``imu`` (before slicing) when the caller has it."""
+    ``stationary``: the standstill mask of ``imu`` (before slicing) when the caller has it.
+    ``nominal``: keep the IMU-rate nominal trajectory, for the solution at any time
+    (:mod:`landnav.processing.poses`)."""
     imu, kept = _slice_time(imu, cfg)
     _check_inputs(imu, gnss, cfg)
     check_finite_inputs(gnss, odometer, inclinometer)
@@ -192,7 +195,7 @@ def process(imu: ImuIncrements, gnss: GnssPositions, cfg: Config, odometer: Odom
     sl = slice(k + 1, None)
     p = cfg.get("filter", "gate_probability")
     gate = chi2_gates(p)
-    settings = cfg.settings() | {"gate": gate}
+    settings = cfg.settings() | {"gate": gate, "nominal_output": bool(nominal)}
     c = np.ascontiguousarray
     tilt = {}
     if inclinometer is not None:
@@ -231,4 +234,4 @@ def process(imu: ImuIncrements, gnss: GnssPositions, cfg: Config, odometer: Odom
     # fixes before an automatic start are expected (they found the start): counted, not warned
     before, after = out["gnss_outside"]
     return Solution(fwd, smo, fstd, sstd, ferr, serr, updates, init, float(stationary[sl].mean()), dict(out["timing"]),
-                    (int(before), int(after)))
+                    (int(before), int(after)), out["nominal"] if nominal else None)

@@ -78,10 +78,13 @@ def withhold_fixes(gnss: GnssPositions, windows: Windows) -> GnssPositions:
 
 
 def run(inputs: RunInputs, cfg: Config, withhold: Windows | None = None,
-        setup: dict[str, Any] | None = None) -> Solution | ThesisSolution:
+        setup: dict[str, Any] | None = None, nominal: bool | None = None) -> Solution | ThesisSolution:
     """The run's solution (see the module docstring). ``setup``: for a Gyroview log, the
     mounting and start found by an earlier run of the same log (reused instead of estimated
-    again, as a calibration drive would be)."""
+    again, as a calibration drive would be). ``nominal``: keep the IMU-rate nominal for output
+    at any time (default: when ``output.rate_hz`` asks for it)."""
+    if nominal is None:
+        nominal = cfg.get("output", "rate_hz") > 0
     windows = [(float(a), float(b)) for a, b in (withhold or [])]
     gnss = withhold_fixes(inputs.gnss, windows) if windows else inputs.gnss
     meta = inputs.describe() | {"configuration_values": cfg.values}
@@ -92,10 +95,10 @@ def run(inputs: RunInputs, cfg: Config, withhold: Windows | None = None,
         return _thesis(inputs, cfg, meta)
     if inputs.gyroview is not None:
         from landnav.thesis.reduced import process_log
-        sol, found = process_log(inputs.gyroview, gnss, cfg, setup, week=inputs.week)
+        sol, found = process_log(inputs.gyroview, gnss, cfg, setup, week=inputs.week, nominal=nominal)
         meta["reduced_set_setup"] = found
     else:
-        sol = process(inputs.imu, gnss, cfg, inputs.odometer, week=inputs.week)
+        sol = process(inputs.imu, gnss, cfg, inputs.odometer, week=inputs.week, nominal=nominal)
     sol.meta = meta
     return sol
 

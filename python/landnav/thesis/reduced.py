@@ -116,7 +116,7 @@ NHC_VERTICAL_STD_M_S = 1e3
 
 
 def process_log(log: GyroviewLog, gnss: GnssPositions, cfg: Config, setup: dict | None = None,
-                week: int | None = None) -> tuple[Solution, dict]:
+                week: int | None = None, nominal: bool = False) -> tuple[Solution, dict]:
     """The log through the filter and smoother (see the module docstring). With
     ``inclinometer.estimate_mounting``, a first pass without the non-holonomic constraint
     finds the unit's mounting yaw, and the second pass uses it. Returns the solution and the
@@ -140,5 +140,6 @@ def process_log(log: GyroviewLog, gnss: GnssPositions, cfg: Config, setup: dict 
             cfg = with_overrides(cfg, setup, "estimated mounting")
         setup |= _start_at_rest(log, imu, gnss, stationary, cfg)
     cfg = with_overrides(cfg, setup, "reduced-set setup")
-    sol = process(imu, gnss, cfg, week=week, inclinometer=inclinometer(log, stationary, cfg), stationary=stationary)
+    sol = process(imu, gnss, cfg, week=week, inclinometer=inclinometer(log, stationary, cfg), stationary=stationary,
+                  nominal=nominal)
     return sol, setup
