@@ -294,7 +294,11 @@ pub fn run(cfg: &Config, init: &Init, inp: &Inputs) -> Result<Output, RunError> 
         records: Store::new(es::DENSE, capacity),
         nominals: Vec::with_capacity(capacity),
         forward: Vec::with_capacity(capacity),
-        nominal: Vec::with_capacity(if cfg.nominal_output { 10 * (n + ng + 1) } else { 0 }),
+        nominal: Vec::with_capacity(if cfg.nominal_output {
+            10 * (n + ng + 1)
+        } else {
+            0
+        }),
         updates: Vec::new(),
         div: Divergence {
             timing: Timing::default(),

@@ -254,6 +254,9 @@ pub fn integrate<'py>(
     d.set_item("timing", tm)?;
     d.set_item("gnss_outside", out.gnss_outside)?;
     let rows = out.nominal.len() / 10;
-    d.set_item("nominal", PyArray1::from_vec(py, out.nominal).reshape([rows, 10])?)?;
+    d.set_item(
+        "nominal",
+        PyArray1::from_vec(py, out.nominal).reshape([rows, 10])?,
+    )?;
     Ok(d)
 }
