@@ -6,7 +6,7 @@ from typer.testing import CliRunner
 
 from landnav import sim
 from landnav.cli import app
-from landnav.config import config_for_grade
+from landnav.config import config_for_grade, toml_section
 from landnav.evaluate import compare
 from landnav.io import read_nav, read_std
 from landnav.io.formats import RunInputs
@@ -66,20 +66,9 @@ def test_imu_rate_output_is_the_nominal_between_epochs(drive):
 def test_process_writes_100_hz_and_events(tmp_path):
     s = sim.simulate("straight", "tactical", 1, lever_arm_b_m=LEVER, week=2400)
     sim.write(s, tmp_path / "data")
-    (tmp_path / "c.toml").write_text('''[input]
-imu = "data/imu.txt"
-gnss = "data/gnss.txt"
-gps_week = 2400
-[imu_noise]
-arw_deg_sqrt_h = 0.05
-vrw_m_s_sqrt_h = 0.03
-gyro_bias_std_deg_h = 1
-accel_bias_std_mgal = 300
-gyro_scale_std_ppm = 100
-accel_scale_std_ppm = 100
-[gnss]
-lever_arm_frd_m = [0.0, 0.0, -1.0]
-''')
+    cfg = config_for_grade(sim.GRADES["tactical"], LEVER)
+    (tmp_path / "c.toml").write_text('[input]\nimu = "data/imu.txt"\ngnss = "data/gnss.txt"\ngps_week = 2400\n'
+                                     + toml_section(cfg, "imu_noise") + toml_section(cfg, "gnss"))
     t0, t1 = s.truth.time_s[0], s.truth.time_s[-1]
     events = [t1 - 5.0, t0 + 100.0, t1 + 50.0, t0 + 100.0]      # any order, a repeat, one outside
     (tmp_path / "events.txt").write_text("# camera triggers\n" + "\n".join(f"{x:.6f}" for x in events) + "\n")

@@ -203,3 +203,16 @@ class StateStd:
                 i = int(np.argmax((a < 0).any(axis=1)))
                 raise InputError(f"{name} {a[i].tolist()}: a standard deviation is negative",
                                  **where(self.source, self.lines, i))
+
+
+@dataclass
+class Passes:
+    """Both passes of a solution at the same times: trajectories, state stds and IMU error
+    estimates, forward and smoothed."""
+
+    forward: Trajectory
+    smoothed: Trajectory
+    forward_std: StateStd
+    smoothed_std: StateStd
+    forward_imu_errors: ImuErrors
+    smoothed_imu_errors: ImuErrors

@@ -14,6 +14,7 @@ from landnav.errors import InputError
 from landnav.processing.alignment import auto_align
 from landnav.processing.standstill import detect_stationary
 from landnav.processing.states import ROW, STATE, UPDATE_COLUMNS, UPDATE_KINDS, chi2_gates
+from landnav.trajectory import Passes
 from landnav.types import GnssPositions, ImuErrors, ImuIncrements, Inclinometer, NavState, Odometer, StateStd, Trajectory
 from landnav.units import DEG, DEG_PER_H, DEG_PER_SQRT_H
 
@@ -38,13 +39,9 @@ def kinds_at(t: np.ndarray, updates: pd.DataFrame, aided_within_s: float = 1.5) 
 
 
 @dataclass
-class Solution:
-    forward: Trajectory
-    smoothed: Trajectory
-    forward_std: StateStd
-    smoothed_std: StateStd
-    forward_imu_errors: ImuErrors
-    smoothed_imu_errors: ImuErrors
+class Solution(Passes):
+    """Both passes at the covariance epochs, with the run's updates and what it found."""
+
     updates: pd.DataFrame
     initial: NavState
     stationary_fraction: float

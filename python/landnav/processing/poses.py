@@ -17,12 +17,10 @@ nominal at every IMU record and fix time as propagated (before the updates at th
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from landnav.errors import InputError
-from landnav.trajectory import ImuErrors, StateStd, Trajectory
+from landnav.trajectory import ImuErrors, Passes, StateStd, Trajectory
 
 
 def _wrap(a: np.ndarray) -> np.ndarray:
@@ -46,19 +44,7 @@ def _lerp_rows(a: np.ndarray, b: np.ndarray, w: np.ndarray) -> np.ndarray:
     return out
 
 
-@dataclass
-class Poses:
-    """A solution at chosen times: trajectories, stds and IMU errors of both passes."""
-
-    forward: Trajectory
-    smoothed: Trajectory
-    forward_std: StateStd
-    smoothed_std: StateStd
-    forward_imu_errors: ImuErrors
-    smoothed_imu_errors: ImuErrors
-
-
-def at_times(sol, t: np.ndarray) -> Poses:
+def at_times(sol, t: np.ndarray) -> Passes:
     """Both passes at the times ``t`` (s of week, increasing, inside the processed span)."""
     if sol.nominal is None or not len(sol.nominal):
         raise InputError("this solution has no IMU-rate nominal: run with output at the IMU rate "
@@ -107,7 +93,7 @@ def at_times(sol, t: np.ndarray) -> Poses:
         f = [e.gyro_bias_rad_s, e.accel_bias_m_s2, e.gyro_scale, e.accel_scale]
         return ImuErrors(t, *(a[k] + (a[k + 1] - a[k]) * wk_std[:, None] for a in f), source=e.source)
 
-    return Poses(traj(fwd, "forward"), traj(sm, "smoothed"), std(sol.forward_std), std(sol.smoothed_std),
+    return Passes(traj(fwd, "forward"), traj(sm, "smoothed"), std(sol.forward_std), std(sol.smoothed_std),
                  errs(sol.forward_imu_errors), errs(sol.smoothed_imu_errors))
 
 
