@@ -97,12 +97,17 @@ def mechanization() -> str:
     return md_table(["test", "requirement", "measured"], rows)
 
 
-def _pyins_row() -> str:
+def _test_module(name: str):
+    """A module of tests/, so that a figure runs the test's own computation."""
     import importlib.util
-    spec = importlib.util.spec_from_file_location("pyins_check", ROOT / "tests" / "test_pyins_crosscheck.py")
-    mod = importlib.util.module_from_spec(spec)  # the test's own comparison, run once
+    spec = importlib.util.spec_from_file_location(name, ROOT / "tests" / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
-    s, ours, theirs = mod.pyins_and_landnav()
+    return mod
+
+
+def _pyins_row() -> str:
+    s, ours, theirs = _test_module("test_pyins_crosscheck").pyins_and_landnav()
     e = compare(ours, theirs)
     worst = max(compare(nav, s.truth).horizontal_m.max() for nav in (ours, theirs))
     return (f"{e.horizontal_m.max() * 1e3:.1f} mm horizontal, {np.abs(e.vertical_m).max() * 1e3:.1f} mm vertical, "
@@ -285,11 +290,7 @@ def characterize() -> str:
 
 
 def _tuned() -> str:
-    import importlib.util
-    spec = importlib.util.spec_from_file_location("char_check", ROOT / "tests" / "test_characterize.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    rms = mod.tuned_filter_rms()
+    rms = _test_module("test_characterize").tuned_filter_rms()
     return (f"A filter tuned from `--write-config` (2 h static log of the same unit) gives a forward RMS of "
             f"{rms['characterised']:.3f} m on a drive with three 60 s outages, the filter given the simulated parameters "
             f"{rms['true']:.3f} m, one tuned from the datasheet maxima {rms['datasheet']:.3f} m.")

@@ -27,12 +27,21 @@ def _float_array(name: str, a: ArrayLike, shape_tail: tuple[int, ...], source: s
     return arr
 
 
-def check_finite(name: str, arr: np.ndarray, source: str, lines: np.ndarray | None) -> None:
-    bad = ~np.isfinite(arr)
+def check_finite(name: str, arr: ArrayLike, source: str, lines: np.ndarray | None,
+                 time_s: np.ndarray | None = None, allow_inf: bool = False) -> None:
+    """An InputError at the first record with a non-finite value, naming its file line or
+    sample index, and its time when ``time_s`` is given (a time that is not finite counts
+    too). ``allow_inf``: only NaN is bad (an infinite std marks a sample not to be used)."""
+    a = np.asarray(arr, dtype=float)
+    rows = a.reshape(len(a), -1)
+    bad = (np.isnan(rows) if allow_inf else ~np.isfinite(rows)).any(axis=1)
+    if time_s is not None:
+        bad |= ~np.isfinite(np.asarray(time_s, dtype=float))
     if bad.any():
-        i = int(np.argmax(bad.reshape(len(arr), -1).any(axis=1)))
-        raise InputError(f"{name} is {arr.reshape(len(arr), -1)[i].tolist()}: not finite",
-                         **where(source, lines, i))
+        i = int(np.argmax(bad))
+        value = rows[i].tolist()[0] if a.ndim == 1 else rows[i].tolist()
+        at = f" at {float(time_s[i]):.3f} s" if time_s is not None else ": not finite"
+        raise InputError(f"{name} is {value}{at}", **where(source, lines, i))
 
 
 def check_time(time_s: np.ndarray, source: str, lines: np.ndarray | None) -> None:

@@ -134,10 +134,13 @@ pub struct Output {
     /// GNSS fixes not used because they lie outside the processed span: at or before the
     /// initial time, and after the last IMU record (counted, never moved into the span)
     pub gnss_outside: (usize, usize),
-    /// with `Config::nominal_output`: rows of time and the 9 navigation states (as
-    /// `Epoch::state`) at every IMU record and fix time, before that time's updates
+    /// with `Config::nominal_output`: rows of `NOMINAL_COLS`, time and the 9 navigation states
+    /// (as `Epoch::state`), at every IMU record and fix time, before that time's updates
     pub nominal: Vec<f64>,
 }
+
+/// Width of a row of `Output::nominal`: time and the 9 navigation states.
+pub const NOMINAL_COLS: usize = 10;
 
 /// Where the run's time went (s). Mechanization is the rest: `total - propagation - updates - smoothing`.
 #[derive(Clone, Copy, Debug, Default)]
@@ -295,7 +298,7 @@ pub fn run(cfg: &Config, init: &Init, inp: &Inputs) -> Result<Output, RunError> 
         nominals: Vec::with_capacity(capacity),
         forward: Vec::with_capacity(capacity),
         nominal: Vec::with_capacity(if cfg.nominal_output {
-            10 * (n + ng + 1)
+            NOMINAL_COLS * (n + ng + 1)
         } else {
             0
         }),
@@ -464,7 +467,8 @@ struct Pass {
 impl Pass {
     fn record_nominal(&mut self, t: f64) {
         // a fix at an IMU record's time was recorded before its update: keep that one
-        if self.nominal.len() >= 10 && (self.nominal[self.nominal.len() - 10] - t).abs() < 1e-9 {
+        let len = self.nominal.len();
+        if len >= NOMINAL_COLS && (self.nominal[len - NOMINAL_COLS] - t).abs() < 1e-9 {
             return;
         }
         self.nominal.push(t);

@@ -79,13 +79,17 @@ impl fmt::Display for MechanizationError {
 
 impl std::error::Error for MechanizationError {}
 
-/// Rotation vector of the body over the current interval from two successive angle increments
-/// of equal intervals: `dtheta + dtheta_prev x dtheta / 12`, the two-sample (previous-epoch)
-/// coning correction, exact to third order for an angular rate linear in time (Savage 1998,
-/// part 1, eq. 40).
+/// Rotation vector of the body over the current interval from two successive angle increments:
+/// `dtheta + w dtheta_prev x dtheta`, the two-sample (previous-epoch) coning correction, exact
+/// to third order for an angular rate linear in time (Savage 1998, part 1, eq. 40), with the
+/// weight `w` of [`two_sample_weight`] (1/12 for equal intervals).
 #[inline]
-pub fn coning_rotation_vector(dtheta_prev: &Vector3<f64>, dtheta: &Vector3<f64>) -> Vector3<f64> {
-    dtheta + dtheta_prev.cross(dtheta) / 12.0
+pub fn coning_rotation_vector(
+    dtheta_prev: &Vector3<f64>,
+    dtheta: &Vector3<f64>,
+    weight: f64,
+) -> Vector3<f64> {
+    dtheta + dtheta_prev.cross(dtheta) * weight
 }
 
 /// The weight of the two-sample coning and sculling cross products when the previous interval
@@ -148,7 +152,7 @@ pub fn step(
 
     // Attitude, with the transport rate of the now known mid-interval velocity.
     let zeta = (e.omega_ie_n + transport_rate_inv(e.tan_lat, e.inv_rm_h, e.inv_rn_h, &v_mid)) * dt;
-    let phi = cur.dtheta_b + prev.dtheta_b.cross(&cur.dtheta_b) * wgt;
+    let phi = coning_rotation_vector(&prev.dtheta_b, &cur.dtheta_b, wgt);
     let q = quat_from_rotvec(&(-zeta)) * s.q_nb * quat_from_rotvec(&phi);
     let q_nb = UnitQuaternion::new_normalize(q.into_inner());
 

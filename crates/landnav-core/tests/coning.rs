@@ -15,7 +15,7 @@
 //! (the x^4 / 60 law is Ignagni's for this algorithm, J. Guidance 13(2), 1990).
 
 use landnav_core::attitude::{quat_from_rotvec, rotvec_from_quat};
-use landnav_core::mechanization::coning_rotation_vector;
+use landnav_core::mechanization::{coning_rotation_vector, two_sample_weight};
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 
 fn true_q(beta: f64, omega: f64, t: f64) -> UnitQuaternion<f64> {
@@ -46,7 +46,7 @@ fn drift_rate(beta: f64, omega: f64, h: f64, cycles: usize, two_sample: bool) ->
     for k in 1..=n {
         let cur = increment(beta, omega, (k - 1) as f64 * h, k as f64 * h);
         let phi = if two_sample {
-            coning_rotation_vector(&prev, &cur)
+            coning_rotation_vector(&prev, &cur, two_sample_weight(h, h))
         } else {
             cur
         };

@@ -5,7 +5,7 @@
 use landnav_core::attitude::{dcm_from_euler, euler_from_quat, quat_from_euler};
 use landnav_core::earth::{normal_gravity_m_s2, omega_ie_n};
 use landnav_core::error_state::{ErrVec, ImuNoise, N, PHI_ID, P_ID};
-use landnav_core::integration::{run, Config, Init, Inputs};
+use landnav_core::integration::{run, Config, Init, Inputs, NOMINAL_COLS};
 use landnav_core::mechanization::NavState;
 use nalgebra::{Matrix3, Vector3};
 
@@ -110,8 +110,12 @@ fn a_unit_at_rest_is_levelled_and_the_smoother_never_widens_the_std() {
     assert_eq!(out.gnss_outside, (0, 0));
     // the nominal at every IMU record and fix time (the fixes fall on IMU records here), in
     // time order, and before the updates: at a fix it differs from the forward posterior
-    assert_eq!(out.nominal.len(), 10 * n);
-    assert!(out.nominal.chunks(10).zip(&imu_t).all(|(r, t)| r[0] == *t));
+    assert_eq!(out.nominal.len(), NOMINAL_COLS * n);
+    assert!(out
+        .nominal
+        .chunks(NOMINAL_COLS)
+        .zip(&imu_t)
+        .all(|(r, t)| r[0] == *t));
     let fixes = out
         .updates
         .iter()

@@ -3,7 +3,7 @@
 use crate::conversion::{rows, vector};
 use landnav_core::attitude::{dcm_from_euler, quat_from_euler};
 use landnav_core::error_state::{ErrVec, ImuNoise, N};
-use landnav_core::integration::{run, Config, Epoch, Init, Inputs};
+use landnav_core::integration::{run, Config, Epoch, Init, Inputs, NOMINAL_COLS};
 use landnav_core::mechanization::{ImuIncrement, NavState};
 use nalgebra::Vector3;
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
@@ -128,7 +128,7 @@ pub fn integrate<'py>(
         divergence_s: get(settings, "divergence_s")?,
         gnss_reject_limit: get(settings, "gnss_reject_limit")?,
         check_spd: get(settings, "check_spd")?,
-        nominal_output: get::<bool>(settings, "nominal_output").unwrap_or(false),
+        nominal_output: get(settings, "nominal_output")?,
         tilt_moving: get(settings, "tilt_moving")?,
     };
     let st: Vec<f64> = get(init, "state")?;
@@ -253,10 +253,10 @@ pub fn integrate<'py>(
     )?;
     d.set_item("timing", tm)?;
     d.set_item("gnss_outside", out.gnss_outside)?;
-    let rows = out.nominal.len() / 10;
+    let rows = out.nominal.len() / NOMINAL_COLS;
     d.set_item(
         "nominal",
-        PyArray1::from_vec(py, out.nominal).reshape([rows, 10])?,
+        PyArray1::from_vec(py, out.nominal).reshape([rows, NOMINAL_COLS])?,
     )?;
     Ok(d)
 }

@@ -28,13 +28,10 @@ def six_position(imu: ImuIncrements, gravity_m_s2: float, min_static_s: float = 
     still = detect_stationary(imu, None, 1.0, 0.05, 0.5 * DEG, 1.0, delay_s=0.5)
     dt = imu.dt_s
     groups: dict[tuple[int, int], list[tuple[np.ndarray, float]]] = {}
-    sq, n_sq, still_runs = np.zeros(3), 0, []
-    for a0, b0 in runs_of(still):
-        if dt[a0:b0].sum() < min_static_s:
-            continue
-        # the run's inside: its edges can still hold the start or end of a turn
-        edge = int(round(0.5 / float(np.median(dt[a0:b0]))))
-        a, b = a0 + edge, b0 - edge
+    sq, n_sq = np.zeros(3), 0
+    long_runs = [(a, b) for a, b in runs_of(still) if dt[a:b].sum() >= min_static_s]
+    # the runs' insides: their edges can still hold the start or end of a turn
+    for a, b in shrink(long_runs, int(round(0.5 / float(np.median(dt))))):
         f = imu.dv_b[a:b].sum(axis=0) / dt[a:b].sum()
         ax = int(np.argmax(np.abs(f)))
         if abs(f[ax]) < 0.8 * gravity_m_s2:
@@ -44,7 +41,6 @@ def six_position(imu: ImuIncrements, gravity_m_s2: float, min_static_s: float = 
         fs = imu.dv_b[a:b] / dt[a:b, None]
         sq += (np.diff(fs, axis=0) ** 2).sum(axis=0) / 2.0
         n_sq += len(fs) - 1
-        still_runs.append((a, b))
     missing = [f"{'+-'[s < 0]}{'xyz'[a]}" for a in range(3) for s in (1, -1) if (a, s) not in groups]
     if missing:
         raise InputError(f"six-position calibration: no static period of {min_static_s:g} s with the specific "

@@ -14,6 +14,7 @@ from landnav.io import read_imu_errors, read_nav, read_std, write_imu_errors, wr
 from landnav.io.table import atomic_write_text
 from landnav.processing.integrate import kinds_at
 from landnav.processing.states import INNOVATION_UNITS
+from landnav.trajectory import Passes
 
 
 def write_run(sol, out: str | Path, extra: dict | None = None, times: np.ndarray | None = None) -> dict[str, Path]:
@@ -65,16 +66,11 @@ def _json_default(x):
 
 
 @dataclass
-class Results:
-    """A results folder as ``landnav process`` wrote it, read back."""
+class Results(Passes):
+    """A results folder as ``landnav process`` wrote it, read back: both passes, the updates
+    table and the summary."""
 
     folder: Path
-    forward: object
-    smoothed: object
-    forward_std: object
-    smoothed_std: object
-    forward_imu_errors: object
-    smoothed_imu_errors: object
     updates: pd.DataFrame
     summary: dict
 
@@ -103,6 +99,7 @@ def read_results(folder: str | Path) -> Results:
                          "process)", source=folder)
     u = pd.read_csv(folder / "updates.csv")
     u["accepted"] = u["accepted"].astype(bool)
-    return Results(folder, read_nav(folder / "forward.nav"), read_nav(folder / "smoothed.nav"), read_std(folder / "std.txt"),
+    return Results(read_nav(folder / "forward.nav"), read_nav(folder / "smoothed.nav"), read_std(folder / "std.txt"),
                    read_std(folder / "smoothed_std.txt"), read_imu_errors(folder / "imu_err.txt"),
-                   read_imu_errors(folder / "smoothed_imu_err.txt"), u, json.loads((folder / "summary.json").read_text()))
+                   read_imu_errors(folder / "smoothed_imu_err.txt"), folder=folder, updates=u,
+                   summary=json.loads((folder / "summary.json").read_text()))

@@ -10,6 +10,7 @@ import pandas as pd
 
 from landnav import _core
 from landnav.config import Config
+from landnav.checks import check_finite
 from landnav.errors import InputError
 from landnav.processing.alignment import auto_align
 from landnav.processing.standstill import detect_stationary
@@ -74,30 +75,19 @@ class Solution(Passes):
                                   "rpy_deg": (self.initial.rpy_rad / DEG).tolist()}}
 
 
-def _first_non_finite(name: str, t: np.ndarray, values: np.ndarray, source: str, allow_inf: bool = False) -> None:
-    """An InputError naming the time of the first non-finite sample (NaN and, unless
-    ``allow_inf``, infinity): the engine's gates and checks are not where bad input is found."""
-    v = np.asarray(values, dtype=float).reshape(len(t), -1)
-    bad = np.isnan(v) if allow_inf else ~np.isfinite(v)
-    bad = bad.any(axis=1) | ~np.isfinite(np.asarray(t, dtype=float))
-    if bad.any():
-        i = int(np.argmax(bad))
-        raise InputError(f"{name} is {v[i].tolist()[0] if v.shape[1] == 1 else v[i].tolist()} at {float(t[i]):.3f} s",
-                         source=source)
-
-
 def check_finite_inputs(gnss: GnssPositions, odometer: Odometer | None, inclinometer: Inclinometer | None) -> None:
     """Every sample the engine gets is finite (IMU and GNSS positions check themselves on
     construction; an inclinometer std may be infinite: that sample is not used)."""
     if gnss.v_n is not None:
-        _first_non_finite("GNSS velocity", gnss.time_s, gnss.v_n, gnss.source)
+        check_finite("GNSS velocity", gnss.v_n, gnss.source, gnss.lines, gnss.time_s)
         if gnss.v_std_ned is not None:
-            _first_non_finite("GNSS velocity std", gnss.time_s, gnss.v_std_ned, gnss.source)
+            check_finite("GNSS velocity std", gnss.v_std_ned, gnss.source, gnss.lines, gnss.time_s)
     if odometer is not None:
-        _first_non_finite("odometer speed", odometer.time_s, odometer.speed_m_s, odometer.source)
+        check_finite("odometer speed", odometer.speed_m_s, odometer.source, None, odometer.time_s)
     if inclinometer is not None:
-        _first_non_finite("inclinometer roll/pitch", inclinometer.time_s, inclinometer.roll_pitch_rad, inclinometer.source)
-        _first_non_finite("inclinometer std", inclinometer.time_s, inclinometer.std_rad, inclinometer.source, allow_inf=True)
+        i = inclinometer
+        check_finite("inclinometer roll/pitch", i.roll_pitch_rad, i.source, None, i.time_s)
+        check_finite("inclinometer std", i.std_rad, i.source, None, i.time_s, allow_inf=True)
 
 
 def _check_inputs(imu: ImuIncrements, gnss: GnssPositions, cfg: Config) -> None:

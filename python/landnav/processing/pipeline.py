@@ -78,13 +78,12 @@ def withhold_fixes(gnss: GnssPositions, windows: Windows) -> GnssPositions:
 
 
 def run(inputs: RunInputs, cfg: Config, withhold: Windows | None = None,
-        setup: dict[str, Any] | None = None, nominal: bool | None = None) -> Solution | ThesisSolution:
+        setup: dict[str, Any] | None = None, nominal: bool = False) -> Solution | ThesisSolution:
     """The run's solution (see the module docstring). ``setup``: for a Gyroview log, the
     mounting and start found by an earlier run of the same log (reused instead of estimated
     again, as a calibration drive would be). ``nominal``: keep the IMU-rate nominal for output
-    at any time (default: when ``output.rate_hz`` asks for it)."""
-    if nominal is None:
-        nominal = cfg.get("output", "rate_hz") > 0
+    at any time (:mod:`landnav.processing.poses`; ``landnav process`` asks for it when
+    ``--rate``, ``--at`` or ``output.rate_hz`` want it)."""
     windows = [(float(a), float(b)) for a, b in (withhold or [])]
     gnss = withhold_fixes(inputs.gnss, windows) if windows else inputs.gnss
     meta = inputs.describe() | {"configuration_values": cfg.values}

@@ -20,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from landnav.errors import InputError
+from landnav.processing.states import ROW
 from landnav.trajectory import ImuErrors, Passes, StateStd, Trajectory
 
 
@@ -55,7 +56,8 @@ def at_times(sol, t: np.ndarray) -> Passes:
         raise InputError(f"times {t[0]:.3f}..{t[-1]:.3f} s reach outside the solution ({ep[0]:.3f}..{ep[-1]:.3f} s)")
     if len(t) > 1 and np.any(np.diff(t) <= 0):
         raise InputError("the output times must increase")
-    nt, nx = sol.nominal[:, 0], sol.nominal[:, 1:10]
+    # a nominal row is laid out as the first columns of an output row: time, then the state
+    nt, nx = sol.nominal[:, ROW["time_s"]][:, 0], sol.nominal[:, ROW["state"]]
     post, smo = _rows(sol.forward), _rows(sol.smoothed)
     # the epoch interval (t_k, t_k+1] of each time; a time on an epoch is that epoch
     k = np.clip(np.searchsorted(ep, t, side="left") - 1, 0, len(ep) - 2)
