@@ -126,6 +126,24 @@ def test_turntable_experiment(benchmark):
     assert abs(fit["scale_factor"] - 0.015) < 0.0015
 
 
+def test_static_drift_experiment(benchmark):
+    """The study's static drift experiment (Table 3) on a 110 s rest log at 100 Hz: drift per duration, three denoisers, standard errors."""
+    from landnav.thesis import experiments as te
+    from landnav.thesis.logs import static_log
+    log = static_log(1)
+    table = benchmark(te.static_drift, log)
+    assert len(table) == 5
+
+
+def test_straight_run_experiment(benchmark):
+    """The study's straight-run experiment (Table 8) on the simulated survey (ten runs, 132 Hz): DGPS distance with its standard error, three denoisers."""
+    from landnav.thesis import experiments as te
+    from landnav.thesis.logs import survey
+    log, d = survey(1)
+    table = benchmark(te.straight_runs, log, d.gnss)
+    assert len(table) == 10
+
+
 def test_six_position_calibration(benchmark):
     """Six-position accelerometer calibration with standard errors, 30 s per position at 100 Hz."""
     from landnav import characterize as ch

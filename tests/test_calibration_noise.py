@@ -124,3 +124,30 @@ def test_static_drift_standard_error_at_datasheet_noise():
             study = te.STUDY_STATIC_DRIFT_M[name if name != "none" else "lowpass"][d]
             assert study / 3 < m.mean() < 3 * study, (d, name, m.mean(), study)
     assert tables[0].pieces.tolist() == [59, 19]
+
+
+def test_straight_run_dgps_distance_under_datasheet_noise():
+    """The straight-run survey (10..100 m rest to rest) at the datasheet's noise with 0.5 m DGPS
+    fixes, 20 seeds x 10 runs: the DGPS distance against the true distance is unbiased within
+    the band of the mean of 200 runs (before the fixes next to the motion were left out it
+    was 0.12 m short, 6x that band), within 1 m in 95 % of the runs, and its reported standard
+    error matches the spread (the errors over their standard errors have a std of 1, within
+    1.5x)."""
+    import pymap3d
+
+    from landnav.evaluate import interpolate
+    from landnav.sim.gyroview import gyroview_log
+    err, se = [], []
+    for s in SEEDS:
+        d = sim.simulate("straight", "rga300ca", s, rate_hz=132.0, gnss_std_ned_m=(0.5, 0.5, 1.0))
+        for r in te.straight_runs(gyroview_log(d, zero_time=False, seed=s), d.gnss).itertuples():
+            p = interpolate(d.truth, np.array([r.start_s, r.end_s]))
+            n, e, _ = pymap3d.geodetic2ned(p.lat_rad[1], p.lon_rad[1], p.height_m[1], p.lat_rad[0], p.lon_rad[0],
+                                           p.height_m[0], deg=False)
+            err.append(r.gps_distance_m - math.hypot(n, e))
+            se.append(r.gps_distance_se_m)
+    err, se = np.array(err), np.array(se)
+    assert len(err) == 10 * len(SEEDS)
+    assert abs(err.mean()) < 3 * err.std(ddof=1) / math.sqrt(len(err)), err.mean()
+    assert np.mean(np.abs(err) < 1.0) >= 0.95
+    assert 1 / 1.5 < (err / se).std(ddof=1) < 1.5, (err / se).std(ddof=1)

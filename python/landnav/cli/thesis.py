@@ -107,7 +107,7 @@ def thesis_straight(
     config: Annotated[Optional[Path], typer.Option(help="full mode's TOML configuration; default the RGA300CA datasheet noise")] = None,
     truth: Annotated[Optional[Path], typer.Option(help="reference trajectory (.nav) for the errors instead of the DGPS distances")] = None,
 ) -> None:
-    """Per straight run: DGPS distance, thesis-mode along-track error (DGPS minus INS, m) and
+    """Per straight run: DGPS distance with its standard error, thesis-mode along-track error (DGPS minus INS, m) and
     lateral drift (m) per denoiser, beside the study's Table 8; with --full, full mode's errors
     DGPS-aided and with no DGPS from each run's start on."""
     from landnav.thesis import experiments as te
@@ -140,10 +140,10 @@ def thesis_straight(
                                 ("run", f"{ref} (m)", "thesis low-pass", "thesis wavelet", "full, DGPS", "full, no DGPS",
                                  "study low-pass", "study wavelet"), rows))
         return
-    rows = [(str(r.run), f"{r.gps_distance_m:.2f}", f"{r.none_dx_m:+.2f}", f"{r.lowpass_dx_m:+.2f}", f"{r.wavelet_dx_m:+.2f}",
+    rows = [(str(r.run), f"{r.gps_distance_m:.2f} ± {r.gps_distance_se_m:.2f}", f"{r.none_dx_m:+.2f}", f"{r.lowpass_dx_m:+.2f}", f"{r.wavelet_dx_m:+.2f}",
              f"{r.lowpass_y_m:+.2f}", *_study(te, r.gps_distance_m)) for r in table.itertuples()]
     stdout.print(make_table(f"straight runs of {imu.name}: along-track error, DGPS minus INS (m); Table 8 prints unsigned means",
-                            ("run", "DGPS (m)", "none", "low-pass", "wavelet", "lateral, low-pass (m)", "study low-pass",
+                            ("run", "DGPS (m) ± se", "none", "low-pass", "wavelet", "lateral, low-pass (m)", "study low-pass",
                              "study wavelet"), rows))
 
 

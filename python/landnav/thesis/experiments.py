@@ -5,6 +5,8 @@ Study values (its Tables 3 and 5, as THESIS.md reads them) are kept here to prin
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pandas as pd
 
@@ -148,29 +150,44 @@ def cut_log(log: GyroviewLog, a: float, b: float, what: str = "run") -> Gyroview
 
 def straight_runs(log: GyroviewLog, gnss, speed_min_m_s: float = 1.5, pad_s: float = 5.0,
                   runs: list[tuple[float, float]] | None = None) -> pd.DataFrame:
-    """Per rest-to-rest straight run: DGPS distance, thesis-mode along-track distance and
-    error (DGPS minus INS, signed, as Table 9) and lateral drift, for each denoiser. Runs are
-    found by :func:`find_runs`, or given as (start, end) times. The log and the DGPS share
-    one time base."""
+    """Per rest-to-rest straight run: DGPS distance with its standard error, thesis-mode
+    along-track distance and error (DGPS minus INS, signed, as Table 9) and lateral drift, for
+    each denoiser. Runs are found by :func:`find_runs`, or given as (start, end) times. The log
+    and the DGPS share one time base.
+
+    The DGPS distance joins the mean fix of the standstill before the run to that after it.
+    The two fixes next to the motion are left out of each mean: the central-difference speed
+    that finds a run passes 1.5 m/s about a second after the car starts, so they hold the
+    first (last) decimetres of motion (which biased every run 0.1 m short over 20 seeds). The
+    standard error comes from the scatter of the fixes about their window's mean, pooled over
+    every window of the drive along each run's direction (white fix noise assumed: a
+    correlated DGPS error would make it optimistic)."""
     from landnav.sim.earth import radii
     runs = find_runs(gnss, speed_min_m_s, pad_s) if runs is None else runs
     rm, rn = radii(gnss.lat_rad)
-    n_ = (gnss.lat_rad - gnss.lat_rad[0]) * (rm + gnss.height_m)
-    e_ = (gnss.lon_rad - gnss.lon_rad[0]) * (rn + gnss.height_m) * np.cos(gnss.lat_rad)
-    rows = []
+    ne = np.stack([(gnss.lat_rad - gnss.lat_rad[0]) * (rm + gnss.height_m),
+                   (gnss.lon_rad - gnss.lon_rad[0]) * (rn + gnss.height_m) * np.cos(gnss.lat_rad)], -1)
+    rows, windows = [], []
     for i, (a, b) in enumerate(runs, 1):
         piece = cut_log(log, a, b, f"run {i}")
-        before = (gnss.time_s >= a - 1.0) & (gnss.time_s <= a + pad_s)
-        after = (gnss.time_s >= b - pad_s) & (gnss.time_s <= b + 1.0)
+        before = (gnss.time_s >= a - 1.0) & (gnss.time_s <= a + pad_s - 2.0)
+        after = (gnss.time_s >= b - pad_s + 2.0) & (gnss.time_s <= b + 1.0)
         if not before.any() or not after.any():
             raise InputError(f"run {i}: no DGPS fixes at its start or end", source=gnss.source)
-        dn, de = n_[after].mean() - n_[before].mean(), e_[after].mean() - e_[before].mean()
-        row = {"run": i, "start_s": a, "end_s": b, "gps_distance_m": float(np.hypot(dn, de))}
+        d = ne[after].mean(0) - ne[before].mean(0)
+        u = d / max(float(np.hypot(*d)), 1e-9)
+        windows += [(ne[before] - ne[before].mean(0)) @ u, (ne[after] - ne[after].mean(0)) @ u]
+        row = {"run": i, "start_s": a, "end_s": b, "gps_distance_m": float(np.hypot(*d)),
+               "gps_distance_se_m": 1 / before.sum() + 1 / after.sum()}   # times the fix variance, below
         for name, f in denoisers(log.rate_hz).items():
             s = thesis.mechanize(piece, denoise=f)
             row |= {f"{name}_x_m": float(s.pos_m[-1, 0]), f"{name}_dx_m": row["gps_distance_m"] - float(s.pos_m[-1, 0]),
                     f"{name}_y_m": float(s.pos_m[-1, 1])}
         rows.append(row)
+    dof = sum(len(w) - 1 for w in windows)
+    sigma = math.sqrt(sum(float(w @ w) for w in windows) / dof) if dof > 0 else math.nan
+    for row in rows:
+        row["gps_distance_se_m"] = sigma * math.sqrt(row["gps_distance_se_m"])
     return pd.DataFrame(rows)
 
 
@@ -204,7 +221,8 @@ def full_mode_comparison(log: GyroviewLog, gnss, cfg, truth=None, runs: list[tup
     rows = []
     for r, (a, b) in zip(table.itertuples(), runs):
         d = _distance_m(truth, a, b) if truth is not None else r.gps_distance_m
-        row = {"run": r.run, "start_s": a, "end_s": b, "reference_m": d, "gps_distance_m": r.gps_distance_m}
+        row = {"run": r.run, "start_s": a, "end_s": b, "reference_m": d, "gps_distance_m": r.gps_distance_m,
+               "gps_distance_se_m": r.gps_distance_se_m}
         for name in denoisers(log.rate_hz):
             row[f"thesis_{name}_m"] = d - getattr(r, f"{name}_x_m")
         row["lateral_lowpass_m"] = r.lowpass_y_m
