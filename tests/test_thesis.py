@@ -110,12 +110,13 @@ def test_nmea_gga_rmc(tmp_path):
     text = " ".join(str(x.message) for x in w)
     assert "1 NMEA sentences with a bad checksum" in text and "1 GGA sentences without a fix" in text
     assert len(g) == 5
-    week, sow = gps_seconds_of_week(__import__("datetime").datetime(2004, 12, 1, 12, 0, 10, tzinfo=__import__("datetime").timezone.utc))
+    # GPS - UTC was 13 s in 2004 (not today's 18)
+    week, sow = gps_seconds_of_week(__import__("datetime").datetime(2004, 12, 1, 12, 0, 10, tzinfo=__import__("datetime").timezone.utc), 13)
     assert g.time_s[0] == pytest.approx(sow) and week == 1299
     assert g.lat_rad[0] == pytest.approx((3 + 1.8 / 60) * DEG)
     assert g.height_m[0] == pytest.approx(45.0) and g.std_ned_m[0, 0] == pytest.approx(0.6)
     (tmp_path / "nofix.nmea").write_text(_nmea("GPGGA,120020.00,,,,,0,00,,,M,,M,,") + "\n")
-    with pytest.warns(DataWarning), pytest.raises(InputError, match="no GGA sentence with a fix"):
+    with pytest.raises(InputError, match="no GGA or GNS sentence with a fix.*1 GGA sentences without a fix"):
         read_nmea(tmp_path / "nofix.nmea")
 
 

@@ -1,6 +1,7 @@
 """GNSS time scales. landnav's time is GPS time as (week, seconds of week); UTC differs by
 the leap seconds (GPS - UTC = 18 s since 2017-01-01 and, as of 2026, no new one announced:
-``LEAP_SECONDS``, overridable as ``time.leap_seconds``)."""
+``LEAP_SECONDS``, overridable as ``time.leap_seconds``; by date, for logs of earlier years,
+:func:`leap_seconds_on`)."""
 
 from __future__ import annotations
 
@@ -10,9 +11,38 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 LEAP_SECONDS = 18
+
+# GPS - UTC from the UTC date each leap second took effect: IERS Bulletin C (the leap
+# seconds since the GPS epoch, 1980-01-06, when GPS - UTC was 0).
+LEAP_TABLE = ((dt.date(1981, 7, 1), 1), (dt.date(1982, 7, 1), 2), (dt.date(1983, 7, 1), 3), (dt.date(1985, 7, 1), 4),
+              (dt.date(1988, 1, 1), 5), (dt.date(1990, 1, 1), 6), (dt.date(1991, 1, 1), 7), (dt.date(1992, 7, 1), 8),
+              (dt.date(1993, 7, 1), 9), (dt.date(1994, 7, 1), 10), (dt.date(1996, 1, 1), 11), (dt.date(1997, 7, 1), 12),
+              (dt.date(1999, 1, 1), 13), (dt.date(2006, 1, 1), 14), (dt.date(2009, 1, 1), 15), (dt.date(2012, 7, 1), 16),
+              (dt.date(2015, 7, 1), 17), (dt.date(2017, 1, 1), LEAP_SECONDS))
+
+
+def leap_seconds_on(date: dt.date) -> int:
+    """GPS - UTC (s) on a UTC date, from :data:`LEAP_TABLE` (before 1980-01-06: 0)."""
+    n = 0
+    for start, value in LEAP_TABLE:
+        if date >= start:
+            n = value
+    return n
 GPS_EPOCH = dt.datetime(1980, 1, 6, tzinfo=dt.timezone.utc)
 GPS_EPOCH_UNIX_S = 315964800.0
 WEEK_S = 604800.0
+
+
+def leap_seconds(leap_s: int | None, week: int | None = None, unix_s: float | None = None) -> int:
+    """``leap_s`` when set (0 or more, the configuration's ``time.leap_seconds``), else by the
+    data's date: that of the GPS week's start or of a Unix time, else today's value."""
+    if leap_s is not None and leap_s >= 0:
+        return int(leap_s)
+    if week is not None:
+        return leap_seconds_on((GPS_EPOCH + dt.timedelta(weeks=int(week))).date())
+    if unix_s is not None and np.isfinite(unix_s):
+        return leap_seconds_on(dt.datetime.fromtimestamp(float(unix_s), dt.timezone.utc).date())
+    return LEAP_SECONDS
 
 
 def gps_from_unix(unix_s: ArrayLike, leap_s: int = LEAP_SECONDS) -> np.ndarray:

@@ -129,6 +129,7 @@ def process(
     imu_err.txt and std.txt (and their smoothed_ twins), updates.csv and summary.json; with
     --export the map formats, with --report the plots and report.html. With
     processing.mechanization = "thesis" the 2004 study's pipeline instead (thesis.csv)."""
+    from landnav.gpstime import leap_seconds
     from landnav.output.events import read_events, write_events
     from landnav.output.export import export_and_report
     from landnav.output.results import write_run
@@ -158,7 +159,7 @@ def process(
             want_report = report or cfg.get("export", "report")
             if not isinstance(sol, ThesisSolution) and (formats or want_report):
                 export_and_report(out_dir, formats, cfg.get("export", "solution"), want_report, truth,
-                                  cfg.get("time", "leap_seconds"))
+                                  leap_seconds(cfg.get("time", "leap_seconds"), inputs.week))
             p.update(task, advance=1)
     except InputError as e:
         fail(e)

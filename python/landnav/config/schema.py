@@ -129,13 +129,18 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "wheel_tick_m": Key(float, 0.0, 0.0, 10.0, "m per tick; 0: ticks unused"),
         "esf_raw_tick_s": Key(float, 0.0, 0.0, 1.0, "s per ESF-RAW time-tag tick; 0: ESF-RAW unused"),
     },
+    "nmea": {
+        "uere_m": Key(float, 1.0, 0.01, 1000.0, "m; position std = HDOP x this where no GST gives one"),
+        "date": Key(str, "", unit="YYYY-MM-DD: the UTC date of a log without RMC or ZDA dates"),
+        "segments": _c("longest", "all"),
+    },
     # how a Gyroview log (the RGA300CA's roll/pitch outputs, yaw gyro, accelerometers) is run
     "processing": {
         "mechanization": _c("full", "thesis"),
         "thesis_denoiser": _c("lowpass", "wavelet", "none"),
         "thesis_gain_m_s2": Key(float, 9.8071, 9.0, 10.5, "m/s^2"),
     },
-    "time": {"leap_seconds": Key(int, 18, 0, 100, "s, GPS - UTC (18 since 2017-01-01)")},
+    "time": {"leap_seconds": Key(int, -1, -1, 100, "s, GPS - UTC; -1 = by the data's date (IERS table: 18 since 2017-01-01)")},
     "export": {
         "formats": Key(str, "", unit="comma-separated: geojson, kml, gpx, parquet, csv"),
         "solution": _c("smoothed", "forward"),

@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 
 from landnav.errors import InputError
-from landnav.gpstime import GPS_EPOCH_UNIX_S, WEEK_S
+from landnav.gpstime import GPS_EPOCH_UNIX_S, WEEK_S, leap_seconds
 from landnav.types import GnssPositions, ImuIncrements
 from landnav.units import DEG, G0_M_S2
 
@@ -140,7 +140,7 @@ def _times(t: Table, m: dict, section: str, leap_s: int) -> tuple[np.ndarray, in
         if epoch == "gps_week_seconds":
             week = m["gps_week"] if m["gps_week"] >= 0 else None
             return whole + frac, week
-    offset = 0 if epoch == "gps" else -int(GPS_EPOCH_UNIX_S) + int(leap_s)
+    offset = 0 if epoch == "gps" else -int(GPS_EPOCH_UNIX_S) + leap_seconds(leap_s, unix_s=float(whole[0]) if len(whole) else None)
     g = whole + offset
     weeks = g // int(WEEK_S)
     if len(np.unique(weeks)) > 1:
@@ -149,7 +149,7 @@ def _times(t: Table, m: dict, section: str, leap_s: int) -> tuple[np.ndarray, in
     return (g - weeks * int(WEEK_S)) + frac, int(weeks[0])
 
 
-def read_imu_columns(path: str | Path, m: dict, leap_s: int = 18) -> tuple[ImuIncrements, int | None]:
+def read_imu_columns(path: str | Path, m: dict, leap_s: int = -1) -> tuple[ImuIncrements, int | None]:
     """IMU increments (body frame, SI) from a mapped CSV or Parquet file, and its GPS week."""
     t = Table(path, m["delimiter"], (m["time"],))
     for key in ("gyro", "accel"):
@@ -174,7 +174,7 @@ def read_imu_columns(path: str | Path, m: dict, leap_s: int = 18) -> tuple[ImuIn
     return ImuIncrements(sow, out[0], out[1], source=str(t.path), lines=t.lines, first_dt_s=float(dt[0])), week
 
 
-def read_gnss_columns(path: str | Path, m: dict, leap_s: int = 18) -> tuple[GnssPositions, int | None]:
+def read_gnss_columns(path: str | Path, m: dict, leap_s: int = -1) -> tuple[GnssPositions, int | None]:
     """GNSS antenna positions from a mapped CSV or Parquet file, and its GPS week."""
     t = Table(path, m["delimiter"], (m["time"],))
     for key in ("lat", "lon", "height"):

@@ -125,7 +125,13 @@ def read_run(cfg, imu_path: Path, gnss_path: Path, odometer_path: Path | None = 
         gnss, w = log.gnss, log.week
         odo = log.odometer
     elif gnss_fmt == "nmea":
-        gnss, w = read_nmea(gnss_path, with_week=True)
+        import datetime as dt
+        n = v["nmea"]
+        try:
+            day = dt.date.fromisoformat(n["date"]) if n["date"] else None
+        except ValueError:
+            raise InputError(f"nmea.date = {n['date']!r}: expected YYYY-MM-DD", source=cfg.source) from None
+        gnss, w = read_nmea(gnss_path, n["uere_m"], True, day, leap if leap >= 0 else None, n["segments"])
     elif gnss_fmt in ("csv", "parquet"):
         gnss, w = read_gnss_columns(gnss_path, v["gnss_columns"], leap)
     else:

@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from landnav.errors import InputError, warn_counted
-from landnav.gpstime import LEAP_SECONDS, gps_seconds_of_week, utc_from_gps
+from landnav.gpstime import LEAP_SECONDS, gps_seconds_of_week, leap_seconds_on, utc_from_gps
 from landnav.types import GnssPositions, ImuIncrements
 from landnav.units import DEG
 from landnav.io.columns import axes_matrix
@@ -92,7 +92,7 @@ def _signed24(v: int) -> int:
     return v - (1 << 24) if v & 0x800000 else v
 
 
-def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = LEAP_SECONDS) -> UbxLog:
+def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = -1) -> UbxLog:
     """NAV-PVT fixes, ESF IMU samples and speeds of a UBX file (``settings``: the ``[ubx]``
     section)."""
     from pyubx2 import UBXReader
@@ -106,7 +106,8 @@ def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = LEAP_
     counts = {"messages": 0, "nav_pvt": 0, "no_fix": 0, "esf": 0, "other_bytes": 0, "bad_checksum": 0, "truncated": 0,
               "undecoded": 0, "ticks_unused": 0, "esf_raw_unused": 0}
     where: list[str] = []
-    fixes, weeks, samples, speeds, ticks = [], [], {}, [], []
+    fixes, weeks, speeds, ticks = [], [], [], []
+    streams: dict[str, list] = {"gyro": [], "accel": []}     # (t, x, y, z) per message, file order
     for raw in frames(data, counts, where):
         counts["messages"] += 1
         try:
@@ -126,13 +127,14 @@ def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = LEAP_
             if msg.validDate and msg.validTime:
                 import datetime as dt
                 when = dt.datetime(msg.year, msg.month, msg.day, msg.hour, msg.min, msg.second, tzinfo=dt.timezone.utc)
-                week, sow = gps_seconds_of_week(when, leap_s)
+                week, sow = gps_seconds_of_week(when, leap_s if leap_s >= 0 else leap_seconds_on(when.date()))
                 # the UTC date fixes the week; the whole seconds of iTOW and the date agree
                 weeks.append(week - (1 if sow - t > 302400 else 0) + (1 if t - sow > 302400 else 0))
         elif ident == "ESF-RAW" and not s["esf_raw_tick_s"]:
             counts["esf_raw_unused"] += 1
         elif ident in ("ESF-MEAS", "ESF-RAW"):
             counts["esf"] += 1
+            got: dict[str, dict] = {"gyro": {}, "accel": {}}
             for k in range(1, 64):
                 if ident == "ESF-MEAS":
                     if not hasattr(msg, f"dataType_{k:02d}"):
@@ -145,16 +147,19 @@ def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = LEAP_
                     kind, value = word >> 24, word & 0xFFFFFF
                     tag = int.from_bytes(getattr(msg, f"sTag_{k:02d}"), "little") * s["esf_raw_tick_s"]
                 t = tag + s["sensor_time_offset_s"]
-                if kind in GYRO_TYPES or kind in ACCEL_TYPES:
-                    row = samples.setdefault(round(t, 6), [np.nan] * 6)
-                    if kind in GYRO_TYPES:
-                        row[GYRO_TYPES[kind]] = _signed24(value) * GYRO_LSB_DEG_S * DEG
-                    else:
-                        row[3 + ACCEL_TYPES[kind]] = _signed24(value) * ACCEL_LSB_M_S2
+                if kind in GYRO_TYPES:
+                    got["gyro"][GYRO_TYPES[kind]] = (t, _signed24(value) * GYRO_LSB_DEG_S * DEG)
+                elif kind in ACCEL_TYPES:
+                    got["accel"][ACCEL_TYPES[kind]] = (t, _signed24(value) * ACCEL_LSB_M_S2)
                 elif kind == 11:
                     speeds.append((t, _signed24(value) * SPEED_LSB_M_S))
                 elif kind == 10:
                     ticks.append((t, value & 0x7FFFFF, -1 if value & 0x800000 else 1))
+            for name, axes in got.items():
+                if len(axes) == 3:
+                    streams[name].append((axes[0][0], axes[0][1], axes[1][1], axes[2][1]))
+                elif axes:
+                    counts[f"{name}_incomplete"] = counts.get(f"{name}_incomplete", 0) + 1
         # other messages (NAV-SAT, MON-*, ...) are not needed and not counted as damage
     if counts["bad_checksum"] or counts["truncated"]:
         warn_counted(f"damaged UBX messages skipped ({counts['bad_checksum']} bad checksums, {counts['truncated']} "
@@ -182,19 +187,7 @@ def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = LEAP_
         vel = f[:, 6:9] if (f[:, 9] < NO_VELOCITY_SACC_M_S).any() else None
         gnss = GnssPositions(f[:, 0], f[:, 1] * DEG, f[:, 2] * DEG, f[:, 3], np.maximum(std, 1e-3), vel,
                              None if vel is None else np.maximum(vs, 1e-3), source=str(path))
-    imu = None
-    if samples:
-        t = np.array(sorted(samples))
-        x = np.array([samples[k] for k in sorted(samples)])
-        incomplete = ~np.isfinite(x).all(axis=1)
-        if incomplete.any():
-            warn_counted("ESF sample times without all six gyro and accelerometer axes, left out",
-                         [f"t={v:.3f} s" for v in t[incomplete]], source=path)
-            t, x = t[~incomplete], x[~incomplete]
-        c_bs = axes_matrix(s["axes"], f"{path} (ubx.axes)")
-        dt = np.diff(t, prepend=t[0] - (np.median(np.diff(t)) if len(t) > 1 else 0.01))
-        imu = ImuIncrements(t, (x[:, :3] * dt[:, None]) @ c_bs.T, (x[:, 3:] * dt[:, None]) @ c_bs.T, source=str(path),
-                            first_dt_s=float(dt[0]))
+    imu = _imu(streams, counts, s["axes"], path) if streams["gyro"] or streams["accel"] else None
     odo = None
     if speeds:
         from landnav.types import Odometer
@@ -216,6 +209,51 @@ def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = LEAP_
     return UbxLog(gnss, imu, odo, week, counts)
 
 
+def _captures(rows: list) -> list[np.ndarray]:
+    """A stream's samples split where its time tags jump back (captures concatenated)."""
+    a = np.array(rows, dtype=float)
+    cuts = np.flatnonzero(np.diff(a[:, 0]) <= 0) + 1
+    return np.split(a, cuts)
+
+
+def _imu(streams: dict, counts: dict, axes: str, path: Path) -> ImuIncrements:
+    """Gyro and accelerometer samples on one time grid: the gyro's time tags, the
+    accelerometer's rates interpolated linearly onto them (F9R and M8U send them in separate
+    messages a few ms apart; rates, not increments, so linear interpolation is a first-order
+    hold of the rate). A log of several captures keeps the one with the most gyro samples
+    (counted warning naming the others); samples outside the other stream's span are left out
+    (counted)."""
+    for name in ("gyro", "accel"):
+        if counts.get(f"{name}_incomplete"):
+            warn_counted(f"ESF messages with only some {name} axes, left out", [f"{counts[f'{name}_incomplete']} messages"],
+                         source=path)
+        if not streams[name]:
+            raise InputError(f"ESF messages hold {'no gyro' if name == 'gyro' else 'no accelerometer'} samples: an IMU "
+                             "needs both (data types 14, 13, 5 and 16, 17, 18)", source=path)
+    gyro_caps, accel_caps = _captures(streams["gyro"]), _captures(streams["accel"])
+    g = max(gyro_caps, key=len)
+    if len(gyro_caps) > 1:
+        counts["captures"] = len(gyro_caps)
+        warn_counted("captures in the log (time tags jump back), the longest kept",
+                     [f"{c[0, 0]:.3f}..{c[-1, 0]:.3f} s ({len(c)} samples)" for c in gyro_caps], source=path)
+    overlap = [min(g[-1, 0], c[-1, 0]) - max(g[0, 0], c[0, 0]) for c in accel_caps]
+    acc = accel_caps[int(np.argmax(overlap))]
+    inside = (g[:, 0] >= acc[0, 0]) & (g[:, 0] <= acc[-1, 0])
+    if (~inside).any():
+        counts["gyro_outside_accel"] = int((~inside).sum())
+        warn_counted("gyro samples outside the accelerometer's span, left out",
+                     [f"t={v:.3f} s" for v in g[~inside, 0]], source=path)
+    g = g[inside]
+    if len(g) < 2:
+        raise InputError("fewer than two gyro samples within the accelerometer's span", source=path)
+    t = g[:, 0]
+    f = np.stack([np.interp(t, acc[:, 0], acc[:, k]) for k in (1, 2, 3)], -1)
+    c_bs = axes_matrix(axes, f"{path} (ubx.axes)")
+    dt = np.diff(t, prepend=t[0] - np.median(np.diff(t)))
+    return ImuIncrements(t, (g[:, 1:] * dt[:, None]) @ c_bs.T, (f * dt[:, None]) @ c_bs.T, source=str(path),
+                         first_dt_s=float(dt[0]))
+
+
 def _e7(deg: float) -> float:
     """A degree value that pyubx2's scaling (it truncates value / 1e-7 towards zero) turns
     into the nearest 1e-7 deg, not the next one down."""
@@ -231,10 +269,14 @@ def _esf_meas(t_s: float, data: list[tuple[int, int]]) -> bytes:
 
 
 def write_ubx(path: str | Path, gnss: GnssPositions | None, week: int, imu: ImuIncrements | None = None,
-              leap_s: int = LEAP_SECONDS, odometer=None) -> None:
+              leap_s: int = LEAP_SECONDS, odometer=None, accel_lag_s: float | None = None, nmea: bool = False) -> None:
     """A UBX log through pyubx2's generator: NAV-PVT per fix, ESF-MEAS per IMU sample (the
     mean rates of each increment, time tag = GPS time of week in ms) and per odometer speed
-    (data type 11), in time order."""
+    (data type 11), in time order. With ``accel_lag_s`` the log is written as an F9R or M8U
+    writes it: the gyro (with a temperature, type 12) and the accelerometer in separate
+    messages, the accelerometer's time tag that much later (its rates interpolated to that
+    time); with ``nmea`` the fixes' RMC, GGA and GST lines are interleaved, as on a receiver's
+    port carrying both protocols."""
     from pyubx2 import GET, UBXMessage
     items = []
     if gnss is not None:
@@ -257,13 +299,25 @@ def write_ubx(path: str | Path, gnss: GnssPositions | None, week: int, imu: ImuI
         dt = imu.dt_s
         w = imu.dtheta_b / dt[:, None] / DEG / GYRO_LSB_DEG_S
         a = imu.dv_b / dt[:, None] / ACCEL_LSB_M_S2
+        t_imu = imu.time_s
+        if accel_lag_s:
+            a = np.stack([np.interp(t_imu + accel_lag_s, t_imu, a[:, i]) for i in range(3)], -1)
         for k in range(len(imu)):
+            t = float(t_imu[k])
             data = [(int(round(w[k, i])), code) for code, i in GYRO_TYPES.items()]
-            data += [(int(round(a[k, i])), code) for code, i in ACCEL_TYPES.items()]
-            items.append((float(imu.time_s[k]), 1, _esf_meas(float(imu.time_s[k]), data)))
+            acc = [(int(round(a[k, i])), code) for code, i in ACCEL_TYPES.items()]
+            if accel_lag_s:
+                items.append((t, 1, _esf_meas(t, data + [(2825, 12)])))   # 2825: 28.25 degC, as a real F9R sends
+                items.append((t + accel_lag_s, 1, _esf_meas(t + accel_lag_s, acc)))
+            else:
+                items.append((t, 1, _esf_meas(t, data + acc)))
     if odometer is not None:
         for t, v in zip(odometer.time_s, odometer.speed_m_s):
             items.append((float(t), 2, _esf_meas(float(t), [(int(round(v / SPEED_LSB_M_S)), 11)])))
+    if nmea and gnss is not None:
+        from landnav.io.nmea import nmea_sentences
+        for t, lines in zip(gnss.time_s, nmea_sentences(gnss, week, leap_s)):
+            items.append((float(t) + 1e-4, 3, "".join(x + "\r\n" for x in lines).encode()))
     items.sort(key=lambda x: (x[0], x[1]))
     from landnav.io.table import atomic_write_bytes
     atomic_write_bytes(path, b"".join(b for _t, _o, b in items))

@@ -1,0 +1,242 @@
+"""NMEA as real receivers wrote it (tests/data/receivers: five makes from GPSD's regression suite,
+BSD-2-Clause) against an independent decoding, and the damage real logs carry."""
+
+import datetime as dt
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from landnav.errors import DataWarning, InputError
+from landnav.io.nmea import read_nmea, read_nmea_log
+from landnav.units import DEG
+
+DATA = Path(__file__).parent / "data" / "receivers"
+GPS_EPOCH = dt.datetime(1980, 1, 6, tzinfo=dt.timezone.utc)
+
+
+def _checksum(body: str) -> str:
+    cs = 0
+    for ch in body:
+        cs ^= ord(ch)
+    return f"${body}*{cs:02X}"
+
+
+def _independent(path: Path, leap_s: int):
+    """GGA fixes decoded by hand, by the NMEA 0183 field layout (not pynmea2): time of day,
+    latitude and longitude in degrees, ellipsoidal height; the date from the RMC or ZDA of the
+    same time; GPS seconds of week."""
+    dates, rows = {}, []
+    for line in path.read_text().splitlines():
+        if not line.startswith("$"):
+            continue
+        f = line.split("*")[0].split(",")
+        kind = f[0][3:]
+        if kind == "RMC" and f[9]:
+            dates.setdefault(f[1], dt.date(2000 + int(f[9][4:6]), int(f[9][2:4]), int(f[9][0:2])))
+        elif kind == "ZDA":
+            dates.setdefault(f[1], dt.date(int(f[4]), int(f[3]), int(f[2])))
+        elif kind == "GGA" and f[6] not in ("", "0"):
+            lat = (int(f[2][:2]) + float(f[2][2:]) / 60) * (1 if f[3] == "N" else -1)
+            lon = (int(f[4][:3]) + float(f[4][3:]) / 60) * (1 if f[5] == "E" else -1)
+            rows.append((f[1], lat, lon, float(f[9]) + float(f[11])))
+    out = []
+    for hms, lat, lon, h in rows:
+        d = dates[hms]
+        utc = dt.datetime(d.year, d.month, d.day, int(hms[:2]), int(hms[2:4]), tzinfo=dt.timezone.utc) \
+            + dt.timedelta(seconds=float(hms[4:]))
+        s = (utc - GPS_EPOCH).total_seconds() + leap_s
+        out.append((s % 604800.0, lat, lon, h))
+    return np.array(out)
+
+
+# file, fixes, GPS - UTC on its date (IERS Bulletin C), GPS week
+LOGS = [("navisys-gr8013w.nmea", 3, 16, 1849), ("globalsat-bu353s4.nmea", 5, 16, 1825),
+        ("qstarz-btq818.nmea", 4, 15, 1586), ("garmin-17n.nmea", 2, 13, 1314), ("furuno-gt88.nmea", 2, 18, 2221)]
+
+
+@pytest.mark.parametrize("name,n,leap,week", LOGS)
+def test_real_receiver_logs_equal_an_independent_decoding(name, n, leap, week):
+    log = read_nmea_log(DATA / name)
+    g = log.segments[0]
+    assert len(log.segments) == 1 and len(g) == n and log.week == week and log.leap_s == leap
+    ref = _independent(DATA / name, leap)
+    np.testing.assert_allclose(g.time_s, ref[:, 0], atol=1e-3, rtol=0)
+    np.testing.assert_allclose(g.lat_rad / DEG, ref[:, 1], atol=1e-7, rtol=0)
+    np.testing.assert_allclose(g.lon_rad / DEG, ref[:, 2], atol=1e-7, rtol=0)
+    np.testing.assert_allclose(g.height_m, ref[:, 3], atol=1e-6)
+
+
+def test_ublox_log_against_gpsds_decoding():
+    """GPSD's own decoding of the u-blox log (gr8013-w.log.chk): positions, heights above the
+    ellipsoid, and the GST stds (lat 4.7 m, lon 1.9 m, alt 5.3 m)."""
+    g = read_nmea(DATA / "navisys-gr8013w.nmea")
+    np.testing.assert_allclose(g.lat_rad / DEG, [52.514809167, 52.514809333, 52.514809667], atol=1e-9 + 5e-10)
+    np.testing.assert_allclose(g.lon_rad / DEG, [13.464265167, 13.464264333, 13.464263667], atol=1e-9 + 5e-10)
+    np.testing.assert_allclose(g.height_m, [104.7, 104.5, 104.3], atol=1e-9)
+    np.testing.assert_allclose(g.std_ned_m, [[4.7, 1.9, 5.3]] * 3)
+
+
+def test_garmin_gps_time_from_its_own_pgrmf():
+    """The Garmin 17N states GPS time itself ($PGRMF: week 290 of the 1024-week era, 293895 s,
+    leap seconds 13 in 2005): the UTC fixes with the table's 13 s equal it."""
+    with pytest.warns(DataWarning, match="proprietary"):
+        g, week = read_nmea(DATA / "garmin-17n.nmea", with_week=True)
+    assert week % 1024 == 290
+    np.testing.assert_allclose(g.time_s, [293895.0, 293896.0], atol=1e-6)
+
+
+def test_proprietary_sentences_are_counted_not_fatal():
+    log = read_nmea_log(DATA / "furuno-gt88.nmea")
+    assert len(log.skipped["proprietary sentences (not used)"]) == 10
+    assert log.sentences["GNGNS"] == 2 and log.sentences["GPZDA"] == 2
+    with pytest.warns(DataWarning, match="10 proprietary"):
+        read_nmea(DATA / "furuno-gt88.nmea")
+
+
+def _write(tmp_path, bodies, name="log.nmea"):
+    p = tmp_path / name
+    p.write_text("\r\n".join(_checksum(b) if not b.startswith("!") else b[1:] for b in bodies) + "\r\n")
+    return p
+
+
+def _gga(hms, lat="4807.0380", talker="GP", q="1"):
+    return f"{talker}GGA,{hms},{lat},N,01131.0000,E,{q},08,0.9,545.4,M,46.9,M,,"
+
+
+def _rmc(hms, date, talker="GP"):
+    return f"{talker}RMC,{hms},A,4807.0380,N,01131.0000,E,0.0,0.0,{date},,,A"
+
+
+def test_gga_before_the_first_rmc_gets_the_date_of_its_epoch(tmp_path):
+    """A GGA before the first RMC of a log was stamped in seconds of the UTC day while the rest
+    were in seconds of the week: a silent jump of a day. Now every fix is in one scale, across
+    midnight and the leap second of 2016-12-31 (23:59:60 UTC: 2 s of GPS time between the fixes
+    at 23:59:59 and 00:00:00)."""
+    p = _write(tmp_path, [_gga("235958.00"), _rmc("235958.00", "311216"), _gga("235959.00"), _rmc("235959.00", "311216"),
+                          _gga("000000.00"), _gga("000001.00"), _rmc("000001.00", "010117")])
+    g, week = read_nmea(p, with_week=True)
+    np.testing.assert_allclose(np.diff(g.time_s), [1.0, 2.0, 1.0])
+    # 2016-12-31 23:59:58 UTC (a Saturday) + 17 s is 15 s into GPS week 1930
+    assert g.time_s[0] == pytest.approx(15.0)
+    assert week == 1930
+
+
+def test_midnight_without_a_date_stays_in_seconds_of_the_day(tmp_path):
+    p = _write(tmp_path, [_gga("235959.00"), _gga("000000.00"), _gga("000001.50")])
+    log = read_nmea_log(p)
+    assert log.week is None and log.time_scale == "seconds of the UTC day"
+    np.testing.assert_allclose(log.segments[0].time_s, [86399.0, 86400.0, 86401.5])
+    g = read_nmea(p, date=dt.date(2024, 3, 1))      # the date from the configuration
+    assert g.time_s[0] == pytest.approx(5 * 86400 + 86399 + 18)     # a Friday
+
+
+def test_damage_is_counted_and_the_good_fixes_kept(tmp_path):
+    bodies = [_rmc("120000.00", "010624"), _gga("120000.00"),
+              _gga("120000.00", talker="GN"),                   # the same epoch from a second talker
+              _gga("120001.00", lat="48x7.0380"),              # a malformed coordinate
+              "!$GPGGA,120002.00,4807.0380,N,01131.0000,E,1,08,0.9,545.4,M,46.9,M,,*00",   # bad checksum
+              _gga("120003.00", q="0"),                         # no fix
+              "PUBX,00,120004.00,4807.0380,N",                  # proprietary
+              "!garbage \x00\xff", _gga("120005.00"), "GPXXX,1,2,3"]
+    p = _write(tmp_path, bodies)
+    with pytest.warns(DataWarning) as w:
+        g = read_nmea(p)
+    text = " | ".join(str(x.message) for x in w)
+    for what in ("1 repeated GGA", "1 sentences with a malformed field", "1 NMEA sentences with a bad checksum",
+                 "1 GGA sentences without a fix", "1 proprietary", "1 lines that are not NMEA"):
+        assert what in text, (what, text)
+    np.testing.assert_allclose(g.time_s - g.time_s[0], [0.0, 5.0])
+
+
+def test_a_restarted_log_is_split_at_the_jump(tmp_path):
+    first = [b for k in range(5) for b in (_rmc(f"1200{k:02d}.00", "010624"), _gga(f"1200{k:02d}.00"))]
+    again = [b for k in range(3) for b in (_rmc(f"1100{k:02d}.00", "010624"), _gga(f"1100{k:02d}.00"))]
+    p = _write(tmp_path, first + again)
+    with pytest.warns(DataWarning, match="1 restarts of the log"):
+        g = read_nmea(p)
+    assert len(g) == 5
+    with pytest.warns(DataWarning):
+        both = read_nmea(p, segments="all")            # the captures do not overlap: joined in time order
+    assert len(both) == 8 and np.all(np.diff(both.time_s) > 0)
+
+
+def test_a_log_without_fixes_is_one_error(tmp_path):
+    p = _write(tmp_path, [_rmc("120000.00", "010624"), "GPGSV,1,1,00"])
+    with pytest.raises(InputError, match="no GGA or GNS sentence with a fix"):
+        read_nmea(p)
+
+
+def test_leap_seconds_by_date():
+    from landnav.gpstime import leap_seconds_on
+    assert [leap_seconds_on(dt.date(y, m, d)) for y, m, d in
+            ((1980, 1, 6), (2005, 12, 31), (2006, 1, 1), (2016, 12, 31), (2017, 1, 1), (2026, 12, 15))] == \
+        [0, 13, 14, 17, 18, 18]
+    assert math.isfinite(leap_seconds_on(dt.date.today()))
+
+
+def _real_f9r_bytes() -> list[bytes]:
+    lines = [x for x in (DATA / "ublox-f9r-esf.hex").read_text().splitlines() if not x.startswith("#")]
+    return [bytes.fromhex(x) for x in lines]
+
+
+def _retagged(msg: bytes, dt_ms: int) -> bytes:
+    """The real ESF-MEAS with its time tags (the first and the calibTtag) moved by dt_ms, the
+    checksum recomputed by the UBX rule (Fletcher-8 over class..payload)."""
+    import struct
+    body = bytearray(msg[2:-2])
+    tag = struct.unpack_from("<I", body, 4)[0]
+    struct.pack_into("<I", body, 4, tag + dt_ms)
+    struct.pack_into("<I", body, len(body) - 4, (tag + dt_ms) | (body[-1] << 24))
+    a = b = 0
+    for x in body:
+        a = (a + x) & 0xFF
+        b = (b + a) & 0xFF
+    return b"\xb5\x62" + bytes(body) + bytes([a, b])
+
+
+def test_real_f9r_esf_meas_gyro_and_accel_apart(tmp_path):
+    """A ZED-F9R's gyro (z, y, x and temperature) and accelerometer messages, 5 ms apart with
+    NMEA between them (pyubx2's test data; its decoding: gyro fields 1741 (type 14),
+    16776932 (13), 16775683 (5); accelerometer 16776523 (16), 576 (17), 10275 (18)). Two
+    messages cannot make an IMU: one clear error. Repeated at 10 ms with their time tags
+    moved, the reader pairs them on the gyro's time tags."""
+    from landnav.io.ubx import read_ubx
+    gyro, accel, nmea = _real_f9r_bytes()
+    (tmp_path / "pair.ubx").write_bytes(gyro + accel + nmea)
+    with pytest.warns(DataWarning), pytest.raises(InputError, match="fewer than two gyro samples"):
+        read_ubx(tmp_path / "pair.ubx")
+    (tmp_path / "run.ubx").write_bytes(b"".join(_retagged(gyro, 10 * k) + _retagged(accel, 10 * k) + nmea for k in range(4)))
+    with pytest.warns(DataWarning, match="1 gyro samples outside the accelerometer's span"):
+        log = read_ubx(tmp_path / "run.ubx")
+    imu = log.imu
+    np.testing.assert_allclose(imu.time_s, [514.167, 514.177, 514.187])     # inside the accelerometer's span
+    w = imu.dtheta_b / imu.dt_s[:, None] / DEG
+    a = imu.dv_b / imu.dt_s[:, None]
+    lsb_w, lsb_a = 2.0 ** -12, 2.0 ** -10
+    np.testing.assert_allclose(w, [[1741 * lsb_w, (16776932 - 2 ** 24) * lsb_w, (16775683 - 2 ** 24) * lsb_w]] * 3, atol=1e-12)
+    np.testing.assert_allclose(a, [[(16776523 - 2 ** 24) * lsb_a, 576 * lsb_a, 10275 * lsb_a]] * 3, atol=1e-12)
+    assert log.counts["gyro_outside_accel"] == 1
+
+
+def test_f9r_style_log_processes_as_the_native_files(tmp_path):
+    """A simulated drive written as an F9R writes it (gyro and accelerometer in separate
+    messages 5 ms apart, NMEA interleaved on the same port) against the same drive's native
+    KF-GINS files: the smoothed trajectories within 5 cm."""
+    from landnav import sim
+    from landnav.config import config_for_grade, with_overrides
+    from landnav.evaluate import compare
+    from landnav.io.ubx import quantized, read_ubx, write_ubx
+    from landnav.processing.integrate import process
+    d = sim.simulate("city", "mems-automotive", 2, rate_hz=100.0, duration_s=300.0, week=2345)
+    write_ubx(tmp_path / "f9r.ubx", d.gnss, 2345, d.imu, accel_lag_s=0.005, nmea=True)
+    with pytest.warns(DataWarning, match="1 gyro samples outside"):   # the first, 5 ms before the first accelerometer one
+        log = read_ubx(tmp_path / "f9r.ubx")
+    cfg = with_overrides(config_for_grade(sim.GRADES["mems-automotive"]), {"input": {"imu_rate_hz": 100.0}}, "test")
+    f9r = process(log.imu, log.gnss, cfg)
+    native = process(quantized(d.imu), log.gnss, cfg)
+    assert len(log.imu) == len(d.imu) - 1
+    err = compare(f9r.smoothed, native.smoothed).horizontal_m
+    assert err.max() < 0.05, err.max()
+    assert compare(f9r.smoothed, d.truth).horizontal_m.mean() < 0.5
