@@ -186,3 +186,25 @@ def test_write_results_at_the_imu_rate_one_hour(benchmark, hour_drive, tmp_path_
     t = output_times(sol, hour_drive.imu.time_s, "imu")
     out = tmp_path_factory.mktemp("imu_rate")
     benchmark.pedantic(write_run, args=(sol, out), kwargs={"times": t}, rounds=1, iterations=1)
+
+
+def test_convert_imu_one_hour_200hz(benchmark, hour, tmp_path_factory):
+    """landnav convert of the hour's IMU (720 000 KF-GINS lines) to KF-GINS text: read and write."""
+    from typer.testing import CliRunner
+    from landnav.cli import app
+    from landnav.io import write_imu
+    d = tmp_path_factory.mktemp("convert")
+    write_imu(d / "imu.txt", hour.imu)
+    r = benchmark.pedantic(CliRunner().invoke, args=(app, ["convert", str(d / "imu.txt"), "--kind", "imu", "--out",
+                                                         str(d / "out.txt")]), rounds=2, iterations=1)
+    assert r.exit_code == 0, r.output
+
+
+def test_inspect_imu_one_hour_200hz(benchmark, hour, tmp_path_factory):
+    """landnav inspect of the hour's IMU file (720 000 KF-GINS lines)."""
+    from landnav.io import write_imu
+    from landnav.io.inspect import inspect_file
+    d = tmp_path_factory.mktemp("inspect")
+    write_imu(d / "imu.txt", hour.imu)
+    info = benchmark.pedantic(inspect_file, args=(d / "imu.txt",), rounds=2, iterations=1)
+    assert info["records"]["records"] == len(hour.imu)

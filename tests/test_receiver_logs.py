@@ -240,3 +240,42 @@ def test_f9r_style_log_processes_as_the_native_files(tmp_path):
     err = compare(f9r.smoothed, native.smoothed).horizontal_m
     assert err.max() < 0.05, err.max()
     assert compare(f9r.smoothed, d.truth).horizontal_m.mean() < 0.5
+
+
+def test_inspect_and_convert_on_real_and_f9r_logs(tmp_path):
+    """inspect: the format, counts per sentence or message type, spans and the skipped counts;
+    convert: to KF-GINS text, equal to what the reader gives; bad input: exit 2 and one line."""
+    import json
+
+    from typer.testing import CliRunner
+
+    from landnav import sim
+    from landnav.cli import app
+    from landnav.io import read_gnss, read_imu
+    from landnav.io.ubx import read_ubx, write_ubx
+    runner = CliRunner()
+    r = runner.invoke(app, ["inspect", str(DATA / "garmin-17n.nmea"), "--json"])
+    assert r.exit_code == 0, r.output
+    info = json.loads(r.stdout)
+    assert info["format"] == "nmea" and info["sentences"]["PGRMF"] == 2 and info["sentences"]["GPGGA"] == 2
+    assert info["skipped"]["proprietary sentences (not used)"] == 10 and info["leap_seconds"] == 13
+    assert info["segments"][0]["records"] == 2 and info["segments"][0]["rate_hz"] == pytest.approx(1.0)
+    d = sim.simulate("static", "mems-automotive", 1, rate_hz=50.0, duration_s=5.0, week=2345)
+    write_ubx(tmp_path / "f9r.ubx", d.gnss, 2345, d.imu, accel_lag_s=0.005, nmea=True)
+    r = runner.invoke(app, ["inspect", str(tmp_path / "f9r.ubx"), "--json"])
+    info = json.loads(r.stdout)
+    assert info["format"] == "ubx" and info["imu"]["records"] == len(d.imu) - 1 and info["warning_count"] == 1
+    r = runner.invoke(app, ["convert", str(tmp_path / "f9r.ubx"), "--kind", "imu", "--out", str(tmp_path / "imu.txt")])
+    assert r.exit_code == 0, r.output
+    with pytest.warns(DataWarning):
+        imu = read_ubx(tmp_path / "f9r.ubx").imu
+    np.testing.assert_allclose(read_imu(tmp_path / "imu.txt").dtheta_b, imu.dtheta_b, rtol=1e-9, atol=1e-15)
+    r = runner.invoke(app, ["convert", str(DATA / "navisys-gr8013w.nmea"), "--kind", "gnss", "--out",
+                            str(tmp_path / "gnss.txt")])
+    assert r.exit_code == 0, r.output
+    g = read_gnss(tmp_path / "gnss.txt")
+    np.testing.assert_allclose(g.lat_rad / DEG, [52.514809167, 52.514809333, 52.514809667], atol=1e-9)
+    (tmp_path / "bad.nmea").write_text("$GPRMC,1,2\n")
+    r = runner.invoke(app, ["inspect", str(tmp_path / "bad.nmea")])
+    assert r.exit_code == 2 and r.output.count("\n") == 1 and "Traceback" not in r.output
+    assert r.output.startswith(f"error: {tmp_path / 'bad.nmea'}: no GGA or GNS sentence")

@@ -6,13 +6,14 @@ options, makes one library call and prints (no navigation or file-format logic h
 - ``fleet``: outage, score, batch, study, demo
 - ``sensors``: characterize, calibrate
 - ``thesis``: thesis static-drift, turntable, simulate, straight
+- ``files``: convert, inspect
 """
 
 from __future__ import annotations
 
 import sys
 
-from landnav.cli import navigate, outputs, fleet, sensors, thesis  # noqa: F401,I001  (they register the commands, in this order)
+from landnav.cli import navigate, outputs, fleet, sensors, thesis, files  # noqa: F401,I001  (they register the commands, in this order)
 from landnav.cli.app import app
 
 __all__ = ["app", "main"]

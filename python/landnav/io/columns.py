@@ -58,7 +58,9 @@ class Table:
                 self.df = pd.read_csv(self.path, sep=delimiter, skipinitialspace=True,
                                       dtype={c: str for c in text_columns if c})
                 self.first_line = 2
-        except (pd.errors.ParserError, UnicodeDecodeError, OSError) as e:
+        except pd.errors.EmptyDataError:
+            raise InputError("empty file: no header and no data rows", source=self.path) from None
+        except (pd.errors.ParserError, UnicodeDecodeError, OSError, ValueError) as e:
             raise InputError(f"not a readable table: {e}", source=self.path) from None
         if not len(self.df):
             raise InputError("no data rows", source=self.path)
@@ -102,16 +104,18 @@ def _split_seconds(raw, unit: str) -> tuple[np.ndarray, np.ndarray]:
         ints, frac = a.astype(np.int64), np.zeros(len(a))
     else:
         text = a.astype(str)
-        if a.dtype.kind == "f" or np.char.find(text, "e").max() >= 0 or np.char.find(text, "E").max() >= 0:
-            x = a.astype(float)
-            ints = np.floor(x).astype(np.int64)
-            frac = x - ints
-        else:
-            head, _dot, tail = (np.char.partition(np.char.strip(text), ".")[:, k] for k in range(3))
+        head, _dot, tail = (np.char.partition(np.char.strip(text), ".")[:, k] for k in range(3))
+        plain = (a.dtype.kind != "f" and np.char.isdigit(np.char.lstrip(head, "-")).all()
+                 and np.char.isdigit(np.where(tail == "", "0", tail)).all())
+        if plain:
             neg = np.char.startswith(head, "-")
             ints = head.astype(np.int64)
             frac = np.array([float("0." + t) if t else 0.0 for t in tail])
             ints, frac = np.where(neg & (frac > 0), ints - 1, ints), np.where(neg & (frac > 0), 1 - frac, frac)
+        else:   # exponents, ".5", "+1": through a double (the column is checked finite)
+            x = a.astype(float)
+            ints = np.floor(x).astype(np.int64)
+            frac = x - ints
     whole, rest = np.divmod(ints, per_s)
     return whole, (rest + frac) / per_s
 

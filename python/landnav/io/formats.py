@@ -76,16 +76,15 @@ def _unrecognised(path: Path, what: str, expected: str, section: str, e: Excepti
                       f"({keys}); for u-blox logs use \"ubx\", for NMEA \"nmea\". (The reader said: {e})", source=path)
 
 
-def read_run(cfg, imu_path: Path, gnss_path: Path, odometer_path: Path | None = None, strict: bool = False) -> RunInputs:
-    """The IMU, GNSS and odometer data of a run in landnav's types."""
+def file_readers(cfg, strict: bool = False):
+    """Per-file readers sharing one UBX decoding: (read IMU, read GNSS, notes)."""
     from landnav.io import read_gnss, read_imu
     from landnav.io.columns import read_gnss_columns, read_imu_columns
-    from landnav.io.dgps import read_nmea
+    from landnav.io.nmea import read_nmea
     from landnav.io.ubx import read_ubx
     v = cfg.values
     leap = v["time"]["leap_seconds"]
     notes: dict = {}
-    weeks = []
     ubx_cache: dict = {}
 
     def ubx(path):
@@ -94,58 +93,65 @@ def read_run(cfg, imu_path: Path, gnss_path: Path, odometer_path: Path | None = 
             notes[f"ubx {path.name}"] = ubx_cache[path].counts
         return ubx_cache[path]
 
-    imu_fmt = _format(imu_path, v["input"]["imu_format"], bool(v["imu_columns"]["gyro"]))
-    gyroview = None
-    if imu_fmt == "gyroview":
-        from landnav.io.gyroview import increments
-        from landnav.io.gyroview import read_gyroview
-        gyroview = read_gyroview(imu_path)
-        imu, w = increments(gyroview), None
-    elif imu_fmt == "ubx":
-        log = ubx(imu_path)
-        if log.imu is None:
-            raise InputError("no ESF-MEAS gyro/accelerometer samples in the UBX log", source=imu_path)
-        imu, w = log.imu, log.week
-    elif imu_fmt in ("csv", "parquet"):
-        imu, w = read_imu_columns(imu_path, v["imu_columns"], leap)
-    else:
+    def imu(path: Path):
+        """(ImuIncrements, GPS week or None, the Gyroview log or None)."""
+        fmt = _format(path, v["input"]["imu_format"], bool(v["imu_columns"]["gyro"]))
+        if fmt == "gyroview":
+            from landnav.io.gyroview import increments, read_gyroview
+            log = read_gyroview(path)
+            return increments(log), None, log
+        if fmt == "ubx":
+            u = ubx(path)
+            if u.imu is None:
+                raise InputError("no ESF-MEAS gyro/accelerometer samples in the UBX log", source=path)
+            return u.imu, u.week, None
+        if fmt in ("csv", "parquet"):
+            return (*read_imu_columns(path, v["imu_columns"], leap), None)
         try:
-            imu, w = read_imu(imu_path, strict=strict), None
+            return read_imu(path, strict=strict), None, None
         except InputError as e:
             if "not found" in str(e):
                 raise
-            raise _unrecognised(imu_path, "IMU", KFGINS_IMU, "imu_columns", e) from None
-    weeks.append(w)
-    gnss_fmt = _format(gnss_path, v["input"]["gnss_format"], bool(v["gnss_columns"]["lat"]))
-    odo = None
-    if gnss_fmt == "ubx":
-        log = ubx(gnss_path)
-        if log.gnss is None:
-            raise InputError("no NAV-PVT fix in the UBX log", source=gnss_path)
-        gnss, w = log.gnss, log.week
-        odo = log.odometer
-    elif gnss_fmt == "nmea":
-        import datetime as dt
-        n = v["nmea"]
+            raise _unrecognised(path, "IMU", KFGINS_IMU, "imu_columns", e) from None
+
+    def gnss(path: Path):
+        """(GnssPositions, GPS week or None, odometer or None)."""
+        fmt = _format(path, v["input"]["gnss_format"], bool(v["gnss_columns"]["lat"]))
+        if fmt == "ubx":
+            u = ubx(path)
+            if u.gnss is None:
+                raise InputError("no NAV-PVT fix in the UBX log", source=path)
+            return u.gnss, u.week, u.odometer
+        if fmt == "nmea":
+            import datetime as dt
+            n = v["nmea"]
+            try:
+                day = dt.date.fromisoformat(n["date"]) if n["date"] else None
+            except ValueError:
+                raise InputError(f"nmea.date = {n['date']!r}: expected YYYY-MM-DD", source=cfg.source) from None
+            g, w = read_nmea(path, n["uere_m"], True, day, leap if leap >= 0 else None, n["segments"])
+            return g, w, None
+        if fmt in ("csv", "parquet"):
+            return (*read_gnss_columns(path, v["gnss_columns"], leap), None)
         try:
-            day = dt.date.fromisoformat(n["date"]) if n["date"] else None
-        except ValueError:
-            raise InputError(f"nmea.date = {n['date']!r}: expected YYYY-MM-DD", source=cfg.source) from None
-        gnss, w = read_nmea(gnss_path, n["uere_m"], True, day, leap if leap >= 0 else None, n["segments"])
-    elif gnss_fmt in ("csv", "parquet"):
-        gnss, w = read_gnss_columns(gnss_path, v["gnss_columns"], leap)
-    else:
-        try:
-            gnss, w = read_gnss(gnss_path), None
+            return read_gnss(path), None, None
         except InputError as e:
             if "not found" in str(e):
                 raise
-            raise _unrecognised(gnss_path, "GNSS", KFGINS_GNSS, "gnss_columns", e) from None
-    weeks.append(w)
+            raise _unrecognised(path, "GNSS", KFGINS_GNSS, "gnss_columns", e) from None
+
+    return imu, gnss, notes
+
+
+def read_run(cfg, imu_path: Path, gnss_path: Path, odometer_path: Path | None = None, strict: bool = False) -> RunInputs:
+    """The IMU, GNSS and odometer data of a run in landnav's types."""
+    read_imu_file, read_gnss_file, notes = file_readers(cfg, strict)
+    imu, w_imu, gyroview = read_imu_file(imu_path)
+    gnss, w_gnss, odo = read_gnss_file(gnss_path)
     if odometer_path is not None:
         from landnav.io.odometer import read_odometer
         odo = read_odometer(odometer_path)
-    known = {x for x in weeks if x is not None}
+    known = {x for x in (w_imu, w_gnss) if x is not None}
     if len(known) > 1:
         raise InputError(f"the IMU and GNSS files are in different GPS weeks ({sorted(known)})", source=gnss_path)
     week = known.pop() if known else None

@@ -110,7 +110,11 @@ def _fields(kind: str, msg):
             raise ValueError("height or HDOP not a positive finite number")
         return lat, lon, h, hdop, kind
     if kind == "RMC":
-        return msg.datestamp if msg.datestamp else None
+        if not msg.datestamp:
+            return None
+        if not isinstance(msg.datestamp, dt.date):
+            raise ValueError("date not ddmmyy")
+        return msg.datestamp
     if kind == "ZDA":
         return dt.date(int(msg.year), int(msg.month), int(msg.day))
     s = (float(msg.std_dev_latitude), float(msg.std_dev_longitude), float(msg.std_dev_altitude))

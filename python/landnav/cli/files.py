@@ -1,0 +1,84 @@
+"""``landnav convert`` and ``inspect``: any readable input to KF-GINS text, and what a file holds."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from landnav.cli.app import app, console, fail, out as stdout, table
+from landnav.errors import InputError
+
+
+@app.command()
+def convert(
+    input: Annotated[Path, typer.Argument(help="IMU or GNSS file in any format landnav reads")],
+    kind: Annotated[str, typer.Option(help="imu or gnss")],
+    out: Annotated[Path, typer.Option(help="KF-GINS text file to write")],
+    config: Annotated[Optional[Path], typer.Option(help="TOML configuration: formats, column maps, [ubx], [nmea], time")] = None,
+) -> None:
+    """To the KF-GINS text layout: GNSS as seconds of week, lat, lon (deg), h (m), std n e d (m)
+    [+ velocity and its std]; IMU as seconds of week and increments (rad, m/s), body
+    forward-right-down. Warnings (counted damage) go to stderr."""
+    import warnings
+
+    from landnav.config import config_for_grade, load
+    from landnav.sim import GRADES
+    from landnav.io import write_gnss, write_imu
+    from landnav.io.formats import file_readers
+
+    if kind not in ("imu", "gnss"):
+        fail(InputError(f"--kind {kind!r}: imu or gnss"))
+    try:
+        # the readers use no noise figures: any grade's stand in when no configuration is given
+        cfg = load(config) if config else config_for_grade(GRADES["mems-automotive"])
+        read_imu_file, read_gnss_file, _notes = file_readers(cfg)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            if kind == "imu":
+                data, week, _log = read_imu_file(input)
+                write_imu(out, data)
+            else:
+                data, week, _odo = read_gnss_file(input)
+                write_gnss(out, data)
+    except InputError as e:
+        fail(e)
+    for w in caught:
+        console.print(f"[yellow]warning:[/] {w.message}", highlight=False)
+    console.print(f"{len(data)} {kind} records written to {out}" + (f" (GPS week {week})" if week is not None else ""),
+                  highlight=False)
+
+
+@app.command()
+def inspect(
+    input: Annotated[Path, typer.Argument(help="any input file")],
+    as_json: Annotated[bool, typer.Option("--json", help="print the description as JSON")] = False,
+) -> None:
+    """The format found, record counts per message or sentence type, spans, rates, gaps, the
+    time scale, and the readers' warnings with their counts."""
+    from landnav.io.inspect import count_lines, inspect_file
+    try:
+        info = inspect_file(input)
+    except InputError as e:
+        fail(e)
+    if as_json:
+        stdout.print_json(json.dumps(info))
+        return
+    stdout.print(f"{input}: {info['format']}" + (f", {info['time_scale']}" if "time_scale" in info else ""), highlight=False)
+    counts = count_lines(info)
+    if counts:
+        stdout.print(table("records by type", ("type", "count"), [(k, str(v)) for k, v in sorted(counts.items())]))
+    for key in ("records", "gnss", "imu", "odometer"):
+        if key in info:
+            stdout.print(f"{key}: {info[key]}", highlight=False, soft_wrap=True)
+    for key in ("segments", "blocks"):
+        for k, s in enumerate(info.get(key, []), 1):
+            stdout.print(f"{key[:-1]} {k}: {s}", highlight=False, soft_wrap=True)
+    for reason, n in info.get("skipped", {}).items():
+        console.print(f"[yellow]skipped:[/] {n} {reason}", highlight=False)
+    for r in info.get("restarts", []):
+        console.print(f"[yellow]restart:[/] {r}", highlight=False)
+    for w in info["warnings"]:
+        console.print(f"[yellow]warning:[/] {w}", highlight=False)

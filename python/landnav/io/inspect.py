@@ -1,0 +1,106 @@
+"""What an input file holds, for ``landnav inspect``: the format found, record counts per
+message or sentence type, the span, rate, gaps and time scale, and every warning with its
+count. It reads the file with the same reader a run uses, so what it says is what a run gets."""
+
+from __future__ import annotations
+
+import warnings
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+
+from landnav.errors import InputError
+
+
+def sniff(path: Path) -> str:
+    """The format from the name, else from the first bytes: ubx, nmea, gyroview, csv,
+    parquet, kfgins_imu or kfgins_gnss (7 or 13 numbers a line: GNSS when a latitude,
+    longitude or height column exceeds 1, which increments in rad and m/s never do)."""
+    try:
+        head = path.read_bytes()[:4096]
+    except FileNotFoundError:
+        raise InputError("file not found", source=path) from None
+    except OSError as e:
+        raise InputError(f"cannot read the file: {e.strerror}", source=path) from None
+    suffix = path.suffix.lower()
+    if suffix == ".ubx" or b"\xb5\x62" in head[:512]:
+        return "ubx"
+    if suffix in (".nmea", ".nma") or head.lstrip(b"\xef\xbb\xbf").startswith(b"$"):
+        return "nmea"
+    if suffix == ".parquet":
+        return "parquet"
+    text = head.decode(errors="replace")
+    if "Gyroview" in text or "Roll" in text and "Pitch" in text:
+        return "gyroview"
+    if suffix == ".csv":
+        return "csv"
+    for line in text.splitlines():
+        parts = line.split()
+        if not parts or line.lstrip().startswith("#"):
+            continue
+        try:
+            vals = [abs(float(x)) for x in parts]
+        except ValueError:
+            raise InputError(f"not a format landnav reads: its first data line is {line[:80]!r}", source=path) from None
+        return "kfgins_gnss" if len(vals) >= 4 and max(vals[1:4]) > 1.0 else "kfgins_imu"
+    raise InputError("empty file: no data lines", source=path)
+
+
+def _timing(t: np.ndarray) -> dict:
+    if len(t) < 2:
+        return {"records": int(len(t)), "start_s": float(t[0]) if len(t) else None}
+    d = np.diff(t)
+    step = float(np.median(d))
+    gaps = np.flatnonzero(d > 1.5 * step)
+    return {"records": int(len(t)), "start_s": float(t[0]), "end_s": float(t[-1]), "span_s": float(t[-1] - t[0]),
+            "rate_hz": 1.0 / step if step > 0 else None, "gaps": int(len(gaps)),
+            "longest_gap_s": float(d[gaps].max()) if len(gaps) else 0.0,
+            "first_gaps": [f"{t[k]:.3f}..{t[k + 1]:.3f} s" for k in gaps[:5]]}
+
+
+def inspect_file(path: str | Path, fmt: str = "auto") -> dict:
+    """A JSON-ready description of one input file."""
+    path = Path(path)
+    kind = sniff(path) if fmt == "auto" else fmt
+    info: dict = {"file": str(path), "format": kind}
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        if kind == "nmea":
+            from landnav.io.nmea import read_nmea_log
+            log = read_nmea_log(path)
+            info |= {"sentences": dict(sorted(log.sentences.items())), "time_scale": log.time_scale,
+                     "gps_week": log.week, "leap_seconds": log.leap_s,
+                     "segments": [_timing(g.time_s) for g in log.segments],
+                     "skipped": {k: len(v) for k, v in log.skipped.items()},
+                     "restarts": [f"line {ln}: {a:.3f} s -> {b:.3f} s" for ln, a, b in log.restarts]}
+        elif kind == "ubx":
+            from landnav.io.ubx import read_ubx
+            u = read_ubx(path)
+            info |= {"messages": u.counts, "gps_week": u.week, "time_scale": "GPS seconds of week"}
+            for name, data in (("gnss", u.gnss), ("imu", u.imu), ("odometer", u.odometer)):
+                if data is not None:
+                    info[name] = _timing(np.asarray(data.time_s))
+        elif kind == "gyroview":
+            from landnav.io.gyroview import read_gyroview_blocks
+            blocks = read_gyroview_blocks(path)
+            info |= {"blocks": [_timing(b.time_s) for b in blocks], "time_scale": "the logger's seconds"}
+        elif kind in ("kfgins_imu", "kfgins_gnss"):
+            from landnav.io import read_gnss, read_imu
+            data = read_imu(path) if kind == "kfgins_imu" else read_gnss(path)
+            info |= {"records": _timing(data.time_s), "time_scale": "GPS seconds of week"}
+        elif kind in ("csv", "parquet"):
+            from landnav.io.columns import Table
+            t = Table(path)
+            info |= {"columns": list(t.df.columns), "rows": int(len(t.df)),
+                     "note": "map its columns in [imu_columns] or [gnss_columns] to read it as a run's input"}
+        else:
+            raise InputError(f"unknown format {kind!r}", source=path)
+    info["warnings"] = [str(w.message) for w in caught]
+    info["warning_count"] = len(caught)
+    return info
+
+
+def count_lines(info: dict) -> Counter:
+    """Records per kind for the console table."""
+    return Counter(info.get("sentences") or {k: v for k, v in (info.get("messages") or {}).items() if v})
