@@ -145,8 +145,41 @@ def test_characterize_command_writes_the_noise_block(tmp_path):
     for f in ("allan.csv", "noise.csv", "allan.png", "datasheet.csv"):
         assert (tmp_path / "c" / f).exists()
     cfg = load(tmp_path / "noise.toml")
-    assert cfg.get("imu_noise", "arw_deg_sqrt_h") == pytest.approx(0.15, rel=0.05)
+    assert cfg.get("imu_noise", "arw_deg_sqrt_h") == pytest.approx([0.15] * 3, rel=0.05)
     import pandas as pd
     d = pd.read_csv(tmp_path / "c" / "datasheet.csv")
     assert d[(d.axis == "gyro_x") & (d.term == "random_walk")]["pass"].item()      # 0.15 <= 0.15 deg/sqrt(h)
     assert not d[(d.axis == "accel_x") & (d.term == "random_walk")]["pass"].item()  # 0.05 > 0.03 m/s/sqrt(h)
+
+
+def test_write_config_per_axis_in_kfgins_layout_with_floors(tmp_path):
+    """--write-config fits each axis and writes KF-GINS's lists; a log whose accelerometer bias
+    is constant shows no instability: the datasheet's bias std is written as the floor with a
+    note (it wrote abstd: 0 and corrtime: 0.001 h before), and without a floor it is an error."""
+    from typer.testing import CliRunner
+    from landnav.cli import app
+    from landnav.config import load_kfgins_yaml
+    unit = sim.Grade("axes", "per-axis noise", gyro_bias_dph=20.0, gyro_instability_dph=3.0, gyro_corr_time_s=600.0,
+                     arw_dpsh=0.3, accel_bias_mg=1.0, vrw_mpsph=0.1)
+    imu, _ = sim.static_imu(unit, 1800.0, 5, rate_hz=100.0)
+    imu.dtheta_b[:, 0] *= 2.0                         # the forward gyro twice as noisy
+    write_imu(tmp_path / "static.txt", imu)
+    r = CliRunner().invoke(app, ["characterize", str(tmp_path / "static.txt"), "--out", str(tmp_path / "c"),
+                                 "--write-config", str(tmp_path / "noise.yaml"), "--grade", "mems-automotive"])
+    assert r.exit_code == 0, r.output
+    text = (tmp_path / "noise.yaml").read_text()
+    assert "abstd: [" in text and "below the floor" in text and "mems-automotive datasheet" in text
+    import yaml
+    noise = yaml.safe_load(text)["imunoise"]
+    assert noise["arw"][0] == pytest.approx(0.6, rel=0.05) and noise["arw"][1] == pytest.approx(0.3, rel=0.05)
+    assert noise["abstd"] == [pytest.approx(1.0 * MG / MGAL)] * 3          # the datasheet's 1 mg turn-on bias
+    assert noise["corrtime"] > 0.01
+    # the KF-GINS layout loads as KF-GINS's own file would (with the keys a run needs added)
+    run = tmp_path / "run.yaml"
+    run.write_text("imudatarate: 100\ninitpos: [45, 10, 100]\ninitvel: [0, 0, 0]\ninitatt: [0, 0, 0]\n"
+                   "initposstd: [1, 1, 1]\ninitvelstd: [0.1, 0.1, 0.1]\ninitattstd: [1, 1, 1]\n"
+                   "antlever: [0, 0, 0]\n" + text.split("imunoise:")[1].join(["imunoise:", ""]))
+    assert load_kfgins_yaml(run).get("imu_noise", "arw_deg_sqrt_h")[0] == pytest.approx(noise["arw"][0])
+    r = CliRunner().invoke(app, ["characterize", str(tmp_path / "static.txt"), "--out", str(tmp_path / "d"),
+                                 "--write-config", str(tmp_path / "n2.yaml")])
+    assert r.exit_code == 2 and "bias instability on axis" in r.output and "--grade" in r.output

@@ -279,3 +279,63 @@ def test_inspect_and_convert_on_real_and_f9r_logs(tmp_path):
     r = runner.invoke(app, ["inspect", str(tmp_path / "bad.nmea")])
     assert r.exit_code == 2 and r.output.count("\n") == 1 and "Traceback" not in r.output
     assert r.output.startswith(f"error: {tmp_path / 'bad.nmea'}: no GGA or GNS sentence")
+
+
+def test_receivers_fused_solution_as_the_reference(tmp_path):
+    """An F9R logs its own fused solution: NAV-PVAT (position, velocity, vehicle attitude), or
+    NAV-PVT with NAV-ATT. Read back as a reference it equals the trajectory written, to the
+    messages' resolution; `landnav evaluate --reference drive.ubx` compares a solution with it."""
+    from pyubx2 import GET, UBXMessage
+    from typer.testing import CliRunner
+
+    from landnav import sim
+    from landnav.cli import app
+    from landnav.evaluate import compare
+    from landnav.io import write_nav
+    from landnav.io.ubx import read_ubx, write_ubx
+    d = sim.simulate("city", "mems-automotive", 1, rate_hz=50.0, duration_s=60.0, week=2345)
+    truth = d.truth
+    pick = np.arange(0, len(truth), 5)                  # 10 Hz of the 50 Hz truth
+    from landnav.trajectory import Trajectory
+    ref = Trajectory(truth.time_s[pick], truth.lat_rad[pick], truth.lon_rad[pick], truth.height_m[pick],
+                     truth.v_n[pick], truth.rpy_rad[pick])
+    write_ubx(tmp_path / "f9r.ubx", d.gnss, 2345, None, reference=ref)
+    log = read_ubx(tmp_path / "f9r.ubx")
+    assert log.counts["NAV-PVAT"] == len(ref) and "NAV-PVAT" in log.reference.source
+    c = compare(log.reference, ref)
+    assert c.horizontal_m.max() < 0.02 and np.degrees(np.abs(c.att_rpy_rad)).max() < 2e-5
+    write_nav(tmp_path / "truth.nav", truth)
+    r = CliRunner().invoke(app, ["evaluate", "--nav", str(tmp_path / "truth.nav"), "--reference", str(tmp_path / "f9r.ubx"),
+                                 "--json", str(tmp_path / "e.json")])
+    assert r.exit_code == 0, r.output
+    import json
+    assert json.loads((tmp_path / "e.json").read_text())["horizontal_m"]["max"] < 0.02
+    # NAV-PVT positions with NAV-ATT attitudes of the same iTOW
+    write_ubx(tmp_path / "pvt.ubx", d.gnss, 2345, None)
+    att = b"".join(UBXMessage("NAV", "NAV-ATT", GET, iTOW=int(round(t * 1000)), roll=1.5, pitch=-0.5, heading=350.0)
+                   .serialize() for t in d.gnss.time_s)
+    (tmp_path / "pvt_att.ubx").write_bytes((tmp_path / "pvt.ubx").read_bytes() + att)
+    ref2 = read_ubx(tmp_path / "pvt_att.ubx").reference
+    assert len(ref2) == len(d.gnss) and "NAV-PVT + attitude" in ref2.source
+    np.testing.assert_allclose(np.degrees(ref2.rpy_rad[0]), [1.5, -0.5, -10.0], atol=1e-5)
+    r = CliRunner().invoke(app, ["evaluate", "--nav", str(tmp_path / "truth.nav"), "--reference", str(tmp_path / "pvt.ubx")])
+    assert r.exit_code == 2 and "no fused solution" in r.output
+
+
+def test_sensor_time_far_from_gps_time_is_named(tmp_path):
+    """ESF time tags are the receiver's sensor time (the real F9R pair: 514.157 s, sent beside
+    an RMC of 10:36:07 UTC, 556585 s of GPS week): a log whose tags are far from GPS time gets
+    a warning with the offset the stream order shows (GPS time of each fix minus the tag sent
+    last before it), to within the output latency; with the offset set, none."""
+    from landnav import sim
+    from landnav.io.ubx import read_ubx, write_ubx
+    d = sim.simulate("static", "mems-automotive", 1, rate_hz=50.0, duration_s=10.0, week=2345)
+    write_ubx(tmp_path / "boot.ubx", d.gnss, 2345, d.imu, sensor_time_offset_s=345000.0)
+    with pytest.warns(DataWarning, match=r"ESF time tags are not GPS time.*is 345000\.0\d\d s"):
+        log = read_ubx(tmp_path / "boot.ubx")
+    assert log.counts["gps_minus_sensor_time_s"] == pytest.approx(345000.0, abs=0.03)
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        fixed = read_ubx(tmp_path / "boot.ubx", {"sensor_time_offset_s": 345000.0})
+    np.testing.assert_allclose(fixed.imu.time_s, d.imu.time_s, atol=1e-6)

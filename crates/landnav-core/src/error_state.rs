@@ -38,22 +38,22 @@ pub const BLOCKS: [(&str, usize); 7] = [
 pub type Cov = SMatrix<f64, N, N>;
 pub type ErrVec = SVector<f64, N>;
 
-/// Noise of the IMU error model, SI units: white noise as root-PSD, Gauss-Markov std and
-/// correlation time.
+/// Noise of the IMU error model, SI units, per body axis (forward, right, down): white noise
+/// as root-PSD, Gauss-Markov std and correlation time.
 #[derive(Clone, Copy, Debug)]
 pub struct ImuNoise {
     /// angle random walk, rad/sqrt(s)
-    pub arw: f64,
+    pub arw: Vector3<f64>,
     /// velocity random walk, m/s/sqrt(s)
-    pub vrw: f64,
+    pub vrw: Vector3<f64>,
     /// gyro bias std, rad/s
-    pub gb_std: f64,
+    pub gb_std: Vector3<f64>,
     /// accelerometer bias std, m/s^2
-    pub ab_std: f64,
+    pub ab_std: Vector3<f64>,
     /// gyro scale-factor std (ratio)
-    pub gs_std: f64,
+    pub gs_std: Vector3<f64>,
     /// accelerometer scale-factor std (ratio)
-    pub as_std: f64,
+    pub as_std: Vector3<f64>,
     /// correlation time of all four Gauss-Markov processes, s
     pub corr_time_s: f64,
     /// angle random walk added to the roll and pitch axes, rad/sqrt(s): a unit without roll
@@ -130,22 +130,57 @@ pub fn system_matrix(d: &Dynamics, noise: &ImuNoise) -> Cov {
     f
 }
 
-/// Spectral density of the driving noise mapped into the error state, `G Q G^T`. The white
-/// noises are isotropic, so their nav-frame images are diagonal whatever the attitude.
-pub fn noise_density(noise: &ImuNoise) -> ErrVec {
-    let mut q = ErrVec::zeros();
-    let gm = |s: f64| 2.0 * s * s / noise.corr_time_s;
-    for k in 0..3 {
-        q[V_ID + k] = noise.vrw * noise.vrw;
-        q[PHI_ID + k] = noise.arw * noise.arw;
-        q[BG_ID + k] = gm(noise.gb_std);
-        q[BA_ID + k] = gm(noise.ab_std);
-        q[SG_ID + k] = gm(noise.gs_std);
-        q[SA_ID + k] = gm(noise.as_std);
+/// Spectral density of the driving noise mapped into the error state, `G Q G^T`: block
+/// diagonal, one 3x3 block per state block. The white noises are per body axis, so their
+/// nav-frame images are `C_nb diag(q) C_nb^T` (full blocks that turn with the vehicle); with
+/// equal axes that is `q I` whatever the attitude, and is taken so, exactly. The
+/// Gauss-Markov states are body-frame: their blocks are diagonal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Density {
+    pub blocks: [Matrix3<f64>; N / 3],
+}
+
+fn nav_image(c_nb: &Matrix3<f64>, root_psd: &Vector3<f64>) -> Matrix3<f64> {
+    let q = root_psd.component_mul(root_psd);
+    if q.x == q.y && q.y == q.z {
+        Matrix3::from_diagonal_element(q.x)
+    } else {
+        c_nb * Matrix3::from_diagonal(&q) * c_nb.transpose()
     }
-    q[PHI_ID] += noise.tilt_arw * noise.tilt_arw;
-    q[PHI_ID + 1] += noise.tilt_arw * noise.tilt_arw;
-    q
+}
+
+pub fn noise_density(noise: &ImuNoise, c_nb: &Matrix3<f64>) -> Density {
+    let gm = |s: &Vector3<f64>| {
+        Matrix3::from_diagonal(&(s.component_mul(s) * (2.0 / noise.corr_time_s)))
+    };
+    let mut blocks = [Matrix3::zeros(); N / 3];
+    blocks[V_ID / 3] = nav_image(c_nb, &noise.vrw);
+    blocks[PHI_ID / 3] = nav_image(c_nb, &noise.arw);
+    blocks[PHI_ID / 3][(0, 0)] += noise.tilt_arw * noise.tilt_arw;
+    blocks[PHI_ID / 3][(1, 1)] += noise.tilt_arw * noise.tilt_arw;
+    blocks[BG_ID / 3] = gm(&noise.gb_std);
+    blocks[BA_ID / 3] = gm(&noise.ab_std);
+    blocks[SG_ID / 3] = gm(&noise.gs_std);
+    blocks[SA_ID / 3] = gm(&noise.as_std);
+    Density { blocks }
+}
+
+impl Density {
+    /// Whether the density depends on the attitude (a white noise differs between axes).
+    pub fn turns_with(noise: &ImuNoise) -> bool {
+        let uneven = |v: &Vector3<f64>| v.x != v.y || v.y != v.z;
+        uneven(&noise.arw) || uneven(&noise.vrw)
+    }
+
+    pub fn diagonal(&self) -> ErrVec {
+        let mut d = ErrVec::zeros();
+        for (b, m) in self.blocks.iter().enumerate() {
+            for k in 0..3 {
+                d[3 * b + k] = m[(k, k)];
+            }
+        }
+        d
+    }
 }
 
 /// Rows (and columns) below this index of F and Phi are diagonal: the Gauss-Markov states
@@ -155,8 +190,8 @@ pub const DENSE: usize = BG_ID;
 /// Transition matrix and process noise over `dt`: `Phi = I + F dt + (F dt)^2 / 2` (the square
 /// by 3x3 blocks, F being block sparse) and `Q = Qc dt + (F Qc + Qc F^T) dt^2 / 2 +
 /// F Qc F^T dt^3 / 3`, the expansion of the integral of `Phi(s) Qc Phi(s)^T` to third order
-/// (Qc diagonal; the last term by blocks).
-pub fn discretise(f: &Cov, qc: &ErrVec, dt: f64) -> (Cov, Cov) {
+/// (Qc block diagonal; every term by blocks).
+pub fn discretise(f: &Cov, qc: &Density, dt: f64) -> (Cov, Cov) {
     let fdt = f * dt;
     let mut sq = Cov::zeros();
     let nonzero =
@@ -177,17 +212,31 @@ pub fn discretise(f: &Cov, qc: &ErrVec, dt: f64) -> (Cov, Cov) {
         }
     }
     let phi = Cov::identity() + fdt + 0.5 * sq;
-    let mut q = Cov::from_diagonal(qc) * dt;
-    for i in 0..N {
-        for j in 0..N {
-            q[(i, j)] += 0.5 * dt * (fdt[(i, j)] * qc[j] + qc[i] * fdt[(j, i)]);
+    let mut q = Cov::zeros();
+    for (b, m) in qc.blocks.iter().enumerate() {
+        set_block(&mut q, 3 * b, 3 * b, &(m * dt));
+    }
+    // (F Qc)_ij = F_ij Qc_jj and (Qc F^T)_ij = Qc_ii F_ji^T, block by block
+    for bi in (0..N).step_by(3) {
+        for bj in (0..N).step_by(3) {
+            let mut add = Matrix3::zeros();
+            if nonzero(&fdt, bi, bj) {
+                add += fdt.fixed_view::<3, 3>(bi, bj) * qc.blocks[bj / 3];
+            }
+            if nonzero(&fdt, bj, bi) {
+                add += qc.blocks[bi / 3] * fdt.fixed_view::<3, 3>(bj, bi).transpose();
+            }
+            if add != Matrix3::zeros() {
+                let mut dst = q.fixed_view_mut::<3, 3>(bi, bj);
+                dst += add * (0.5 * dt);
+            }
         }
     }
     // the third-order term F Qc F^T dt^3 / 3 (by blocks): without it Q is indefinite when an
     // attitude noise is large against the velocity noise (g^2 q_phi dt^2 / 4 > q_v, e.g. the
     // unsensed tilt rate of a reduced sensor set), and the covariance loses definiteness
     for bk in (0..N).step_by(3) {
-        let qk = Matrix3::from_diagonal(&Vector3::new(qc[bk], qc[bk + 1], qc[bk + 2]));
+        let qk = qc.blocks[bk / 3];
         for bi in (0..N).step_by(3) {
             if !nonzero(&fdt, bi, bk) {
                 continue;
@@ -267,7 +316,9 @@ mod tests {
             }
         }
         let p = p * p.transpose();
-        let qc = ErrVec::repeat(0.3);
+        let qc = Density {
+            blocks: [Matrix3::from_diagonal_element(0.3); N / 3],
+        };
         let (phi, q) = discretise(&f, &qc, 0.1);
         let fdt = f * 0.1;
         let phi_dense = Cov::identity() + fdt + 0.5 * fdt * fdt;
@@ -276,7 +327,7 @@ mod tests {
         assert!((propagate(&phi, &p) - dense).abs().max() < 1e-12);
         // against the trapezoid rule: they differ in third order, so halving dt divides the
         // difference by eight
-        let qd = Cov::from_diagonal(&qc);
+        let qd = Cov::from_diagonal(&qc.diagonal());
         let diff = |dt: f64| {
             let (phi, q) = discretise(&f, &qc, dt);
             (q - 0.5 * (phi * qd * phi.transpose() + qd) * dt)
@@ -286,6 +337,61 @@ mod tests {
         let _ = q;
         let ratio = diff(0.1) / diff(0.05);
         assert!((6.0..10.0).contains(&ratio), "{ratio}");
+    }
+
+    /// Per-axis white noise: the nav-frame density is the rotated body density, and the block
+    /// discretisation equals the dense third-order formula with that full Qc.
+    #[test]
+    fn per_axis_noise_turns_with_the_body_and_discretises_as_dense() {
+        let noise = ImuNoise {
+            arw: Vector3::new(1e-4, 3e-4, 2e-4),
+            vrw: Vector3::new(1e-3, 2e-3, 5e-3),
+            gb_std: Vector3::new(1e-5, 2e-5, 3e-5),
+            ab_std: Vector3::new(1e-3, 2e-3, 3e-3),
+            gs_std: Vector3::repeat(1e-4),
+            as_std: Vector3::repeat(2e-4),
+            corr_time_s: 1000.0,
+            tilt_arw: 0.0,
+        };
+        let c_nb = crate::attitude::dcm_from_euler(&Vector3::new(0.3, -0.2, 2.0));
+        let mut d = level_at_rest(
+            Vector3::new(0.5, -0.3, -9.8),
+            Vector3::new(5e-5, 0.0, -4e-5),
+        );
+        d.c_nb = c_nb;
+        d.omega_ib_b = Vector3::new(0.01, -0.02, 0.1);
+        d.v_n = Vector3::new(10.0, 3.0, 0.0);
+        let qc = noise_density(&noise, &c_nb);
+        // a body-x vibration is seen along the body's x axis in the nav frame
+        let x_n = c_nb * Vector3::x();
+        let q_v = qc.blocks[V_ID / 3];
+        assert!(((q_v * x_n) - x_n * 1e-6).norm() < 1e-18, "{q_v}");
+        let f = system_matrix(&d, &noise);
+        let dt = 0.2;
+        let (_phi, q) = discretise(&f, &qc, dt);
+        let mut qd = Cov::zeros();
+        for (b, m) in qc.blocks.iter().enumerate() {
+            set_block(&mut qd, 3 * b, 3 * b, m);
+        }
+        let dense = qd * dt
+            + (f * qd + qd * f.transpose()) * (dt * dt / 2.0)
+            + f * qd * f.transpose() * (dt * dt * dt / 3.0);
+        assert!(
+            (q - dense).abs().max() < 1e-12 * dense.abs().max(),
+            "{}",
+            (q - dense).abs().max()
+        );
+        // equal axes: exactly q I, as before per-axis noise
+        let even = ImuNoise {
+            arw: Vector3::repeat(2e-4),
+            vrw: Vector3::repeat(2e-3),
+            ..noise
+        };
+        assert!(!Density::turns_with(&even) && Density::turns_with(&noise));
+        assert_eq!(
+            noise_density(&even, &c_nb).blocks[V_ID / 3],
+            Matrix3::from_diagonal_element(4e-6)
+        );
     }
 
     /// A level body at rest at 28.6 deg latitude, sensing `f_b` and the Earth rate `omega_ie_n`.
@@ -309,12 +415,12 @@ mod tests {
         // a reduced sensor set: 1 deg/sqrt(s) of unsensed tilt noise against a VRW of
         // 0.04 m/s/sqrt(h); at rest, f_b = -g. The second-order Q alone is indefinite here.
         let noise = ImuNoise {
-            arw: 2.25 / 60.0 * 0.017453,
-            vrw: 0.04 / 60.0,
-            gb_std: 1e-4,
-            ab_std: 0.03,
-            gs_std: 1e-3,
-            as_std: 1e-3,
+            arw: Vector3::repeat(2.25 / 60.0 * 0.017453),
+            vrw: Vector3::repeat(0.04 / 60.0),
+            gb_std: Vector3::repeat(1e-4),
+            ab_std: Vector3::repeat(0.03),
+            gs_std: Vector3::repeat(1e-3),
+            as_std: Vector3::repeat(1e-3),
             corr_time_s: 3600.0,
             tilt_arw: 0.017453,
         };
@@ -323,7 +429,7 @@ mod tests {
             Vector3::new(7.29e-5 * 0.877, 0.0, -7.29e-5 * 0.479),
         );
         let f = system_matrix(&d, &noise);
-        let qc = noise_density(&noise);
+        let qc = noise_density(&noise, &d.c_nb);
         let (_phi, q) = discretise(&f, &qc, 0.2);
         let eig = q.symmetric_eigen().eigenvalues;
         let (lo, hi) = (eig.min(), eig.max());
@@ -336,18 +442,18 @@ mod tests {
     #[test]
     fn gauss_markov_discretisation_keeps_the_stationary_variance() {
         let noise = ImuNoise {
-            arw: 0.0,
-            vrw: 0.0,
-            gb_std: 1e-4,
-            ab_std: 0.0,
-            gs_std: 0.0,
-            as_std: 0.0,
+            arw: Vector3::zeros(),
+            vrw: Vector3::zeros(),
+            gb_std: Vector3::repeat(1e-4),
+            ab_std: Vector3::zeros(),
+            gs_std: Vector3::zeros(),
+            as_std: Vector3::zeros(),
             corr_time_s: 100.0,
             tilt_arw: 0.0,
         };
         let d = level_at_rest(Vector3::zeros(), Vector3::zeros());
         let f = system_matrix(&d, &noise);
-        let (phi, q) = discretise(&f, &noise_density(&noise), 0.1);
+        let (phi, q) = discretise(&f, &noise_density(&noise, &d.c_nb), 0.1);
         let mut p = Cov::zeros();
         p[(BG_ID, BG_ID)] = 1e-8;
         for _ in 0..10_000 {

@@ -263,7 +263,8 @@ pub fn run(cfg: &Config, init: &Init, inp: &Inputs) -> Result<Output, RunError> 
     if inp.gnss_llh.len() != 3 * ng || inp.gnss_std.len() != 3 * ng {
         return Err(RunError::Input("GNSS arrays differ in length".into()));
     }
-    let qc = es::noise_density(&cfg.noise);
+    // the density of equal-axis white noise does not depend on the attitude: computed once
+    let qc = es::noise_density(&cfg.noise, &Matrix3::identity());
     let nom = Nominal {
         s: init.state,
         errs: init.imu_errors,
@@ -492,7 +493,7 @@ impl Pass {
     fn epoch(
         &mut self,
         cfg: &Config,
-        qc: &ErrVec,
+        qc: &es::Density,
         inp: &Inputs,
         k: usize,
         gnss: Option<usize>,
@@ -537,6 +538,13 @@ impl Pass {
                 gravity: e.gravity_n.z,
                 omega_ie_n: e.omega_ie_n,
                 omega_en_n: e.omega_en_n,
+            };
+            let here;
+            let qc = if es::Density::turns_with(&cfg.noise) {
+                here = es::noise_density(&cfg.noise, &d.c_nb);
+                &here
+            } else {
+                qc
             };
             let (phi, q) = es::discretise(&es::system_matrix(&d, &cfg.noise), qc, *acc_dt);
             *p = es::propagate(&phi, p) + q;

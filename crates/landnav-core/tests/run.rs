@@ -13,12 +13,12 @@ fn config() -> Config {
     Config {
         cov_dt_s: 0.2,
         noise: ImuNoise {
-            arw: 0.1f64.to_radians() / 60.0,
-            vrw: 0.05 / 60.0,
-            gb_std: 5f64.to_radians() / 3600.0,
-            ab_std: 1e-3 * 9.8,
-            gs_std: 1e-3,
-            as_std: 1e-3,
+            arw: Vector3::repeat(0.1f64.to_radians() / 60.0),
+            vrw: Vector3::repeat(0.05 / 60.0),
+            gb_std: Vector3::repeat(5f64.to_radians() / 3600.0),
+            ab_std: Vector3::repeat(1e-3 * 9.8),
+            gs_std: Vector3::repeat(1e-3),
+            as_std: Vector3::repeat(1e-3),
             corr_time_s: 3600.0,
             tilt_arw: 0.0,
         },

@@ -100,12 +100,12 @@ pub fn integrate<'py>(
     let cfg = Config {
         cov_dt_s: get(settings, "cov_dt_s")?,
         noise: ImuNoise {
-            arw: get(settings, "arw")?,
-            vrw: get(settings, "vrw")?,
-            gb_std: get(settings, "gb_std")?,
-            ab_std: get(settings, "ab_std")?,
-            gs_std: get(settings, "gs_std")?,
-            as_std: get(settings, "as_std")?,
+            arw: vec3(settings, "arw")?,
+            vrw: vec3(settings, "vrw")?,
+            gb_std: vec3(settings, "gb_std")?,
+            ab_std: vec3(settings, "ab_std")?,
+            gs_std: vec3(settings, "gs_std")?,
+            as_std: vec3(settings, "as_std")?,
             corr_time_s: get(settings, "corr_time_s")?,
             tilt_arw: get(settings, "tilt_arw")?,
         },

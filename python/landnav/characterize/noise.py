@@ -121,27 +121,30 @@ def fit(a: Allan) -> pd.DataFrame:
     return pd.DataFrame(rows).set_index("axis")
 
 
-def fit_gauss_markov(a: Allan, sensor: str) -> dict:
-    """The filter's own bias model fitted to a triad's mean Allan variance: white noise,
-    a first-order Gauss-Markov bias (std and correlation time) and rate random walk,
-    ``AVAR = N^2 / tau + AVAR_GM(tau; sigma, tau_c) + K^2 tau / 3``, by non-negative least
-    squares at each correlation time of a log grid, keeping the best. This, not the flat-floor
-    coefficient B, is what the filter's ``gyro_bias_std`` and ``corr_time`` mean."""
+def fit_gauss_markov(a: Allan, sensor: str, axis: int | None = None) -> dict:
+    """The filter's own bias model fitted to a triad's mean Allan variance (or one ``axis``'s,
+    0-2): white noise, a first-order Gauss-Markov bias (std and correlation time) and rate
+    random walk, ``AVAR = N^2 / tau + AVAR_GM(tau; sigma, tau_c) + K^2 tau / 3``, by
+    non-negative least squares at each correlation time of a log grid, keeping the best. This,
+    not the flat-floor coefficient B, is what the filter's ``gyro_bias_std`` and ``corr_time``
+    mean. ``at_grid_edge``: the best correlation time is an end of the grid (not resolved)."""
     from landnav.sim.sensors import gm_avar
-    cols = slice(0, 3) if sensor == "gyro" else slice(3, 6)
+    first = 0 if sensor == "gyro" else 3
+    cols = slice(first, first + 3) if axis is None else slice(first + axis, first + axis + 1)
     tau = a.tau_s
     avar = np.mean(a.adev[:, cols] ** 2, axis=1)
     ok = np.isfinite(avar) & (avar > 0)
-    w = np.sqrt(3 * a.edf[ok]) / avar[ok]
+    w = np.sqrt((3 if axis is None else 1) * a.edf[ok]) / avar[ok]
     best = None
-    for tc in np.logspace(math.log10(tau[0] * 10), math.log10(tau[-1] * 2), 80):
+    grid = np.logspace(math.log10(tau[0] * 10), math.log10(tau[-1] * 2), 80)
+    for tc in grid:
         basis = np.stack([1 / tau, gm_avar(tau, 1.0, tc), tau / 3], -1)[ok]
         coef, res = nnls(basis * w[:, None], avar[ok] * w)
         if best is None or res < best[0]:
             best = (res, tc, coef)
     _res, tc, (n2, s2, k2) = best
     return {"random_walk": math.sqrt(n2), "gm_sigma": math.sqrt(s2), "gm_corr_time_s": float(tc),
-            "rate_random_walk": math.sqrt(k2)}
+            "rate_random_walk": math.sqrt(k2), "at_grid_edge": bool(tc in (grid[0], grid[-1]))}
 
 
 def in_filter_units(terms: pd.DataFrame) -> pd.DataFrame:
@@ -169,39 +172,74 @@ def in_filter_units(terms: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(out).set_index("axis")
 
 
-def noise_config(a: Allan, terms: pd.DataFrame, scale_std_ppm: float = 1000.0) -> dict:
-    """The ``[imu_noise]`` block for the filter: white noise from the triad fits, the bias
-    std and correlation time from the Gauss-Markov fit (:func:`fit_gauss_markov`; the filter
-    has one correlation time, the gyros' is taken: they dominate a land vehicle's drift).
-    Scale factors cannot be seen at rest: they are left at ``scale_std_ppm`` for the user."""
+def noise_config(a: Allan, terms: pd.DataFrame, scale_std_ppm: float = 1000.0, floors: dict | None = None,
+                 floor_source: str = "", notes: list[str] | None = None) -> dict:
+    """The ``[imu_noise]`` block for the filter, per axis (forward, right, down, as KF-GINS
+    writes it): white noise from each axis's fit; the bias std from each axis's Gauss-Markov
+    fit (:func:`fit_gauss_markov`) and the correlation time from the gyro triad's (the filter
+    has one; the gyros dominate a land vehicle's drift). A static log shows a bias's
+    instability, never its turn-on value: where the fit finds none (no std, or a correlation
+    time at an end of the fit's grid: white noise, not a bias), or below ``floors``
+    (``gyro_bias_std_deg_h``, ``accel_bias_std_mgal``, ``corr_time_h``: from a datasheet or a
+    configuration, named by ``floor_source``), the floor is written and a note says so; with
+    no floor such a value is an error, never a zero the filter could not use. Scale factors
+    cannot be seen at rest: ``scale_std_ppm``. The notes are appended to ``notes``."""
     u = in_filter_units(terms)
-    gg, ga = fit_gauss_markov(a, "gyro"), fit_gauss_markov(a, "accel")
-    tc = gg["gm_corr_time_s"]
-    return {
-        "arw_deg_sqrt_h": float(u.loc["gyro", "random_walk"]),
-        "vrw_m_s_sqrt_h": float(u.loc["accel", "random_walk"]),
-        "gyro_bias_std_deg_h": gg["gm_sigma"] / DEG_PER_H,
-        "accel_bias_std_mgal": ga["gm_sigma"] / MGAL,
-        "gyro_scale_std_ppm": scale_std_ppm,
-        "accel_scale_std_ppm": scale_std_ppm,
-        "corr_time_h": float(np.clip(tc / 3600.0, 1e-3, 100.0)),
-    }
+    floors = floors or {}
+    notes = [] if notes is None else notes
+    block: dict = {"arw_deg_sqrt_h": [float(u.loc[f"gyro_{x}", "random_walk"]) for x in "xyz"],
+                   "vrw_m_s_sqrt_h": [float(u.loc[f"accel_{x}", "random_walk"]) for x in "xyz"]}
+    for sensor, key, unit in (("gyro", "gyro_bias_std_deg_h", DEG_PER_H), ("accel", "accel_bias_std_mgal", MGAL)):
+        vals = []
+        triad = fit_gauss_markov(a, sensor)
+        for k, x in enumerate("xyz"):
+            gm = fit_gauss_markov(a, sensor, k)
+            # a correlation time at the grid's end is white noise fitted as a bias, not one; one
+            # axis has a third of the triad's degrees of freedom: the triad's fit where it alone resolves
+            if gm["at_grid_edge"] and not triad["at_grid_edge"]:
+                gm = triad
+                notes.append(f"{key} {x}: the axis alone does not resolve its bias; the {sensor} triad's fit")
+            fitted = 0.0 if gm["at_grid_edge"] else gm["gm_sigma"] / unit
+            floor = floors.get(key)
+            if floor is None and not fitted > 0:
+                raise InputError(f"the log shows no {sensor} bias instability on axis {x}, and a static log cannot "
+                                 "show a turn-on bias: give the datasheet (--grade) or a configuration (--floors-from) "
+                                 f"for {key}", source=None)
+            if floor is not None and not fitted >= floor:
+                notes.append(f"{key} {x}: fitted {fitted:.3g}, below the floor {floor:.3g} from {floor_source}")
+                fitted = floor
+            vals.append(float(fitted))
+        block[key] = vals
+    block["gyro_scale_std_ppm"] = [scale_std_ppm] * 3
+    block["accel_scale_std_ppm"] = [scale_std_ppm] * 3
+    gg = fit_gauss_markov(a, "gyro")
+    tc_h = gg["gm_corr_time_s"] / 3600.0
+    if gg["at_grid_edge"] or not gg["gm_sigma"] > 0:
+        tc_h = floors.get("corr_time_h", 1.0)
+        notes.append(f"corr_time_h: the log does not resolve a correlation time; {tc_h:g} h from "
+                     f"{floor_source if 'corr_time_h' in floors else 'the default'}")
+    block["corr_time_h"] = float(np.clip(tc_h, 1e-3, 100.0))
+    return block
 
 
-def write_noise_config(path, block: dict, source: str) -> None:
+def write_noise_config(path, block: dict, source: str, notes: list[str] = ()) -> None:
     """Write the noise block as a landnav TOML ``[imu_noise]`` section, or as a KF-GINS
-    ``imunoise`` mapping when the file ends in .yaml."""
+    ``imunoise`` mapping (per-axis lists, KF-GINS's layout) when the file ends in .yaml; the
+    notes as comments."""
     from pathlib import Path
     p = Path(path)
+    fmt = lambda v: "[" + ", ".join(f"{x:.6g}" for x in v) + "]" if isinstance(v, list) else f"{v:.6g}"   # noqa: E731
+    values = block
+    comments = "".join(f"# {n}\n" for n in notes)
     if p.suffix.lower() in (".yaml", ".yml"):
         names = {"arw_deg_sqrt_h": "arw", "vrw_m_s_sqrt_h": "vrw", "gyro_bias_std_deg_h": "gbstd",
                  "accel_bias_std_mgal": "abstd", "gyro_scale_std_ppm": "gsstd", "accel_scale_std_ppm": "asstd",
                  "corr_time_h": "corrtime"}
-        text = f"# from landnav characterize {source}\nimunoise:\n" + "".join(
-            f"  {names[k]}: {v:.6g}\n" for k, v in block.items())
+        text = f"# from landnav characterize {source}\n{comments}imunoise:\n" + "".join(
+            f"  {names[k]}: {fmt(v)}\n" for k, v in values.items())
     else:
-        text = f"# from landnav characterize {source}\n[imu_noise]\n" + "".join(
-            f"{k} = {v:.6g}\n" for k, v in block.items())
+        text = f"# from landnav characterize {source}\n{comments}[imu_noise]\n" + "".join(
+            f"{k} = {fmt(v)}\n" for k, v in values.items())
     p.write_text(text)
 
 

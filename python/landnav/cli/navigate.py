@@ -89,7 +89,8 @@ def mechanize(
 @app.command()
 def evaluate(
     nav: Annotated[Path, typer.Option(help="navigation file to assess")],
-    truth: Annotated[Path, typer.Option(help="reference navigation file")],
+    truth: Annotated[Optional[Path], typer.Option(help="reference navigation file (.nav)")] = None,
+    reference: Annotated[Optional[Path], typer.Option(help="or a u-blox log whose own fused solution is the reference (NAV-PVAT, or NAV/HNR-PVT with NAV/HNR-ATT)")] = None,
     json_out: Annotated[Optional[Path], typer.Option("--json", help="write the summary as JSON here")] = None,
     at: Annotated[Optional[str], typer.Option(help="also report the errors at these times (s since the first common epoch), comma-separated")] = None,
 ) -> None:
@@ -98,9 +99,20 @@ def evaluate(
     from landnav.io import read_nav
 
     try:
-        s = summary(compare(read_nav(nav), read_nav(truth)), floats(at, None, "--at") if at else ())
+        if (truth is None) == (reference is None):
+            raise InputError("give one reference: --truth FILE.nav or --reference LOG.ubx")
+        if reference is not None:
+            from landnav.io.ubx import read_ubx
+            ref = read_ubx(reference).reference
+            if ref is None:
+                raise InputError("no fused solution in the log (NAV-PVAT, or NAV-PVT/HNR-PVT with NAV-ATT/HNR-ATT)",
+                                 source=reference)
+        else:
+            ref = read_nav(truth)
+        s = summary(compare(read_nav(nav), ref), floats(at, None, "--at") if at else ())
     except InputError as e:
         fail(e)
+    truth = truth or reference
     keys = ("horizontal_m", "vertical_m", "speed_error_m_s", "roll_deg", "pitch_deg", "yaw_deg")
     stdout.print(table(f"{nav} vs {truth}: {s['epochs']} epochs over {s['span_s']:.1f} s", ("error", "RMS", "max", "final"),
                        [(k, *(f"{s[k][c]:.6g}" for c in ("rms", "max", "final"))) for k in keys]))

@@ -9,7 +9,7 @@ import typer
 
 from landnav.cli.app import app, console, fail, floats, out as stdout, progress, table
 from landnav.errors import InputError
-from landnav.units import DEG, DEG_PER_H, G0_M_S2, MG
+from landnav.units import DEG, DEG_PER_H, G0_M_S2, MG, MGAL
 
 
 @app.command()
@@ -21,6 +21,7 @@ def characterize(
     max_tau: Annotated[Optional[float], typer.Option(help="longest cluster time (s); the log must last twice as long")] = None,
     gyro_range: Annotated[Optional[float], typer.Option(help="gyro range (deg/s), to count saturated samples")] = None,
     accel_range: Annotated[Optional[float], typer.Option(help="accelerometer range (g), to count saturated samples")] = None,
+    floors_from: Annotated[Optional[Path], typer.Option(help="configuration whose bias stds and correlation time are the floors of --write-config (else --grade's datasheet)")] = None,
 ) -> None:
     """Allan deviation of every axis with confidence intervals, fitted noise terms in filter
     units (deg/sqrt(h), m/s/sqrt(h), deg/h, mGal), and the filter's noise block."""
@@ -39,9 +40,22 @@ def characterize(
             terms = ch.fit(a)
             p.update(task, advance=1, description="writing")
             units = ch.write_allan_results(out, a, terms, f"Allan deviation of {static_log.name}")
-            block = ch.noise_config(a, terms)
+            floors, source = {}, ""
+            if floors_from:
+                from landnav.config import load
+                fc = load(floors_from)
+                floors = {k: min(fc.get("imu_noise", k)) for k in ("gyro_bias_std_deg_h", "accel_bias_std_mgal")}
+                floors["corr_time_h"] = fc.get("imu_noise", "corr_time_h")
+                source = str(floors_from)
+            elif grade:
+                g = GRADES[grade]
+                floors = {"gyro_bias_std_deg_h": max(g.gyro_bias_dph, g.gyro_instability_dph),
+                          "accel_bias_std_mgal": max(g.accel_bias_mg, g.accel_instability_mg) * MG / MGAL}
+                source = f"the {grade} datasheet"
+            notes: list[str] = []
+            block = ch.noise_config(a, terms, floors=floors, floor_source=source, notes=notes) if write_config else None
             if write_config:
-                ch.write_noise_config(write_config, block, str(static_log))
+                ch.write_noise_config(write_config, block, str(static_log), notes)
             p.update(task, advance=1)
     except InputError as e:
         fail(e)
@@ -56,6 +70,8 @@ def characterize(
         stdout.print(table(f"against the {grade} figures", ("axis", "term", "fitted", "datasheet", "unit", "pass"),
                            [(r.axis, r.term, f"{r.fitted:.4g}", f"{r.datasheet:.4g}", r.unit, "pass" if r._6 else "FAIL")
                             for r in chk.itertuples()], "left"))
+    for n in (notes if write_config else []):
+        console.print(f"[yellow]note:[/] {n}", highlight=False)
     console.print(f"results in {out}/" + (f"; noise block in {write_config}" if write_config else ""))
 
 

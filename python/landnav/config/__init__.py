@@ -23,8 +23,13 @@ from landnav.errors import InputError
 from landnav.units import DEG, DEG_PER_H, DEG_PER_SQRT_H, M_S_PER_SQRT_H, MG, MGAL, PPM
 
 from landnav.config.schema import (  # noqa: F401  (the schema is part of this API)
-    KFGINS_KEYS, KFGINS_NOISE, KFGINS_REQUIRED, SCHEMA, STR3, TIME_KEYS, VEC3, Key,
+    AXES, KFGINS_KEYS, KFGINS_NOISE, KFGINS_REQUIRED, SCHEMA, STR3, TIME_KEYS, VEC3, Key,
 )
+
+
+def axes(values, unit: float) -> list[float]:
+    """Per-axis configuration values in SI."""
+    return [float(x) * unit for x in values]
 
 
 @dataclass
@@ -50,9 +55,9 @@ class Config:
         n, z = v["imu_noise"], v["zupt"]
         return {
             "cov_dt_s": 1.0 / v["filter"]["covariance_rate_hz"],
-            "arw": n["arw_deg_sqrt_h"] * DEG_PER_SQRT_H, "vrw": n["vrw_m_s_sqrt_h"] * M_S_PER_SQRT_H,
-            "gb_std": n["gyro_bias_std_deg_h"] * DEG_PER_H, "ab_std": n["accel_bias_std_mgal"] * MGAL,
-            "gs_std": n["gyro_scale_std_ppm"] * PPM, "as_std": n["accel_scale_std_ppm"] * PPM,
+            "arw": axes(n["arw_deg_sqrt_h"], DEG_PER_SQRT_H), "vrw": axes(n["vrw_m_s_sqrt_h"], M_S_PER_SQRT_H),
+            "gb_std": axes(n["gyro_bias_std_deg_h"], DEG_PER_H), "ab_std": axes(n["accel_bias_std_mgal"], MGAL),
+            "gs_std": axes(n["gyro_scale_std_ppm"], PPM), "as_std": axes(n["accel_scale_std_ppm"], PPM),
             "corr_time_s": n["corr_time_h"] * 3600.0, "tilt_arw": 0.0,
             "tilt_moving": v["inclinometer"]["moving_std_deg"] > 0,
             "gnss_lever_b": list(v["gnss"]["lever_arm_frd_m"]), "use_gnss_velocity": v["gnss"]["use_velocity"],
@@ -62,8 +67,8 @@ class Config:
             "nhc_vertical_std": v["nhc"].get("vertical_std_m_s") or v["nhc"]["std_m_s"],
             "use_zupt": z["enabled"], "zupt_std": z["std_m_s"],
             # a ZARU compares the mean rate over one covariance interval: the gyro's white noise is in it
-            "zaru_std": [math.hypot(z["zaru_std_deg_s"] * DEG,
-                                    n["arw_deg_sqrt_h"] * DEG_PER_SQRT_H * math.sqrt(v["filter"]["covariance_rate_hz"]))] * 3,
+            "zaru_std": [math.hypot(z["zaru_std_deg_s"] * DEG, a * DEG_PER_SQRT_H * math.sqrt(v["filter"]["covariance_rate_hz"]))
+                         for a in n["arw_deg_sqrt_h"]],
             "zupt_speed_max": z["speed_max_m_s"],
             "odometer_scale": v["odometer"]["scale_factor"], "odometer_std": v["odometer"]["std_m_s"],
             "divergence_sigma": v["filter"]["divergence_sigma"], "divergence_s": v["filter"]["divergence_s"],
@@ -79,7 +84,7 @@ class Config:
         """The 21 initial standard deviations (SI); IMU errors default to the noise model's."""
         i, n = self.values["init"], self.values["imu_noise"]
         def pick(key, noise_key, unit):
-            x = i[key] if i[key] is not None else [n[noise_key]] * 3
+            x = i[key] if i[key] is not None else n[noise_key]
             return np.array(x, dtype=float) * unit
         return np.concatenate([
             np.array(i["position_std_ned_m"]), np.array(i["velocity_std_ned_m_s"]),
@@ -126,9 +131,13 @@ def _check_value(section: str, key: str, spec: Key, value, path, text, shown: st
         if isinstance(value, bool) or not isinstance(value, int) or not spec.lo <= value <= spec.hi:
             raise bad(f"expected a whole number in [{spec.lo:g}, {spec.hi:g}] {spec.unit}, got {value!r}")
         return value
-    vals = value if spec.kind == VEC3 else [value]
-    if spec.kind == VEC3 and (not isinstance(value, list) or len(value) != 3):
-        raise bad(f"expected 3 numbers [{spec.unit}], got {value!r}")
+    if spec.kind == AXES and not isinstance(value, list):
+        value = [value] * 3          # one number for all three axes (older KF-GINS copies)
+    listed = spec.kind in (VEC3, AXES)
+    vals = value if listed else [value]
+    if listed and (not isinstance(value, list) or len(value) != 3):
+        raise bad(f"expected 3 numbers [{spec.unit}]" + (" or one for all axes" if spec.kind == AXES else "")
+                  + f", got {value!r}")
     out = []
     for x in vals:
         if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
@@ -136,7 +145,7 @@ def _check_value(section: str, key: str, spec: Key, value, path, text, shown: st
         if not spec.lo <= x <= spec.hi:
             raise bad(f"{x!r} is outside [{spec.lo:g}, {spec.hi:g}] {spec.unit}: check the units")
         out.append(float(x))
-    return out if spec.kind == VEC3 else out[0]
+    return out if listed else out[0]
 
 
 def _finish(raw: dict[str, dict], path, text, dialect: str, shown_names: dict) -> Config:

@@ -9,6 +9,7 @@ from typing import Any
 
 VEC3 = "vec3"
 STR3 = "str3"   # three column names
+AXES = "axes"   # per sensor axis (forward, right, down): three numbers, or one for all three
 
 
 @dataclass(frozen=True)
@@ -71,12 +72,12 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "auto_speed_m_s": Key(float, 5.0, 0.5, 100.0, "m/s"),
     },
     "imu_noise": {
-        "arw_deg_sqrt_h": Key(float, None, 1e-6, 100.0, "deg/sqrt(h)", True),
-        "vrw_m_s_sqrt_h": Key(float, None, 1e-6, 10.0, "m/s/sqrt(h)", True),
-        "gyro_bias_std_deg_h": Key(float, None, 0.0, 1e5, "deg/h", True),
-        "accel_bias_std_mgal": Key(float, None, 0.0, 1e6, "mGal", True),
-        "gyro_scale_std_ppm": Key(float, None, 0.0, 1e5, "ppm", True),
-        "accel_scale_std_ppm": Key(float, None, 0.0, 1e5, "ppm", True),
+        "arw_deg_sqrt_h": Key(AXES, None, 1e-6, 100.0, "deg/sqrt(h)", True),
+        "vrw_m_s_sqrt_h": Key(AXES, None, 1e-6, 10.0, "m/s/sqrt(h)", True),
+        "gyro_bias_std_deg_h": Key(AXES, None, 0.0, 1e5, "deg/h", True),
+        "accel_bias_std_mgal": Key(AXES, None, 0.0, 1e6, "mGal", True),
+        "gyro_scale_std_ppm": Key(AXES, None, 0.0, 1e5, "ppm", True),
+        "accel_scale_std_ppm": Key(AXES, None, 0.0, 1e5, "ppm", True),
         "corr_time_h": Key(float, 1.0, 1e-4, 1000.0, "h"),
     },
     "gnss": {

@@ -29,6 +29,7 @@ from landnav.gpstime import LEAP_SECONDS, gps_seconds_of_week, leap_seconds_on, 
 from landnav.types import GnssPositions, ImuIncrements
 from landnav.units import DEG
 from landnav.io.columns import axes_matrix
+from landnav.io.ubx_reference import MESSAGES as REFERENCE_MESSAGES, reference
 
 SYNC = b"\xb5\x62"
 GYRO_TYPES = {14: 0, 13: 1, 5: 2}
@@ -48,6 +49,7 @@ class UbxLog:
     odometer: object | None
     week: int | None
     counts: dict = field(default_factory=dict)
+    reference: object | None = None      # the receiver's own fused solution (ubx_reference.py)
 
 
 def _checksum(body: bytes) -> bytes:
@@ -108,6 +110,10 @@ def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = -1) -
     where: list[str] = []
     fixes, weeks, speeds, ticks = [], [], [], []
     streams: dict[str, list] = {"gyro": [], "accel": []}     # (t, x, y, z) per message, file order
+    ref_msgs: dict[str, list] = {}
+    # GPS time of each fix minus the ESF time tag sent last before it: how the receiver's
+    # sensor time relates to GPS time, to within its output latency (tens of ms)
+    last_tag, lags = None, []
     for raw in frames(data, counts, where):
         counts["messages"] += 1
         try:
@@ -122,6 +128,8 @@ def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = -1) -
                 counts["no_fix"] += 1
                 continue
             t = msg.iTOW * 1e-3
+            if last_tag is not None:
+                lags.append(t - last_tag)
             fixes.append((t, msg.lat, msg.lon, msg.height * 1e-3, msg.hAcc * 1e-3, msg.vAcc * 1e-3,
                           msg.velN * 1e-3, msg.velE * 1e-3, msg.velD * 1e-3, msg.sAcc * 1e-3))
             if msg.validDate and msg.validTime:
@@ -146,6 +154,7 @@ def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = -1) -
                     word = int.from_bytes(getattr(msg, f"data_{k:02d}"), "little")
                     kind, value = word >> 24, word & 0xFFFFFF
                     tag = int.from_bytes(getattr(msg, f"sTag_{k:02d}"), "little") * s["esf_raw_tick_s"]
+                last_tag = tag
                 t = tag + s["sensor_time_offset_s"]
                 if kind in GYRO_TYPES:
                     got["gyro"][GYRO_TYPES[kind]] = (t, _signed24(value) * GYRO_LSB_DEG_S * DEG)
@@ -160,6 +169,10 @@ def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = -1) -
                     streams[name].append((axes[0][0], axes[0][1], axes[1][1], axes[2][1]))
                 elif axes:
                     counts[f"{name}_incomplete"] = counts.get(f"{name}_incomplete", 0) + 1
+        if ident in REFERENCE_MESSAGES or ident == "ESF-INS":
+            if ident != "NAV-PVT":
+                counts[ident] = counts.get(ident, 0) + 1
+            ref_msgs.setdefault(ident, []).append(msg)
         # other messages (NAV-SAT, MON-*, ...) are not needed and not counted as damage
     if counts["bad_checksum"] or counts["truncated"]:
         warn_counted(f"damaged UBX messages skipped ({counts['bad_checksum']} bad checksums, {counts['truncated']} "
@@ -188,6 +201,13 @@ def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = -1) -
         gnss = GnssPositions(f[:, 0], f[:, 1] * DEG, f[:, 2] * DEG, f[:, 3], np.maximum(std, 1e-3), vel,
                              None if vel is None else np.maximum(vs, 1e-3), source=str(path))
     imu = _imu(streams, counts, s["axes"], path) if streams["gyro"] or streams["accel"] else None
+    if imu is not None and lags:
+        est = float(np.median(lags))
+        counts["gps_minus_sensor_time_s"] = est
+        if abs(est - s["sensor_time_offset_s"]) > 1.0:
+            warn_counted("ESF time tags are not GPS time here: set ubx.sensor_time_offset_s", [
+                f"GPS time minus the tag before each fix is {est:.3f} s (median of {len(lags)} fixes, within the "
+                f"receiver's output latency), the offset set is {s['sensor_time_offset_s']:g} s"], source=path)
     odo = None
     if speeds:
         from landnav.types import Odometer
@@ -206,7 +226,8 @@ def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = -1) -
                          source=path)
     if gnss is None and imu is None:
         raise InputError(f"no NAV-PVT fix and no ESF sample among {counts['messages']} UBX messages", source=path)
-    return UbxLog(gnss, imu, odo, week, counts)
+    ref = reference(ref_msgs, str(path), week) if set(ref_msgs) - {"NAV-PVT", "ESF-INS"} else None
+    return UbxLog(gnss, imu, odo, week, counts, ref)
 
 
 def _captures(rows: list) -> list[np.ndarray]:
@@ -269,14 +290,17 @@ def _esf_meas(t_s: float, data: list[tuple[int, int]]) -> bytes:
 
 
 def write_ubx(path: str | Path, gnss: GnssPositions | None, week: int, imu: ImuIncrements | None = None,
-              leap_s: int = LEAP_SECONDS, odometer=None, accel_lag_s: float | None = None, nmea: bool = False) -> None:
+              leap_s: int = LEAP_SECONDS, odometer=None, accel_lag_s: float | None = None, nmea: bool = False,
+              reference=None, sensor_time_offset_s: float = 0.0) -> None:
     """A UBX log through pyubx2's generator: NAV-PVT per fix, ESF-MEAS per IMU sample (the
     mean rates of each increment, time tag = GPS time of week in ms) and per odometer speed
     (data type 11), in time order. With ``accel_lag_s`` the log is written as an F9R or M8U
     writes it: the gyro (with a temperature, type 12) and the accelerometer in separate
     messages, the accelerometer's time tag that much later (its rates interpolated to that
     time); with ``nmea`` the fixes' RMC, GGA and GST lines are interleaved, as on a receiver's
-    port carrying both protocols."""
+    port carrying both protocols; with ``reference`` (a trajectory) a NAV-PVAT per record, as an
+    F9R logs its own fused solution. ESF time tags are GPS time minus ``sensor_time_offset_s``
+    (a receiver's sensor clock), the messages in GPS-time order as a receiver sends them."""
     from pyubx2 import GET, UBXMessage
     items = []
     if gnss is not None:
@@ -306,14 +330,22 @@ def write_ubx(path: str | Path, gnss: GnssPositions | None, week: int, imu: ImuI
             t = float(t_imu[k])
             data = [(int(round(w[k, i])), code) for code, i in GYRO_TYPES.items()]
             acc = [(int(round(a[k, i])), code) for code, i in ACCEL_TYPES.items()]
+            tag = t - sensor_time_offset_s
             if accel_lag_s:
-                items.append((t, 1, _esf_meas(t, data + [(2825, 12)])))   # 2825: 28.25 degC, as a real F9R sends
-                items.append((t + accel_lag_s, 1, _esf_meas(t + accel_lag_s, acc)))
+                items.append((t, 1, _esf_meas(tag, data + [(2825, 12)])))   # 2825: 28.25 degC, as a real F9R sends
+                items.append((t + accel_lag_s, 1, _esf_meas(tag + accel_lag_s, acc)))
             else:
-                items.append((t, 1, _esf_meas(t, data + acc)))
+                items.append((t, 1, _esf_meas(tag, data + acc)))
     if odometer is not None:
         for t, v in zip(odometer.time_s, odometer.speed_m_s):
-            items.append((float(t), 2, _esf_meas(float(t), [(int(round(v / SPEED_LSB_M_S)), 11)])))
+            items.append((float(t), 2, _esf_meas(float(t) - sensor_time_offset_s, [(int(round(v / SPEED_LSB_M_S)), 11)])))
+    if reference is not None:
+        from landnav.io.ubx_reference import pvat_message
+        for k in range(len(reference)):
+            t = float(reference.time_s[k])
+            items.append((t, 0, pvat_message(t, utc_from_gps(week, t, leap_s), reference.lat_rad[k] / DEG,
+                                             reference.lon_rad[k] / DEG, reference.height_m[k], reference.v_n[k],
+                                             reference.rpy_rad[k] / DEG)))
     if nmea and gnss is not None:
         from landnav.io.nmea import nmea_sentences
         for t, lines in zip(gnss.time_s, nmea_sentences(gnss, week, leap_s)):

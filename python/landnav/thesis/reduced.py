@@ -83,7 +83,7 @@ def _start_at_rest(log: GyroviewLog, imu: ImuIncrements, gnss: GnssPositions, st
                                   lever)
     n_fix = int(at.sum())
     pos_std = [float(s) / math.sqrt(n_fix) * 2 + 0.05 for s in np.median(gnss.std_ned_m[at], axis=0)]
-    bg = [cfg.get("inclinometer", "unsensed_gyro_bias_std_deg_h")] * 2 + [cfg.get("imu_noise", "gyro_bias_std_deg_h")]
+    bg = [cfg.get("inclinometer", "unsensed_gyro_bias_std_deg_h")] * 2 + [cfg.get("imu_noise", "gyro_bias_std_deg_h")[2]]
     return {"init": {"mode": "config", "position_deg_deg_m": [float(la[0]) / DEG, float(lo[0]) / DEG, float(h[0])],
                      "velocity_ned_m_s": [0.0, 0.0, 0.0],
                      "attitude_rpy_deg": [roll / DEG, pitch / DEG, math.degrees(math.remainder(yaw, 2 * math.pi))],
