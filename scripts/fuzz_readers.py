@@ -1,6 +1,6 @@
 """The long run of tests/test_fuzz_readers.py: damaged files through every reader.
 
-    python scripts/fuzz_readers.py [--files 12000] [--seed 1]
+    python scripts/fuzz_readers.py [--files 14000] [--seed 1]
 
 Each file is a valid one with one to three random damages (see tests/fuzz_readers.py); prints,
 per reader, how many were read (with warnings) and how many refused with InputError, and the
@@ -24,7 +24,7 @@ from fuzz_readers import MUTATIONS, attempt, mutate, readers, seeds  # noqa: E40
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--files", type=int, default=12000)
+    ap.add_argument("--files", type=int, default=14000)
     ap.add_argument("--seed", type=int, default=1)
     a = ap.parse_args()
     rng = np.random.default_rng(a.seed)

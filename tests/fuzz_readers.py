@@ -68,7 +68,8 @@ def readers() -> dict:
             "accel_unit": "m/s^2", "axes": "forward,right,down"}
     return {"kfgins_imu": (".txt", read_imu), "kfgins_gnss": (".txt", read_gnss), "nmea": (".nmea", read_nmea),
             "ubx": (".ubx", read_ubx), "gyroview": (".txt", read_gyroview_blocks),
-            "csv_imu": (".csv", lambda p: read_imu_columns(p, cols))}
+            "csv_imu": (".csv", lambda p: read_imu_columns(p, cols)),
+            "parquet_imu": (".parquet", lambda p: read_imu_columns(p, cols))}
 
 
 def seeds(folder: Path) -> dict[str, bytes]:
@@ -88,8 +89,10 @@ def seeds(folder: Path) -> dict[str, bytes]:
     write_gyroview(folder / "gyro.txt", gyroview_log(d))
     rates = np.column_stack([d.imu.time_s, d.imu.dtheta_b / d.imu.dt_s[:, None], d.imu.dv_b / d.imu.dt_s[:, None]])
     (folder / "imu.csv").write_text("t,gx,gy,gz,ax,ay,az\n" + "\n".join(",".join(f"{x:.9g}" for x in r) for r in rates))
+    import pandas as pd
+    pd.read_csv(folder / "imu.csv").to_parquet(folder / "imu.parquet")
     names = {"kfgins_imu": "imu.txt", "kfgins_gnss": "gnss.txt", "nmea": "fix.nmea", "ubx": "log.ubx",
-             "gyroview": "gyro.txt", "csv_imu": "imu.csv"}
+             "gyroview": "gyro.txt", "csv_imu": "imu.csv", "parquet_imu": "imu.parquet"}
     return {k: (folder / v).read_bytes() for k, v in names.items()}
 
 

@@ -52,8 +52,9 @@ def spans(text: str | None, option: str) -> list[tuple[float, float]] | None:
 
 
 def progress() -> Progress:
+    # no bar where nobody watches (a log file, a pipe, CI): it would leave a blank line
     return Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.percentage:>3.0f}%"),
-                    TimeElapsedColumn(), console=console, transient=True)
+                    TimeElapsedColumn(), console=console, transient=True, disable=not console.is_terminal)
 
 
 def fail(e: Exception) -> NoReturn:

@@ -42,6 +42,14 @@ def axes_matrix(axes: str, source: str = "axes") -> np.ndarray:
     return c
 
 
+def _read_parquet(path: Path) -> pd.DataFrame:
+    import pyarrow.parquet as pq
+    try:
+        return pq.read_table(path).to_pandas()
+    except Exception as e:   # pyarrow raises many kinds (ArrowInvalid, OSError, KeyError in its metadata) on damage
+        raise InputError(f"not a readable Parquet file: {type(e).__name__}: {e}", source=path) from None
+
+
 class Table:
     """A CSV or Parquet file's columns, with the file line of each row for messages."""
 
@@ -51,8 +59,7 @@ class Table:
             raise InputError("file not found", source=self.path)
         try:
             if self.path.suffix.lower() == ".parquet":
-                import pyarrow.parquet as pq
-                self.df = pq.read_table(self.path).to_pandas()
+                self.df = _read_parquet(self.path)
                 self.first_line = None
             else:
                 self.df = pd.read_csv(self.path, sep=delimiter, skipinitialspace=True,
