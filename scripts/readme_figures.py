@@ -145,8 +145,25 @@ def accuracy() -> str:
     h = lambda e: float(np.sqrt(np.mean(e.horizontal_m ** 2)))  # noqa: E731
     return "\n".join([
         f"- forward horizontal RMS {h(f):.3f} m, smoothed {h(sm):.4f} m",
-        f"- time-averaged NEES of position, velocity, attitude (9 states): {z2.sum(axis=1).mean():.1f}; "
-        f"each component's normalised RMS {rms.min():.2f}-{rms.max():.2f}"])
+        f"- conservative preset, seed 1: time-averaged NEES of position, velocity, attitude (9 states) "
+        f"{z2.sum(axis=1).mean():.1f} (consistent: 9); each component's normalised RMS {rms.min():.2f}-{rms.max():.2f}"])
+
+
+@section("consistency", slow=True)
+def consistency() -> str:
+    """Monte-Carlo NEES per block (tests/test_consistency.py), 8 seeds, mean +- the 99 % band of
+    the mean; 3 is consistent."""
+    from landnav.config import config_for_grade, with_overrides
+    tc = _test_module("test_consistency")
+    matched_cfg = config_for_grade(tc.TACTICAL, tc.LEVER, model="matched")
+    rows = []
+    for what, cfg in (("matched model, GNSS/INS alone", with_overrides(matched_cfg, {"nhc": {"enabled": False},
+                                                                                        "zupt": {"enabled": False}}, "t")),
+                      ("matched model, NHC + ZUPT", matched_cfg),
+                      ("conservative preset, NHC + ZUPT", config_for_grade(tc.TACTICAL, tc.LEVER))):
+        m, b = tc._band(tc._nees(cfg))
+        rows.append([what, *(f"{x:.2f} +- {y:.2f}" for x, y in zip(m, b))])
+    return md_table(["configuration", *tc.BLOCKS], rows)
 
 
 @section("outages")

@@ -4,7 +4,6 @@ import dataclasses
 
 import numpy as np
 import pytest
-from scipy.stats import chi2
 
 from landnav import InputError, sim
 from landnav.config import with_overrides
@@ -56,19 +55,6 @@ def test_biases_converge_within_3_sigma(tactical_run):
         z = (getattr(est, name)[half] - getattr(te, name)[k]) / getattr(sd, name)[half]
         assert np.abs(z[-1]).max() < 3, (name, z[-1])
         assert np.mean(np.abs(z) < 3) > 0.95, name
-
-
-def test_estimation_errors_are_consistent(tactical_run):
-    """Time-averaged NEES of position, velocity and attitude (9 states, diagonal) within the
-    95 % chi-square bounds, and every component's normalised RMS error near 1."""
-    s, sol = tactical_run
-    e = compare(sol.forward, s.truth)
-    err = np.hstack([e.pos_ned_m, e.vel_ned_m_s, e.att_rpy_rad])
-    sig = np.hstack([sol.forward_std.pos_ned_m, sol.forward_std.vel_ned_m_s, sol.forward_std.att_rpy_rad])
-    nees = ((err / sig) ** 2).sum(axis=1)
-    assert chi2.ppf(0.025, 9) < nees.mean() < chi2.ppf(0.975, 9)     # measured 7.3
-    rms = np.sqrt(((err / sig) ** 2).mean(axis=0))
-    assert ((rms > 0.6) & (rms < 1.4)).all(), rms
 
 
 def test_gnss_outliers_are_rejected_and_do_not_move_the_solution():
