@@ -151,7 +151,7 @@ def accuracy() -> str:
 
 @section("consistency", slow=True)
 def consistency() -> str:
-    """Monte-Carlo NEES per block (tests/test_consistency.py), 8 seeds, mean +- the 99 % band of
+    """Monte-Carlo NEES per block (tests/test_consistency.py), 20 seeds, mean +- the 99 % band of
     the mean; 3 is consistent."""
     from landnav.config import config_for_grade, with_overrides
     tc = _test_module("test_consistency")

@@ -1,10 +1,10 @@
 """Is the filter's covariance honest? Monte-Carlo NEES of position, velocity and attitude, forward
-and smoothed, over 8 seeds of the tactical city drive, with the simulator's own error model
+and smoothed, over 20 seeds of the tactical city drive, with the simulator's own error model
 (config_for_grade(..., model="matched")).
 
 Per seed, the time-averaged NEES of each 3-state block (the sum of the three components'
 squared errors over their variances: its expectation is 3 whatever the correlations between
-them); the seeds are independent, so the mean of the 8 averages has a band from their spread
+them); the seeds are independent, so the mean of the 20 averages has a band from their spread
 (Student t, 99 %). Epochs within a drive are correlated, which is why the band comes from the
 seeds and not from a chi-square of all epochs."""
 
@@ -19,7 +19,7 @@ from landnav.config import config_for_grade, with_overrides
 from landnav.evaluate import compare
 from landnav.processing.integrate import process
 
-SEEDS = range(1, 9)
+SEEDS = range(1, 21)
 LEVER = (0.2, -0.1, -1.0)
 # the filter does not model axis misalignment: the simulated unit has none
 TACTICAL = dataclasses.replace(sim.GRADES["tactical"], gyro_misalign_deg=0.0, accel_misalign_deg=0.0)
@@ -55,8 +55,8 @@ def unconstrained():
 
 def test_gnss_ins_nees_is_consistent_forward_and_smoothed(unconstrained):
     """GNSS/INS alone, the filter's model the simulator's: every block's mean NEES within the
-    99 % band of its mean around 3 (measured: forward 3.08 / 3.08 / 3.38, smoothed 3.05 / 3.03 /
-    2.82, bands 0.13 / 0.19 / 0.93 and 0.17 / 0.24 / 0.83), and the bands narrow enough to see a
+    99 % band of its mean around 3 (measured: forward 3.05 / 3.06 / 3.14, smoothed 3.15 / 3.04 /
+    2.96, bands 0.09 / 0.12 / 0.40 and 0.18 / 0.14 / 0.47), and the bands narrow enough to see a
     10 % error in position and velocity. The smoothed covariance is the full RTS recursion
     (Ps kept whole from epoch to epoch, its diagonal output): as consistent as the forward."""
     mean, band = _band(unconstrained)
@@ -69,13 +69,13 @@ def test_conservative_presets_are_pessimistic_not_optimistic(unconstrained):
     """The presets as a datasheet gives them (the turn-on bias as the Gauss-Markov process)
     and the vehicle constraints (their 0.1 m/s noise is set for real vehicles; the simulated
     one obeys them exactly): the filter claims more uncertainty than it has, never less. The
-    consistency test above fails with the conservative model (forward attitude 2.04, band
-    0.58; forward position 2.74, band 0.15), which the old single-sample bounds (2.7..19 on the
-    9-state sum) accepted. Measured with the constraints: 2.92 / 2.86 / 3.02 forward, 3.00 /
-    2.96 / 2.63 smoothed."""
+    consistency test above fails with the conservative model (forward attitude 1.96, band
+    0.27; forward position 2.73, band 0.08), which the old single-sample bounds (2.7..19 on the
+    9-state sum) accepted. Measured with the constraints: 2.92 / 2.86 / 2.83 forward, 3.10 /
+    2.98 / 2.77 smoothed."""
     conservative = _band(_nees(config_for_grade(TACTICAL, LEVER)))
     constrained = _band(_nees(config_for_grade(TACTICAL, LEVER, model="matched")))
     for (mean, band), what in ((conservative, "conservative"), (constrained, "constraints")):
         assert (mean < 3.0 + band).all(), (what, mean, band)      # never optimistic
     assert conservative[0][2] + conservative[1][2] < 3.0, conservative       # attitude clearly pessimistic
-    assert (constrained[0] > 2.4).all(), constrained                # within 20 %: measured 2.63..3.02
+    assert (constrained[0] > 2.4).all(), constrained                # within 20 %: measured 2.77..3.10
