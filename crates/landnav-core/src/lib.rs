@@ -44,5 +44,6 @@ pub mod integration;
 pub mod measurements;
 pub mod mechanization;
 pub mod smoother;
+pub mod text;
 
 pub use mechanization::{mechanize_run, step, ImuIncrement, MechanizationError, NavState};

@@ -24,16 +24,17 @@ def convert(
     forward-right-down. Warnings (counted damage) go to stderr."""
     import warnings
 
-    from landnav.config import config_for_grade, load
-    from landnav.sim import GRADES
+    from landnav.config import defaults, load
     from landnav.io import write_gnss, write_imu
     from landnav.io.formats import file_readers
 
     if kind not in ("imu", "gnss"):
         fail(InputError(f"--kind {kind!r}: imu or gnss"))
     try:
-        # the readers use no noise figures: any grade's stand in when no configuration is given
-        cfg = load(config) if config else config_for_grade(GRADES["mems-automotive"])
+        # the readers use no noise figures: placeholders when no configuration is given
+        cfg = load(config) if config else defaults(imu_noise=dict.fromkeys(
+            ("arw_deg_sqrt_h", "vrw_m_s_sqrt_h", "gyro_bias_std_deg_h", "accel_bias_std_mgal", "gyro_scale_std_ppm",
+             "accel_scale_std_ppm"), 1.0))
         read_imu_file, read_gnss_file, _notes = file_readers(cfg)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")

@@ -26,10 +26,10 @@ import numpy as np
 from landnav.errors import InputError, warn_counted
 from landnav.types import GnssPositions, ImuErrors, ImuIncrements, StateStd, Trajectory
 from landnav.units import DEG, DEG_PER_H, MGAL, PPM
-from landnav.io.table import read_table, write_table
+from landnav.io.table import SHORTEST, read_table, write_table
 
 TIME_FMT = "%.9f"
-INCREMENT_FMT = "%.16e"
+INCREMENT_FMT = SHORTEST     # bit-exact round trips in the fewest digits
 ANGLE_DEG_FMT = "%.12f"
 METRE_FMT = "%.6f"
 VELOCITY_FMT = "%.9f"

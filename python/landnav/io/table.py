@@ -1,8 +1,12 @@
 """Whitespace-separated numeric tables: a fast reader with exact diagnostics, an atomic writer.
 
-The fast path hands the whole file to pandas' C parser. Only when that fails, or the result
-has the wrong width or non-finite values, is the file scanned line by line in Python to name
-the first bad line precisely, so good files never pay for the diagnostics.
+The fast path hands the file's bytes to the Rust core (``landnav_core::text``: one pass,
+Rust's correctly rounded float parser, the line of every row kept). Only when that refuses
+the table (a bad token, a non-finite value, another width) is the file read again, by
+pandas and then line by line in Python, to name the first bad line precisely, so good files
+never pay for the diagnostics. The writer formats in the core too, digit for digit what
+Python's ``%`` formatting writes (``%.Nf``, ``%.Ne`` and ``%d`` of whole numbers), or the
+shortest digits that read back bit for bit (:data:`SHORTEST`).
 """
 
 from __future__ import annotations
@@ -14,7 +18,6 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
 from landnav.errors import InputError
 
@@ -93,8 +96,13 @@ def read_table(path: str | Path, ncols: Sequence[int]) -> tuple[np.ndarray, np.n
         raise InputError("file not found", source=path) from None
     except IsADirectoryError:
         raise InputError("is a directory, not a file", source=path) from None
+    from landnav import _core
+    fast = _core.parse_table(raw, list(ncols))
+    if fast is not None:
+        return fast[0], fast[1].astype(np.int64)
     if not raw.strip():
         raise InputError("file is empty", source=path)
+    import pandas as pd   # the slow path only: an import of 0.2 s that good files skip
     try:
         data = pd.read_csv(io.BytesIO(raw), sep=r"\s+", header=None, comment="#",
                            dtype=np.float64, engine="c", skip_blank_lines=True).to_numpy()
@@ -117,18 +125,47 @@ def write_table(path: str | Path, columns: Sequence[np.ndarray], formats: Sequen
     fmts = []
     for c, f in zip(cols, formats):
         fmts.extend([f] * c.shape[1])
+    specs = [_spec(f) for f in fmts]
+    whole = all(np.array_equal(c, np.round(c)) for c, f in zip(cols, formats) if f == "%d")
+    if all(s is not None for s in specs) and whole:
+        from landnav import _core
+        values = np.empty((n, len(specs)))
+        k = 0
+        for c in cols:
+            values[:, k:k + c.shape[1]] = c
+            k += c.shape[1]
+        atomic_write_bytes(path, "".join(f"# {h}\n" for h in header).encode(), _core.format_table(values, specs))
+        return
     fmt = " ".join(fmts) + "\n"
     # tolist() gives Python ints and floats: the %-formatting below then runs at C speed
     rows = list(zip(*[col.tolist() for c in cols for col in c.T]))
     atomic_write_text(path, "".join(f"# {h}\n" for h in header) + "".join(map(fmt.__mod__, rows)))
 
 
-def atomic_write_bytes(path: str | Path, data: bytes) -> None:
-    """Write ``data`` all or nothing: to a temporary file beside ``path``, then rename."""
+SHORTEST = "%r"   # the fewest digits that read back bit for bit, e-notation (the core's Spec::Shortest)
+
+
+def _spec(fmt: str) -> tuple[str, int] | None:
+    """``%.Nf`` -> ("f", N), ``%.Ne`` -> ("e", N), ``%d`` -> ("f", 0) (of whole numbers),
+    :data:`SHORTEST` -> ("r", 0)."""
+    if fmt == "%d":
+        return ("f", 0)
+    if fmt == SHORTEST:
+        return ("r", 0)
+    if fmt.startswith("%.") and fmt[-1] in "fe" and fmt[2:-1].isdigit():
+        return (fmt[-1], int(fmt[2:-1]))
+    return None
+
+
+def atomic_write_bytes(path: str | Path, *parts: bytes) -> None:
+    """Write ``parts`` one after the other, all or nothing: to a temporary file beside
+    ``path``, then rename."""
     path = Path(path)
     tmp = path.with_name(f".{path.name}.tmp")
     try:
-        tmp.write_bytes(data)
+        with tmp.open("wb") as f:
+            for data in parts:
+                f.write(data)
         os.replace(tmp, path)
     finally:
         if tmp.exists():

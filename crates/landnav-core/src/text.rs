@@ -1,0 +1,318 @@
+//! Whitespace-separated numeric tables in memory: the KF-GINS text layouts (IMU, GNSS, nav,
+//! std, imu_err). Bytes in, numbers out, and back; Python reads and writes the files, this
+//! module never touches one.
+//!
+//! Parsing is strict and all-or-nothing: `None` for anything but a clean table (a token that
+//! is not a number, a non-finite value, a row of another width, no data), and the caller's
+//! slow path then names the line. Formatting writes exactly what C's `printf` (and Python's
+//! `%`) writes for `%.Nf` and `%.Ne`: Rust's float formatting rounds the exact binary value
+//! half to even as they do; only the exponent is written C's way (`e-05`, not `e-5`).
+
+use std::fmt::Write;
+
+/// A column's format: `Fixed(n)` is printf's `%.nf`, `Exp(n)` its `%.ne`; `Shortest` the
+/// fewest significant digits that read back to the same double (the `ryu` crate: plain
+/// below 1e16 and from 1e-5, e-notation beyond, `2.5e-7`): bit-exact round trips at a
+/// fifth of `%.16e`'s cost.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Spec {
+    Fixed(usize),
+    Exp(usize),
+    Shortest,
+}
+
+/// A parsed table: row-major values, the width, and the 1-based file line of each row.
+pub struct Table {
+    pub values: Vec<f64>,
+    pub width: usize,
+    pub lines: Vec<u64>,
+}
+
+/// How many threads the table work uses: the machine's cores, at most 8, one for small tables.
+fn threads(bytes: usize) -> usize {
+    if bytes < 1 << 20 {
+        return 1;
+    }
+    std::thread::available_parallelism().map_or(1, |n| n.get().min(8))
+}
+
+/// Parse a table whose width is one of `widths`. Lines may end in `\n` or `\r\n`; `#` starts
+/// a comment; blank lines are skipped. Large inputs are parsed in pieces cut at line ends, on
+/// as many threads as there are cores.
+pub fn parse(raw: &[u8], widths: &[usize]) -> Option<Table> {
+    let n = threads(raw.len());
+    if n == 1 {
+        return parse_piece(raw, widths, 0);
+    }
+    let mut cuts = vec![0usize];
+    for k in 1..n {
+        let at = (raw.len() * k / n).max(*cuts.last().unwrap());
+        let end = raw[at..]
+            .iter()
+            .position(|&b| b == b'\n')
+            .map_or(raw.len(), |i| at + i + 1);
+        cuts.push(end);
+    }
+    cuts.push(raw.len());
+    let pieces: Vec<&[u8]> = cuts.windows(2).map(|w| &raw[w[0]..w[1]]).collect();
+    // the line number each piece starts at
+    let mut first = vec![0u64; pieces.len()];
+    for k in 1..pieces.len() {
+        first[k] = first[k - 1] + pieces[k - 1].iter().filter(|&&b| b == b'\n').count() as u64;
+    }
+    let parts: Vec<Option<Table>> = std::thread::scope(|s| {
+        let handles: Vec<_> = pieces
+            .iter()
+            .zip(&first)
+            .map(|(p, &f)| {
+                s.spawn(move || {
+                    if p.is_empty() {
+                        None
+                    } else {
+                        parse_piece(p, widths, f)
+                    }
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().ok().flatten())
+            .collect()
+    });
+    let mut out: Option<Table> = None;
+    for (piece, part) in pieces.iter().zip(parts) {
+        match (part, &mut out) {
+            (None, _) if piece.iter().all(|b| b.is_ascii_whitespace()) => {}
+            (None, _) => return None, // a bad piece, or one of only comments: the slow path decides
+            (Some(t), None) => out = Some(t),
+            (Some(t), Some(o)) => {
+                if t.width != o.width {
+                    return None;
+                }
+                o.values.extend(t.values);
+                o.lines.extend(t.lines);
+            }
+        }
+    }
+    out
+}
+
+fn parse_piece(raw: &[u8], widths: &[usize], first_line: u64) -> Option<Table> {
+    let mut values = Vec::with_capacity(raw.len() / 12);
+    let mut lines = Vec::new();
+    let mut width = 0usize;
+    for (k, line) in raw.split(|&b| b == b'\n').enumerate() {
+        let data = match line.iter().position(|&b| b == b'#') {
+            Some(i) => &line[..i],
+            None => line,
+        };
+        let before = values.len();
+        for token in data
+            .split(|b| b.is_ascii_whitespace())
+            .filter(|t| !t.is_empty())
+        {
+            let v: f64 = std::str::from_utf8(token).ok()?.parse().ok()?;
+            if !v.is_finite() {
+                return None;
+            }
+            values.push(v);
+        }
+        let n = values.len() - before;
+        if n == 0 {
+            continue;
+        }
+        if width == 0 {
+            if !widths.contains(&n) {
+                return None;
+            }
+            width = n;
+        } else if n != width {
+            return None;
+        }
+        lines.push(first_line + k as u64 + 1);
+    }
+    if width == 0 {
+        return None;
+    }
+    Some(Table {
+        values,
+        width,
+        lines,
+    })
+}
+
+fn push_value(out: &mut String, x: f64, spec: Spec) {
+    if x.is_nan() {
+        out.push_str("nan");
+        return;
+    }
+    if x.is_infinite() {
+        out.push_str(if x > 0.0 { "inf" } else { "-inf" });
+        return;
+    }
+    match spec {
+        Spec::Fixed(p) => {
+            let _ = write!(out, "{x:.p$}");
+        }
+        Spec::Exp(p) => {
+            let start = out.len();
+            let _ = write!(out, "{x:.p$e}");
+            c_exponent(out, start);
+        }
+        Spec::Shortest => {
+            let mut b = ryu::Buffer::new();
+            out.push_str(b.format_finite(x));
+        }
+    }
+}
+
+/// Rust writes e-5 and e5; C writes e-05 and e+05.
+fn c_exponent(out: &mut String, start: usize) {
+    let e = start + out[start..].find('e').unwrap_or(out.len() - start);
+    let exp: i32 = out[e + 1..].parse().unwrap_or(0);
+    out.truncate(e);
+    let _ = write!(out, "e{}{:02}", if exp < 0 { '-' } else { '+' }, exp.abs());
+}
+
+/// Rows of `values` (row-major, `specs.len()` columns), one line each, columns separated by
+/// one space, each line ended by `\n`; large tables in pieces on every core.
+pub fn format(values: &[f64], specs: &[Spec]) -> String {
+    let w = specs.len();
+    let rows = values.len().checked_div(w).unwrap_or(0);
+    let n = threads(rows * w * 8);
+    if n == 1 {
+        return format_rows(values, specs);
+    }
+    let per = rows.div_ceil(n);
+    let parts: Vec<String> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..n)
+            .map(|k| {
+                let (a, b) = ((k * per).min(rows), ((k + 1) * per).min(rows));
+                let chunk = &values[a * w..b * w];
+                s.spawn(move || format_rows(chunk, specs))
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().unwrap_or_default())
+            .collect()
+    });
+    parts.concat()
+}
+
+fn format_rows(values: &[f64], specs: &[Spec]) -> String {
+    let w = specs.len();
+    let rows = values.len().checked_div(w).unwrap_or(0);
+    let mut out = String::with_capacity(rows * w * 20);
+    for r in 0..rows {
+        for (c, &spec) in specs.iter().enumerate() {
+            if c > 0 {
+                out.push(' ');
+            }
+            push_value(&mut out, values[r * w + c], spec);
+        }
+        out.push('\n');
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn formats_as_printf() {
+        let specs = [Spec::Fixed(9), Spec::Exp(16), Spec::Fixed(2), Spec::Exp(3)];
+        let s = format(
+            &[
+                345600.005,
+                1.25e-5,
+                0.125,
+                -0.0,
+                2.5,
+                f64::NAN,
+                -f64::INFINITY,
+                1e300,
+            ],
+            &specs,
+        );
+        assert_eq!(
+            s,
+            "345600.005000000 1.2500000000000001e-05 0.12 -0.000e+00\n\
+             2.500000000 nan -inf 1.000e+300\n"
+        );
+    }
+
+    #[test]
+    fn parses_clean_tables_and_refuses_the_rest() {
+        let t = parse(b"# header\n1 2 3\r\n\n4.5e1 -5 6 # note\n", &[3]).unwrap();
+        assert_eq!(t.values, vec![1.0, 2.0, 3.0, 45.0, -5.0, 6.0]);
+        assert_eq!((t.width, t.lines.clone()), (3, vec![2, 4]));
+        assert!(parse(b"1 2 3\n4 5\n", &[3]).is_none());
+        assert!(parse(b"1 2 x\n", &[3]).is_none());
+        assert!(parse(b"1 2 nan\n", &[3]).is_none());
+        assert!(parse(b"# only\n\n", &[3]).is_none());
+        assert!(parse(b"1 2 3 4\n", &[3, 7]).is_none());
+        assert!(parse(b"1 2 3\n", &[7, 3]).is_some());
+    }
+
+    #[test]
+    fn pieces_on_threads_equal_one_pass() {
+        // 3 MB: parsed and formatted in pieces; a comment and a blank line inside
+        let mut vals = Vec::new();
+        let mut x = 0.5_f64;
+        for _ in 0..300_000 {
+            x = (x * 997.0 + 0.1).fract();
+            vals.push(x * 1e3);
+        }
+        let specs = [Spec::Fixed(6), Spec::Exp(12), Spec::Fixed(3)];
+        let s = format(&vals, &specs);
+        assert_eq!(s, format_rows(&vals, &specs));
+        let mut text = String::from("# head\n");
+        for (k, line) in s.lines().enumerate() {
+            text.push_str(line);
+            text.push('\n');
+            if k == 50_000 {
+                text.push_str("# inside\n\n");
+            }
+        }
+        let t = parse(text.as_bytes(), &[3]).unwrap();
+        let one = parse_piece(text.as_bytes(), &[3], 0).unwrap();
+        assert_eq!((t.values.len(), t.width), (vals.len(), 3));
+        assert_eq!(t.values, one.values);
+        assert_eq!(t.lines, one.lines);
+        assert_eq!(t.lines[50_001], 50_005);
+        let bad = text.replacen("\n", "\n1 2\n", 60_000);
+        assert!(parse(bad.as_bytes(), &[3]).is_none());
+    }
+
+    #[test]
+    fn shortest_reads_back_bit_for_bit() {
+        assert_eq!(
+            format(&[0.1, 1.0, -2.5e-7, 5e-324], &[Spec::Shortest; 4]),
+            "0.1 1.0 -2.5e-7 5e-324\n"
+        );
+        let mut x = 0.3_f64;
+        let vals: Vec<f64> = (0..10_000)
+            .map(|_| {
+                x = (x * 997.0 + 0.1).fract();
+                (x - 0.5) * 10f64.powi((x * 40.0) as i32 - 20)
+            })
+            .collect();
+        let back = parse(format(&vals, &[Spec::Shortest]).as_bytes(), &[1]).unwrap();
+        assert_eq!(back.values, vals);
+    }
+
+    #[test]
+    fn round_trips_17_significant_digits() {
+        let mut x = 0.123_456_789_f64;
+        let mut vals = Vec::new();
+        for _ in 0..1000 {
+            x = (x * 997.0 + 0.1).fract() * 1e-3 - 5e-4;
+            vals.push(x);
+        }
+        let s = format(&vals, &[Spec::Exp(16)]);
+        let back = parse(s.as_bytes(), &[1]).unwrap();
+        assert_eq!(back.values, vals);
+    }
+}
