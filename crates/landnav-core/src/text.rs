@@ -152,7 +152,9 @@ fn push_value(out: &mut String, x: f64, spec: Spec) {
     }
     match spec {
         Spec::Fixed(p) => {
-            let _ = write!(out, "{x:.p$}");
+            if !fixed_fast(out, x, p) {
+                let _ = write!(out, "{x:.p$}");
+            }
         }
         Spec::Exp(p) => {
             let start = out.len();
@@ -164,6 +166,39 @@ fn push_value(out: &mut String, x: f64, spec: Spec) {
             out.push_str(b.format_finite(x));
         }
     }
+}
+
+const POW10: [f64; 16] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+];
+
+/// `%.pf` by integer arithmetic where that is provably the correctly rounded result: `x 10^p`
+/// carries one rounding error (10^p is exact), at most `|s| 2^-52` here; when the scaled value
+/// is farther than that from a rounding boundary, rounding it gives the digits the exact value
+/// would. Near a boundary (or beyond 2^53) it declines and the exact formatter writes them.
+fn fixed_fast(out: &mut String, x: f64, p: usize) -> bool {
+    if p >= POW10.len() {
+        return false;
+    }
+    let s = x.abs() * POW10[p];
+    if s >= 9.0e15 {
+        return false;
+    }
+    let r = s.round();
+    let margin = s * f64::EPSILON * 2.0 + f64::MIN_POSITIVE;
+    if ((s - r).abs() - 0.5).abs() <= margin {
+        return false;
+    }
+    let n = r as u64;
+    let scale = POW10[p] as u64;
+    if x.is_sign_negative() {
+        out.push('-');
+    }
+    let _ = write!(out, "{}", n / scale);
+    if p > 0 {
+        let _ = write!(out, ".{:0p$}", n % scale);
+    }
+    true
 }
 
 /// Rust writes e-5 and e5; C writes e-05 and e+05.
@@ -301,6 +336,30 @@ mod tests {
             .collect();
         let back = parse(format(&vals, &[Spec::Shortest]).as_bytes(), &[1]).unwrap();
         assert_eq!(back.values, vals);
+    }
+
+    #[test]
+    fn fixed_fast_path_equals_the_exact_formatter() {
+        let mut x = 0.1234_f64;
+        for k in 0..200_000 {
+            x = (x * 997.0 + 0.1).fract();
+            let v = (x - 0.5) * 10f64.powi((k % 14) - 6);
+            for p in [0usize, 3, 6, 9, 12] {
+                let mut fast = String::new();
+                if fixed_fast(&mut fast, v, p) {
+                    assert_eq!(fast, format!("{v:.p$}"), "{v} at {p}");
+                }
+            }
+        }
+        // ties and their neighbours decline or agree
+        for v in [0.125, 0.375, 2.5, -2.5, 0.0009765625, 1e15, -0.0, 0.0] {
+            for p in [0usize, 2, 9] {
+                let mut fast = String::new();
+                if fixed_fast(&mut fast, v, p) {
+                    assert_eq!(fast, format!("{v:.p$}"), "{v} at {p}");
+                }
+            }
+        }
     }
 
     #[test]

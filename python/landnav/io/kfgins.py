@@ -100,11 +100,21 @@ def read_nav(path: str | Path) -> Trajectory:
                       week=int(weeks[0]), source=str(path), lines=lines)
 
 
-def write_nav(path: str | Path, t: Trajectory) -> None:
+NAV_HEADER = "week, sow (s), lat lon (deg), h (m), v N E D (m/s), roll pitch yaw (deg)"
+IMU_ERR_HEADER = "sow (s), gyro bias (deg/h), accel bias (mGal), gyro scale (ppm), accel scale (ppm)"
+STD_HEADER = ("sow (s), pos std N E D (m), vel std N E D (m/s), att std roll pitch yaw (deg), "
+              "gyro bias std (deg/h), accel bias std (mGal), gyro scale std (ppm), accel scale std (ppm)")
+
+
+def nav_columns(t: Trajectory) -> tuple[list, list[str]]:
+    """A trajectory's nav-file columns and their formats (for whole files or blocks of rows)."""
     week = np.full(len(t), t.week if t.week is not None else 0)
-    write_table(path, [week, t.time_s, t.lat_rad / DEG, t.lon_rad / DEG, t.height_m, t.v_n, t.rpy_rad / DEG],
-                ["%d", TIME_FMT, ANGLE_DEG_FMT, ANGLE_DEG_FMT, METRE_FMT, VELOCITY_FMT, ATT_DEG_FMT],
-                ["week, sow (s), lat lon (deg), h (m), v N E D (m/s), roll pitch yaw (deg)"])
+    return ([week, t.time_s, t.lat_rad / DEG, t.lon_rad / DEG, t.height_m, t.v_n, t.rpy_rad / DEG],
+            ["%d", TIME_FMT, ANGLE_DEG_FMT, ANGLE_DEG_FMT, METRE_FMT, VELOCITY_FMT, ATT_DEG_FMT])
+
+
+def write_nav(path: str | Path, t: Trajectory) -> None:
+    write_table(path, *nav_columns(t), [NAV_HEADER])
 
 
 _IMU_ERR_UNITS = (DEG_PER_H, MGAL, PPM, PPM)
@@ -117,11 +127,13 @@ def read_imu_errors(path: str | Path) -> ImuErrors:
     return ImuErrors(d[:, 0], *parts, source=str(path), lines=lines)
 
 
-def write_imu_errors(path: str | Path, e: ImuErrors) -> None:
+def imu_errors_columns(e: ImuErrors) -> tuple[list, list[str]]:
     parts = [e.gyro_bias_rad_s, e.accel_bias_m_s2, e.gyro_scale, e.accel_scale]
-    write_table(path, [e.time_s, *[p / u for p, u in zip(parts, _IMU_ERR_UNITS)]],
-                [TIME_FMT] + [IMU_ERR_FMT] * 4,
-                ["sow (s), gyro bias (deg/h), accel bias (mGal), gyro scale (ppm), accel scale (ppm)"])
+    return [e.time_s, *[p / u for p, u in zip(parts, _IMU_ERR_UNITS)]], [TIME_FMT] + [IMU_ERR_FMT] * 4
+
+
+def write_imu_errors(path: str | Path, e: ImuErrors) -> None:
+    write_table(path, *imu_errors_columns(e), [IMU_ERR_HEADER])
 
 
 def read_std(path: str | Path) -> StateStd:
@@ -131,10 +143,11 @@ def read_std(path: str | Path) -> StateStd:
     return StateStd(d[:, 0], d[:, 1:4], d[:, 4:7], d[:, 7:10] * DEG, *imu, source=str(path), lines=lines)
 
 
-def write_std(path: str | Path, s: StateStd) -> None:
+def std_columns(s: StateStd) -> tuple[list, list[str]]:
     imu = [s.gyro_bias_rad_s, s.accel_bias_m_s2, s.gyro_scale, s.accel_scale]
-    write_table(path, [s.time_s, s.pos_ned_m, s.vel_ned_m_s, s.att_rpy_rad / DEG,
-                       *[p / u for p, u in zip(imu, _IMU_ERR_UNITS)]],
-                [TIME_FMT, METRE_FMT, VELOCITY_FMT, ATT_DEG_FMT] + [IMU_ERR_FMT] * 4,
-                ["sow (s), pos std N E D (m), vel std N E D (m/s), att std roll pitch yaw (deg), "
-                 "gyro bias std (deg/h), accel bias std (mGal), gyro scale std (ppm), accel scale std (ppm)"])
+    return ([s.time_s, s.pos_ned_m, s.vel_ned_m_s, s.att_rpy_rad / DEG, *[p / u for p, u in zip(imu, _IMU_ERR_UNITS)]],
+            [TIME_FMT, METRE_FMT, VELOCITY_FMT, ATT_DEG_FMT] + [IMU_ERR_FMT] * 4)
+
+
+def write_std(path: str | Path, s: StateStd) -> None:
+    write_table(path, *std_columns(s), [STD_HEADER])

@@ -116,10 +116,8 @@ def read_table(path: str | Path, ncols: Sequence[int]) -> tuple[np.ndarray, np.n
     return np.ascontiguousarray(data), lines
 
 
-def write_table(path: str | Path, columns: Sequence[np.ndarray], formats: Sequence[str],
-                header: Sequence[str] = ()) -> None:
-    """Write columns with per-column printf formats; all or nothing (temporary file + rename)."""
-    path = Path(path)
+def format_rows(columns: Sequence[np.ndarray], formats: Sequence[str]) -> bytes:
+    """Columns (each (n,) or (n, k)) as text lines with per-column printf formats."""
     n = len(columns[0])
     cols = [np.asarray(c).reshape(n, -1) for c in columns]
     fmts = []
@@ -134,12 +132,45 @@ def write_table(path: str | Path, columns: Sequence[np.ndarray], formats: Sequen
         for c in cols:
             values[:, k:k + c.shape[1]] = c
             k += c.shape[1]
-        atomic_write_bytes(path, "".join(f"# {h}\n" for h in header).encode(), _core.format_table(values, specs))
-        return
+        return bytes(_core.format_table(values, specs))
     fmt = " ".join(fmts) + "\n"
     # tolist() gives Python ints and floats: the %-formatting below then runs at C speed
     rows = list(zip(*[col.tolist() for c in cols for col in c.T]))
-    atomic_write_text(path, "".join(f"# {h}\n" for h in header) + "".join(map(fmt.__mod__, rows)))
+    return "".join(map(fmt.__mod__, rows)).encode()
+
+
+class TableWriter:
+    """A table written in pieces (``write`` per block of rows), all or nothing: to a temporary
+    file beside ``path``, renamed on a clean ``close`` (or the end of a ``with`` block)."""
+
+    def __init__(self, path: str | Path, header: Sequence[str] = ()):
+        self.path = Path(path)
+        self.tmp = self.path.with_name(f".{self.path.name}.tmp")
+        self.f = self.tmp.open("wb")
+        self.f.write("".join(f"# {h}\n" for h in header).encode())
+
+    def write(self, columns: Sequence[np.ndarray], formats: Sequence[str]) -> None:
+        self.f.write(format_rows(columns, formats))
+
+    def close(self, ok: bool = True) -> None:
+        self.f.close()
+        if ok:
+            os.replace(self.tmp, self.path)
+        elif self.tmp.exists():
+            self.tmp.unlink()
+
+    def __enter__(self) -> TableWriter:
+        return self
+
+    def __exit__(self, kind, value, tb) -> None:
+        self.close(ok=kind is None)
+
+
+def write_table(path: str | Path, columns: Sequence[np.ndarray], formats: Sequence[str],
+                header: Sequence[str] = ()) -> None:
+    """Write columns with per-column printf formats; all or nothing (temporary file + rename)."""
+    with TableWriter(path, header) as w:
+        w.write(columns, formats)
 
 
 SHORTEST = "%r"   # the fewest digits that read back bit for bit, e-notation (the core's Spec::Shortest)

@@ -36,16 +36,15 @@ def write_run(sol, out: str | Path, extra: dict | None = None, times: np.ndarray
     else:
         p = {name: out / name for name in ("forward.nav", "smoothed.nav", "imu_err.txt", "std.txt",
                                            "smoothed_imu_err.txt", "smoothed_std.txt", "updates.csv", "summary.json")}
-        src = sol
-        if times is not None:
-            from landnav.processing.poses import at_times
-            src = at_times(sol, times)
-        write_nav(p["forward.nav"], src.forward)
-        write_nav(p["smoothed.nav"], src.smoothed)
-        write_imu_errors(p["imu_err.txt"], src.forward_imu_errors)
-        write_std(p["std.txt"], src.forward_std)
-        write_imu_errors(p["smoothed_imu_err.txt"], src.smoothed_imu_errors)
-        write_std(p["smoothed_std.txt"], src.smoothed_std)
+        if times is None:
+            write_nav(p["forward.nav"], sol.forward)
+            write_nav(p["smoothed.nav"], sol.smoothed)
+            write_imu_errors(p["imu_err.txt"], sol.forward_imu_errors)
+            write_std(p["std.txt"], sol.forward_std)
+            write_imu_errors(p["smoothed_imu_err.txt"], sol.smoothed_imu_errors)
+            write_std(p["smoothed_std.txt"], sol.smoothed_std)
+        else:
+            _write_at_times(sol, times, p)
         u = sol.updates.copy()
         u["innovation_unit"] = u["kind"].map(INNOVATION_UNITS)
         atomic_write_text(p["updates.csv"], u.to_csv(index=False, float_format="%.12g"))
@@ -55,6 +54,29 @@ def write_run(sol, out: str | Path, extra: dict | None = None, times: np.ndarray
     summary |= sol.meta | (extra or {})
     atomic_write_text(p["summary.json"], json.dumps(summary, indent=1, default=_json_default) + "\n")
     return p
+
+
+OUTPUT_BLOCK = 65536   # output times per block: the memory of IMU-rate output stays that of one block
+
+
+def _write_at_times(sol, times: np.ndarray, p: dict) -> None:
+    """The six per-epoch files at ``times``, block by block (poses.at_times per block)."""
+    from contextlib import ExitStack
+
+    from landnav.io.kfgins import IMU_ERR_HEADER, NAV_HEADER, STD_HEADER, imu_errors_columns, nav_columns, std_columns
+    from landnav.io.table import TableWriter
+    from landnav.processing.poses import at_times
+    files = (("forward.nav", NAV_HEADER, nav_columns, "forward"), ("smoothed.nav", NAV_HEADER, nav_columns, "smoothed"),
+             ("imu_err.txt", IMU_ERR_HEADER, imu_errors_columns, "forward_imu_errors"),
+             ("std.txt", STD_HEADER, std_columns, "forward_std"),
+             ("smoothed_imu_err.txt", IMU_ERR_HEADER, imu_errors_columns, "smoothed_imu_errors"),
+             ("smoothed_std.txt", STD_HEADER, std_columns, "smoothed_std"))
+    with ExitStack() as stack:
+        writers = [stack.enter_context(TableWriter(p[name], [head])) for name, head, _c, _a in files]
+        for a in range(0, len(times), OUTPUT_BLOCK):
+            src = at_times(sol, times[a:a + OUTPUT_BLOCK])
+            for w, (_name, _head, columns, attr) in zip(writers, files):
+                w.write(*columns(getattr(src, attr)))
 
 
 def _json_default(x):
