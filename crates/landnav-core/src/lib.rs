@@ -45,5 +45,6 @@ pub mod measurements;
 pub mod mechanization;
 pub mod smoother;
 pub mod text;
+pub mod ubx_frames;
 
 pub use mechanization::{mechanize_run, step, ImuIncrement, MechanizationError, NavState};

@@ -37,5 +37,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(attitude::rotvec_from_quat, m)?)?;
     m.add_function(wrap_pyfunction!(text::format_table, m)?)?;
     m.add_function(wrap_pyfunction!(text::parse_table, m)?)?;
+    m.add_function(wrap_pyfunction!(text::ubx_frames, m)?)?;
+    m.add_function(wrap_pyfunction!(text::esf_meas, m)?)?;
     Ok(())
 }

@@ -1,9 +1,11 @@
 use crate::conversion::{rows, to_rows};
 use landnav_core::text::{self, Spec};
-use numpy::{PyArray1, PyArray2, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{
+    PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
+};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyBytes;
+use pyo3::types::{PyBytes, PyDict};
 
 /// Rows of a (n, k) float64 array as text, one format per column: ("f", n) is `%.nf`,
 /// ("e", n) is `%.ne`, ("r", 0) the shortest round-trip e-notation; columns separated by a
@@ -53,4 +55,72 @@ pub fn parse_table<'py>(
             PyArray1::from_vec(py, t.lines),
         ))),
     }
+}
+
+/// The UBX messages in `data` (landnav_core::ubx_frames): a dict of arrays `start`, `class`,
+/// `id`, `length` and the counts `other_bytes`, `bad_checksum`, `truncated`, `damaged_at`.
+#[pyfunction]
+pub fn ubx_frames<'py>(py: Python<'py>, data: &[u8]) -> PyResult<Bound<'py, PyDict>> {
+    let f = py.detach(|| landnav_core::ubx_frames::scan(data));
+    let d = PyDict::new(py);
+    d.set_item("start", PyArray1::from_vec(py, f.start))?;
+    d.set_item("class", PyArray1::from_vec(py, f.class))?;
+    d.set_item("id", PyArray1::from_vec(py, f.id))?;
+    d.set_item("length", PyArray1::from_vec(py, f.length))?;
+    d.set_item("other_bytes", f.other_bytes)?;
+    d.set_item("bad_checksum", f.bad_checksum)?;
+    d.set_item("truncated", f.truncated)?;
+    d.set_item("damaged_at", f.damaged_at)?;
+    Ok(d)
+}
+
+/// ESF-MEAS messages decoded (landnav_core::ubx_frames::esf_meas): a dict of `tag_ms` (m,),
+/// `gyro` and `accel` (m, 3) signed 24-bit fields with `gyro_axes`/`accel_axes` bit masks,
+/// `speed` (k, 2) and `tick` (k, 2) as (message index, field).
+#[pyfunction]
+pub fn esf_meas<'py>(
+    py: Python<'py>,
+    data: &[u8],
+    start: PyReadonlyArray1<'py, u64>,
+    length: PyReadonlyArray1<'py, u32>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (s, l) = (start.as_slice()?, length.as_slice()?);
+    let e = py.detach(|| landnav_core::ubx_frames::esf_meas(data, s, l));
+    let flat3 = |v: &[[i32; 3]]| {
+        v.iter()
+            .flat_map(|x| x.iter().copied())
+            .collect::<Vec<i32>>()
+    };
+    let d = PyDict::new(py);
+    let m = e.tag_ms.len();
+    d.set_item("tag_ms", PyArray1::from_vec(py, e.tag_ms))?;
+    d.set_item(
+        "gyro",
+        PyArray1::from_vec(py, flat3(&e.gyro)).reshape([m, 3])?,
+    )?;
+    d.set_item(
+        "accel",
+        PyArray1::from_vec(py, flat3(&e.accel)).reshape([m, 3])?,
+    )?;
+    d.set_item("gyro_axes", PyArray1::from_vec(py, e.gyro_axes))?;
+    d.set_item("accel_axes", PyArray1::from_vec(py, e.accel_axes))?;
+    let pairs = |v: Vec<(u32, i64)>| {
+        let k = v.len();
+        PyArray1::from_vec(
+            py,
+            v.into_iter()
+                .flat_map(|(i, x)| [i as i64, x])
+                .collect::<Vec<i64>>(),
+        )
+        .reshape([k, 2])
+    };
+    d.set_item(
+        "speed",
+        pairs(e.speed.into_iter().map(|(i, x)| (i, x as i64)).collect())?,
+    )?;
+    d.set_item(
+        "tick",
+        pairs(e.tick.into_iter().map(|(i, x)| (i, x as i64)).collect())?,
+    )?;
+    Ok(d)
 }

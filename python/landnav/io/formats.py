@@ -52,7 +52,7 @@ def _first_lines(path: Path, n: int = 3) -> str:
     return " | ".join(repr(line[:100]) for line in text)
 
 
-def _format(path: Path, declared: str, mapped: bool) -> str:
+def _format(path: Path, declared: str, mapped: bool, imu: bool = False) -> str:
     if declared != "auto":
         return declared
     suffix = path.suffix.lower()
@@ -64,7 +64,27 @@ def _format(path: Path, declared: str, mapped: bool) -> str:
         return "parquet"
     if suffix == ".csv" and mapped:
         return "csv"
+    if imu and _gyroview_header(path):
+        return "gyroview"
     return "kfgins"
+
+
+def _gyroview_header(path: Path) -> bool:
+    """Whether the file's first non-blank line is a Gyroview header (its columns found by name)."""
+    from landnav.io.gyroview import _parse_header, _split
+    try:
+        with path.open("rb") as f:
+            head = f.read(4096).decode(errors="replace")
+    except OSError:
+        return False
+    for line in head.splitlines():
+        if line.strip():
+            try:
+                _parse_header(_split(line), path, 1)
+                return True
+            except (InputError, ValueError):
+                return False
+    return False
 
 
 def _unrecognised(path: Path, what: str, expected: str, section: str, e: Exception) -> InputError:
@@ -95,7 +115,7 @@ def file_readers(cfg, strict: bool = False):
 
     def imu(path: Path):
         """(ImuIncrements, GPS week or None, the Gyroview log or None)."""
-        fmt = _format(path, v["input"]["imu_format"], bool(v["imu_columns"]["gyro"]))
+        fmt = _format(path, v["input"]["imu_format"], bool(v["imu_columns"]["gyro"]), imu=True)
         if fmt == "gyroview":
             from landnav.io.gyroview import increments, read_gyroview
             log = read_gyroview(path)

@@ -1,5 +1,8 @@
-"""u-blox UBX logs (pyubx2 decodes the payloads; framing and checksums are checked here so
-that damage is counted, not silently skipped).
+"""u-blox UBX logs. The framing and checksums are checked in the Rust core
+(``landnav_core::ubx_frames``, on the file's bytes) so that damage is counted, not silently
+skipped; ESF-MEAS and NAV-PVT, nearly every message of a log, are decoded by numpy from their
+fixed layouts (the scaling pyubx2 applies, tested equal to its decoding); pyubx2 decodes the
+rest (ESF-RAW, the receiver's own solution, ...).
 
 - NAV-PVT: position (1e-7 deg, mm), NED velocity (mm/s), accuracies; kept when
   ``fixType >= ubx.min_fix_type`` (3 = 3D) and ``gnssFixOK``. Its iTOW is GPS time of week
@@ -24,19 +27,18 @@ from pathlib import Path
 
 import numpy as np
 
+from landnav import _core
 from landnav.errors import InputError, warn_counted
-from landnav.gpstime import LEAP_SECONDS, gps_seconds_of_week, leap_seconds_on, utc_from_gps
+from landnav.gpstime import LEAP_SECONDS, utc_from_gps
 from landnav.types import GnssPositions, ImuIncrements
 from landnav.units import DEG
 from landnav.io.columns import axes_matrix
+from landnav.io.ubx_decode import (  # the layouts, shared with the writer below
+    ACCEL_LSB_M_S2, ACCEL_TYPES, GYRO_LSB_DEG_S, GYRO_TYPES, SPEED_LSB_M_S, esf_meas, esf_raw, nav_pvt,
+)
 from landnav.io.ubx_reference import MESSAGES as REFERENCE_MESSAGES, reference
 
 SYNC = b"\xb5\x62"
-GYRO_TYPES = {14: 0, 13: 1, 5: 2}
-ACCEL_TYPES = {16: 0, 17: 1, 18: 2}
-GYRO_LSB_DEG_S = 2.0 ** -12
-ACCEL_LSB_M_S2 = 2.0 ** -10
-SPEED_LSB_M_S = 1e-3
 # a speed accuracy this poor marks a NAV-PVT velocity as not measured (the writer uses it for
 # data without velocities; the reader leaves such velocities out)
 NO_VELOCITY_SACC_M_S = 1000.0
@@ -52,52 +54,9 @@ class UbxLog:
     reference: object | None = None      # the receiver's own fused solution (ubx_reference.py)
 
 
-def _checksum(body: bytes) -> bytes:
-    a = b = 0
-    for x in body:
-        a = (a + x) & 0xFF
-        b = (b + a) & 0xFF
-    return bytes((a, b))
-
-
-def frames(data: bytes, counts: dict, where: list) -> list[bytes]:
-    """Whole UBX messages in ``data``; bytes between them (NMEA, noise) are skipped and
-    counted, as are messages with a bad checksum and a truncated last one."""
-    out, i, n = [], 0, len(data)
-    while True:
-        j = data.find(SYNC, i)
-        if j < 0:
-            counts["other_bytes"] += n - i
-            break
-        counts["other_bytes"] += j - i
-        if j + 6 > n:
-            counts["truncated"] += 1
-            where.append(f"byte {j}")
-            break
-        length = struct.unpack_from("<H", data, j + 4)[0]
-        end = j + 6 + length + 2
-        if end > n:
-            counts["truncated"] += 1
-            where.append(f"byte {j}")
-            break
-        if _checksum(data[j + 2:end - 2]) != data[end - 2:end]:
-            counts["bad_checksum"] += 1
-            where.append(f"byte {j}")
-            i = j + 2                     # resynchronise just after this sync
-            continue
-        out.append(data[j:end])
-        i = end
-    return out
-
-
-def _signed24(v: int) -> int:
-    return v - (1 << 24) if v & 0x800000 else v
-
-
 def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = -1) -> UbxLog:
     """NAV-PVT fixes, ESF IMU samples and speeds of a UBX file (``settings``: the ``[ubx]``
     section)."""
-    from pyubx2 import UBXReader
     s = {"sensor_time_offset_s": 0.0, "axes": "forward,right,down", "min_fix_type": 3, "wheel_tick_m": 0.0,
          "esf_raw_tick_s": 0.0} | (settings or {})
     path = Path(path)
@@ -107,73 +66,65 @@ def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = -1) -
         raise InputError("file not found", source=path) from None
     counts = {"messages": 0, "nav_pvt": 0, "no_fix": 0, "esf": 0, "other_bytes": 0, "bad_checksum": 0, "truncated": 0,
               "undecoded": 0, "ticks_unused": 0, "esf_raw_unused": 0}
-    where: list[str] = []
-    fixes, weeks, speeds, ticks = [], [], [], []
-    streams: dict[str, list] = {"gyro": [], "accel": []}     # (t, x, y, z) per message, file order
+    fr = _core.ubx_frames(data)
+    counts.update(other_bytes=int(fr["other_bytes"]), bad_checksum=int(fr["bad_checksum"]), truncated=int(fr["truncated"]))
+    where = [f"byte {b}" for b in fr["damaged_at"]]
+    starts, lengths = fr["start"].astype(np.int64), fr["length"].astype(np.int64)
+    counts["messages"] = len(starts)
+    meas = (fr["class"] == 0x10) & (fr["id"] == 0x02)
+    # ESF-MEAS (hundreds a second) decoded by numpy; the rest, a few a second, by pyubx2
+    esf = esf_meas(data, starts[meas], lengths[meas], s["sensor_time_offset_s"])
+    counts["esf"] = int(meas.sum())
+    for name in ("gyro", "accel"):
+        if esf[f"{name}_partial"]:
+            counts[f"{name}_incomplete"] = esf[f"{name}_partial"]
+    pvt = (fr["class"] == 0x01) & (fr["id"] == 0x07) & (lengths == 92)
+    fixes, weeks, fix_at = nav_pvt(data, starts[pvt], s["min_fix_type"], leap_s, counts)
+    # NAV-PVT objects only for a reference built from NAV-PVT and NAV-ATT / HNR-ATT
+    att = ((fr["class"] == 0x01) & (fr["id"] == 0x05)) | ((fr["class"] == 0x28) & (fr["id"] == 0x01))
+    decode = ~meas & (~pvt | att.any())
+    decode |= (fr["class"] == 0x01) & (fr["id"] == 0x07) & (lengths != 92)     # to count them
+    speeds, ticks = list(esf["speeds"]), list(esf["ticks"])
+    raw_rows: dict[str, list] = {"gyro": [], "accel": []}     # ESF-RAW: (offset, t, x, y, z)
+    raw_tags: list[tuple[int, float]] = []
     ref_msgs: dict[str, list] = {}
-    # GPS time of each fix minus the ESF time tag sent last before it: how the receiver's
-    # sensor time relates to GPS time, to within its output latency (tens of ms)
-    last_tag, lags = None, []
-    for raw in frames(data, counts, where):
-        counts["messages"] += 1
+    if decode.any():
+        from pyubx2 import UBXReader    # only for the few messages numpy does not decode
+    for k in np.flatnonzero(decode):
+        at = int(starts[k])
         try:
-            msg = UBXReader.parse(raw)
+            msg = UBXReader.parse(data[at:at + 8 + int(lengths[k])])
         except Exception:  # pyubx2 raises several kinds for payloads it cannot decode
             counts["undecoded"] += 1
             continue
         ident = msg.identity
-        if ident == "NAV-PVT":
-            counts["nav_pvt"] += 1
-            if msg.fixType < s["min_fix_type"] or not msg.gnssFixOk:
-                counts["no_fix"] += 1
-                continue
-            t = msg.iTOW * 1e-3
-            if last_tag is not None:
-                lags.append(t - last_tag)
-            fixes.append((t, msg.lat, msg.lon, msg.height * 1e-3, msg.hAcc * 1e-3, msg.vAcc * 1e-3,
-                          msg.velN * 1e-3, msg.velE * 1e-3, msg.velD * 1e-3, msg.sAcc * 1e-3))
-            if msg.validDate and msg.validTime:
-                import datetime as dt
-                when = dt.datetime(msg.year, msg.month, msg.day, msg.hour, msg.min, msg.second, tzinfo=dt.timezone.utc)
-                week, sow = gps_seconds_of_week(when, leap_s if leap_s >= 0 else leap_seconds_on(when.date()))
-                # the UTC date fixes the week; the whole seconds of iTOW and the date agree
-                weeks.append(week - (1 if sow - t > 302400 else 0) + (1 if t - sow > 302400 else 0))
-        elif ident == "ESF-RAW" and not s["esf_raw_tick_s"]:
+        if ident == "NAV-PVT" and int(lengths[k]) != 92:
+            counts["nav_pvt_other_length"] = counts.get("nav_pvt_other_length", 0) + 1
+            continue
+        if ident == "NAV-PVT" and not (msg.fixType >= s["min_fix_type"] and msg.gnssFixOk):
+            continue                       # counted by nav_pvt
+        if ident == "ESF-RAW" and not s["esf_raw_tick_s"]:
             counts["esf_raw_unused"] += 1
-        elif ident in ("ESF-MEAS", "ESF-RAW"):
+        elif ident == "ESF-RAW":
             counts["esf"] += 1
-            got: dict[str, dict] = {"gyro": {}, "accel": {}}
-            for k in range(1, 64):
-                if ident == "ESF-MEAS":
-                    if not hasattr(msg, f"dataType_{k:02d}"):
-                        break
-                    kind, value, tag = getattr(msg, f"dataType_{k:02d}"), getattr(msg, f"dataField_{k:02d}"), msg.timeTag * 1e-3
-                else:
-                    if not hasattr(msg, f"data_{k:02d}"):
-                        break
-                    word = int.from_bytes(getattr(msg, f"data_{k:02d}"), "little")
-                    kind, value = word >> 24, word & 0xFFFFFF
-                    tag = int.from_bytes(getattr(msg, f"sTag_{k:02d}"), "little") * s["esf_raw_tick_s"]
-                last_tag = tag
-                t = tag + s["sensor_time_offset_s"]
-                if kind in GYRO_TYPES:
-                    got["gyro"][GYRO_TYPES[kind]] = (t, _signed24(value) * GYRO_LSB_DEG_S * DEG)
-                elif kind in ACCEL_TYPES:
-                    got["accel"][ACCEL_TYPES[kind]] = (t, _signed24(value) * ACCEL_LSB_M_S2)
-                elif kind == 11:
-                    speeds.append((t, _signed24(value) * SPEED_LSB_M_S))
-                elif kind == 10:
-                    ticks.append((t, value & 0x7FFFFF, -1 if value & 0x800000 else 1))
-            for name, axes in got.items():
-                if len(axes) == 3:
-                    streams[name].append((axes[0][0], axes[0][1], axes[1][1], axes[2][1]))
-                elif axes:
-                    counts[f"{name}_incomplete"] = counts.get(f"{name}_incomplete", 0) + 1
+            esf_raw(msg, at, s, raw_rows, raw_tags, speeds, ticks, counts)
         if ident in REFERENCE_MESSAGES or ident == "ESF-INS":
             if ident != "NAV-PVT":
                 counts[ident] = counts.get(ident, 0) + 1
             ref_msgs.setdefault(ident, []).append(msg)
         # other messages (NAV-SAT, MON-*, ...) are not needed and not counted as damage
+    streams = {name: _in_file_order(esf[name], raw_rows[name]) for name in ("gyro", "accel")}
+    # GPS time of each fix minus the ESF time tag sent last before it: how the receiver's
+    # sensor time relates to GPS time, to within its output latency (tens of ms)
+    tag_at = np.concatenate([esf["start"], np.array([o for o, _t in raw_tags], dtype=np.int64)])
+    tags = np.concatenate([esf["tag"], np.array([t for _o, t in raw_tags])])
+    order = np.argsort(tag_at, kind="stable")
+    tag_at, tags = tag_at[order], tags[order]
+    lags = []
+    for at, f in zip(fix_at, fixes):
+        i = int(np.searchsorted(tag_at, at)) - 1
+        if i >= 0:
+            lags.append(f[0] - tags[i])
     if counts["bad_checksum"] or counts["truncated"]:
         warn_counted(f"damaged UBX messages skipped ({counts['bad_checksum']} bad checksums, {counts['truncated']} "
                      "truncated)", where, source=path)
@@ -182,6 +133,9 @@ def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = -1) -
     if counts["no_fix"]:
         warn_counted(f"NAV-PVT epochs without a fix of type >= {s['min_fix_type']} (or gnssFixOK unset), left out",
                      [f"{counts['no_fix']} epochs"], source=path)
+    if counts.get("nav_pvt_other_length"):
+        warn_counted("NAV-PVT messages not of protocol 15's 92 bytes, not used", [f"{counts['nav_pvt_other_length']} messages"],
+                     source=path)
     if counts["esf_raw_unused"]:
         warn_counted("ESF-RAW messages not used: set ubx.esf_raw_tick_s (its time-tag unit) to use them",
                      [f"{counts['esf_raw_unused']} messages"], source=path)
@@ -200,7 +154,7 @@ def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = -1) -
         vel = f[:, 6:9] if (f[:, 9] < NO_VELOCITY_SACC_M_S).any() else None
         gnss = GnssPositions(f[:, 0], f[:, 1] * DEG, f[:, 2] * DEG, f[:, 3], np.maximum(std, 1e-3), vel,
                              None if vel is None else np.maximum(vs, 1e-3), source=str(path))
-    imu = _imu(streams, counts, s["axes"], path) if streams["gyro"] or streams["accel"] else None
+    imu = _imu(streams, counts, s["axes"], path) if len(streams["gyro"]) or len(streams["accel"]) else None
     if imu is not None and lags:
         est = float(np.median(lags))
         counts["gps_minus_sensor_time_s"] = est
@@ -230,6 +184,14 @@ def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = -1) -
     return UbxLog(gnss, imu, odo, week, counts, ref)
 
 
+def _in_file_order(meas: np.ndarray, raw: list) -> np.ndarray:
+    """(t, x, y, z) rows of ESF-MEAS and ESF-RAW together, in the order the file holds them."""
+    if not raw:
+        return meas[:, 1:]             # decoded in file order already
+    a = np.concatenate([meas, np.array(raw, dtype=float).reshape(-1, 5)])
+    return a[np.argsort(a[:, 0], kind="stable"), 1:]
+
+
 def _captures(rows: list) -> list[np.ndarray]:
     """A stream's samples split where its time tags jump back (captures concatenated)."""
     a = np.array(rows, dtype=float)
@@ -248,7 +210,7 @@ def _imu(streams: dict, counts: dict, axes: str, path: Path) -> ImuIncrements:
         if counts.get(f"{name}_incomplete"):
             warn_counted(f"ESF messages with only some {name} axes, left out", [f"{counts[f'{name}_incomplete']} messages"],
                          source=path)
-        if not streams[name]:
+        if not len(streams[name]):
             raise InputError(f"ESF messages hold {'no gyro' if name == 'gyro' else 'no accelerometer'} samples: an IMU "
                              "needs both (data types 14, 13, 5 and 16, 17, 18)", source=path)
     gyro_caps, accel_caps = _captures(streams["gyro"]), _captures(streams["accel"])
