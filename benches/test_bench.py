@@ -176,7 +176,7 @@ def test_poses_at_the_imu_rate_one_hour(benchmark, hour_drive):
 
 
 def test_write_results_at_the_imu_rate_one_hour(benchmark, hour_drive, tmp_path_factory):
-    """Writing the hour's results folder at the IMU rate (six text files of 765 000 lines; Python's text writer)."""
+    """Writing the hour's results folder at the IMU rate (six text files of 765 000 lines, 767 MB: poses and text block by block, formatted in the core)."""
     from landnav.config import config_for_grade
     from landnav.io.formats import RunInputs
     from landnav.output.results import write_run
@@ -208,3 +208,19 @@ def test_inspect_imu_one_hour_200hz(benchmark, hour, tmp_path_factory):
     write_imu(d / "imu.txt", hour.imu)
     info = benchmark.pedantic(inspect_file, args=(d / "imu.txt",), rounds=2, iterations=1)
     assert info["records"]["records"] == len(hour.imu)
+
+
+def test_read_ubx_ten_minutes_f9r(benchmark, tmp_path_factory):
+    """Reading 10 min of an F9R-style UBX log (200 Hz gyro and accelerometer in separate ESF-MEAS messages, 1 Hz NAV-PVT; 240 000 messages)."""
+    import warnings
+    from landnav.io.ubx import read_ubx, write_ubx
+    d = sim.simulate("static", "mems-automotive", 1, duration_s=600.0)
+    p = tmp_path_factory.mktemp("ubx") / "f9r.ubx"
+    write_ubx(p, d.gnss, 2345, d.imu, accel_lag_s=0.005)
+
+    def read():
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return read_ubx(p)
+    log = benchmark.pedantic(read, rounds=3, iterations=1)
+    assert len(log.imu) == len(d.imu) - 1

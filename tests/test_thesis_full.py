@@ -212,7 +212,15 @@ lever_arm_frd_m = [0.3, 0.0, -0.3]
     log = read_gyroview(tmp_path / "s" / "gyroview.txt")
     want = thesis.mechanize(log, denoise=denoisers(log.rate_hz)["wavelet"])
     assert got.x_m.iloc[-1] == pytest.approx(want.pos_m[-1, 0], abs=1e-5)
-    (tmp_path / "bad.toml").write_text(text.replace('imu_format = "gyroview"\n', "") + '[processing]\nmechanization = "thesis"\n')
-    (tmp_path / "s" / "imu.txt").write_text("")
+    # the format found by the log's header, without imu_format
+    (tmp_path / "auto.toml").write_text(text.replace('imu_format = "gyroview"\n', "") + '[processing]\nmechanization = "thesis"\n')
+    r = CliRunner().invoke(app, ["process", "--config", str(tmp_path / "auto.toml"), "--out", str(tmp_path / "auto")])
+    assert r.exit_code == 0, r.output
+    # thesis mode on a six-axis IMU file (no Gyroview log): one error
+    from landnav import sim
+    from landnav.io import write_imu
+    write_imu(tmp_path / "s" / "imu.txt", sim.simulate("static", "rga300ca", 1, rate_hz=100.0, duration_s=20.0).imu)
+    (tmp_path / "bad.toml").write_text(text.replace('imu_format = "gyroview"\n', "").replace("s/gyroview.txt", "s/imu.txt")
+                                       + '[processing]\nmechanization = "thesis"\n')
     r = CliRunner().invoke(app, ["process", "--config", str(tmp_path / "bad.toml"), "--out", str(tmp_path / "b")])
-    assert r.exit_code == 2
+    assert r.exit_code == 2 and r.output.startswith("error:"), r.output
