@@ -212,19 +212,28 @@ fn c_exponent(out: &mut String, start: usize) {
 /// Rows of `values` (row-major, `specs.len()` columns), one line each, columns separated by
 /// one space, each line ended by `\n`; large tables in pieces on every core.
 pub fn format(values: &[f64], specs: &[Spec]) -> String {
+    format_table(values, specs, false)
+}
+
+/// The same from `values` held column by column (`specs.len()` columns of equal length, one
+/// after the other): what a caller with separate column arrays has without a transpose.
+pub fn format_columns(values: &[f64], specs: &[Spec]) -> String {
+    format_table(values, specs, true)
+}
+
+fn format_table(values: &[f64], specs: &[Spec], by_column: bool) -> String {
     let w = specs.len();
     let rows = values.len().checked_div(w).unwrap_or(0);
     let n = threads(rows * w * 8);
     if n == 1 {
-        return format_rows(values, specs);
+        return format_rows(values, specs, by_column, 0, rows);
     }
     let per = rows.div_ceil(n);
     let parts: Vec<String> = std::thread::scope(|s| {
         let handles: Vec<_> = (0..n)
             .map(|k| {
                 let (a, b) = ((k * per).min(rows), ((k + 1) * per).min(rows));
-                let chunk = &values[a * w..b * w];
-                s.spawn(move || format_rows(chunk, specs))
+                s.spawn(move || format_rows(values, specs, by_column, a, b))
             })
             .collect();
         handles
@@ -235,16 +244,22 @@ pub fn format(values: &[f64], specs: &[Spec]) -> String {
     parts.concat()
 }
 
-fn format_rows(values: &[f64], specs: &[Spec]) -> String {
+/// Rows `a..b` of the table.
+fn format_rows(values: &[f64], specs: &[Spec], by_column: bool, a: usize, b: usize) -> String {
     let w = specs.len();
     let rows = values.len().checked_div(w).unwrap_or(0);
-    let mut out = String::with_capacity(rows * w * 20);
-    for r in 0..rows {
+    let mut out = String::with_capacity((b - a) * w * 20);
+    for r in a..b {
         for (c, &spec) in specs.iter().enumerate() {
             if c > 0 {
                 out.push(' ');
             }
-            push_value(&mut out, values[r * w + c], spec);
+            let x = if by_column {
+                values[c * rows + r]
+            } else {
+                values[r * w + c]
+            };
+            push_value(&mut out, x, spec);
         }
         out.push('\n');
     }
@@ -302,7 +317,12 @@ mod tests {
         }
         let specs = [Spec::Fixed(6), Spec::Exp(12), Spec::Fixed(3)];
         let s = format(&vals, &specs);
-        assert_eq!(s, format_rows(&vals, &specs));
+        assert_eq!(s, format_rows(&vals, &specs, false, 0, vals.len() / 3));
+        // the same table held column by column
+        let cols: Vec<f64> = (0..3)
+            .flat_map(|c| vals.iter().skip(c).step_by(3).copied())
+            .collect();
+        assert_eq!(format_columns(&cols, &specs), s);
         let mut text = String::from("# head\n");
         for (k, line) in s.lines().enumerate() {
             text.push_str(line);

@@ -1,4 +1,4 @@
-use crate::conversion::{rows, to_rows};
+use crate::conversion::to_rows;
 use landnav_core::text::{self, Spec};
 use numpy::{
     PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
@@ -7,7 +7,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 
-/// Rows of a (n, k) float64 array as text, one format per column: ("f", n) is `%.nf`,
+/// Rows of a (n, k) float64 array (or with `by_column` a (k, n) one) as text, one format per column: ("f", n) is `%.nf`,
 /// ("e", n) is `%.ne`, ("r", 0) the shortest round-trip e-notation; columns separated by a
 /// space, lines ended by `\n`.
 #[pyfunction]
@@ -15,6 +15,7 @@ pub fn format_table<'py>(
     py: Python<'py>,
     values: PyReadonlyArray2<'py, f64>,
     specs: Vec<(String, usize)>,
+    by_column: bool,
 ) -> PyResult<Bound<'py, PyBytes>> {
     let specs: Vec<Spec> = specs
         .iter()
@@ -27,15 +28,25 @@ pub fn format_table<'py>(
             ))),
         })
         .collect::<PyResult<_>>()?;
-    if values.shape()[0] > 0 && values.shape()[1] != specs.len() {
+    // by_column: the array is (columns, rows), one column a row
+    let (r, c) = (values.shape()[0], values.shape()[1]);
+    let width = if by_column { r } else { c };
+    if width != specs.len() && r * c > 0 {
         return Err(PyValueError::new_err(format!(
-            "{} formats for {} columns",
-            specs.len(),
-            values.shape()[1]
+            "{} formats for {width} columns",
+            specs.len()
         )));
     }
-    let flat = rows(&values, specs.len(), "values")?;
-    let s = py.detach(|| text::format(flat, &specs));
+    let flat = values
+        .as_slice()
+        .map_err(|_| PyValueError::new_err("values: array must be C-contiguous"))?;
+    let s = py.detach(|| {
+        if by_column {
+            text::format_columns(flat, &specs)
+        } else {
+            text::format(flat, &specs)
+        }
+    });
     Ok(PyBytes::new(py, s.as_bytes()))
 }
 

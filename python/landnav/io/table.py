@@ -127,12 +127,13 @@ def format_rows(columns: Sequence[np.ndarray], formats: Sequence[str]) -> bytes:
     whole = all(np.array_equal(c, np.round(c)) for c, f in zip(cols, formats) if f == "%d")
     if all(s is not None for s in specs) and whole:
         from landnav import _core
-        values = np.empty((n, len(specs)))
+        # column by column: each column a contiguous row of this array, no transpose
+        values = np.empty((len(specs), n))
         k = 0
         for c in cols:
-            values[:, k:k + c.shape[1]] = c
+            values[k:k + c.shape[1]] = c.T
             k += c.shape[1]
-        return bytes(_core.format_table(values, specs))
+        return bytes(_core.format_table(values, specs, True))
     fmt = " ".join(fmts) + "\n"
     # tolist() gives Python ints and floats: the %-formatting below then runs at C speed
     rows = list(zip(*[col.tolist() for c in cols for col in c.T]))
