@@ -40,11 +40,24 @@ Savage (1998), strapdown algorithms; Shin (2005), low-cost INS; Groves (2013), P
 GNSS, Inertial, and Multisensor Integrated Navigation Systems; NIMA TR8350.2 (WGS84).
 """
 
-from landnav._core import __version__ as core_version
 from landnav.errors import DataWarning, InputError
-from landnav.processing.mechanize import mechanize
-from landnav.types import GnssPositions, ImuErrors, ImuIncrements, NavState, StateStd, Trajectory
 
 __version__ = "0.1.0"
 __all__ = ["DataWarning", "GnssPositions", "ImuErrors", "ImuIncrements", "InputError", "NavState",
            "StateStd", "Trajectory", "core_version", "mechanize"]
+
+# imported on first use, so that `landnav --help` and the commands reach their work without
+# loading numpy and the core first (PEP 562)
+_LAZY = {"core_version": ("landnav._core", "__version__"), "mechanize": ("landnav.processing.mechanize", "mechanize"),
+         **{name: ("landnav.types", name) for name in ("GnssPositions", "ImuErrors", "ImuIncrements", "NavState",
+                                                       "StateStd", "Trajectory")}}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+        module, attr = _LAZY[name]
+        value = getattr(importlib.import_module(module), attr)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'landnav' has no attribute {name!r}")
