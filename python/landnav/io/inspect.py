@@ -30,9 +30,10 @@ def sniff(path: Path) -> str:
         return "nmea"
     if suffix == ".parquet":
         return "parquet"
-    text = head.decode(errors="replace")
-    if "Gyroview" in text or "Roll" in text and "Pitch" in text:
+    from landnav.io.formats import _gyroview_header
+    if _gyroview_header(path):          # the header test a run uses
         return "gyroview"
+    text = head.decode(errors="replace")
     if suffix == ".csv":
         return "csv"
     for line in text.splitlines():

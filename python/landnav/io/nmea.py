@@ -211,12 +211,12 @@ def read_nmea_log(path: str | Path, uere_m: float = 1.0, date: dt.date | None = 
                          f"{'; skipped: ' + skips if skips else ''}; RMC alone has no height)", source=path)
     week, scale, leap = None, "seconds of the UTC day", leap_s
     if fixes[0].date is not None:
-        leaps = {leap_seconds_on(e.date) if leap_s is None else leap_s for e in fixes}
+        leaps = [leap_seconds_on(e.date) if leap_s is None else leap_s for e in fixes]
         leap = max(leaps)
         sows, weeks = [], set()
-        for e in fixes:
+        for e, n in zip(fixes, leaps):
             when = dt.datetime.combine(e.date, dt.time(), dt.timezone.utc) + dt.timedelta(seconds=e.tod_s)
-            w, sow = gps_seconds_of_week(when, leap_seconds_on(e.date) if leap_s is None else leap_s)
+            w, sow = gps_seconds_of_week(when, n)
             weeks.add(w)
             sows.append(sow)
         if len(weeks) > 1:

@@ -153,12 +153,17 @@ class TableWriter:
     def write(self, columns: Sequence[np.ndarray], formats: Sequence[str]) -> None:
         self.f.write(format_rows(columns, formats))
 
+    def write_bytes(self, data: bytes) -> None:
+        self.f.write(data)
+
     def close(self, ok: bool = True) -> None:
         self.f.close()
-        if ok:
-            os.replace(self.tmp, self.path)
-        elif self.tmp.exists():
-            self.tmp.unlink()
+        try:
+            if ok:
+                os.replace(self.tmp, self.path)
+        finally:
+            if self.tmp.exists():
+                self.tmp.unlink()
 
     def __enter__(self) -> TableWriter:
         return self
@@ -189,19 +194,10 @@ def _spec(fmt: str) -> tuple[str, int] | None:
     return None
 
 
-def atomic_write_bytes(path: str | Path, *parts: bytes) -> None:
-    """Write ``parts`` one after the other, all or nothing: to a temporary file beside
-    ``path``, then rename."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp")
-    try:
-        with tmp.open("wb") as f:
-            for data in parts:
-                f.write(data)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+def atomic_write_bytes(path: str | Path, data: bytes) -> None:
+    """Write ``data`` all or nothing: to a temporary file beside ``path``, then rename."""
+    with TableWriter(path) as w:
+        w.write_bytes(data)
 
 
 def atomic_write_text(path: str | Path, text: str) -> None:

@@ -38,7 +38,6 @@ from landnav.io.ubx_decode import (  # the layouts, shared with the writer below
 )
 from landnav.io.ubx_reference import MESSAGES as REFERENCE_MESSAGES, reference
 
-SYNC = b"\xb5\x62"
 # a speed accuracy this poor marks a NAV-PVT velocity as not measured (the writer uses it for
 # data without velocities; the reader leaves such velocities out)
 NO_VELOCITY_SACC_M_S = 1000.0
@@ -78,12 +77,13 @@ def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = -1) -
     for name in ("gyro", "accel"):
         if esf[f"{name}_partial"]:
             counts[f"{name}_incomplete"] = esf[f"{name}_partial"]
-    pvt = (fr["class"] == 0x01) & (fr["id"] == 0x07) & (lengths == 92)
+    any_pvt = (fr["class"] == 0x01) & (fr["id"] == 0x07)
+    pvt = any_pvt & (lengths == 92)
+    counts["nav_pvt_other_length"] = int((any_pvt & ~pvt).sum())
     fixes, weeks, fix_at = nav_pvt(data, starts[pvt], s["min_fix_type"], leap_s, counts)
     # NAV-PVT objects only for a reference built from NAV-PVT and NAV-ATT / HNR-ATT
     att = ((fr["class"] == 0x01) & (fr["id"] == 0x05)) | ((fr["class"] == 0x28) & (fr["id"] == 0x01))
-    decode = ~meas & (~pvt | att.any())
-    decode |= (fr["class"] == 0x01) & (fr["id"] == 0x07) & (lengths != 92)     # to count them
+    decode = ~meas & ~(any_pvt & ~pvt) & (~pvt | att.any())
     speeds, ticks = list(esf["speeds"]), list(esf["ticks"])
     raw_rows: dict[str, list] = {"gyro": [], "accel": []}     # ESF-RAW: (offset, t, x, y, z)
     raw_tags: list[tuple[int, float]] = []
@@ -98,9 +98,6 @@ def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = -1) -
             counts["undecoded"] += 1
             continue
         ident = msg.identity
-        if ident == "NAV-PVT" and int(lengths[k]) != 92:
-            counts["nav_pvt_other_length"] = counts.get("nav_pvt_other_length", 0) + 1
-            continue
         if ident == "NAV-PVT" and not (msg.fixType >= s["min_fix_type"] and msg.gnssFixOk):
             continue                       # counted by nav_pvt
         if ident == "ESF-RAW" and not s["esf_raw_tick_s"]:
@@ -120,11 +117,8 @@ def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = -1) -
     tags = np.concatenate([esf["tag"], np.array([t for _o, t in raw_tags])])
     order = np.argsort(tag_at, kind="stable")
     tag_at, tags = tag_at[order], tags[order]
-    lags = []
-    for at, f in zip(fix_at, fixes):
-        i = int(np.searchsorted(tag_at, at)) - 1
-        if i >= 0:
-            lags.append(f[0] - tags[i])
+    before = np.searchsorted(tag_at, fix_at) - 1
+    lags = fixes[before >= 0, 0] - tags[before[before >= 0]]
     if counts["bad_checksum"] or counts["truncated"]:
         warn_counted(f"damaged UBX messages skipped ({counts['bad_checksum']} bad checksums, {counts['truncated']} "
                      "truncated)", where, source=path)
@@ -133,7 +127,7 @@ def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = -1) -
     if counts["no_fix"]:
         warn_counted(f"NAV-PVT epochs without a fix of type >= {s['min_fix_type']} (or gnssFixOK unset), left out",
                      [f"{counts['no_fix']} epochs"], source=path)
-    if counts.get("nav_pvt_other_length"):
+    if counts["nav_pvt_other_length"]:
         warn_counted("NAV-PVT messages not of protocol 15's 92 bytes, not used", [f"{counts['nav_pvt_other_length']} messages"],
                      source=path)
     if counts["esf_raw_unused"]:
@@ -146,8 +140,8 @@ def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = -1) -
     if weeks and len(set(weeks)) > 1:
         raise InputError(f"the log crosses from GPS week {weeks[0]} to {weeks[-1]}: one week per run", source=path)
     gnss = None
-    if fixes:
-        f = np.array(fixes)
+    if len(fixes):
+        f = fixes
         hs = f[:, 4] / np.sqrt(2)
         std = np.stack([hs, hs, f[:, 5]], -1)
         vs = np.repeat(f[:, 9:10], 3, axis=1)
@@ -155,7 +149,7 @@ def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = -1) -
         gnss = GnssPositions(f[:, 0], f[:, 1] * DEG, f[:, 2] * DEG, f[:, 3], np.maximum(std, 1e-3), vel,
                              None if vel is None else np.maximum(vs, 1e-3), source=str(path))
     imu = _imu(streams, counts, s["axes"], path) if len(streams["gyro"]) or len(streams["accel"]) else None
-    if imu is not None and lags:
+    if imu is not None and len(lags):
         est = float(np.median(lags))
         counts["gps_minus_sensor_time_s"] = est
         if abs(est - s["sensor_time_offset_s"]) > 1.0:

@@ -59,9 +59,9 @@ PVT_DTYPE = np.dtype([("iTOW", "<u4"), ("year", "<u2"), ("month", "u1"), ("day",
 
 
 def nav_pvt(data: bytes, starts: np.ndarray, min_fix_type: int, leap_s: int, counts: dict):
-    """NAV-PVT messages decoded together (1e-7 deg, mm, mm/s): the fixes as (t, lat, lon, h,
-    hAcc, vAcc, vN, vE, vD, sAcc) rows, the GPS week of each fix with a valid date, and the
-    offset of each fix's message."""
+    """NAV-PVT messages decoded together (1e-7 deg, mm, mm/s): the fixes as an array of (t, lat,
+    lon, h, hAcc, vAcc, vN, vE, vD, sAcc) rows, the GPS week of each fix with a valid date, and
+    the offset of each fix's message."""
     buf = np.frombuffer(data, dtype=np.uint8)
     rec = np.ascontiguousarray(buf[(starts + 6)[:, None] + np.arange(92)]).view(PVT_DTYPE).reshape(-1)
     counts["nav_pvt"] = len(rec)
@@ -78,7 +78,7 @@ def nav_pvt(data: bytes, starts: np.ndarray, min_fix_type: int, leap_s: int, cou
         week, sow = gps_seconds_of_week(when, leap_s if leap_s >= 0 else leap_seconds_on(when.date()))
         # the UTC date fixes the week; the whole seconds of iTOW and the date agree
         weeks.append(week - (1 if sow - t[k] > 302400 else 0) + (1 if t[k] - sow > 302400 else 0))
-    return list(map(tuple, fixes)), weeks, starts[ok].tolist()
+    return fixes, weeks, starts[ok]
 
 
 def esf_raw(msg, at: int, s: dict, rows: dict, tags: list, speeds: list, ticks: list, counts: dict) -> None:

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from landnav.io import read_imu_errors, read_nav, read_std, write_imu_errors, write_nav, write_std
+from landnav.io import read_imu_errors, read_nav, read_std
 from landnav.io.table import atomic_write_text
 from landnav.processing.integrate import kinds_at
 from landnav.processing.states import INNOVATION_UNITS
@@ -36,15 +36,7 @@ def write_run(sol, out: str | Path, extra: dict | None = None, times: np.ndarray
     else:
         p = {name: out / name for name in ("forward.nav", "smoothed.nav", "imu_err.txt", "std.txt",
                                            "smoothed_imu_err.txt", "smoothed_std.txt", "updates.csv", "summary.json")}
-        if times is None:
-            write_nav(p["forward.nav"], sol.forward)
-            write_nav(p["smoothed.nav"], sol.smoothed)
-            write_imu_errors(p["imu_err.txt"], sol.forward_imu_errors)
-            write_std(p["std.txt"], sol.forward_std)
-            write_imu_errors(p["smoothed_imu_err.txt"], sol.smoothed_imu_errors)
-            write_std(p["smoothed_std.txt"], sol.smoothed_std)
-        else:
-            _write_at_times(sol, times, p)
+        _write_passes(sol, times, p)
         u = sol.updates.copy()
         u["innovation_unit"] = u["kind"].map(INNOVATION_UNITS)
         atomic_write_text(p["updates.csv"], u.to_csv(index=False, float_format="%.12g"))
@@ -59,8 +51,9 @@ def write_run(sol, out: str | Path, extra: dict | None = None, times: np.ndarray
 OUTPUT_BLOCK = 65536   # output times per block: the memory of IMU-rate output stays that of one block
 
 
-def _write_at_times(sol, times: np.ndarray, p: dict) -> None:
-    """The six per-epoch files at ``times``, block by block (poses.at_times per block)."""
+def _write_passes(sol, times: np.ndarray | None, p: dict) -> None:
+    """The six per-epoch files: at the covariance epochs, or at ``times`` block by block
+    (poses.at_times per block)."""
     from contextlib import ExitStack
 
     from landnav.io.kfgins import IMU_ERR_HEADER, NAV_HEADER, STD_HEADER, imu_errors_columns, nav_columns, std_columns
@@ -73,8 +66,9 @@ def _write_at_times(sol, times: np.ndarray, p: dict) -> None:
              ("smoothed_std.txt", STD_HEADER, std_columns, "smoothed_std"))
     with ExitStack() as stack:
         writers = [stack.enter_context(TableWriter(p[name], [head])) for name, head, _c, _a in files]
-        for a in range(0, len(times), OUTPUT_BLOCK):
-            src = at_times(sol, times[a:a + OUTPUT_BLOCK])
+        blocks = [sol] if times is None else (at_times(sol, times[a:a + OUTPUT_BLOCK])
+                                              for a in range(0, len(times), OUTPUT_BLOCK))
+        for src in blocks:
             for w, (_name, _head, columns, attr) in zip(writers, files):
                 w.write(*columns(getattr(src, attr)))
 
