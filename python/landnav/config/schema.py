@@ -52,6 +52,20 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "start_s": Key(float, 0.0, 0.0, 604800.0, "s of week; 0 = the start of the data"),
         "end_s": Key(float, -1.0, -1.0, 604800.0, "s of week; -1 = the end of the data"),
         "output": Key(str, ""),
+        # a recorded drive read whole by a preset (landnav.io.drives): its folder or file
+        "format": _c("", "nsr", "comma2k19", "wid"),
+        "drive": Key(str, ""),
+        # rates no land vehicle reaches: a short run of such samples is a glitch, repaired and reported
+        "spike_gyro_deg_s": Key(float, 300.0, 1.0, 1e5, "deg/s"),
+        "spike_accel_m_s2": Key(float, 100.0, 1.0, 1e5, "m/s^2"),
+        "spike_max_samples": Key(int, 5, 0, 1000, "samples; a longer run is an error"),
+    },
+    # defaults of the drive presets for what a logger leaves out
+    "drive": {
+        "gnss_std_ned_m": _v([1.5, 1.5, 3.0], 1e-4, 1e4, "m; fixes without a std, placeholder columns"),
+        "gnss_speed_std_m_s": Key(float, 0.3, 1e-4, 100.0, "m/s"),
+        "gnss_vertical_speed_std_m_s": Key(float, 1.0, 1e-4, 100.0, "m/s; phones give no vertical speed"),
+        "gnss_latency_s": Key(float, 0.0, -10.0, 10.0, "s; fix epoch = arrival stamp - this, where only arrival is known"),
     },
     "init": {
         "mode": Key(str, "auto"),
@@ -141,7 +155,10 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "thesis_denoiser": _c("lowpass", "wavelet", "none"),
         "thesis_gain_m_s2": Key(float, 9.8071, 9.0, 10.5, "m/s^2"),
     },
-    "time": {"leap_seconds": Key(int, -1, -1, 100, "s, GPS - UTC; -1 = by the data's date (IERS table: 18 since 2017-01-01)")},
+    "time": {"leap_seconds": Key(int, -1, -1, 100, "s, GPS - UTC; -1 = by the data's date (IERS table: 18 since 2017-01-01)"),
+             # fixes stamped late against the IMU clock (a phone's delivery stamps): see processing/timing.py
+             "gnss_lag_s": Key(float, 0.0, -5.0, 5.0, "s; the fixes are this late: moved earlier by it"),
+             "estimate_gnss_lag": Key(bool, False)},
     "export": {
         "formats": Key(str, "", unit="comma-separated: geojson, kml, gpx, parquet, csv"),
         "solution": _c("smoothed", "forward"),

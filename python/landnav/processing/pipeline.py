@@ -42,21 +42,42 @@ class ThesisSolution:
     meta: dict[str, Any] = field(default_factory=dict)
 
 
-def load(config: str | Path, imu: str | Path | None = None, gnss: str | Path | None = None,
+def load(config: str | Path | None, imu: str | Path | None = None, gnss: str | Path | None = None,
          odometer: str | Path | None = None, strict: bool = False,
-         overrides: dict[str, Any] | None = None) -> tuple[Config, RunInputs]:
+         overrides: dict[str, Any] | None = None, drive: str | Path | None = None,
+         fmt: str | None = None) -> tuple[Config, RunInputs]:
     """The configuration (with ``overrides``, checked like the file) and the run's data in
     landnav's types, from any supported format; files default to those the configuration
-    names."""
+    names. A recorded drive (``drive`` read by the preset ``fmt``, or ``input.drive`` and
+    ``input.format``) is read whole; without ``config`` its preset's configuration is used."""
+    if config is None:
+        if not fmt:
+            raise InputError("no configuration: give --config (or --format for a recorded drive's preset)")
+        from landnav.presets import config_path
+        config = config_path(fmt)
     cfg = load_config(config)
+    if fmt:
+        overrides = {**(overrides or {}), "input": {**(overrides or {}).get("input", {}), "format": fmt}}
     if overrides:
         cfg = with_overrides(cfg, overrides, f"overrides of {config}")
-    imu_p = imu or cfg.path("imu")
-    gnss_p = gnss or cfg.path("gnss")
-    if imu_p is None or gnss_p is None:
-        raise InputError("no IMU or GNSS file: give --imu and --gnss or name them in the configuration", source=config)
-    odo_p = odometer or cfg.path("odometer")
-    inputs = read_run(cfg, Path(imu_p), Path(gnss_p), Path(odo_p) if odo_p else None, strict)
+    if cfg.get("input", "format"):
+        from landnav.io.drives import read_drive
+        where = drive or cfg.path("drive") or imu
+        if where is None:
+            raise InputError(f"input.format = {cfg.get('input', 'format')!r} reads a recorded drive: give its folder "
+                             "(--drive) or input.drive", source=config)
+        inputs = read_drive(cfg.get("input", "format"), Path(where), cfg)
+        if odometer is not None:
+            from landnav.io.odometer import read_odometer
+            inputs.odometer = read_odometer(odometer)
+    else:
+        imu_p = imu or cfg.path("imu")
+        gnss_p = gnss or cfg.path("gnss")
+        if imu_p is None or gnss_p is None:
+            raise InputError("no IMU or GNSS file: give --imu and --gnss or name them in the configuration",
+                             source=config)
+        odo_p = odometer or cfg.path("odometer")
+        inputs = read_run(cfg, Path(imu_p), Path(gnss_p), Path(odo_p) if odo_p else None, strict)
     if inputs.week is None and cfg.get("input", "gps_week") >= 0:
         inputs.week = cfg.get("input", "gps_week")
     inputs.notes["configuration"] = str(config)
@@ -85,8 +106,10 @@ def run(inputs: RunInputs, cfg: Config, withhold: Windows | None = None,
     at any time (:mod:`landnav.processing.poses`; ``landnav process`` asks for it when
     ``--rate``, ``--at`` or ``output.rate_hz`` want it)."""
     windows = [(float(a), float(b)) for a, b in (withhold or [])]
-    gnss = withhold_fixes(inputs.gnss, windows) if windows else inputs.gnss
     meta = inputs.describe() | {"configuration_values": cfg.values}
+    if inputs.gyroview is None and cfg.get("processing", "mechanization") != "thesis":
+        inputs = prepared(inputs, cfg, meta)
+    gnss = withhold_fixes(inputs.gnss, windows) if windows else inputs.gnss
     if windows:
         meta["withheld_windows_s"] = windows
         meta["withheld_fixes"] = len(inputs.gnss) - len(gnss)
@@ -100,6 +123,28 @@ def run(inputs: RunInputs, cfg: Config, withhold: Windows | None = None,
         sol = process(inputs.imu, gnss, cfg, inputs.odometer, week=inputs.week, nominal=nominal)
     sol.meta = meta
     return sol
+
+
+def prepared(inputs: RunInputs, cfg: Config, meta: dict[str, Any]) -> RunInputs:
+    """A six-axis run's inputs with IMU glitches repaired (processing/spikes.py) and the GNSS
+    stamps' lag taken out (processing/timing.py), both said in ``meta``. The lag is found
+    on all fixes, before any are withheld."""
+    from dataclasses import replace
+
+    from landnav.processing.spikes import repair_spikes
+    from landnav.processing.timing import gnss_lag, shift_gnss
+    from landnav.units import DEG
+    i = cfg.values["input"]
+    imu, spikes = repair_spikes(inputs.imu, i["spike_gyro_deg_s"] * DEG, i["spike_accel_m_s2"], i["spike_max_samples"])
+    meta["imu_glitches"] = spikes
+    lag = cfg.get("time", "gnss_lag_s")
+    if cfg.get("time", "estimate_gnss_lag"):
+        found = gnss_lag(imu, inputs.gnss)
+        meta["gnss_lag_estimate"] = found
+        lag = found["lag_s"] if found["lag_s"] is not None else lag
+    meta["gnss_lag_s"] = lag
+    gnss = shift_gnss(inputs.gnss, lag) if lag else inputs.gnss
+    return replace(inputs, imu=imu, gnss=gnss)
 
 
 def _thesis(inputs: RunInputs, cfg: Config, meta: dict[str, Any]) -> ThesisSolution:

@@ -1,0 +1,117 @@
+"""An Android phone's drive as Nav Sensor Recorder writes it (``input.format = "nsr"``): a
+folder with ``*_Acc.csv``, ``*_Gyro.csv`` and ``*_GNSS.csv`` (or the path of one of them).
+
+- The streams are stamped in ns of the phone's boot clock; each fix also carries its UTC time
+  (ms). The boot clock is linked to GPS time by the median of UTC - boot stamp over the fixes
+  (:func:`landnav.io.drives.link_boot_clock`), and a fix is placed at its UTC time.
+- The sensor axes are Android's (x right across the screen, y up the long edge, z out of the
+  face); ``imu_columns.axes`` says where they point on the vehicle ("right,up,back" for a
+  phone upright in a holder facing the driver). The residual tilt is the mounting.
+- Accuracies are Android's: the horizontal one is a 68 % radius, so the std of each horizontal
+  axis is it over 1.509 (a circular Gaussian holds 68 % within 1.509 sigma); the vertical and
+  speed ones are 1 sigma. A column holding one value in every row is a placeholder (the
+  2020-11-04 phone writes Vert Acc 100 and Speed Acc 20 throughout): the configuration's
+  ``drive`` default is used instead, and said. Fixes with a zero or negative accuracy are not
+  used (counted); a course of -3000 deg (the logger's "no course") gives no horizontal
+  velocity direction, so that fix's velocity is not used.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from landnav.errors import InputError, warn_counted
+from landnav.io.columns import axes_matrix
+from landnav.io.drives import (NS_PER_WEEK, drop_held, increments, link_boot_clock, pair_streams, positions,
+                               seconds_of_week, week_start_ns)
+from landnav.io.formats import RunInputs
+
+CEP68_PER_SIGMA = 1.509   # sqrt(-2 ln 0.32): the 68 % radius of a circular Gaussian, in sigmas
+NO_COURSE_DEG = -3000.0
+GNSS_COLUMNS = ("boot_ns", "utc_ms", "lat", "lon", "h", "speed", "heading", "hacc", "vacc", "sacc", "hdgacc")
+
+
+def files(path: Path) -> dict[str, Path]:
+    """The drive's three files from its folder or any one of them."""
+    folder = path if path.is_dir() else path.parent
+    found = {}
+    for kind in ("Acc", "Gyro", "GNSS"):
+        hits = sorted(folder.glob(f"*_{kind}.csv"))
+        if len(hits) != 1:
+            raise InputError(f"expected one *_{kind}.csv in the folder, found {len(hits)} "
+                             "(a Nav Sensor Recorder drive: *_Acc.csv, *_Gyro.csv, *_GNSS.csv)", source=folder)
+        found[kind] = hits[0]
+    return found
+
+
+def _table(path: Path, header_lines: int, names: tuple[str, ...]) -> pd.DataFrame:
+    try:
+        df = pd.read_csv(path, sep=";", skiprows=header_lines, header=None, usecols=range(len(names)),
+                         names=list(names), dtype={names[0]: np.int64}, engine="c")
+    except (ValueError, pd.errors.ParserError) as e:
+        raise InputError(f"not a Nav Sensor Recorder table ({len(names)} fields a row, ';'-separated): {e}",
+                         source=path) from None
+    if not len(df):
+        raise InputError("no data rows", source=path)
+    bad = ~np.isfinite(df.to_numpy(dtype=float)).all(axis=1)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise InputError(f"a field is not a number: {df.iloc[i].tolist()}", source=path, line=i + header_lines + 1)
+    return df
+
+
+def _stream(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    df = _table(path, 3, ("t", "x", "y", "z"))
+    return df.t.to_numpy(), df[["x", "y", "z"]].to_numpy(dtype=float)
+
+
+def _placeholder(values: np.ndarray, default: float, what: str, source: Path, notes: dict) -> np.ndarray:
+    if len(values) > 1 and (values == values[0]).all():
+        notes.setdefault("placeholders", {})[what] = {"in_file": float(values[0]), "used": default}
+        warn_counted(f"rows of {what} hold the one value {values[0]:g} (a placeholder, not an estimate): "
+                     f"{default:g} used instead", [f"{len(values)} rows"], source)
+        return np.full(len(values), default)
+    return values
+
+
+def read_nsr(path: Path, cfg) -> RunInputs:
+    v = cfg.values
+    f = files(path)
+    notes: dict = {"format": "nsr (Nav Sensor Recorder)"}
+    g = _table(f["GNSS"], 1, GNSS_COLUMNS)
+    bad_acc = ~((g.hacc > 0) & (g.vacc > 0))
+    if bad_acc.any():
+        warn_counted("fixes with a zero or negative accuracy not used", [f"line {i + 2}" for i in np.flatnonzero(bad_acc)],
+                     f["GNSS"])
+    notes["gnss_bad_accuracy"] = int(bad_acc.sum())
+    lines = np.arange(len(g)) + 2
+    g, lines = g[~bad_acc.to_numpy()], lines[~bad_acc.to_numpy()]
+    boot, utc = link_boot_clock(g.boot_ns.to_numpy(), g.utc_ms.to_numpy(), v["time"]["leap_seconds"],
+                                str(f["GNSS"]), notes)
+    t_acc_ns, acc = _stream(f["Acc"])
+    t_gyr_ns, gyr = _stream(f["Gyro"])
+    week0 = week_start_ns(min(t_acc_ns[0], t_gyr_ns[0]) + boot)
+    c_bs = axes_matrix(v["imu_columns"]["axes"], "imu_columns.axes")
+    t, w_s, f_s = pair_streams(seconds_of_week(t_gyr_ns + boot, week0, str(f["Gyro"])), gyr,
+                               seconds_of_week(t_acc_ns + boot, week0, str(f["Acc"])), acc, str(f["Gyro"]), notes)
+    imu = increments(t, w_s @ c_bs.T, f_s @ c_bs.T, str(f["Gyro"]))
+    t_fix = seconds_of_week(g.utc_ms.to_numpy(np.int64) * 1_000_000 + utc, week0, str(f["GNSS"]))
+    keep = drop_held(t_fix, g.lat.to_numpy(), g.lon.to_numpy(), str(f["GNSS"]), notes)
+    d = v["drive"]
+    hs = g.hacc.to_numpy() / CEP68_PER_SIGMA
+    vs = _placeholder(g.vacc.to_numpy(), d["gnss_std_ned_m"][2], "Vert Acc", f["GNSS"], notes)
+    std = np.stack([hs, hs, vs], -1)
+    speed, course = g.speed.to_numpy(), np.radians(g.heading.to_numpy())
+    sacc = _placeholder(g.sacc.to_numpy(), d["gnss_speed_std_m_s"], "Speed Acc", f["GNSS"], notes)
+    no_course = (g.heading.to_numpy() == NO_COURSE_DEG) | (g.hdgacc.to_numpy() < 0)
+    notes["gnss_no_course"] = int(no_course.sum())
+    v_n = np.stack([speed * np.cos(course), speed * np.sin(course), np.zeros(len(g))], -1)
+    v_n[no_course] = 0.0
+    sh = np.where(no_course, 1e3, np.maximum(sacc, 1e-3))
+    v_std = np.stack([sh, sh, np.full(len(g), d["gnss_vertical_speed_std_m_s"])], -1)
+    gnss = positions(t_fix[keep], g.lat.to_numpy()[keep], g.lon.to_numpy()[keep], g.h.to_numpy()[keep], std[keep],
+                     str(f["GNSS"]), v_n[keep], v_std[keep], lines[keep])
+    return RunInputs(imu, gnss, None, week0 // NS_PER_WEEK, notes)
