@@ -13,11 +13,13 @@ from landnav.errors import InputError
 
 @app.command()
 def outage(
-    config: Annotated[Path, typer.Option(help="KF-GINS YAML or landnav TOML configuration")],
     out: Annotated[Path, typer.Option(help="output folder: the run with the outages as landnav process writes it, outages.csv, outage_growth.csv/png")],
+    config: Annotated[Optional[Path], typer.Option(help="KF-GINS YAML or landnav TOML configuration (default with --format: the preset's)")] = None,
     imu: Annotated[Optional[Path], typer.Option(help="IMU file, any supported format (default: from the configuration)")] = None,
     gnss: Annotated[Optional[Path], typer.Option(help="GNSS file, any supported format (default: from the configuration)")] = None,
     odometer: Annotated[Optional[Path], typer.Option(help="odometer file: seconds of week, speed (m/s)")] = None,
+    fmt: Annotated[Optional[str], typer.Option("--format", help="a recorded drive's preset: nsr (Android Nav Sensor Recorder folder), comma2k19 (segment folder), wid (WID GNSS.csv)")] = None,
+    drive: Annotated[Optional[Path], typer.Option(help="the recorded drive (folder or file) that --format reads")] = None,
     outages: Annotated[Optional[str], typer.Option(help="outage windows START:END,... (s from the start of the IMU data)")] = None,
     every: Annotated[Optional[float], typer.Option(help="one outage every this many seconds (s)")] = None,
     length: Annotated[Optional[float], typer.Option(help="length of each outage (s), with --every")] = None,
@@ -30,7 +32,7 @@ def outage(
     from landnav.processing.pipeline import load
 
     try:
-        cfg, inputs = load(config, imu, gnss, odometer)
+        cfg, inputs = load(config, imu, gnss, odometer, drive=drive, fmt=fmt)
         wins = windows_for(inputs, spans(outages, "--outages") if outages is not None else None, every, length)
         ref = read_nav(truth) if truth else None
         with progress() as p:
@@ -49,12 +51,14 @@ def outage(
 
 @app.command()
 def score(
-    config: Annotated[Path, typer.Option(help="KF-GINS YAML or landnav TOML configuration")],
     out: Annotated[Path, typer.Option(help="output folder: the run without the withheld fixes as landnav process writes it, scores.csv")],
+    config: Annotated[Optional[Path], typer.Option(help="KF-GINS YAML or landnav TOML configuration (default with --format: the preset's)")] = None,
     withhold: Annotated[str, typer.Option(help="LENGTH:FIRST:EVERY (s): windows of LENGTH, the first FIRST after the vehicle first moves, one every EVERY")] = "20:20:50",
     imu: Annotated[Optional[Path], typer.Option(help="IMU file, any supported format (default: from the configuration)")] = None,
     gnss: Annotated[Optional[Path], typer.Option(help="GNSS file, any supported format (default: from the configuration)")] = None,
     odometer: Annotated[Optional[Path], typer.Option(help="odometer file: seconds of week, speed (m/s)")] = None,
+    fmt: Annotated[Optional[str], typer.Option("--format", help="a recorded drive's preset: nsr (Android Nav Sensor Recorder folder), comma2k19 (segment folder), wid (WID GNSS.csv)")] = None,
+    drive: Annotated[Optional[Path], typer.Option(help="the recorded drive (folder or file) that --format reads")] = None,
 ) -> None:
     """Withholding score on a drive without truth: withhold the GNSS fixes in windows and report
     the largest horizontal distance (m) of each pass from the withheld fixes per window, beside
@@ -63,7 +67,7 @@ def score(
     from landnav.processing.pipeline import load
 
     try:
-        cfg, inputs = load(config, imu, gnss, odometer)
+        cfg, inputs = load(config, imu, gnss, odometer, drive=drive, fmt=fmt)
         with progress() as p:
             p.add_task("withholding and processing", total=None)
             res = run_score(inputs, cfg, withhold)

@@ -125,11 +125,13 @@ def evaluate(
 
 @app.command()
 def process(
-    config: Annotated[Path, typer.Option(help="KF-GINS YAML (taken as it is) or landnav TOML configuration")],
+    config: Annotated[Optional[Path], typer.Option(help="KF-GINS YAML (taken as it is) or landnav TOML configuration (default with --format: the preset's)")] = None,
     out: Annotated[Optional[Path], typer.Option(help="output folder (default: the configuration's outputpath)")] = None,
     imu: Annotated[Optional[Path], typer.Option(help="IMU file: KF-GINS text, mapped CSV/Parquet, UBX or Gyroview (default: from the configuration)")] = None,
     gnss: Annotated[Optional[Path], typer.Option(help="GNSS file: KF-GINS text, mapped CSV/Parquet, UBX or NMEA (default: from the configuration)")] = None,
     odometer: Annotated[Optional[Path], typer.Option(help="odometer file: seconds of week, speed (m/s)")] = None,
+    fmt: Annotated[Optional[str], typer.Option("--format", help="a recorded drive's preset: nsr (Android Nav Sensor Recorder folder), comma2k19 (segment folder), wid (WID GNSS.csv)")] = None,
+    drive: Annotated[Optional[Path], typer.Option(help="the recorded drive (folder or file) that --format reads")] = None,
     strict: Annotated[bool, typer.Option(help="make IMU gaps (> 5 intervals) errors instead of warnings")] = False,
     export: Annotated[Optional[str], typer.Option(help="also export: geojson,kml,gpx,parquet,csv (default: export.formats)")] = None,
     report: Annotated[bool, typer.Option("--report", help="also write report.html (plots and tables, self-contained)")] = False,
@@ -151,7 +153,7 @@ def process(
     try:
         with progress() as p:
             task = p.add_task("reading", total=4)
-            cfg, inputs = load(config, imu, gnss, odometer, strict)
+            cfg, inputs = load(config, imu, gnss, odometer, strict, drive=drive, fmt=fmt)
             out_dir = out or cfg.path("output")
             if out_dir is None:
                 raise InputError("no output folder: give --out or outputpath in the configuration", source=config)

@@ -131,6 +131,8 @@ def _check_value(section: str, key: str, spec: Key, value, path, text, shown: st
         if isinstance(value, bool) or not isinstance(value, int) or not spec.lo <= value <= spec.hi:
             raise bad(f"expected a whole number in [{spec.lo:g}, {spec.hi:g}] {spec.unit}, got {value!r}")
         return value
+    if spec.kind == VEC3 and isinstance(value, str) and value in spec.choices:
+        return value                 # a word in place of the numbers: "auto" (estimated from the data)
     if spec.kind == AXES and not isinstance(value, list):
         value = [value] * 3          # one number for all three axes (older KF-GINS copies)
     listed = spec.kind in (VEC3, AXES)

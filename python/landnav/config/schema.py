@@ -83,7 +83,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "accel_bias_std_mgal": _v(None, 0.0, 1e6, "mGal"),
         "gyro_scale_std_ppm": _v(None, 0.0, 1e5, "ppm"),
         "accel_scale_std_ppm": _v(None, 0.0, 1e5, "ppm"),
-        "auto_speed_m_s": Key(float, 5.0, 0.5, 100.0, "m/s"),
+        "auto_speed_m_s": Key(float, 5.0, 0.5, 100.0, "m/s; heading_from = \"course\" waits for this speed"),
+        "heading_from": _c("track", "course"),
+        "track_min_m": Key(float, 1.0, 0.01, 1000.0, "m; the shortest chord of the GNSS track for the heading"),
     },
     "imu_noise": {
         "arw_deg_sqrt_h": Key(AXES, None, 1e-6, 100.0, "deg/sqrt(h)", True),
@@ -99,7 +101,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "use_velocity": Key(bool, True),
     },
     "vehicle": {
-        "mounting_rpy_deg": _v([0.0, 0.0, 0.0], -180.0, 180.0, "deg"),
+        "mounting_rpy_deg": Key(VEC3, [0.0, 0.0, 0.0], -180.0, 180.0, "deg, or \"auto\": estimated (processing/mounting.py)",
+                                choices=("auto",)),
         "reference_point_frd_m": _v([0.0, 0.0, 0.0], -50.0, 50.0, "m"),
     },
     "nhc": {"enabled": Key(bool, True), "std_m_s": Key(float, 0.1, 1e-4, 10.0, "m/s"),

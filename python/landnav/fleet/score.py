@@ -88,12 +88,14 @@ def score(inputs: RunInputs, cfg: Config, spec: str) -> Score:
     if not isinstance(sol, Solution):
         raise InputError("scores need the GNSS/INS filter, not processing.mechanization = \"thesis\"")
     lever = np.asarray(cfg.get("gnss", "lever_arm_frd_m"), dtype=float)
+    # the fixes' true epochs: the run took out the lag of their stamps (processing/timing.py)
+    t_fix = gnss.time_s - float(sol.meta.get("gnss_lag_s") or 0.0)
     rows = []
     for i, (a, b) in enumerate(windows, 1):
-        m = (gnss.time_s >= a) & (gnss.time_s < b)
-        t = gnss.time_s[m]
+        m = (t_fix >= a) & (t_fix < b)
+        t = t_fix[m]
         row = {"window": i, "start_s": a, "end_s": b, "fixes": int(m.sum())}
-        before, after = np.flatnonzero(gnss.time_s < a), np.flatnonzero(gnss.time_s >= b)
+        before, after = np.flatnonzero(t_fix < a), np.flatnonzero(t_fix >= b)
         if not m.any() or not len(before) or not len(after):
             # nothing withheld (a real gap) or no fix to close it: nothing to score here
             rows.append(row | {f"{k}_max_m": np.nan for k in ("forward", "smoothed", "interpolation")})
@@ -108,7 +110,7 @@ def score(inputs: RunInputs, cfg: Config, spec: str) -> Score:
             row[f"{name}_max_m"] = float(_horizontal_m(lat, lon, h, gnss.lat_rad[m], gnss.lon_rad[m],
                                                        gnss.height_m[m]).max())
         before, after = before[-1], after[0]
-        w = (t - gnss.time_s[before]) / (gnss.time_s[after] - gnss.time_s[before])
+        w = (t - t_fix[before]) / (t_fix[after] - t_fix[before])
         lerp = [x[before] + (x[after] - x[before]) * w for x in (gnss.lat_rad, gnss.lon_rad, gnss.height_m)]
         row["interpolation_max_m"] = float(_horizontal_m(*lerp, gnss.lat_rad[m], gnss.lon_rad[m], gnss.height_m[m]).max())
         rows.append(row)

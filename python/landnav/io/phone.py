@@ -11,7 +11,9 @@ folder with ``*_Acc.csv``, ``*_Gyro.csv`` and ``*_GNSS.csv`` (or the path of one
   axis is it over 1.509 (a circular Gaussian holds 68 % within 1.509 sigma); the vertical and
   speed ones are 1 sigma. A column holding one value in every row is a placeholder (the
   2020-11-04 phone writes Vert Acc 100 and Speed Acc 20 throughout): the configuration's
-  ``drive`` default is used instead, and said. Fixes with a zero or negative accuracy are not
+  ``drive`` default is used instead, and said. The speed accuracy is floored at
+  ``drive.gnss_speed_std_m_s`` and the course accuracy adds speed x its angle across the track
+  (the velocity std is one number for both horizontal axes). Fixes with a zero or negative accuracy are not
   used (counted); a course of -3000 deg (the logger's "no course") gives no horizontal
   velocity direction, so that fix's velocity is not used.
 """
@@ -110,7 +112,10 @@ def read_nsr(path: Path, cfg) -> RunInputs:
     notes["gnss_no_course"] = int(no_course.sum())
     v_n = np.stack([speed * np.cos(course), speed * np.sin(course), np.zeros(len(g))], -1)
     v_n[no_course] = 0.0
-    sh = np.where(no_course, 1e3, np.maximum(sacc, 1e-3))
+    # the phone's speed accuracy is optimistic (city drive: median 0.018 m/s): floored at the
+    # configuration's; its course accuracy turns into a cross-track velocity std
+    hdg = np.radians(np.clip(g.hdgacc.to_numpy(), 0.0, 90.0))
+    sh = np.where(no_course, 1e3, np.hypot(np.maximum(sacc, d["gnss_speed_std_m_s"]), speed * hdg))
     v_std = np.stack([sh, sh, np.full(len(g), d["gnss_vertical_speed_std_m_s"])], -1)
     gnss = positions(t_fix[keep], g.lat.to_numpy()[keep], g.lon.to_numpy()[keep], g.h.to_numpy()[keep], std[keep],
                      str(f["GNSS"]), v_n[keep], v_std[keep], lines[keep])

@@ -1,5 +1,26 @@
-"""The automatic initial alignment: roll and pitch from a standstill, heading from the GNSS
-course, position and velocity from GNSS."""
+"""The automatic initial alignment, from the data (``init.mode = "auto"``).
+
+``init.heading_from = "track"`` (the default) starts at the first fix, whatever the speed:
+
+- roll and pitch from gravity: the mean specific force of the standstill holding the first fix
+  (0.5 deg std), or of the second around it when the vehicle is already moving (3 deg);
+- the heading from the GNSS track: the chord from the start to the first fix at least
+  ``max(init.track_min_m, 10 sigma)`` away. A vehicle moves along its own heading, so the chord
+  is the sum of the fix-to-fix steps turned by the heading changes the gyros measured since the
+  start; its direction less the direction of that sum is the heading at the start, for any
+  path shape (a steady turn's chord, the classic case, points along the heading at the middle
+  of the arc). The gyros are not integrated through standstills: a standing car does not turn.
+  The std is that of a direction over the chord from fixes of std sigma, sqrt(2) sigma / chord,
+  with the gyro bias's turn over the moving time added;
+- position from the first fix (the standstill's mean fix where it stands), velocity zero at a
+  standstill, else the GNSS velocity or the fixes' differences.
+
+So cm-level fixes give a heading after a metre, and a tractor at 2 m/s starts at its first fix;
+the smoother carries what the filter settles on back to the start.
+
+``"course"`` is the older way: wait for a fix faster than ``init.auto_speed_m_s`` and take its
+course over ground as the heading, discarding the data before it.
+"""
 
 from __future__ import annotations
 
@@ -9,50 +30,117 @@ import numpy as np
 
 from landnav import _core
 from landnav.errors import InputError
-from landnav.processing.standstill import gnss_speed
+from landnav.processing.standstill import gnss_speed, runs_of
 from landnav.types import GnssPositions, ImuIncrements, NavState
 from landnav.units import DEG
 
 
-def auto_align(imu: ImuIncrements, gnss: GnssPositions, stationary: np.ndarray, speed_min: float,
-               lever_b: np.ndarray, mounting_yaw_rad: float) -> tuple[NavState, np.ndarray]:
-    """Initial state from the data: roll and pitch from the mean specific force of the first
-    standstill (levelling), heading from the GNSS course at the first fix faster than
-    ``speed_min`` (a MEMS gyro cannot find north), position and velocity from GNSS there.
+def _level(imu: ImuIncrements, sl: slice) -> tuple[float, float]:
+    f = imu.dv_b[sl].sum(axis=0) / imu.dt_s[sl].sum()
+    return math.atan2(-f[1], -f[2]), math.atan2(f[0], math.hypot(f[1], f[2]))
 
-    Returns the state at the IMU record nearest that fix and the attitude std (rad) it
-    justifies.
-    """
+
+def _state(imu: ImuIncrements, gnss: GnssPositions, k: int, g: int, rpy: list[float], v: np.ndarray,
+           lever_b: np.ndarray, pos: tuple[float, float, float] | None = None) -> NavState:
+    """The state at IMU record ``k``: the antenna fix ``g`` (or ``pos``) moved to the IMU."""
+    lat0, lon0, h0 = pos if pos is not None else (gnss.lat_rad[g], gnss.lon_rad[g], gnss.height_m[g])
+    c_nb = _core.dcm_from_euler(np.array([rpy])).reshape(3, 3)
+    l_n = c_nb @ lever_b
+    rm, rn = (float(x[0]) for x in _core.radii(np.array([lat0])))
+    lat = lat0 - l_n[0] / (rm + h0)
+    lon = lon0 - l_n[1] / ((rn + h0) * math.cos(lat))
+    yaw = (rpy[2] + math.pi) % (2 * math.pi) - math.pi
+    return NavState(float(imu.time_s[k]), float(lat), float(lon), float(h0 + l_n[2]), v,
+                    np.array([rpy[0], rpy[1], yaw]), source="automatic initialisation")
+
+
+def align_course(imu: ImuIncrements, gnss: GnssPositions, stationary: np.ndarray, speed_min: float,
+                 lever_b: np.ndarray, mounting_yaw_rad: float) -> tuple[NavState, np.ndarray, dict]:
+    """``init.heading_from = "course"`` (see the module docstring)."""
     speed, course = gnss_speed(gnss)
-    fast = np.flatnonzero(speed > speed_min)
+    fast = np.flatnonzero(np.nan_to_num(speed) > speed_min)
     if not len(fast):
         raise InputError(f"automatic initialisation: GNSS speed never exceeds {speed_min:g} m/s, so the heading "
                          "cannot be found; give init.mode = \"config\" with the attitude", source=gnss.source)
     g = int(fast[0])
     k = int(np.argmin(np.abs(imu.time_s - gnss.time_s[g])))
-    # levelling on the first standstill of at least one second before the start
     still = np.flatnonzero(stationary[:k])
     if len(still) >= 1.0 / np.median(imu.dt_s):
         first = still[: np.argmax(np.diff(np.r_[still, still[-1] + 2]) > 1) + 1]
-        f = imu.dv_b[first].sum(axis=0) / imu.dt_s[first].sum()
-        roll, pitch = math.atan2(-f[1], -f[2]), math.atan2(f[0], math.hypot(f[1], f[2]))
+        roll, pitch = _level(imu, first)
         att_std = np.array([0.5, 0.5, 0.0]) * DEG
     else:
         roll, pitch = 0.0, 0.0
         att_std = np.array([3.0, 3.0, 0.0]) * DEG
-    yaw = course[g] - mounting_yaw_rad
-    # the course is noisy in proportion to GNSS noise over speed
     sig_h = float(np.hypot(*gnss.std_ned_m[g, :2]))
     att_std[2] = max(1.0 * DEG, math.atan2(2.0 * sig_h, speed[g]))
-    c_nb = _core.dcm_from_euler(np.array([[roll, pitch, yaw]])).reshape(3, 3)
-    l_n = c_nb @ lever_b
-    rm, rn = (float(x[0]) for x in _core.radii(np.array([gnss.lat_rad[g]])))
-    lat = gnss.lat_rad[g] - l_n[0] / (rm + gnss.height_m[g])
-    lon = gnss.lon_rad[g] - l_n[1] / ((rn + gnss.height_m[g]) * math.cos(lat))
-    h = gnss.height_m[g] + l_n[2]
-    v = np.array([speed[g] * math.cos(course[g]), speed[g] * math.sin(course[g]), 0.0])
-    if gnss.v_n is not None:
-        v = gnss.v_n[g].copy()
-    yaw = (yaw + math.pi) % (2 * math.pi) - math.pi
-    return NavState(float(imu.time_s[k]), float(lat), float(lon), float(h), v, np.array([roll, pitch, yaw]),
-                    source="automatic initialisation"), att_std
+    v = gnss.v_n[g].copy() if gnss.v_n is not None else np.array([speed[g] * math.cos(course[g]),
+                                                                    speed[g] * math.sin(course[g]), 0.0])
+    state = _state(imu, gnss, k, [roll, pitch, course[g] - mounting_yaw_rad], v, lever_b)
+    return state, att_std, {"heading_from": "course", "speed_m_s": float(speed[g])}
+
+
+def align_track(imu: ImuIncrements, gnss: GnssPositions, stationary: np.ndarray, min_chord_m: float,
+                lever_b: np.ndarray, mounting_yaw_rad: float, gyro_bias_std_rad_s: float) -> tuple[NavState, np.ndarray, dict]:
+    """``init.heading_from = "track"`` (see the module docstring). Returns the state, the
+    attitude std (rad) and what was found."""
+    import pymap3d
+    t_imu = imu.time_s
+    inside = np.flatnonzero((gnss.time_s >= t_imu[0]) & (gnss.time_s < t_imu[-1]))
+    if not len(inside):
+        raise InputError("automatic initialisation: no GNSS fix within the IMU's span", source=gnss.source)
+    g0 = int(inside[0])
+    k0 = int(np.argmin(np.abs(t_imu - gnss.time_s[g0])))
+    rest = next(((a, b) for a, b in runs_of(stationary) if a <= k0 < b), None)
+    if rest is not None and t_imu[rest[1] - 1] - t_imu[rest[0]] >= 1.0:
+        roll, pitch = _level(imu, slice(*rest))
+        att_std = np.array([0.5, 0.5, 0.0]) * DEG
+        at = (gnss.time_s >= t_imu[rest[0]]) & (gnss.time_s <= t_imu[rest[1] - 1]) & (np.arange(len(gnss)) >= g0)
+        at[g0] = True
+        w = 1.0 / np.sum(gnss.std_ned_m[at, :2] ** 2, axis=1)
+        start = tuple(float(np.sum(x[at] * w) / w.sum()) for x in (gnss.lat_rad, gnss.lon_rad, gnss.height_m))
+        moving_from = int(np.flatnonzero(at)[-1]) if at.any() else g0
+    else:
+        n = max(2, int(round(0.5 / np.median(imu.dt_s))))
+        roll, pitch = _level(imu, slice(max(k0 - n, 0), k0 + n))
+        att_std = np.array([3.0, 3.0, 0.0]) * DEG
+        start, moving_from = (float(gnss.lat_rad[g0]), float(gnss.lon_rad[g0]), float(gnss.height_m[g0])), g0
+    sig_h = float(np.median(np.hypot(gnss.std_ned_m[g0:g0 + 30, 0], gnss.std_ned_m[g0:g0 + 30, 1]))) / math.sqrt(2)
+    need = max(min_chord_m, 10.0 * sig_h)
+    n, e, _d = pymap3d.geodetic2ned(gnss.lat_rad, gnss.lon_rad, gnss.height_m, *start, deg=False)
+    away = np.flatnonzero((np.hypot(n, e) >= need) & (np.arange(len(gnss)) > moving_from))
+    if not len(away):
+        raise InputError(f"automatic initialisation: the vehicle never moves {need:.2f} m (max(init.track_min_m, "
+                         "10 sigma of the fixes)) from its start, so the heading cannot be found; give init.mode = "
+                         "\"config\" with the attitude", source=gnss.source)
+    g1 = int(away[0])
+    # the heading change since the start from the gyros about the levelled down axis
+    c_nb = _core.dcm_from_euler(np.array([[roll, pitch, 0.0]])).reshape(3, 3)
+    down_b = c_nb.T @ np.array([0.0, 0.0, 1.0])
+    k1 = int(np.searchsorted(t_imu, gnss.time_s[g1]))
+    turn = np.where(stationary[k0:k1 + 1], 0.0, imu.dtheta_b[k0:k1 + 1] @ down_b)
+    psi = np.concatenate([[0.0], np.cumsum(turn[1:])])
+    tk = t_imu[k0:k1 + 1]
+    seg = np.arange(moving_from, g1 + 1)
+    dn, de = np.diff(n[seg]), np.diff(e[seg])
+    steps = np.hypot(dn, de)
+    mid = 0.5 * (gnss.time_s[seg[1:]] + gnss.time_s[seg[:-1]])
+    shape = np.sum(steps * np.exp(1j * np.interp(mid, tk, psi)))
+    chord = math.atan2(e[g1] - e[moving_from], n[g1] - n[moving_from])
+    heading = chord - math.atan2(shape.imag, shape.real)
+    length = math.hypot(n[g1] - n[moving_from], e[g1] - e[moving_from])
+    moving_s = float(np.sum(~stationary[k0:k1 + 1]) * np.median(imu.dt_s))
+    att_std[2] = math.hypot(math.sqrt(2.0) * sig_h / length, gyro_bias_std_rad_s * moving_s) + 0.2 * DEG
+    if rest is not None and att_std[0] < 1 * DEG:
+        v = np.zeros(3)
+    elif gnss.v_n is not None:
+        v = gnss.v_n[g0].copy()
+    else:
+        speed, course = gnss_speed(gnss)
+        v = np.array([np.nan_to_num(speed[g0]) * math.cos(heading), np.nan_to_num(speed[g0]) * math.sin(heading), 0.0])
+    state = _state(imu, gnss, k0, g0, [roll, pitch, heading - mounting_yaw_rad], v, lever_b,
+                   start if rest is not None and att_std[0] < 1 * DEG else None)
+    found = {"heading_from": "track", "chord_m": length, "chord_end_s": float(gnss.time_s[g1]),
+             "turned_deg": float(psi[-1] / DEG), "heading_std_deg": float(att_std[2] / DEG),
+             "at_rest": bool(rest is not None and att_std[0] < 1 * DEG)}
+    return state, att_std, found

@@ -12,7 +12,7 @@ from landnav import _core
 from landnav.config import Config
 from landnav.checks import check_finite
 from landnav.errors import InputError
-from landnav.processing.alignment import auto_align
+from landnav.processing.alignment import align_course, align_track
 from landnav.processing.standstill import detect_stationary
 from landnav.processing.states import ROW, STATE, UPDATE_COLUMNS, UPDATE_KINDS, chi2_gates
 from landnav.trajectory import Passes
@@ -49,6 +49,7 @@ class Solution(Passes):
     timing_s: dict
     gnss_outside: tuple[int, int] = (0, 0)      # fixes not used: at/before the start, after the end
     nominal: np.ndarray | None = None           # (m, 10): time and nav states at IMU/fix times (poses.py)
+    alignment: dict = field(default_factory=dict)   # how the initial state was found
     meta: dict = field(default_factory=dict)   # what the run was given (landnav.processing.pipeline)
 
     def kind_of_epochs(self, aided_within_s: float = 1.5) -> np.ndarray:
@@ -72,7 +73,7 @@ class Solution(Passes):
                 "gnss_fixes_outside_span": {"before_start": self.gnss_outside[0], "after_end": self.gnss_outside[1]},
                 "initial_state": {"time_s": self.initial.time_s, "lat_deg": self.initial.lat_rad / DEG,
                                   "lon_deg": self.initial.lon_rad / DEG, "height_m": self.initial.height_m,
-                                  "rpy_deg": (self.initial.rpy_rad / DEG).tolist()}}
+                                  "rpy_deg": (self.initial.rpy_rad / DEG).tolist(), "alignment": self.alignment}}
 
 
 def check_finite_inputs(gnss: GnssPositions, odometer: Odometer | None, inclinometer: Inclinometer | None) -> None:
@@ -117,8 +118,10 @@ def _slice_time(imu: ImuIncrements, cfg: Config) -> tuple[ImuIncrements, np.ndar
                          imu.lines[keep] if imu.lines is not None else None, imu.nominal_dt_s), keep
 
 
-def initial_state(imu: ImuIncrements, gnss: GnssPositions, cfg: Config, stationary: np.ndarray) -> tuple[NavState, np.ndarray]:
-    """The initial state and the 21 initial stds, from the configuration or the data."""
+def initial_state(imu: ImuIncrements, gnss: GnssPositions, cfg: Config,
+                  stationary: np.ndarray) -> tuple[NavState, np.ndarray, dict]:
+    """The initial state, the 21 initial stds and how the state was found, from the
+    configuration or the data (processing/alignment.py)."""
     std = cfg.initial_std()
     i = cfg.values["init"]
     if i["mode"] == "config":
@@ -127,14 +130,20 @@ def initial_state(imu: ImuIncrements, gnss: GnssPositions, cfg: Config, stationa
         k = int(np.argmin(np.abs(imu.time_s - t0)))
         state = NavState.from_degrees(float(imu.time_s[k]), [lat, lon, h, *i["velocity_ned_m_s"], *i["attitude_rpy_deg"]],
                                       source=cfg.source)
-        return state, std
+        return state, std, {"from": "configuration"}
     lever = np.array(cfg.get("gnss", "lever_arm_frd_m"))
-    state, att_std = auto_align(imu, gnss, stationary, i["auto_speed_m_s"], lever,
-                                cfg.get("vehicle", "mounting_rpy_deg")[2] * DEG)
+    mount_yaw = cfg.get("vehicle", "mounting_rpy_deg")[2] * DEG
+    if i["heading_from"] == "course":
+        state, att_std, found = align_course(imu, gnss, stationary, i["auto_speed_m_s"], lever, mount_yaw)
+    else:
+        bg = float(np.max(std[STATE["gyro_bias"]]))
+        state, att_std, found = align_track(imu, gnss, stationary, i["track_min_m"], lever, mount_yaw, bg)
     std[STATE["position"]] = np.maximum(gnss.std_ned_m[int(np.argmin(np.abs(gnss.time_s - state.time_s)))], 0.05) * 2
     std[STATE["velocity"]] = 0.5
     std[STATE["attitude"]] = att_std
-    return state, std
+    if found.get("at_rest"):
+        std[STATE["velocity"]] = 0.05
+    return state, std, found
 
 
 def _trajectory(rows: np.ndarray, week, source) -> tuple[Trajectory, StateStd, ImuErrors]:
@@ -173,7 +182,7 @@ def process(imu: ImuIncrements, gnss: GnssPositions, cfg: Config, odometer: Odom
         stationary = stationary_mask(imu, gnss, cfg)
     elif kept is not None:
         stationary = stationary[kept]
-    init, std0 = initial_state(imu, gnss, cfg, stationary)
+    init, std0, alignment = initial_state(imu, gnss, cfg, stationary)
     k = int(np.searchsorted(imu.time_s, init.time_s - 1e-6))
     if k >= len(imu) - 1:
         raise InputError(f"no IMU data after the initial time {init.time_s:.3f} s", source=imu.source)
@@ -221,4 +230,4 @@ def process(imu: ImuIncrements, gnss: GnssPositions, cfg: Config, odometer: Odom
     # fixes before an automatic start are expected (they found the start): counted, not warned
     before, after = out["gnss_outside"]
     return Solution(fwd, smo, fstd, sstd, ferr, serr, updates, init, float(stationary[sl].mean()), dict(out["timing"]),
-                    (int(before), int(after)), out["nominal"] if nominal else None)
+                    (int(before), int(after)), out["nominal"] if nominal else None, alignment)

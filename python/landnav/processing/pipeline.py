@@ -117,12 +117,33 @@ def run(inputs: RunInputs, cfg: Config, withhold: Windows | None = None,
         return _thesis(inputs, cfg, meta)
     if inputs.gyroview is not None:
         from landnav.thesis.reduced import process_log
+        if cfg.get("vehicle", "mounting_rpy_deg") == "auto":   # the reduced set finds its own yaw
+            cfg = with_overrides(cfg, {"vehicle": {"mounting_rpy_deg": [0.0, 0.0, 0.0]},
+                                       "inclinometer": {"estimate_mounting": True}}, "mounting auto")
         sol, found = process_log(inputs.gyroview, gnss, cfg, setup, week=inputs.week, nominal=nominal)
         meta["reduced_set_setup"] = found
     else:
+        cfg = _mounting(inputs, gnss, cfg, meta)
         sol = process(inputs.imu, gnss, cfg, inputs.odometer, week=inputs.week, nominal=nominal)
     sol.meta = meta
     return sol
+
+
+def _mounting(inputs: RunInputs, gnss: GnssPositions, cfg: Config, meta: dict[str, Any]) -> Config:
+    """``cfg`` with the mounting it gives, or with the one estimated from a first pass
+    without the non-holonomic constraint when it says "auto" (processing/mounting.py)."""
+    given = cfg.get("vehicle", "mounting_rpy_deg")
+    if given != "auto":
+        meta["mounting"] = {"rpy_deg": given, "from": "configuration"}
+        return cfg
+    from landnav.processing.mounting import estimate_mounting
+    zero = {"vehicle": {"mounting_rpy_deg": [0.0, 0.0, 0.0]}}
+    first = process(inputs.imu, gnss, with_overrides(cfg, zero | {"nhc": {"enabled": False}}, "mounting pass"),
+                    inputs.odometer, week=inputs.week)
+    found = estimate_mounting(first.smoothed)
+    meta["mounting"] = found | {"from": "estimated: a first pass without NHC"}
+    return with_overrides(cfg, {"vehicle": {"mounting_rpy_deg": [round(a, 4) for a in found["rpy_deg"]]}},
+                          "estimated mounting")
 
 
 def prepared(inputs: RunInputs, cfg: Config, meta: dict[str, Any]) -> RunInputs:

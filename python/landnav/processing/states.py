@@ -27,8 +27,8 @@ def chi2_gates(probability: float) -> list[float]:
     takes it): the chi-square quantile at ``probability``; no gate at 1."""
     if probability >= 1:
         return [math.inf] * 4
-    from scipy.stats import chi2
-    return [math.inf] + [float(chi2.ppf(probability, m)) for m in (1, 2, 3)]
+    from scipy.special import chdtri   # the inverse survival function; scipy.stats takes 1.5 s to import
+    return [math.inf] + [float(chdtri(m, 1.0 - probability)) for m in (1, 2, 3)]
 
 
 def normalised_gate(probability: float, dim: int) -> float:
