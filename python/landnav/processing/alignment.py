@@ -40,6 +40,16 @@ def _level(imu: ImuIncrements, sl: slice) -> tuple[float, float]:
     return math.atan2(-f[1], -f[2]), math.atan2(f[0], math.hypot(f[1], f[2]))
 
 
+def heading_offset(roll: float, pitch: float, mounting_rpy_rad) -> float:
+    """How far the vehicle's heading lies clockwise of the IMU's yaw: the bearing of the
+    vehicle's forward axis in the IMU's levelled axes (the mounting's yaw for a small tilt; a
+    phone on its side needs the whole rotation)."""
+    c_bv = _core.dcm_from_euler(np.array([list(mounting_rpy_rad)])).reshape(3, 3)
+    level = _core.dcm_from_euler(np.array([[roll, pitch, 0.0]])).reshape(3, 3)
+    x = level @ c_bv[:, 0]
+    return math.atan2(x[1], x[0])
+
+
 def _state(imu: ImuIncrements, gnss: GnssPositions, k: int, g: int, rpy: list[float], v: np.ndarray,
            lever_b: np.ndarray, pos: tuple[float, float, float] | None = None) -> NavState:
     """The state at IMU record ``k``: the antenna fix ``g`` (or ``pos``) moved to the IMU."""
@@ -55,7 +65,7 @@ def _state(imu: ImuIncrements, gnss: GnssPositions, k: int, g: int, rpy: list[fl
 
 
 def align_course(imu: ImuIncrements, gnss: GnssPositions, stationary: np.ndarray, speed_min: float,
-                 lever_b: np.ndarray, mounting_yaw_rad: float) -> tuple[NavState, np.ndarray, dict]:
+                 lever_b: np.ndarray, mounting_rpy_rad) -> tuple[NavState, np.ndarray, dict]:
     """``init.heading_from = "course"`` (see the module docstring)."""
     speed, course = gnss_speed(gnss)
     fast = np.flatnonzero(np.nan_to_num(speed) > speed_min)
@@ -76,12 +86,12 @@ def align_course(imu: ImuIncrements, gnss: GnssPositions, stationary: np.ndarray
     att_std[2] = max(1.0 * DEG, math.atan2(2.0 * sig_h, speed[g]))
     v = gnss.v_n[g].copy() if gnss.v_n is not None else np.array([speed[g] * math.cos(course[g]),
                                                                     speed[g] * math.sin(course[g]), 0.0])
-    state = _state(imu, gnss, k, [roll, pitch, course[g] - mounting_yaw_rad], v, lever_b)
+    state = _state(imu, gnss, k, [roll, pitch, course[g] - heading_offset(roll, pitch, mounting_rpy_rad)], v, lever_b)
     return state, att_std, {"heading_from": "course", "speed_m_s": float(speed[g])}
 
 
 def align_track(imu: ImuIncrements, gnss: GnssPositions, stationary: np.ndarray, min_chord_m: float,
-                lever_b: np.ndarray, mounting_yaw_rad: float, gyro_bias_std_rad_s: float) -> tuple[NavState, np.ndarray, dict]:
+                lever_b: np.ndarray, mounting_rpy_rad, gyro_bias_std_rad_s: float) -> tuple[NavState, np.ndarray, dict]:
     """``init.heading_from = "track"`` (see the module docstring). Returns the state, the
     attitude std (rad) and what was found."""
     import pymap3d
@@ -138,7 +148,7 @@ def align_track(imu: ImuIncrements, gnss: GnssPositions, stationary: np.ndarray,
     else:
         speed, course = gnss_speed(gnss)
         v = np.array([np.nan_to_num(speed[g0]) * math.cos(heading), np.nan_to_num(speed[g0]) * math.sin(heading), 0.0])
-    state = _state(imu, gnss, k0, g0, [roll, pitch, heading - mounting_yaw_rad], v, lever_b,
+    state = _state(imu, gnss, k0, g0, [roll, pitch, heading - heading_offset(roll, pitch, mounting_rpy_rad)], v, lever_b,
                    start if rest is not None and att_std[0] < 1 * DEG else None)
     found = {"heading_from": "track", "chord_m": length, "chord_end_s": float(gnss.time_s[g1]),
              "turned_deg": float(psi[-1] / DEG), "heading_std_deg": float(att_std[2] / DEG),

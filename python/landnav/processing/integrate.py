@@ -132,12 +132,12 @@ def initial_state(imu: ImuIncrements, gnss: GnssPositions, cfg: Config,
                                       source=cfg.source)
         return state, std, {"from": "configuration"}
     lever = np.array(cfg.get("gnss", "lever_arm_frd_m"))
-    mount_yaw = cfg.get("vehicle", "mounting_rpy_deg")[2] * DEG
+    mount = [a * DEG for a in cfg.get("vehicle", "mounting_rpy_deg")]
     if i["heading_from"] == "course":
-        state, att_std, found = align_course(imu, gnss, stationary, i["auto_speed_m_s"], lever, mount_yaw)
+        state, att_std, found = align_course(imu, gnss, stationary, i["auto_speed_m_s"], lever, mount)
     else:
         bg = float(np.max(std[STATE["gyro_bias"]]))
-        state, att_std, found = align_track(imu, gnss, stationary, i["track_min_m"], lever, mount_yaw, bg)
+        state, att_std, found = align_track(imu, gnss, stationary, i["track_min_m"], lever, mount, bg)
     std[STATE["position"]] = np.maximum(gnss.std_ned_m[int(np.argmin(np.abs(gnss.time_s - state.time_s)))], 0.05) * 2
     std[STATE["velocity"]] = 0.5
     std[STATE["attitude"]] = att_std
