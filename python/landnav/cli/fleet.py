@@ -87,23 +87,35 @@ def score(
 @app.command()
 def demo(
     out: Annotated[Path, typer.Option(help="output folder")] = Path("landnav-demo"),
-    scenario: Annotated[str, typer.Option(help="static, straight, survey, city or long")] = "city",
-    seed: Annotated[int, typer.Option(help="random seed")] = 1,
+    simulated: Annotated[bool, typer.Option("--simulated", help="the simulated city drive with a known truth instead of the bundled phone drive")] = False,
+    scenario: Annotated[str, typer.Option(help="with --simulated: static, straight, survey, city or long")] = "city",
+    seed: Annotated[int, typer.Option(help="with --simulated: random seed")] = 1,
 ) -> None:
-    """The main job on an embedded drive: a simulated city drive with a MEMS IMU and 1 Hz GNSS with
-    two 30 s outages, processed forward and smoothed, evaluated against the truth; writes the
-    nav files, errors.png, outage_growth.png, outages.csv, summary.md, map files and report.html."""
-    from landnav.demo import run_demo
-
+    """The main job on a drive that ships with landnav: a real 100 s drive of an Android phone in
+    a car (its mounting and the fixes' lag estimated), processed forward and smoothed, scored by
+    withholding its own fixes; writes the nav files, scores/, the map files and report.html. With
+    --simulated: a simulated city drive with a MEMS IMU and two 30 s outages, evaluated against
+    its truth (errors.png, outage_growth.png, outages.csv)."""
     try:
         with progress() as p:
-            task = p.add_task("demo", total=5)
-            res = run_demo(out, scenario, seed, step=lambda d: p.update(task, advance=1, description=d))
+            task = p.add_task("demo", total=5 if simulated else 4)
+            def step(d: str) -> None:
+                p.update(task, advance=1, description=d)
+            if simulated:
+                from landnav.demo import run_demo
+                res = run_demo(out, scenario, seed, step=step)
+            else:
+                from landnav.demo_drive import run_drive_demo
+                res = run_drive_demo(out, step=step)
     except (InputError, ValueError) as e:
         fail(e)
     stdout.print(table(res.title, res.header, res.rows))
-    console.print(f"results in {out}/: forward.nav, smoothed.nav, summary.md, errors.png, outages.csv, "
-                  "outage_growth.png, track.geojson/.kml/.gpx/.parquet/.csv; the simulated input in data/")
+    if simulated:
+        console.print(f"results in {out}/: forward.nav, smoothed.nav, summary.md, errors.png, outages.csv, "
+                      "outage_growth.png, track.geojson/.kml/.gpx/.parquet/.csv; the simulated input in data/")
+    else:
+        console.print(f"results in {out}/: forward.nav, smoothed.nav, summary.json, summary.md, scores/, "
+                      "track.geojson/.kml/.gpx/.parquet/.csv")
     console.print(f"open {(out / 'report.html').resolve()} in a browser to see the drive")
 
 
