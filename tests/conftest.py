@@ -18,3 +18,18 @@ def straight_perfect():
 @pytest.fixture
 def rng():
     return np.random.default_rng(12345)
+
+
+SHARED_DATA = __import__("pathlib").Path(__file__).resolve().parents[1].parent / "shared" / "data"
+
+
+@pytest.fixture(scope="session")
+def shared_data():
+    """``../shared/data``, the real recorded drives: absent in a user's clone (skip, with the
+    reason), required in CI (``CI`` set: fail)."""
+    import os
+    if not SHARED_DATA.is_dir():
+        if os.environ.get("CI"):
+            pytest.fail(f"CI is set but the real drives are missing: {SHARED_DATA}")
+        pytest.skip(f"the real recorded drives are not here ({SHARED_DATA}): a clone without ../shared/data")
+    return SHARED_DATA
