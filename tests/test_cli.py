@@ -7,6 +7,7 @@ import pytest
 from typer.testing import CliRunner
 
 from landnav.cli import app
+from landnav.errors import DataWarning
 from landnav.io import read_nav
 
 runner = CliRunner()
@@ -90,8 +91,26 @@ def test_help_names_units():
     assert "(Hz)" in r.output and "(m)" in r.output
 
 
-def test_demo_writes_its_outputs(tmp_path):
-    r = runner.invoke(app, ["demo", "--out", str(tmp_path)])
+def test_demo_on_the_bundled_phone_drive(tmp_path):
+    """The Quickstart's demo: the real 100 s phone drive shipped in the package with its MIT
+    notice; the phone's placeholder accuracy columns are said (DataWarning), the run is scored."""
+    from landnav.demo_drive import drive_path
+    assert "Copyright 2020 Fedor Baklanov" in (drive_path() / "LICENSE").read_text()
+    with pytest.warns(DataWarning, match="placeholder"):
+        r = runner.invoke(app, ["demo", "--out", str(tmp_path)], catch_exceptions=False)
+    assert r.exit_code == 0, r.output
+    for f in ("forward.nav", "smoothed.nav", "summary.json", "summary.md", "report.html", "track.geojson",
+              "scores/scores.csv"):
+        assert (tmp_path / f).exists(), f
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert s["updates"]["gnss_position"]["rejected"] <= 3
+    assert s["mounting"]["from"].startswith("estimated")
+    sc = json.loads((tmp_path / "scores" / "summary.json").read_text())["score"]
+    assert sc["smoothed_mean_of_max_m"] < sc["interpolation_mean_of_max_m"]
+
+
+def test_simulated_demo_writes_its_outputs(tmp_path):
+    r = runner.invoke(app, ["demo", "--simulated", "--out", str(tmp_path)])
     assert r.exit_code == 0, r.output
     for f in ("forward.nav", "smoothed.nav", "std.txt", "updates.csv", "summary.md", "errors.png",
               "outages.csv", "outage_growth.png", "config.toml", "data/imu.txt", "data/truth.nav"):

@@ -66,13 +66,12 @@ def test_every_export_reads_back_with_independent_readers(results):
     doc_el = root.find("k:Document", ns)
     lines = doc_el.findall(".//k:Placemark/k:LineString/k:coordinates", ns)
     assert lines
-    coords = []
+    coords: list = []
     for el in lines:
-        coords += [tuple(map(float, c.split(","))) for c in el.text.split()]
-    c = np.array(coords)
-    # segments share their joints: every epoch appears, in order
-    _, first = np.unique(c[:, :2], axis=0, return_index=True)
-    uniq = c[np.sort(first)]
+        seg = [tuple(map(float, c.split(","))) for c in el.text.split()]
+        # segments share their joints: every epoch appears once, in order
+        coords += seg[1:] if coords and seg[0] == coords[-1] else seg
+    uniq = np.array(coords)
     np.testing.assert_allclose(uniq[:, 0], lon, atol=1e-9)
     np.testing.assert_allclose(uniq[:, 1], lat, atol=1e-9)
     styles = root.findall(".//k:Style/k:LineStyle/k:color", ns)

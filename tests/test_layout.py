@@ -70,5 +70,6 @@ def test_readme_layout_names_the_tree():
                 assert re.search(rf"\b{sub.stem}\b", block), f"README layout does not show {name}/{sub.name}"
     for name in modules:
         assert re.search(rf"\b{name}\b", block), f"README layout does not show the module {name}"
-    named = set(re.findall(r"\b([a-z_]+)/", block.split("python/landnav/", 1)[1].split("\nscripts/")[0]))
-    assert named <= set(packages), f"README layout names packages that do not exist: {named - set(packages)}"
+    named = set(re.findall(r"(?<![\w-])([a-z_][a-z_-]*)/", block.split("python/landnav/", 1)[1].split("\nscripts/")[0]))
+    folders = {d.name for d in PKG.rglob("*") if d.is_dir() and d.name != "__pycache__"}
+    assert named <= folders, f"README layout names folders that do not exist: {named - folders}"

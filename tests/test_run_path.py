@@ -36,7 +36,7 @@ def _batch(tmp: Path, config: Path, imu: Path, gnss: Path) -> Path:
 @pytest.fixture(scope="module")
 def demo_dir(tmp_path_factory):
     d = tmp_path_factory.mktemp("demo")
-    _cli("demo", "--out", d / "demo")
+    _cli("demo", "--simulated", "--out", d / "demo")
     return d / "demo"
 
 

@@ -36,3 +36,9 @@ def warn_counted(what: str, places: Sequence[str], source: str | Path | None = N
     shown = ", ".join(places[:5]) + (", ..." if len(places) > 5 else "")
     prefix = f"{source}: " if source is not None else ""
     warnings.warn(f"{prefix}{len(places)} {what}: {shown}", DataWarning, stacklevel=3)
+
+
+def warn_data(message: str, source: str | Path | None = None) -> None:
+    """One recoverable problem of the input, said once (a placeholder column, a rescaled clock)."""
+    prefix = f"{source}: " if source is not None else ""
+    warnings.warn(prefix + message, DataWarning, stacklevel=3)

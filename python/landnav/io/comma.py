@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from landnav.errors import InputError, warn_counted
+from landnav.errors import InputError, warn_data
 from landnav.gpstime import GPS_EPOCH_UNIX_S, WEEK_S, leap_seconds
 from landnav.io.drives import drop_held, gnss_std, increments, positions
 from landnav.io.formats import RunInputs
@@ -107,8 +107,8 @@ def read_comma2k19(path: Path, cfg) -> RunInputs:
     if link is None:
         week = int(fix_gps[0] // WEEK_S)
         off = float(np.median(fix_gps - week * WEEK_S - tf))
-        warn_counted("fixes link the boot clock to GPS time without the camera pose: their arrival stamps are "
-                     "0.2 s late, so the IMU is 0.2 s early against the fixes", ["global_pose missing"], root)
+        warn_data("no camera pose (global_pose): the fixes link the boot clock to GPS time, and their arrival "
+                  "stamps are about 0.2 s late, so the IMU is that early against them", root)
         notes["clock_link"] = {"from": "fixes' utc_ms less arrival", "gps_tow_minus_boot_s": off}
     else:
         off, week = link

@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from landnav.errors import InputError, warn_counted
+from landnav.errors import InputError, warn_counted, warn_data
 from landnav.io.columns import axes_matrix
 from landnav.io.drives import (NS_PER_WEEK, drop_held, increments, link_boot_clock, pair_streams, positions,
                                seconds_of_week, week_start_ns)
@@ -73,8 +73,8 @@ def _stream(path: Path) -> tuple[np.ndarray, np.ndarray]:
 def _placeholder(values: np.ndarray, default: float, what: str, source: Path, notes: dict) -> np.ndarray:
     if len(values) > 1 and (values == values[0]).all():
         notes.setdefault("placeholders", {})[what] = {"in_file": float(values[0]), "used": default}
-        warn_counted(f"rows of {what} hold the one value {values[0]:g} (a placeholder, not an estimate): "
-                     f"{default:g} used instead", [f"{len(values)} rows"], source)
+        warn_data(f"all {len(values)} rows of {what} hold the one value {values[0]:g} (a placeholder, not an "
+                  f"estimate): {default:g} used instead (configuration [drive])", source)
         return np.full(len(values), default)
     return values
 

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from landnav.errors import InputError, warn_counted
+from landnav.errors import InputError, warn_data
 from landnav.io.columns import axes_matrix
 from landnav.io.drives import gnss_std, increments, positions
 from landnav.io.formats import RunInputs
@@ -45,9 +45,9 @@ def _row_times(stamps: np.ndarray, rate_hz: float, source: Path, notes: dict) ->
         return stamps - stamps[0]
     whole = round(ratio) if ratio >= 1 else 1 / round(1 / ratio)
     if abs(ratio / whole - 1) < 0.01:
-        warn_counted(f"rows: the Timestamp column steps {med:g} s a row, {ratio:g}x the configured "
-                     f"{rate_hz:g} Hz (input.imu_rate_hz): it is mis-scaled, rows are taken as {1 / rate_hz:g} s apart",
-                     [f"{len(stamps)} rows"], source)
+        warn_data(f"the Timestamp column steps {med:g} s a row, {ratio:g}x the interval of the configured "
+                  f"{rate_hz:g} Hz (input.imu_rate_hz): it is mis-scaled, the {len(stamps)} rows are taken as "
+                  f"{1 / rate_hz:g} s apart", source)
         notes["time_column"] = f"mis-scaled {ratio:g}x: rows taken as 1/{rate_hz:g} s apart"
         return np.arange(len(stamps)) / rate_hz
     raise InputError(f"the Timestamp column steps {med:g} s a row, which is not 1/{rate_hz:g} s "

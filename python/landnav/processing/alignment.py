@@ -34,6 +34,8 @@ from landnav.processing.standstill import gnss_speed, runs_of
 from landnav.types import GnssPositions, ImuIncrements, NavState
 from landnav.units import DEG
 
+REST_SLACK_S = 2.5
+
 
 def _level(imu: ImuIncrements, sl: slice) -> tuple[float, float]:
     f = imu.dv_b[sl].sum(axis=0) / imu.dt_s[sl].sum()
@@ -101,7 +103,9 @@ def align_track(imu: ImuIncrements, gnss: GnssPositions, stationary: np.ndarray,
         raise InputError("automatic initialisation: no GNSS fix within the IMU's span", source=gnss.source)
     g0 = int(inside[0])
     k0 = int(np.argmin(np.abs(t_imu - gnss.time_s[g0])))
-    rest = next(((a, b) for a, b in runs_of(stationary) if a <= k0 < b), None)
+    # the standstill holding the first fix, or one the detector starts just after it (its
+    # centred window and onset delay leave the first seconds of a log unflagged)
+    rest = next(((a, b) for a, b in runs_of(stationary) if b > k0 and t_imu[a] - t_imu[k0] <= REST_SLACK_S), None)
     if rest is not None and t_imu[rest[1] - 1] - t_imu[rest[0]] >= 1.0:
         roll, pitch = _level(imu, slice(*rest))
         att_std = np.array([0.5, 0.5, 0.0]) * DEG

@@ -1,0 +1,72 @@
+"""The precise-reference car trials (wid-car-dev, read from ../shared/data, never copied):
+withholding scores of landnav's own configuration against a constraint-free forward run (GNSS
+positions only, the KF-GINS way) and linear interpolation across the gaps (20 s windows, the
+first 20 s after the car first moves, one every 50 s)."""
+
+import warnings
+
+import numpy as np
+import pytest
+
+from landnav.errors import DataWarning
+from landnav.fleet.score import score
+from landnav.processing.pipeline import load
+
+FREE = {"nhc": {"enabled": False}, "zupt": {"enabled": False}, "vehicle": {"mounting_rpy_deg": [0.0, 0.0, 0.0]}}
+
+
+def trial(shared_data, name, overrides=None):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DataWarning)
+        return load(None, fmt="wid", drive=shared_data / "wid-car-dev" / name, overrides=overrides)
+
+
+def test_wid_reader(shared_data):
+    """The time column steps 0.1 a row at 100 Hz (SOURCE.md): found and said; the fixes are the
+    rows where the held position changes (about 5 Hz)."""
+    with pytest.warns(DataWarning, match="mis-scaled, the 13372 rows are taken as 0.01 s apart"):
+        _cfg, inp = load(None, fmt="wid", drive=shared_data / "wid-car-dev" / "trial02")
+    assert len(inp.imu) == 13372 - 1
+    assert inp.imu.time_s[-1] == pytest.approx(133.71)
+    assert inp.notes["gnss_updates"] == len(inp.gnss)
+    assert np.median(np.diff(inp.gnss.time_s)) == pytest.approx(0.2, abs=0.01)
+    assert "drive.gnss_std_ned_m" in inp.notes["gnss_std"]
+
+
+@pytest.fixture(scope="module")
+def scores(shared_data):
+    out = {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DataWarning)
+        for name in ("trial02", "trial09", "trial10"):
+            cfg, inp = trial(shared_data, name)
+            own = score(inp, cfg, "20:20:50")
+            cfg_free, inp_free = trial(shared_data, name, FREE)
+            out[name] = (own, score(inp_free, cfg_free, "20:20:50").summary())
+    return out
+
+
+@pytest.mark.parametrize("name", ["trial02", "trial09", "trial10"])
+def test_wid_scores(scores, name):
+    """Measured 2026-12-17 (README, Real drives): smoothed 0.17 / 0.09 / 0.10 m, forward 1.8 / 0.2
+    / 1.3 m against 3.9 / 1.2 / 1.8 m without constraints; interpolation 9.1 / 2.4 / 5.2 m. The
+    bounds: every pass far below the interpolation floor, the constrained forward run better than
+    the free one, the smoothed one at most 0.2 m (the issue's 0.10 m is met on two trials: see
+    the README for trial02), and the output from the first fix on."""
+    own, free = scores[name]
+    s = own.summary()
+    assert s["scored_windows"] >= 1
+    assert s["forward_mean_of_max_m"] < free["forward_mean_of_max_m"]
+    assert s["smoothed_mean_of_max_m"] < 0.2
+    assert s["smoothed_mean_of_max_m"] < s["interpolation_mean_of_max_m"] / 10
+    sol = own.solution
+    assert sol.forward.time_s[0] < 0.5            # from the first fix (the trial starts at 0 s)
+    assert sol.meta["mounting"]["from"].startswith("estimated")
+
+
+def test_wid_mounting_is_one_unit(scores):
+    """The three trials are one car and one unit: the estimated mounting pitch agrees within
+    0.5 deg and the yaw within 1.5 deg between them."""
+    m = np.array([scores[n][0].solution.meta["mounting"]["rpy_deg"] for n in ("trial02", "trial09", "trial10")])
+    assert np.ptp(m[:, 1]) < 0.5
+    assert np.ptp(m[:, 2]) < 1.5
