@@ -13,7 +13,7 @@ folder with ``*_Acc.csv``, ``*_Gyro.csv`` and ``*_GNSS.csv`` (or the path of one
   2020-11-04 phone writes Vert Acc 100 and Speed Acc 20 throughout): the configuration's
   ``drive`` default is used instead, and said. The speed accuracy is floored at
   ``drive.gnss_speed_std_m_s`` and the course accuracy adds speed x its angle across the track
-  (the velocity std is one number for both horizontal axes). Fixes with a zero or negative accuracy are not
+  (the velocity std is one number for both horizontal axes). Fixes with an accuracy of zero or less, or beyond 10 km, are not
   used (counted); a course of -3000 deg (the logger's "no course") gives no horizontal
   velocity direction, so that fix's velocity is not used.
 """
@@ -33,6 +33,7 @@ from landnav.io.formats import RunInputs
 
 CEP68_PER_SIGMA = 1.509   # sqrt(-2 ln 0.32): the 68 % radius of a circular Gaussian, in sigmas
 NO_COURSE_DEG = -3000.0
+ABSURD_M = 1e4      # an accuracy beyond this is no fix (the placeholder 100 of Vert Acc is below it)
 GNSS_COLUMNS = ("boot_ns", "utc_ms", "lat", "lon", "h", "speed", "heading", "hacc", "vacc", "sacc", "hdgacc")
 
 
@@ -65,9 +66,29 @@ def _table(path: Path, header_lines: int, names: tuple[str, ...]) -> pd.DataFram
     return df
 
 
+MAX_GAP_S = 1.0   # a longer hole in a 50 Hz stream is not integrated across: the log is refused there
+
+
 def _stream(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    """Stamps (ns) and values of one sensor stream, checked: increasing (a clock reset or a
+    reordered file is an error naming the line), no hole longer than MAX_GAP_S (an error),
+    shorter holes of more than 5 intervals counted."""
     df = _table(path, 3, ("t", "x", "y", "z"))
-    return df.t.to_numpy(), df[["x", "y", "z"]].to_numpy(dtype=float)
+    t = df.t.to_numpy()
+    d = np.diff(t)
+    if (d <= 0).any():
+        i = int(np.argmax(d <= 0)) + 1
+        raise InputError(f"stamp {t[i]} ns does not come after {t[i - 1]} ns: the clock was reset or the file "
+                         "reordered (split the log there)", source=path, line=i + 4)
+    if len(d) and d.max() > MAX_GAP_S * 1e9:
+        i = int(np.argmax(d)) + 1
+        raise InputError(f"a {d[i - 1] / 1e9:.3f} s hole in the stream before this line (more than {MAX_GAP_S:g} s "
+                         "cannot be integrated across: split the log there)", source=path, line=i + 4)
+    gaps = np.flatnonzero(d > 5 * np.median(d)) + 1 if len(d) else []
+    if len(gaps):
+        warn_counted("gaps of more than 5 sample intervals (integrated across)",
+                     [f"line {i + 4} ({d[i - 1] / 1e6:.0f} ms)" for i in gaps], path)
+    return t, df[["x", "y", "z"]].to_numpy(dtype=float)
 
 
 def _placeholder(values: np.ndarray, default: float, what: str, source: Path, notes: dict) -> np.ndarray:
@@ -84,10 +105,10 @@ def read_nsr(path: Path, cfg) -> RunInputs:
     f = files(path)
     notes: dict = {"format": "nsr (Nav Sensor Recorder)"}
     g = _table(f["GNSS"], 1, GNSS_COLUMNS)
-    bad_acc = ~((g.hacc > 0) & (g.vacc > 0))
+    bad_acc = ~((g.hacc > 0) & (g.vacc > 0) & (g.hacc < ABSURD_M) & (g.vacc < ABSURD_M))
     if bad_acc.any():
-        warn_counted("fixes with a zero or negative accuracy not used", [f"line {i + 2}" for i in np.flatnonzero(bad_acc)],
-                     f["GNSS"])
+        warn_counted(f"fixes with an accuracy of zero, below zero or beyond {ABSURD_M:g} m not used",
+                     [f"line {i + 2}" for i in np.flatnonzero(bad_acc)], f["GNSS"])
     notes["gnss_bad_accuracy"] = int(bad_acc.sum())
     lines = np.arange(len(g)) + 2
     g, lines = g[~bad_acc.to_numpy()], lines[~bad_acc.to_numpy()]
