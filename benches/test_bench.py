@@ -3,6 +3,8 @@
 Not part of the test suite: speed is measured here, never asserted by tests.
 """
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -224,3 +226,32 @@ def test_read_ubx_ten_minutes_f9r(benchmark, tmp_path_factory):
             return read_ubx(p)
     log = benchmark.pedantic(read, rounds=3, iterations=1)
     assert len(log.imu) == len(d.imu) - 1
+
+
+SHARED = Path(__file__).resolve().parents[1].parent / "shared" / "data"
+
+
+def _drive(fmt: str, path: Path):
+    """Read and process a recorded drive as `landnav process --format` does (no writing)."""
+    import warnings
+
+    from landnav.errors import DataWarning
+    from landnav.processing.pipeline import load, run
+    if not path.exists():
+        pytest.skip(f"the real drives are not here ({SHARED})")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DataWarning)
+        cfg, inputs = load(None, fmt=fmt, drive=path)
+        return run(inputs, cfg)
+
+
+def test_city_phone_drive(benchmark):
+    """The 26 min city phone drive (79 000 IMU records at 50 Hz): read, pair, link the clocks, find the lag, estimate the mounting (its own pass), forward EKF + RTS."""
+    _drive("nsr", SHARED / "nsr-phone-drives" / "20201121_152755_city")
+    benchmark.pedantic(_drive, args=("nsr", SHARED / "nsr-phone-drives" / "20201121_152755_city"), rounds=3)
+
+
+def test_wid_trial(benchmark):
+    """A WID trial (trial02, 134 s at 100 Hz): read, find the time scale and the lag, estimate the mounting, forward EKF + RTS."""
+    _drive("wid", SHARED / "wid-car-dev" / "trial02")
+    benchmark.pedantic(_drive, args=("wid", SHARED / "wid-car-dev" / "trial02"), rounds=5)

@@ -20,6 +20,7 @@ import argparse
 import dataclasses
 import difflib
 import json
+import os
 import re
 import sys
 import tempfile
@@ -63,6 +64,13 @@ def demo() -> str:
 
 def matched(grade, **sections):
     return with_overrides(config_for_grade(grade, LEVER_M), sections, "readme figures")
+
+
+import real_drive_figures as real  # noqa: E402  (scripts/ is on the path of a script)
+
+for _name, _f in (("real-phone", real.phone), ("real-wid", real.wid), ("real-comma", real.comma),
+                  ("lowspeed", real.lowspeed), ("mounting", real.mounting)):
+    section(_name)(lambda f=_f: f(md_table))
 
 
 @section("mechanization")
@@ -441,7 +449,13 @@ def main() -> int:
     got, bad = {}, []
     for n in names:
         print(f"== {n}", file=sys.stderr, flush=True)
-        got[n] = SECTIONS[n][0]().rstrip()
+        try:
+            got[n] = SECTIONS[n][0]().rstrip()
+        except real.SkipSection as e:
+            if os.environ.get("CI"):
+                raise SystemExit(f"section {n}: its data are missing ({e}) and CI is set") from None
+            print(f"   skipped: {e}", file=sys.stderr)
+            continue
         if got[n] != blocks[n].rstrip():
             bad.append(n)
             if a.check:

@@ -72,7 +72,8 @@ def _ned(p, truth, m):
 def test_start_at_first_fix_at_low_speed(speed, sigma):
     """Issue 12: a tractor at 0.5-5 m/s starts at its first fix, the heading from the GNSS
     track (cm fixes at 5 Hz, or 0.5 m at 1 Hz); the heading error within 3 of its stated std,
-    which is below 2 deg with cm fixes (README, Real drives: the table over speeds and seeds)."""
+    which is below 0.5 deg with cm fixes and 2 deg with 0.5 m ones (README, Real drives: the
+    table over speeds and seeds)."""
     segs = [stand(10.0), accelerate(4.0, speed * 3.6), cruise(30.0), turn(15.0, 60.0), cruise(30.0)]
     for seed in (1, 2):
         s = sim.simulate(segs, GRADE, seed, rate_hz=100.0, gnss_rate_hz=5.0 if sigma < 0.1 else 1.0,
@@ -85,5 +86,4 @@ def test_start_at_first_fix_at_low_speed(speed, sigma):
         truth = interpolate(s.truth, np.array([sol.initial.time_s]))
         err = np.degrees(np.angle(np.exp(1j * (sol.initial.rpy_rad[2] - truth.rpy_rad[0, 2]))))
         assert abs(err) < 3 * a["heading_std_deg"]
-        if sigma < 0.1:
-            assert a["heading_std_deg"] < 2.0 and a["chord_m"] < 1.5
+        assert a["heading_std_deg"] < (0.5 if sigma < 0.1 else 2.0)

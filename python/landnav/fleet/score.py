@@ -2,7 +2,8 @@
 are withheld in windows (``LENGTH:FIRST:EVERY`` seconds: windows of LENGTH, the first FIRST
 after the vehicle first moves, one every EVERY), the drive is run without them, and each pass
 is scored by its largest horizontal distance from the withheld fixes in each window (the
-solution moved to the antenna by the lever arm). Linear interpolation of the fixes across each
+solution moved to the antenna by the lever arm), and by the distance at the window's last fix
+(``*_end_m``) and at the fix nearest its centre (``*_centre_m``). Linear interpolation of the fixes across each
 window is scored too: the floor any INS must beat. A window that holds no fix, has no fix
 after it, or lies before the solution starts is listed unscored (NaN) and counted apart; the
 means are over the scored windows."""
@@ -27,6 +28,8 @@ from landnav.sim.gnss import antenna_positions
 from landnav.types import GnssPositions
 
 MOVING_SPEED_M_S = 1.0   # the vehicle "first moves" at the first fix faster than this
+NOT_SCORED = {f"{k}_{w}_m": np.nan for k in ("forward", "smoothed") for w in ("max", "end", "centre")} | \
+    {"interpolation_max_m": np.nan}
 
 
 def parse_spec(text: str) -> tuple[float, float, float]:
@@ -98,17 +101,18 @@ def score(inputs: RunInputs, cfg: Config, spec: str) -> Score:
         before, after = np.flatnonzero(t_fix < a), np.flatnonzero(t_fix >= b)
         if not m.any() or not len(before) or not len(after):
             # nothing withheld (a real gap) or no fix to close it: nothing to score here
-            rows.append(row | {f"{k}_max_m": np.nan for k in ("forward", "smoothed", "interpolation")})
+            rows.append(row | NOT_SCORED)
             continue
         if t[0] < sol.forward.time_s[0] or t[-1] > sol.forward.time_s[-1]:
-            # the solution starts later (the automatic initialisation waits for speed): not scored
-            rows.append(row | {f"{k}_max_m": np.nan for k in ("forward", "smoothed", "interpolation")})
+            # the solution starts later (init.heading_from = "course" waits for speed): not scored
+            rows.append(row | NOT_SCORED)
             continue
+        centre = int(np.argmin(np.abs(t - 0.5 * (a + b))))
         for name, tr in (("forward", sol.forward), ("smoothed", sol.smoothed)):
             p = interpolate(tr, t)
             lat, lon, h = antenna_positions(p.lat_rad, p.lon_rad, p.height_m, p.rpy_rad, lever)
-            row[f"{name}_max_m"] = float(_horizontal_m(lat, lon, h, gnss.lat_rad[m], gnss.lon_rad[m],
-                                                       gnss.height_m[m]).max())
+            e = _horizontal_m(lat, lon, h, gnss.lat_rad[m], gnss.lon_rad[m], gnss.height_m[m])
+            row |= {f"{name}_max_m": float(e.max()), f"{name}_end_m": float(e[-1]), f"{name}_centre_m": float(e[centre])}
         before, after = before[-1], after[0]
         w = (t - t_fix[before]) / (t_fix[after] - t_fix[before])
         lerp = [x[before] + (x[after] - x[before]) * w for x in (gnss.lat_rad, gnss.lon_rad, gnss.height_m)]

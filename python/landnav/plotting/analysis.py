@@ -115,3 +115,21 @@ def plot_study(summary, path: str | Path, title: str = "Maximum horizontal error
     axes[0].set_ylabel("maximum horizontal error (m)")
     fig.suptitle(title)
     return _save(fig, path)
+
+
+def plot_track_gap(fixes_en: np.ndarray, passes_en: dict[str, np.ndarray], gap_en: np.ndarray, path: str | Path,
+                   title: str) -> Path:
+    """A stretch of track (east, north in m) around a GNSS gap: the fixes, the fixes either side
+    of the gap, and each pass's positions."""
+    fig, ax = plt.subplots(figsize=(7, 6))
+    ax.plot(fixes_en[:, 0], fixes_en[:, 1], ".", color="0.5", ms=4, label="GNSS fixes")
+    for (name, en), style in zip(passes_en.items(), ("-", "--", ":")):
+        ax.plot(en[:, 0], en[:, 1], style, lw=1.5, label=name)
+    ax.plot(gap_en[:, 0], gap_en[:, 1], "o", mfc="none", color="k", ms=9, label="last fix before / first after the gap")
+    ax.set_xlabel("east (m)")
+    ax.set_ylabel("north (m)")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(title)
+    return _save(fig, path)

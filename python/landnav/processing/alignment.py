@@ -4,14 +4,17 @@
 
 - roll and pitch from gravity: the mean specific force of the standstill holding the first fix
   (0.5 deg std), or of the second around it when the vehicle is already moving (3 deg);
-- the heading from the GNSS track: the chord from the start to the first fix at least
-  ``max(init.track_min_m, 10 sigma)`` away. A vehicle moves along its own heading, so the chord
-  is the sum of the fix-to-fix steps turned by the heading changes the gyros measured since the
-  start; its direction less the direction of that sum is the heading at the start, for any
-  path shape (a steady turn's chord, the classic case, points along the heading at the middle
-  of the arc). The gyros are not integrated through standstills: a standing car does not turn.
-  The std is that of a direction over the chord from fixes of std sigma, sqrt(2) sigma / chord,
-  with the gyro bias's turn over the moving time added;
+- the heading from the GNSS track: the chords from the start to the fixes from
+  ``max(init.track_min_m, 10 sigma)`` away out to five times that (at most 10 s more). A
+  vehicle moves along its own heading, so a chord is the sum of the fix-to-fix steps turned by
+  the heading changes the gyros measured since the start; its direction less the direction of
+  that sum is the heading at the start, for any path shape (a steady turn's chord, the classic
+  case, points along the heading at the middle of the arc). The chords' headings are averaged
+  with weights of their length squared; chords end before the gyros have turned 10 deg (the
+  noisy steps' lengths would weigh a longer path's parts wrongly). The gyros are not integrated through standstills: a
+  standing car does not turn. The std is that of a direction from fixes of std sigma over those
+  chords (the start, a standstill's mean fix, counted once), with the gyro bias's turn over the
+  moving time added;
 - position from the first fix (the standstill's mean fix where it stands), velocity zero at a
   standstill, else the GNSS velocity or the fixes' differences.
 
@@ -127,24 +130,36 @@ def align_track(imu: ImuIncrements, gnss: GnssPositions, stationary: np.ndarray,
         raise InputError(f"automatic initialisation: the vehicle never moves {need:.2f} m (max(init.track_min_m, "
                          "10 sigma of the fixes)) from its start, so the heading cannot be found; give init.mode = "
                          "\"config\" with the attitude", source=gnss.source)
+    # every fix from the first far enough out to 5x that distance (or 10 s on) ends a chord; their
+    # headings are averaged with weights of the chord's length squared (independent end fixes)
     g1 = int(away[0])
-    # the heading change since the start from the gyros about the levelled down axis
+    far = away[(np.hypot(n[away], e[away]) <= 5 * need) & (gnss.time_s[away] <= gnss.time_s[g1] + 10.0)]
+    ends = far if len(far) else away[:1]
+    g_last = int(ends[-1])
     c_nb = _core.dcm_from_euler(np.array([[roll, pitch, 0.0]])).reshape(3, 3)
     down_b = c_nb.T @ np.array([0.0, 0.0, 1.0])
-    k1 = int(np.searchsorted(t_imu, gnss.time_s[g1]))
+    k1 = int(np.searchsorted(t_imu, gnss.time_s[g_last]))
+    # the heading change since the start from the gyros about the levelled down axis
     turn = np.where(stationary[k0:k1 + 1], 0.0, imu.dtheta_b[k0:k1 + 1] @ down_b)
     psi = np.concatenate([[0.0], np.cumsum(turn[1:])])
     tk = t_imu[k0:k1 + 1]
-    seg = np.arange(moving_from, g1 + 1)
-    dn, de = np.diff(n[seg]), np.diff(e[seg])
-    steps = np.hypot(dn, de)
+    seg = np.arange(moving_from, g_last + 1)
+    steps = np.hypot(np.diff(n[seg]), np.diff(e[seg]))
     mid = 0.5 * (gnss.time_s[seg[1:]] + gnss.time_s[seg[:-1]])
-    shape = np.sum(steps * np.exp(1j * np.interp(mid, tk, psi)))
-    chord = math.atan2(e[g1] - e[moving_from], n[g1] - n[moving_from])
-    heading = chord - math.atan2(shape.imag, shape.real)
-    length = math.hypot(n[g1] - n[moving_from], e[g1] - e[moving_from])
+    shape = np.concatenate([[0.0], np.cumsum(steps * np.exp(1j * np.interp(mid, tk, psi)))])[ends - moving_from]
+    # past a turn the noisy steps' lengths would weigh the path's parts wrongly: chords end
+    # before the gyros have turned 10 deg (the first always counts)
+    straight = np.abs(np.interp(gnss.time_s[ends], tk, psi)) < 10 * DEG
+    straight[0] = True
+    ends, shape = ends[straight], shape[straight]
+    lengths = np.hypot(n[ends], e[ends])
+    each = np.arctan2(e[ends], n[ends]) - np.angle(shape)
+    heading = float(np.angle(np.sum(lengths ** 2 * np.exp(1j * each))))
+    length = float(lengths.max())
+    n_start = int(at.sum()) if rest is not None and att_std[0] < 1 * DEG else 1
+    track_std = sig_h * math.sqrt(1.0 / (n_start * float(np.mean(lengths ** 2))) + 1.0 / float(np.sum(lengths ** 2)))
     moving_s = float(np.sum(~stationary[k0:k1 + 1]) * np.median(imu.dt_s))
-    att_std[2] = math.hypot(math.sqrt(2.0) * sig_h / length, gyro_bias_std_rad_s * moving_s) + 0.2 * DEG
+    att_std[2] = math.hypot(track_std, gyro_bias_std_rad_s * moving_s) + 0.2 * DEG
     if rest is not None and att_std[0] < 1 * DEG:
         v = np.zeros(3)
     elif gnss.v_n is not None:
@@ -154,7 +169,7 @@ def align_track(imu: ImuIncrements, gnss: GnssPositions, stationary: np.ndarray,
         v = np.array([np.nan_to_num(speed[g0]) * math.cos(heading), np.nan_to_num(speed[g0]) * math.sin(heading), 0.0])
     state = _state(imu, gnss, k0, g0, [roll, pitch, heading - heading_offset(roll, pitch, mounting_rpy_rad)], v, lever_b,
                    start if rest is not None and att_std[0] < 1 * DEG else None)
-    found = {"heading_from": "track", "chord_m": length, "chord_end_s": float(gnss.time_s[g1]),
+    found = {"heading_from": "track", "chord_m": length, "chord_end_s": float(gnss.time_s[g_last]), "chords": int(len(ends)),
              "turned_deg": float(psi[-1] / DEG), "heading_std_deg": float(att_std[2] / DEG),
              "at_rest": bool(rest is not None and att_std[0] < 1 * DEG)}
     return state, att_std, found
