@@ -161,12 +161,13 @@ def wid(md_table) -> str:
         s = {k: v.summary() for k, v in res.items()}
         own = res["own"].solution
         lag = own.meta["gnss_lag_estimate"]["lag_s"]
-        rows.append([trial, s["own"]["scored_windows"], f"{s['free']['forward_mean_of_max_m']:.2f}",
+        rows.append([trial, s["own"]["scored_windows"],
+                     f"{s['free']['forward_mean_of_max_m']:.2f} / {s['free']['smoothed_mean_of_max_m']:.2f}",
                      f"{s['nhc0']['forward_mean_of_max_m']:.2f} / {s['nhc0']['smoothed_mean_of_max_m']:.2f}",
                      f"{s['own']['forward_mean_of_max_m']:.2f} / {s['own']['smoothed_mean_of_max_m']:.3f}",
                      f"{s['own']['interpolation_mean_of_max_m']:.2f}", _mount(own.meta["mounting"]),
                      "none found" if lag is None else f"{lag:.3f}", f"{own.forward.time_s[0]:.2f}"])
-    return md_table(["trial", "windows", "constraint-free forward", "NHC, zero mounting: forward / smoothed",
+    return md_table(["trial", "windows", "constraint-free: forward / smoothed", "NHC, zero mounting: forward / smoothed",
                      "landnav: forward / smoothed", "interpolation", "mounting roll, pitch, yaw (deg)",
                      "fixes' lag (s)", "output from (s)"], rows)
 

@@ -65,7 +65,6 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "gnss_std_ned_m": _v([1.5, 1.5, 3.0], 1e-4, 1e4, "m; fixes without a std, placeholder columns"),
         "gnss_speed_std_m_s": Key(float, 0.3, 1e-4, 100.0, "m/s"),
         "gnss_vertical_speed_std_m_s": Key(float, 1.0, 1e-4, 100.0, "m/s; phones give no vertical speed"),
-        "gnss_latency_s": Key(float, 0.0, -10.0, 10.0, "s; fix epoch = arrival stamp - this, where only arrival is known"),
     },
     "init": {
         "mode": Key(str, "auto"),

@@ -19,8 +19,9 @@ odometer as configured); its smoothed solution wherever the vehicle moves faster
   to the vehicle's down axis (a car is level on average, within the roads' camber);
 - **yaw**: the horizontal direction of that velocity in the IMU's levelled axes. This one rests
   on the first pass's heading: on a drive that neither turns nor changes speed much (a
-  minute of straight highway) a MEMS filter's heading can be degrees off while its std says
-  half a degree (the comma2k19 segment: 7 deg against its camera pose), and the yaw with it.
+  minute of straight highway) a MEMS filter's attitude can be degrees off while its std says
+  half a degree (the comma2k19 segment: 4-7 deg against its camera pose), and the estimate
+  with it.
 
 Each std is the jackknife over 10 s blocks (the estimate again without each block) with the
 first pass's median attitude std added; the first and second halves of the drive are given
