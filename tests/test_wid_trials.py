@@ -71,3 +71,17 @@ def test_wid_mounting_is_one_unit(scores):
     m = np.array([scores[n][0].solution.meta["mounting"]["rpy_deg"] for n in ("trial02", "trial09", "trial10")])
     assert np.ptp(m[:, 1]) < 0.5
     assert np.ptp(m[:, 2]) < 2.0
+
+
+def test_wid_growth_curve(scores, tmp_path):
+    """scores_growth.csv: the forward error grows into the window (its last second against its
+    first), the smoothed one stays below it throughout."""
+    from landnav.fleet.score import write_score
+    own, _free = scores["trial02"]
+    g = own.growth()
+    fwd, smo = g[g["pass"] == "forward"].set_index("second"), g[g["pass"] == "smoothed"].set_index("second")
+    assert fwd["mean"].iloc[-1] > 3 * fwd["mean"].iloc[0]
+    assert (smo["max"] <= fwd["max"] + 0.05).all()
+    assert set(g.windows) <= {1, 2}
+    paths = write_score(own, tmp_path)
+    assert paths["scores_growth.csv"].read_text().startswith("pass,second,mean,max,windows")

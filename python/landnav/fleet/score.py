@@ -68,6 +68,16 @@ def score_windows(gnss: GnssPositions, length_s: float, first_s: float, every_s:
 class Score:
     table: pd.DataFrame     # per window: fixes withheld, max horizontal error of forward, smoothed, interpolation
     solution: Solution      # the run without the withheld fixes
+    points: pd.DataFrame | None = None   # per withheld fix and pass: window, s into the window, error (m)
+
+    def growth(self) -> pd.DataFrame:
+        """The error against time into the window (whole seconds) over the scored windows: mean
+        and max per pass."""
+        p = self.points
+        if p is None or not len(p):
+            return pd.DataFrame(columns=["pass", "second", "mean", "max", "windows"])
+        g = p.assign(second=np.floor(p.into_s).astype(int)).groupby(["pass", "second"])
+        return g.error_m.agg(["mean", "max"]).join(g.window.nunique().rename("windows")).reset_index()
 
     def summary(self) -> dict:
         t = self.table
@@ -93,7 +103,7 @@ def score(inputs: RunInputs, cfg: Config, spec: str) -> Score:
     lever = np.asarray(cfg.get("gnss", "lever_arm_frd_m"), dtype=float)
     # the fixes' true epochs: the run took out the lag of their stamps (processing/timing.py)
     t_fix = gnss.time_s - float(sol.meta.get("gnss_lag_s") or 0.0)
-    rows = []
+    rows, points = [], []
     for i, (a, b) in enumerate(windows, 1):
         m = (t_fix >= a) & (t_fix < b)
         t = t_fix[m]
@@ -113,20 +123,24 @@ def score(inputs: RunInputs, cfg: Config, spec: str) -> Score:
             lat, lon, h = antenna_positions(p.lat_rad, p.lon_rad, p.height_m, p.rpy_rad, lever)
             e = _horizontal_m(lat, lon, h, gnss.lat_rad[m], gnss.lon_rad[m], gnss.height_m[m])
             row |= {f"{name}_max_m": float(e.max()), f"{name}_end_m": float(e[-1]), f"{name}_centre_m": float(e[centre])}
+            points.append(pd.DataFrame({"window": i, "pass": name, "into_s": t - a, "error_m": e}))
         before, after = before[-1], after[0]
         w = (t - t_fix[before]) / (t_fix[after] - t_fix[before])
         lerp = [x[before] + (x[after] - x[before]) * w for x in (gnss.lat_rad, gnss.lon_rad, gnss.height_m)]
         row["interpolation_max_m"] = float(_horizontal_m(*lerp, gnss.lat_rad[m], gnss.lon_rad[m], gnss.height_m[m]).max())
         rows.append(row)
-    return Score(pd.DataFrame(rows), sol)
+    return Score(pd.DataFrame(rows), sol, pd.concat(points, ignore_index=True) if points else None)
 
 
 def write_score(res: Score, out: str | Path) -> dict[str, Path]:
-    """The run without the withheld fixes as a results folder (write_run) and scores.csv;
-    summary.json holds the scores' summary under "score"."""
+    """The run without the withheld fixes as a results folder (write_run), scores.csv and
+    scores_growth.csv (the error against time into the windows); summary.json holds the scores'
+    summary under "score"."""
     from landnav.output.results import write_run
     out = Path(out)
     paths = write_run(res.solution, out, {"score": res.summary()})
     paths["scores.csv"] = out / "scores.csv"
     res.table.to_csv(paths["scores.csv"], index=False, float_format="%.4f")
+    paths["scores_growth.csv"] = out / "scores_growth.csv"
+    res.growth().to_csv(paths["scores_growth.csv"], index=False, float_format="%.4f")
     return paths
