@@ -186,8 +186,28 @@ def comma(md_table) -> str:
             s = summary(compare(tr, ref))
             rows.append([label, name, f"{s['horizontal_m']['rms']:.2f}", f"{s['speed_error_m_s']['rms']:.2f}",
                          f"{s['roll_deg']['rms']:.1f} / {s['pitch_deg']['rms']:.1f} / {s['yaw_deg']['rms']:.1f}"])
-    return md_table(["configuration", "pass", "horizontal RMS (m)", "speed RMS (m/s)", "roll / pitch / yaw RMS (deg)"],
-                    rows)
+    out = md_table(["configuration", "pass", "horizontal RMS (m)", "speed RMS (m/s)", "roll / pitch / yaw RMS (deg)"],
+                   rows)
+    # withholding scored against the pose too (no lever arm known: camera, IMU and antenna taken as one point)
+    cfg, inp = _load("comma2k19", seg)
+    # the pose's mean offset from the solution with every fix: the camera-to-antenna lever arm and
+    # the fixes' bias together (the car drives north throughout: they cannot be told apart)
+    offset = compare(_run(inp, cfg).smoothed, ref).pos_ned_m.mean(axis=0)
+    sc = _score(inp, cfg, "10:10:20")
+    wins = []
+    for r in sc.table.dropna().itertuples():
+        cells = []
+        for tr in (sc.solution.forward, sc.solution.smoothed):
+            e = compare(tr, ref)
+            k = (e.time_s >= r.start_s) & (e.time_s < r.end_s)
+            cells.append(f"{np.hypot(*(e.pos_ned_m[k, :2] - offset[:2]).T).max():.2f}")
+        wins.append([r.window, *cells, f"{r.forward_max_m:.2f} / {r.smoothed_max_m:.2f}"])
+    out += (f"\n\nWithheld 10 s windows (10:10:20): the largest horizontal distance from the camera pose in each "
+            f"(m), the pose's mean offset from the all-fixes solution taken out ({offset[0]:.2f} m north, "
+            f"{offset[1]:.2f} m east: lever arm and fix bias together), beside the score against the withheld "
+            "u-blox fixes:\n\n"
+            + md_table(["window", "forward vs pose", "smoothed vs pose", "forward / smoothed vs fixes"], wins))
+    return out
 
 
 def lowspeed(md_table) -> str:
