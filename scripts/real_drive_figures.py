@@ -151,7 +151,8 @@ WID_FREE = {"nhc": {"enabled": False}, "zupt": {"enabled": False}, "vehicle": {"
 def wid(md_table) -> str:
     """The WID trials, 20:20:50 withholding: constraint-free, NHC with a zero mounting, landnav's own."""
     d = _need()
-    rows = []
+    from landnav.evaluate import interpolate
+    rows, heads = [], []
     for trial in ("trial02", "trial09", "trial10"):
         path = d / "wid-car-dev" / trial
         res = {}
@@ -167,9 +168,19 @@ def wid(md_table) -> str:
                      f"{s['own']['forward_mean_of_max_m']:.2f} / {s['own']['smoothed_mean_of_max_m']:.3f}",
                      f"{s['own']['interpolation_mean_of_max_m']:.2f}", _mount(own.meta["mounting"]),
                      "none found" if lag is None else f"{lag:.3f}", f"{own.forward.time_s[0]:.2f}"])
+        # the forward heading at each window's start against the smoothed one with every fix
+        cfg, inp = _load("wid", path)
+        best = _run(inp, cfg).smoothed
+        for r in res["own"].table.dropna().itertuples():
+            f, b = interpolate(own.forward, np.array([r.start_s])), interpolate(best, np.array([r.start_s]))
+            k = int(np.argmin(np.abs(own.forward_std.time_s - r.start_s)))
+            dpsi = np.degrees(np.angle(np.exp(1j * (f.rpy_rad[0, 2] - b.rpy_rad[0, 2]))))
+            heads.append(f"{trial} window {r.window}: {dpsi:+.2f} deg (std {np.degrees(own.forward_std.att_rpy_rad[k, 2]):.2f})")
     return md_table(["trial", "windows", "constraint-free: forward / smoothed", "NHC, zero mounting: forward / smoothed",
                      "landnav: forward / smoothed", "interpolation", "mounting roll, pitch, yaw (deg)",
-                     "fixes' lag (s)", "output from (s)"], rows)
+                     "fixes' lag (s)", "output from (s)"], rows) + (
+        "\n\nThe forward heading at each window's start less the smoothed heading with every fix (and the forward "
+        "yaw std there): " + "; ".join(heads) + ".")
 
 
 def comma(md_table) -> str:
