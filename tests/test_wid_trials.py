@@ -48,11 +48,11 @@ def scores(shared_data):
 
 @pytest.mark.parametrize("name", ["trial02", "trial09", "trial10"])
 def test_wid_scores(scores, name):
-    """Measured 2026-12-17 (README, Real drives): smoothed 0.17 / 0.09 / 0.10 m, forward 1.8 / 0.2
-    / 1.3 m against 3.9 / 1.2 / 1.8 m without constraints; interpolation 9.1 / 2.4 / 5.2 m. The
+    """Measured 2026-12-17 (README, Real drives): smoothed 0.17 / 0.09 / 0.08 m, forward 1.35 /
+    0.28 / 1.08 m against 5.25 / 1.23 / 1.23 m without constraints; interpolation 9.1 / 2.4 / 5.2 m. The
     bounds: every pass far below the interpolation floor, the constrained forward run better than
-    the free one, the smoothed one at most 0.2 m (the issue's 0.10 m is met on two trials: see
-    the README for trial02), and the output from the first fix on."""
+    the free one, the smoothed one at most 0.2 m (the issue's 0.10 m is met on trial09 and
+    trial10: see the README for trial02), and the output from the first fix on."""
     own, free = scores[name]
     s = own.summary()
     assert s["scored_windows"] >= 1
@@ -66,11 +66,11 @@ def test_wid_scores(scores, name):
 
 def test_wid_mounting_is_one_unit(scores):
     """The three trials are one car and one unit: the estimated mounting pitch agrees within
-    0.5 deg and the yaw within 2 deg between them (measured: 1.0-1.1 and -1.4 to -3.2 deg; the
-    yaw rests on the first pass's heading, and its stated 0.4 deg std is optimistic)."""
+    0.5 deg and the yaw within 1.5 deg between them (measured 2026-12-17: 0.8-1.1 and -2.0 to
+    -2.9 deg; the yaw rests on the first pass's heading)."""
     m = np.array([scores[n][0].solution.meta["mounting"]["rpy_deg"] for n in ("trial02", "trial09", "trial10")])
     assert np.ptp(m[:, 1]) < 0.5
-    assert np.ptp(m[:, 2]) < 2.0
+    assert np.ptp(m[:, 2]) < 1.5
 
 
 def test_wid_growth_curve(scores, tmp_path):
