@@ -132,3 +132,27 @@ def test_comma_layouts_agree_and_match_the_pose(shared_data):
     assert np.sqrt(np.mean(e.horizontal_m ** 2)) < 1.47
     assert np.sqrt(np.mean(np.sum(e.vel_ned_m_s ** 2, axis=1))) < 0.3
     assert sol.summary()["updates"]["odometer"]["accepted"] > 250
+
+
+def test_cli_process_and_score_a_recorded_drive(shared_data, tmp_path):
+    """landnav process/score --format PRESET --drive PATH without --config: the preset's own
+    configuration; its warnings on stderr, exit 0, the results folder."""
+    import json
+
+    from typer.testing import CliRunner
+
+    from landnav.cli import app
+    runner = CliRunner()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DataWarning)
+        r = runner.invoke(app, ["process", "--format", "nsr", "--drive", str(shared_data / NSR / "20201104_093418"),
+                                "--out", str(tmp_path / "p")])
+        assert r.exit_code == 0, r.output
+        r2 = runner.invoke(app, ["score", "--format", "wid", "--drive", str(shared_data / "wid-car-dev" / "trial09"),
+                                 "--withhold", "20:20:50", "--out", str(tmp_path / "s")])
+        assert r2.exit_code == 0, r2.output
+        bad = runner.invoke(app, ["process", "--format", "gopro", "--drive", str(tmp_path), "--out", str(tmp_path / "x")])
+    assert bad.exit_code == 2 and "nsr" in bad.output
+    s = json.loads((tmp_path / "p" / "summary.json").read_text())
+    assert s["mounting"]["from"].startswith("estimated") and s["reader_notes"]["clock_link"]["leap_seconds"] == 18
+    assert (tmp_path / "s" / "scores_growth.csv").exists()

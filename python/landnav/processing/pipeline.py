@@ -50,6 +50,10 @@ def load(config: str | Path | None, imu: str | Path | None = None, gnss: str | P
     landnav's types, from any supported format; files default to those the configuration
     names. A recorded drive (``drive`` read by the preset ``fmt``, or ``input.drive`` and
     ``input.format``) is read whole; without ``config`` its preset's configuration is used."""
+    if fmt:
+        from landnav.presets import NAMES
+        if fmt not in NAMES:
+            raise InputError(f"--format {fmt!r}: the recorded drives' presets are {', '.join(NAMES)}")
     if config is None:
         if not fmt:
             raise InputError("no configuration: give --config (or --format for a recorded drive's preset)")
