@@ -177,3 +177,21 @@ def test_odometer_file(tmp_path):
     p = _write(tmp_path, ["100.0 1.5 3"], "odo3.txt")
     with pytest.raises(InputError, match="expected 2 columns, found 3"):
         read_odometer(p)
+
+
+def test_read_nav_head_is_a_prefix_of_the_whole(tmp_path):
+    """read_nav(until_s=...) reads the file in growing pieces (a truth's first epoch for
+    mechanize --init-from): the same epochs as the whole file up to that time, whether it lies
+    in the first 64 KB or far beyond."""
+    from landnav import sim
+    from landnav.io import read_nav, write_nav
+    s = sim.simulate("static", "perfect", 1, duration_s=60.0)
+    write_nav(tmp_path / "t.nav", s.truth)
+    whole = read_nav(tmp_path / "t.nav")
+    for until in (whole.time_s[3], whole.time_s[9000], whole.time_s[-1] + 5):
+        head = read_nav(tmp_path / "t.nav", until_s=until)
+        n = len(head)
+        assert head.time_s[-1] >= min(until, whole.time_s[-1]) and n <= len(whole)
+        np.testing.assert_array_equal(head.time_s, whole.time_s[:n])
+        np.testing.assert_array_equal(head.lat_rad, whole.lat_rad[:n])
+        np.testing.assert_array_equal(head.lines, whole.lines[:n])

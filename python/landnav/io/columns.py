@@ -11,7 +11,6 @@ import difflib
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
 from landnav.errors import InputError
 from landnav.gpstime import GPS_EPOCH_UNIX_S, WEEK_S, leap_seconds
@@ -42,7 +41,7 @@ def axes_matrix(axes: str, source: str = "axes") -> np.ndarray:
     return c
 
 
-def _read_parquet(path: Path) -> pd.DataFrame:
+def _read_parquet(path: Path):
     import pyarrow.parquet as pq
     try:
         return pq.read_table(path).to_pandas()
@@ -54,6 +53,7 @@ class Table:
     """A CSV or Parquet file's columns, with the file line of each row for messages."""
 
     def __init__(self, path: str | Path, delimiter: str = ",", text_columns: tuple = ()):
+        import pandas as pd   # here, not at import: the UBX reader needs only axes_matrix
         self.path = Path(path)
         if not self.path.exists():
             raise InputError("file not found", source=self.path)
@@ -93,6 +93,7 @@ class Table:
         col = self.df[name]
         if not numeric:
             return col.to_numpy()
+        import pandas as pd
         vals = pd.to_numeric(col, errors="coerce").to_numpy(dtype=float)
         bad = ~np.isfinite(vals)
         if bad.any():
@@ -114,10 +115,12 @@ def _split_seconds(raw, unit: str) -> tuple[np.ndarray, np.ndarray]:
         head, _dot, tail = (np.char.partition(np.char.strip(text), ".")[:, k] for k in range(3))
         plain = (a.dtype.kind != "f" and np.char.isdigit(np.char.lstrip(head, "-")).all()
                  and np.char.isdigit(np.where(tail == "", "0", tail)).all())
-        if plain:
+        if plain and np.char.str_len(tail).max(initial=0) <= 18:
             neg = np.char.startswith(head, "-")
             ints = head.astype(np.int64)
-            frac = np.array([float("0." + t) if t else 0.0 for t in tail])
+            # the fraction's digits as one integer over its power of ten (up to 18 digits: an int64)
+            digits = np.char.str_len(tail)
+            frac = np.where(digits > 0, np.where(tail == "", "0", tail).astype(np.int64) / 10.0 ** digits, 0.0)
             ints, frac = np.where(neg & (frac > 0), ints - 1, ints), np.where(neg & (frac > 0), 1 - frac, frac)
         else:   # exponents, ".5", "+1": through a double (the column is checked finite)
             x = a.astype(float)
@@ -134,6 +137,7 @@ def _times(t: Table, m: dict, section: str, leap_s: int) -> tuple[np.ndarray, in
         raise InputError(f"[{section}] needs time = \"<column>\"", source=t.path)
     epoch = m["time_epoch"]
     if epoch == "iso8601":
+        import pandas as pd
         raw = t.column(m["time"], section, "time", numeric=False)
         try:
             stamps = pd.to_datetime(pd.Series(raw), format="ISO8601")
@@ -146,11 +150,12 @@ def _times(t: Table, m: dict, section: str, leap_s: int) -> tuple[np.ndarray, in
         whole, frac = np.divmod(ns, 1_000_000_000)
         frac = frac * 1e-9
     else:
-        t.column(m["time"], section, "time")            # checks: present, numbers, finite
-        whole, frac = _split_seconds(t.df[m["time"]].to_numpy(), m["time_unit"])
+        sec = t.column(m["time"], section, "time")      # checks: present, numbers, finite
         if epoch == "gps_week_seconds":
+            # below a week a double keeps 0.1 ns: no need to split the digits
             week = m["gps_week"] if m["gps_week"] >= 0 else None
-            return whole + frac, week
+            return sec * TIME_SCALE[m["time_unit"]], week
+        whole, frac = _split_seconds(t.df[m["time"]].to_numpy(), m["time_unit"])
     offset = 0 if epoch == "gps" else -int(GPS_EPOCH_UNIX_S) + leap_seconds(leap_s, unix_s=float(whole[0]) if len(whole) else None)
     g = whole + offset
     weeks = g // int(WEEK_S)

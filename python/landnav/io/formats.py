@@ -99,8 +99,6 @@ def _unrecognised(path: Path, what: str, expected: str, section: str, e: Excepti
 def file_readers(cfg, strict: bool = False):
     """Per-file readers sharing one UBX decoding: (read IMU, read GNSS, notes)."""
     from landnav.io import read_gnss, read_imu
-    from landnav.io.columns import read_gnss_columns, read_imu_columns
-    from landnav.io.nmea import read_nmea
     from landnav.io.ubx import read_ubx
     v = cfg.values
     leap = v["time"]["leap_seconds"]
@@ -126,6 +124,7 @@ def file_readers(cfg, strict: bool = False):
                 raise InputError("no ESF-MEAS gyro/accelerometer samples in the UBX log", source=path)
             return u.imu, u.week, None
         if fmt in ("csv", "parquet"):
+            from landnav.io.columns import read_imu_columns   # pandas: only for tables
             return (*read_imu_columns(path, v["imu_columns"], leap), None)
         try:
             return read_imu(path, strict=strict), None, None
@@ -144,6 +143,8 @@ def file_readers(cfg, strict: bool = False):
             return u.gnss, u.week, u.odometer
         if fmt == "nmea":
             import datetime as dt
+
+            from landnav.io.nmea import read_nmea
             n = v["nmea"]
             try:
                 day = dt.date.fromisoformat(n["date"]) if n["date"] else None
@@ -152,6 +153,7 @@ def file_readers(cfg, strict: bool = False):
             g, w = read_nmea(path, n["uere_m"], True, day, leap if leap >= 0 else None, n["segments"])
             return g, w, None
         if fmt in ("csv", "parquet"):
+            from landnav.io.columns import read_gnss_columns
             return (*read_gnss_columns(path, v["gnss_columns"], leap), None)
         try:
             return read_gnss(path), None, None

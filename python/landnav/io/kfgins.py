@@ -26,7 +26,7 @@ import numpy as np
 from landnav.errors import InputError, warn_counted
 from landnav.types import GnssPositions, ImuErrors, ImuIncrements, StateStd, Trajectory
 from landnav.units import DEG, DEG_PER_H, MGAL, PPM
-from landnav.io.table import SHORTEST, read_table, write_table
+from landnav.io.table import SHORTEST, read_table, read_table_head, write_table
 
 TIME_FMT = "%.9f"
 INCREMENT_FMT = SHORTEST     # bit-exact round trips in the fewest digits
@@ -85,9 +85,10 @@ def write_gnss(path: str | Path, g: GnssPositions) -> None:
     write_table(path, cols, fmts, [head])
 
 
-def read_nav(path: str | Path) -> Trajectory:
-    """Read a navigation result or truth file (11 columns)."""
-    d, lines = read_table(path, (11,))
+def read_nav(path: str | Path, until_s: float | None = None) -> Trajectory:
+    """Read a navigation result or truth file (11 columns); with ``until_s``, only its epochs up
+    to that time (seconds of week) and a few beyond."""
+    d, lines = read_table(path, (11,)) if until_s is None else read_table_head(path, (11,), until_s, column=1)
     weeks = np.unique(d[:, 0])
     if len(weeks) > 1:
         i = int(np.argmax(d[:, 0] != d[0, 0]))

@@ -96,6 +96,35 @@ def read_table(path: str | Path, ncols: Sequence[int]) -> tuple[np.ndarray, np.n
         raise InputError("file not found", source=path) from None
     except IsADirectoryError:
         raise InputError("is a directory, not a file", source=path) from None
+    return parse_table(raw, path, ncols)
+
+
+def read_table_head(path: str | Path, ncols: Sequence[int], until: float, column: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """The rows of a table up to the first whose ``column`` reaches ``until`` (and a little
+    beyond), reading the file in growing pieces: a truth's first epoch needs the first lines
+    of a file, not its 100 MB."""
+    path = Path(path)
+    size = 1 << 16
+    try:
+        with path.open("rb") as f:
+            while True:
+                f.seek(0)
+                raw = f.read(size)
+                whole = len(raw) < size
+                if not whole:
+                    raw = raw[: raw.rfind(b"\n") + 1]
+                d, lines = parse_table(raw, path, ncols)
+                if whole or (len(d) and d[-1, column] >= until):
+                    return d, lines
+                size *= 4
+    except FileNotFoundError:
+        raise InputError("file not found", source=path) from None
+    except IsADirectoryError:
+        raise InputError("is a directory, not a file", source=path) from None
+
+
+def parse_table(raw: bytes, path: Path, ncols: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`read_table` on the file's bytes."""
     from landnav import _core
     fast = _core.parse_table(raw, list(ncols))
     if fast is not None:

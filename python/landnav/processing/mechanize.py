@@ -62,7 +62,7 @@ def initial_state_from(imu: ImuIncrements, init_from: str | Path | None = None, 
     if (init_from is None) == (init is None):
         raise InputError("give exactly one of --init-from and --init")
     if init_from is not None:
-        truth = read_nav(init_from)
+        truth = read_nav(init_from, until_s=(init_time if init_time is not None else float(imu.time_s[0])) + 1.0)
         lo = imu.time_s[0] - 1.01 * imu.nominal_dt_s
         k = np.flatnonzero((truth.time_s >= lo) & (truth.time_s <= imu.time_s[-1]))
         if init_time is not None:
