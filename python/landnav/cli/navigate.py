@@ -144,11 +144,7 @@ def process(
     --export the map formats, with --report the plots and report.html. With
     processing.mechanization = "thesis" the 2004 study's pipeline instead (thesis.csv)."""
     from landnav.gpstime import leap_seconds
-    from landnav.output.events import read_events, write_events
-    from landnav.output.export import export_and_report
-    from landnav.output.results import write_run
     from landnav.processing.pipeline import ThesisSolution, load, run
-    from landnav.processing.poses import output_times
 
     try:
         with progress() as p:
@@ -161,6 +157,11 @@ def process(
             want = rate if rate is not None else (cfg.get("output", "rate_hz") or None)
             sol = run(inputs, cfg, nominal=bool(want or at))
             p.update(task, advance=1, description="writing")
+            # the writers (and pandas) imported once the work has begun: the run reaches its reading first
+            from landnav.output.events import read_events, write_events
+            from landnav.output.export import export_and_report
+            from landnav.output.results import write_run
+            from landnav.processing.poses import output_times
             times = output_times(sol, inputs.imu.time_s, want) if want and not isinstance(sol, ThesisSolution) else None
             write_run(sol, out_dir, times=times)
             if at is not None and not isinstance(sol, ThesisSolution):

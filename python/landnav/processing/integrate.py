@@ -4,9 +4,9 @@ smoother, and the results as landnav types."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from landnav import _core
 from landnav.config import Config
@@ -18,6 +18,10 @@ from landnav.processing.states import ROW, STATE, UPDATE_COLUMNS, UPDATE_KINDS, 
 from landnav.trajectory import Passes
 from landnav.types import GnssPositions, ImuErrors, ImuIncrements, Inclinometer, NavState, Odometer, StateStd, Trajectory
 from landnav.units import DEG, DEG_PER_H, DEG_PER_SQRT_H
+
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 def kinds_at(t: np.ndarray, updates: pd.DataFrame, aided_within_s: float = 1.5) -> np.ndarray:
@@ -220,6 +224,7 @@ def process(imu: ImuIncrements, gnss: GnssPositions, cfg: Config, odometer: Odom
     u = out["updates"]
     col = {name: u[:, i] for name, i in UPDATE_COLUMNS.items()}
     dim = col["dim"].astype(int)
+    import pandas as pd   # here: importing it takes 0.3-0.4 s, and a run reaches its reading first
     updates = pd.DataFrame({
         "time_s": col["time_s"], "kind": np.array(UPDATE_KINDS)[col["kind"].astype(int)], "dim": dim,
         "innovation_1": col["innovation_1"], "innovation_2": np.where(dim >= 2, col["innovation_2"], np.nan),
