@@ -41,41 +41,79 @@ def axes_matrix(axes: str, source: str = "axes") -> np.ndarray:
     return c
 
 
-def _read_parquet(path: Path):
+def _read_parquet(path: Path) -> dict[str, np.ndarray]:
     import pyarrow.parquet as pq
     try:
-        return pq.read_table(path).to_pandas()
+        t = pq.read_table(path)
+        return {str(n): t.column(n).to_numpy() for n in t.column_names}
     except Exception as e:   # pyarrow raises many kinds (ArrowInvalid, OSError, KeyError in its metadata) on damage
         raise InputError(f"not a readable Parquet file: {type(e).__name__}: {e}", source=path) from None
 
 
+def _read_csv_arrow(path: Path, delimiter: str, text_columns: tuple) -> dict[str, np.ndarray] | None:
+    """The table by pyarrow's CSV reader (multi-threaded, no pandas), when every column that is
+    not text reads as numbers without a gap; None otherwise (the pandas path then finds the bad
+    field and names its line)."""
+    import pyarrow as pa
+    import pyarrow.csv as pcsv
+    try:
+        with path.open("rb") as f:
+            head = f.readline().decode("utf-8")
+        names = [c.strip() for c in head.rstrip("\r\n").split(delimiter)]
+        t = pcsv.read_csv(path, read_options=pcsv.ReadOptions(column_names=names, skip_rows=1),
+                          parse_options=pcsv.ParseOptions(delimiter=delimiter, ignore_empty_lines=False),
+                          convert_options=pcsv.ConvertOptions(column_types={c: pa.string() for c in text_columns if c in names}))
+    except (pa.ArrowInvalid, UnicodeDecodeError, OSError, ValueError, IndexError):
+        return None
+    out: dict[str, np.ndarray] = {}
+    for n in names:
+        col = t.column(n)
+        if n in text_columns:
+            out[n] = col.to_numpy(zero_copy_only=False)
+        elif pa.types.is_floating(col.type) or pa.types.is_integer(col.type):
+            if col.null_count:
+                return None
+            out[n] = col.to_numpy()
+        else:
+            return None
+    return out if len(t) else None
+
+
+def _read_csv_pandas(path: Path, delimiter: str, text_columns: tuple) -> dict[str, np.ndarray]:
+    import pandas as pd
+    try:
+        df = pd.read_csv(path, sep=delimiter, skipinitialspace=True, dtype={c: str for c in text_columns if c})
+    except pd.errors.EmptyDataError:
+        raise InputError("empty file: no header and no data rows", source=path) from None
+    except (pd.errors.ParserError, UnicodeDecodeError, OSError, ValueError) as e:
+        raise InputError(f"not a readable table: {e}", source=path) from None
+    return {str(c).strip(): df[c].to_numpy() for c in df.columns}
+
+
 class Table:
-    """A CSV or Parquet file's columns, with the file line of each row for messages."""
+    """A CSV or Parquet file's columns (``data``: name -> array), with the file line of each row
+    for messages. A clean CSV is read by pyarrow; one with a damaged field by pandas, whose
+    values name the bad line."""
 
     def __init__(self, path: str | Path, delimiter: str = ",", text_columns: tuple = ()):
-        import pandas as pd   # here, not at import: the UBX reader needs only axes_matrix
         self.path = Path(path)
         if not self.path.exists():
             raise InputError("file not found", source=self.path)
-        try:
-            if self.path.suffix.lower() == ".parquet":
-                self.df = _read_parquet(self.path)
-                self.first_line = None
-            else:
-                self.df = pd.read_csv(self.path, sep=delimiter, skipinitialspace=True,
-                                      dtype={c: str for c in text_columns if c})
-                self.first_line = 2
-        except pd.errors.EmptyDataError:
-            raise InputError("empty file: no header and no data rows", source=self.path) from None
-        except (pd.errors.ParserError, UnicodeDecodeError, OSError, ValueError) as e:
-            raise InputError(f"not a readable table: {e}", source=self.path) from None
-        if not len(self.df):
+        if self.path.suffix.lower() == ".parquet":
+            self.data = _read_parquet(self.path)
+            self.first_line: int | None = None
+        else:
+            fast = _read_csv_arrow(self.path, delimiter, text_columns) if self.path.stat().st_size else None
+            self.data = fast if fast is not None else _read_csv_pandas(self.path, delimiter, text_columns)
+            self.first_line = 2
+        self.columns = list(self.data)
+        self.rows = len(next(iter(self.data.values()))) if self.data else 0
+        if not self.rows:
             raise InputError("no data rows", source=self.path)
-        self.df.columns = [str(c).strip() for c in self.df.columns]
 
     @property
     def lines(self) -> np.ndarray | None:
-        return None if self.first_line is None else np.arange(len(self.df)) + self.first_line
+        return None if self.first_line is None else np.arange(self.rows) + self.first_line
 
     def where(self, row: int) -> dict:
         if self.first_line is None:
@@ -83,23 +121,38 @@ class Table:
         return {"source": self.path, "line": int(row) + self.first_line}
 
     def column(self, name: str, section: str, key: str, numeric: bool = True) -> np.ndarray:
-        if name not in self.df.columns:
-            cols = list(self.df.columns)
+        if name not in self.data:
+            cols = self.columns
             near = difflib.get_close_matches(name, cols, n=1, cutoff=0.5)
             near = near or [c for c in cols if c and (name.lower().startswith(c.lower()) or c.lower().startswith(name.lower()))][:1]
             hint = f"; did you mean {near[0]!r}?" if near else "."
             raise InputError(f"{section}.{key} names column {name!r}, which is not in the file{hint} The columns are: "
-                             f"{', '.join(map(repr, self.df.columns))}", source=self.path, line=1 if self.first_line else None)
-        col = self.df[name]
+                             f"{', '.join(map(repr, self.columns))}", source=self.path, line=1 if self.first_line else None)
+        col = self.data[name]
         if not numeric:
-            return col.to_numpy()
-        import pandas as pd
-        vals = pd.to_numeric(col, errors="coerce").to_numpy(dtype=float)
+            return col
+        vals = None
+        if col.dtype.kind in "fiub":
+            vals = col.astype(float, copy=False)
+        else:
+            try:
+                vals = col.astype(float)
+            except (ValueError, TypeError):
+                vals = None
+        if vals is None:
+            import pandas as pd   # text in a numeric column: pandas coerces and the bad field is named
+            vals = pd.to_numeric(pd.Series(col), errors="coerce").to_numpy(dtype=float)
         bad = ~np.isfinite(vals)
         if bad.any():
             i = int(np.argmax(bad))
-            raise InputError(f"column {name!r} ({section}.{key}): {col.iloc[i]!r} is not a finite number", **self.where(i))
+            raise InputError(f"column {name!r} ({section}.{key}): {col[i]!r} is not a finite number", **self.where(i))
         return vals
+
+
+def _text_time(m: dict) -> tuple:
+    """The time column read as text where its digits must be split exactly (Unix or GPS
+    seconds since 1980, ISO 8601); seconds of week read as numbers."""
+    return () if m["time_epoch"] == "gps_week_seconds" else (m["time"],)
 
 
 def _split_seconds(raw, unit: str) -> tuple[np.ndarray, np.ndarray]:
@@ -155,7 +208,7 @@ def _times(t: Table, m: dict, section: str, leap_s: int) -> tuple[np.ndarray, in
             # below a week a double keeps 0.1 ns: no need to split the digits
             week = m["gps_week"] if m["gps_week"] >= 0 else None
             return sec * TIME_SCALE[m["time_unit"]], week
-        whole, frac = _split_seconds(t.df[m["time"]].to_numpy(), m["time_unit"])
+        whole, frac = _split_seconds(t.data[m["time"]], m["time_unit"])
     offset = 0 if epoch == "gps" else -int(GPS_EPOCH_UNIX_S) + leap_seconds(leap_s, unix_s=float(whole[0]) if len(whole) else None)
     g = whole + offset
     weeks = g // int(WEEK_S)
@@ -167,7 +220,7 @@ def _times(t: Table, m: dict, section: str, leap_s: int) -> tuple[np.ndarray, in
 
 def read_imu_columns(path: str | Path, m: dict, leap_s: int = -1) -> tuple[ImuIncrements, int | None]:
     """IMU increments (body frame, SI) from a mapped CSV or Parquet file, and its GPS week."""
-    t = Table(path, m["delimiter"], (m["time"],))
+    t = Table(path, m["delimiter"], _text_time(m))
     for key in ("gyro", "accel"):
         if not m[key]:
             raise InputError(f"[imu_columns] needs {key} = [\"x\", \"y\", \"z\"] (three column names)", source=t.path)
@@ -192,7 +245,7 @@ def read_imu_columns(path: str | Path, m: dict, leap_s: int = -1) -> tuple[ImuIn
 
 def read_gnss_columns(path: str | Path, m: dict, leap_s: int = -1) -> tuple[GnssPositions, int | None]:
     """GNSS antenna positions from a mapped CSV or Parquet file, and its GPS week."""
-    t = Table(path, m["delimiter"], (m["time"],))
+    t = Table(path, m["delimiter"], _text_time(m))
     for key in ("lat", "lon", "height"):
         if not m[key]:
             raise InputError(f"[gnss_columns] needs {key} = \"<column>\"", source=t.path)

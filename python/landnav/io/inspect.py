@@ -93,7 +93,7 @@ def inspect_file(path: str | Path, fmt: str = "auto") -> dict:
         elif kind in ("csv", "parquet"):
             from landnav.io.columns import Table
             t = Table(path)
-            info |= {"columns": list(t.df.columns), "rows": int(len(t.df)),
+            info |= {"columns": t.columns, "rows": t.rows,
                      "note": "map its columns in [imu_columns] or [gnss_columns] to read it as a run's input"}
         else:
             raise InputError(f"unknown format {kind!r}", source=path)
