@@ -8,6 +8,7 @@ long `landnav --help` takes in all, each the median of several runs in fresh int
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import subprocess
 import sys
@@ -41,12 +42,15 @@ def main() -> int:
         cfg = Path(d) / "config.toml"
         cfg.write_text(demo_config_text(sim.GRADES["mems-automotive"], s.info["week"]).replace("imu_rate_hz = 200", "imu_rate_hz = 100"))
         reach, helps = [], []
+        # Python's bytecode cache on, as on a user's machine (a sandbox may set PYTHONDONTWRITEBYTECODE)
+        env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+        subprocess.run([sys.executable, "-m", "landnav", "--help"], capture_output=True, check=True, env=env)
         for _ in range(a.runs):
             r = subprocess.run([sys.executable, "-c", HOOK, repr(time.time()), "process", "--config", str(cfg), "--out",
-                                str(Path(d) / "out")], capture_output=True, text=True, check=True)
+                                str(Path(d) / "out")], capture_output=True, text=True, check=True, env=env)
             reach.append(float(next(x.split()[1] for x in r.stderr.splitlines() if x.startswith("FIRST_READ"))))
             t = time.perf_counter()
-            subprocess.run([sys.executable, "-m", "landnav", "--help"], capture_output=True, check=True)
+            subprocess.run([sys.executable, "-m", "landnav", "--help"], capture_output=True, check=True, env=env)
             helps.append(time.perf_counter() - t)
     print(f"landnav process reaches its first read after {statistics.median(reach):.2f} s "
           f"(median of {a.runs}; min {min(reach):.2f} s); landnav --help takes {statistics.median(helps):.2f} s")
