@@ -138,11 +138,19 @@ def _city_gap(cfg, inp, sol) -> str:
     plot_track_gap(en(g.lat_rad[near], g.lon_rad[near], g.height_m[near]), passes,
                    en(g.lat_rad[[i - 1, i]], g.lon_rad[[i - 1, i]], g.height_m[[i - 1, i]]),
                    ROOT / "docs" / "real_city_gap.png", "City phone drive: the real 53 s GNSS gap")
+    # the same with NHC's vertical row on (the phone preset leaves it out: README, NHC)
+    cfg_v, inp_v = _load("nsr", SHARED / "nsr-phone-drives" / "20201121_152755_city",
+                         {"nhc": {"vertical_std_m_s": cfg.get("nhc", "std_m_s")}})
+    sol_v = _run(inp_v, cfg_v)
+    p = interpolate(sol_v.forward, t[i:i + 1])
+    with_row = float(_horizontal_m(p.lat_rad, p.lon_rad, p.height_m, g.lat_rad[i:i + 1], g.lon_rad[i:i + 1],
+                                   g.height_m[i:i + 1])[0])
     return (f"City drive, the real gap: {t[i] - t[i - 1]:.1f} s without fixes over "
             f"{_horizontal_m(g.lat_rad[i:i + 1], g.lon_rad[i:i + 1], g.height_m[i:i + 1], *(x[i - 1:i] for x in (g.lat_rad, g.lon_rad, g.height_m)))[0]:.0f} m; "
             f"at the first fix after it (its own std {np.hypot(*g.std_ned_m[i, :2]):.1f} m) the forward solution is "
             f"{err['forward']:.1f} m away, the smoothed one {err['smoothed']:.1f} m "
-            "([docs/real_city_gap.png](docs/real_city_gap.png)).")
+            "([docs/real_city_gap.png](docs/real_city_gap.png)); with NHC's vertical row on, the forward one "
+            f"{with_row:.0f} m.")
 
 
 WID_FREE = {"nhc": {"enabled": False}, "zupt": {"enabled": False}, "vehicle": {"mounting_rpy_deg": [0.0, 0.0, 0.0]}}
