@@ -26,39 +26,28 @@ def _need() -> Path:
     return SHARED
 
 
-def _quiet():
+def _quietly(f, *args, **kw):
+    """``f(*args, **kw)`` with the readers' DataWarnings (placeholders, held fixes) not shown:
+    the drives' damage is counted in their summaries and described in the README."""
     from landnav.errors import DataWarning
-    w = warnings.catch_warnings()
-    w.__enter__()
-    warnings.simplefilter("ignore", DataWarning)
-    return w
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DataWarning)
+        return f(*args, **kw)
 
 
 def _load(fmt, path, overrides=None):
     from landnav.processing.pipeline import load
-    w = _quiet()
-    try:
-        return load(None, fmt=fmt, drive=path, overrides=overrides)
-    finally:
-        w.__exit__(None, None, None)
+    return _quietly(load, None, fmt=fmt, drive=path, overrides=overrides)
 
 
 def _run(inputs, cfg):
     from landnav.processing.pipeline import run
-    w = _quiet()
-    try:
-        return run(inputs, cfg)
-    finally:
-        w.__exit__(None, None, None)
+    return _quietly(run, inputs, cfg)
 
 
 def _score(inputs, cfg, spec):
     from landnav.fleet.score import score
-    w = _quiet()
-    try:
-        return score(inputs, cfg, spec)
-    finally:
-        w.__exit__(None, None, None)
+    return _quietly(score, inputs, cfg, spec)
 
 
 def _mount(m) -> str:

@@ -131,15 +131,9 @@ class Table:
         col = self.data[name]
         if not numeric:
             return col
-        vals = None
-        if col.dtype.kind in "fiub":
+        try:
             vals = col.astype(float, copy=False)
-        else:
-            try:
-                vals = col.astype(float)
-            except (ValueError, TypeError):
-                vals = None
-        if vals is None:
+        except (ValueError, TypeError):
             import pandas as pd   # text in a numeric column: pandas coerces and the bad field is named
             vals = pd.to_numeric(pd.Series(col), errors="coerce").to_numpy(dtype=float)
         bad = ~np.isfinite(vals)
@@ -172,8 +166,7 @@ def _split_seconds(raw, unit: str) -> tuple[np.ndarray, np.ndarray]:
             neg = np.char.startswith(head, "-")
             ints = head.astype(np.int64)
             # the fraction's digits as one integer over its power of ten (up to 18 digits: an int64)
-            digits = np.char.str_len(tail)
-            frac = np.where(digits > 0, np.where(tail == "", "0", tail).astype(np.int64) / 10.0 ** digits, 0.0)
+            frac = np.where(tail == "", "0", tail).astype(np.int64) / 10.0 ** np.char.str_len(tail)
             ints, frac = np.where(neg & (frac > 0), ints - 1, ints), np.where(neg & (frac > 0), 1 - frac, frac)
         else:   # exponents, ".5", "+1": through a double (the column is checked finite)
             x = a.astype(float)

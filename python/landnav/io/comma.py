@@ -23,10 +23,10 @@ import numpy as np
 
 from landnav.errors import InputError, warn_data
 from landnav.gpstime import GPS_EPOCH_UNIX_S, WEEK_S, leap_seconds
-from landnav.io.drives import drop_held, gnss_std, increments, positions
+from landnav.io.drives import drop_held, gnss_std, positions
 from landnav.io.formats import RunInputs
 from landnav.trajectory import Trajectory
-from landnav.types import Odometer
+from landnav.types import ImuIncrements, Odometer
 
 NPY = {"accel": "processed_log/IMU/accelerometer", "gyro": "processed_log/IMU/gyro",
        "gnss": "processed_log/GNSS/live_gnss_ublox", "can": "processed_log/CAN/speed"}
@@ -115,7 +115,7 @@ def read_comma2k19(path: Path, cfg) -> RunInputs:
         notes["clock_link"] = {"from": "global_pose frame_gps_times - frame_times", "gps_tow_minus_boot_s": off}
     t_fix = fix_gps - week * WEEK_S
     notes["gnss_arrival_latency_s"] = float(np.median(tf + off - t_fix))
-    imu = increments(ta + off, gyr, acc, str(root / (NPY["gyro"] if layout == "npy" else CSV["gyro"])))
+    imu = ImuIncrements.from_rates(ta + off, gyr, acc, str(root / (NPY["gyro"] if layout == "npy" else CSV["gyro"])))
     keep = drop_held(t_fix, g["lat"], g["lon"], str(root), notes)
     order_ok = np.diff(t_fix[keep]) > 0
     if not order_ok.all():

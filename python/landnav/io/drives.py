@@ -20,21 +20,15 @@ import numpy as np
 from landnav.errors import InputError, warn_counted
 from landnav.gpstime import GPS_EPOCH_UNIX_S, WEEK_S, leap_seconds
 from landnav.io.formats import RunInputs
-from landnav.types import GnssPositions, ImuIncrements
+from landnav.types import GnssPositions
 
-PRESETS = ("nsr", "comma2k19", "wid")
 NS_PER_WEEK = int(WEEK_S) * 1_000_000_000
 
 
 def pair_streams(t_gyro: np.ndarray, w_s: np.ndarray, t_acc: np.ndarray, f_s: np.ndarray, source: str,
                  notes: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Gyro times, rates and the accelerometer interpolated onto them, over the overlap."""
-    for name, t in (("gyro", t_gyro), ("accelerometer", t_acc)):
-        d = np.diff(t)
-        if (d <= 0).any():
-            i = int(np.argmax(d <= 0)) + 1
-            raise InputError(f"{name} time {t[i]!r} s does not come after {t[i - 1]!r} s: a clock reset or a "
-                             "reordered file (split the log there)", source=source)
+    """Gyro times, rates and the accelerometer interpolated onto them, over the overlap. Both
+    streams' times increase (the readers check that, naming the line)."""
     lo, hi = max(t_gyro[0], t_acc[0]), min(t_gyro[-1], t_acc[-1])
     keep = (t_gyro >= lo) & (t_gyro <= hi)
     if keep.sum() < 2:
@@ -108,11 +102,8 @@ def read_drive(fmt: str, path: str | Path, cfg) -> RunInputs:
     if fmt == "wid":
         from landnav.io.wid import read_wid
         return read_wid(path, cfg)
-    raise InputError(f"input.format = {fmt!r}: expected one of {', '.join(PRESETS)}", source=cfg.source)
-
-
-def increments(t: np.ndarray, w_b: np.ndarray, f_b: np.ndarray, source: str) -> ImuIncrements:
-    return ImuIncrements.from_rates(t, w_b, f_b, source)
+    from landnav.presets import NAMES
+    raise InputError(f"input.format = {fmt!r}: expected one of {', '.join(NAMES)}", source=cfg.source)
 
 
 def gnss_std(n: int, cfg, what: str, notes: dict) -> np.ndarray:

@@ -27,9 +27,10 @@ import pandas as pd
 
 from landnav.errors import InputError, warn_counted, warn_data
 from landnav.io.columns import axes_matrix
-from landnav.io.drives import (NS_PER_WEEK, drop_held, increments, link_boot_clock, pair_streams, positions,
-                               seconds_of_week, week_start_ns)
+from landnav.io.drives import (NS_PER_WEEK, drop_held, link_boot_clock, pair_streams, positions, seconds_of_week,
+                               week_start_ns)
 from landnav.io.formats import RunInputs
+from landnav.types import ImuIncrements
 
 CEP68_PER_SIGMA = 1.509   # sqrt(-2 ln 0.32): the 68 % radius of a circular Gaussian, in sigmas
 NO_COURSE_DEG = -3000.0
@@ -120,7 +121,7 @@ def read_nsr(path: Path, cfg) -> RunInputs:
     c_bs = axes_matrix(v["imu_columns"]["axes"], "imu_columns.axes")
     t, w_s, f_s = pair_streams(seconds_of_week(t_gyr_ns + boot, week0, str(f["Gyro"])), gyr,
                                seconds_of_week(t_acc_ns + boot, week0, str(f["Acc"])), acc, str(f["Gyro"]), notes)
-    imu = increments(t, w_s @ c_bs.T, f_s @ c_bs.T, str(f["Gyro"]))
+    imu = ImuIncrements.from_rates(t, w_s @ c_bs.T, f_s @ c_bs.T, str(f["Gyro"]))
     t_fix = seconds_of_week(g.utc_ms.to_numpy(np.int64) * 1_000_000 + utc, week0, str(f["GNSS"]))
     keep = drop_held(t_fix, g.lat.to_numpy(), g.lon.to_numpy(), str(f["GNSS"]), notes)
     d = v["drive"]

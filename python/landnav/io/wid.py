@@ -24,8 +24,9 @@ import pandas as pd
 
 from landnav.errors import InputError, warn_data
 from landnav.io.columns import axes_matrix
-from landnav.io.drives import gnss_std, increments, positions
+from landnav.io.drives import gnss_std, positions
 from landnav.io.formats import RunInputs
+from landnav.types import ImuIncrements
 from landnav.units import DEG, G0_M_S2
 
 COLUMNS = ("Timestamp", "Lat_GNSS", "Long_GNSS", "Height_GNSS", "Acc_X", "Acc_Y", "Acc_Z", "Gyro_X", "Gyro_Y", "Gyro_Z")
@@ -68,7 +69,7 @@ def read_wid(path: Path, cfg) -> RunInputs:
     notes: dict = {"format": "wid (Wheel Inertial Dataset GNSS.csv)"}
     t = _row_times(a[:, 0], v["input"]["imu_rate_hz"], f, notes)
     c_bs = axes_matrix(v["imu_columns"]["axes"], "imu_columns.axes")
-    imu = increments(t, (a[:, 7:10] * DEG) @ c_bs.T, (a[:, 4:7] * G0_M_S2) @ c_bs.T, str(f))
+    imu = ImuIncrements.from_rates(t, (a[:, 7:10] * DEG) @ c_bs.T, (a[:, 4:7] * G0_M_S2) @ c_bs.T, str(f))
     lat, lon, h = a[:, 1], a[:, 2], a[:, 3]
     new = np.r_[True, (lat[1:] != lat[:-1]) | (lon[1:] != lon[:-1]) | (h[1:] != h[:-1])]
     notes["gnss_updates"] = int(new.sum())

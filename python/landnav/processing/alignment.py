@@ -109,19 +109,22 @@ def align_track(imu: ImuIncrements, gnss: GnssPositions, stationary: np.ndarray,
     # the standstill holding the first fix, or one the detector starts just after it (its
     # centred window and onset delay leave the first seconds of a log unflagged)
     rest = next(((a, b) for a, b in runs_of(stationary) if b > k0 and t_imu[a] - t_imu[k0] <= REST_SLACK_S), None)
-    if rest is not None and t_imu[rest[1] - 1] - t_imu[rest[0]] >= 1.0:
+    at_rest = rest is not None and t_imu[rest[1] - 1] - t_imu[rest[0]] >= 1.0
+    if at_rest:
+        assert rest is not None
         roll, pitch = _level(imu, slice(*rest))
         att_std = np.array([0.5, 0.5, 0.0]) * DEG
         at = (gnss.time_s >= t_imu[rest[0]]) & (gnss.time_s <= t_imu[rest[1] - 1]) & (np.arange(len(gnss)) >= g0)
         at[g0] = True
         w = 1.0 / np.sum(gnss.std_ned_m[at, :2] ** 2, axis=1)
         start = tuple(float(np.sum(x[at] * w) / w.sum()) for x in (gnss.lat_rad, gnss.lon_rad, gnss.height_m))
-        moving_from = int(np.flatnonzero(at)[-1]) if at.any() else g0
+        moving_from, n_start = int(np.flatnonzero(at)[-1]), int(at.sum())
     else:
         n = max(2, int(round(0.5 / np.median(imu.dt_s))))
         roll, pitch = _level(imu, slice(max(k0 - n, 0), k0 + n))
         att_std = np.array([3.0, 3.0, 0.0]) * DEG
         start, moving_from = (float(gnss.lat_rad[g0]), float(gnss.lon_rad[g0]), float(gnss.height_m[g0])), g0
+        n_start = 1
     sig_h = float(np.median(np.hypot(gnss.std_ned_m[g0:g0 + 30, 0], gnss.std_ned_m[g0:g0 + 30, 1]))) / math.sqrt(2)
     need = max(min_chord_m, 10.0 * sig_h)
     n, e, _d = pymap3d.geodetic2ned(gnss.lat_rad, gnss.lon_rad, gnss.height_m, *start, deg=False)
@@ -156,11 +159,10 @@ def align_track(imu: ImuIncrements, gnss: GnssPositions, stationary: np.ndarray,
     each = np.arctan2(e[ends], n[ends]) - np.angle(shape)
     heading = float(np.angle(np.sum(lengths ** 2 * np.exp(1j * each))))
     length = float(lengths.max())
-    n_start = int(at.sum()) if rest is not None and att_std[0] < 1 * DEG else 1
     track_std = sig_h * math.sqrt(1.0 / (n_start * float(np.mean(lengths ** 2))) + 1.0 / float(np.sum(lengths ** 2)))
     moving_s = float(np.sum(~stationary[k0:k1 + 1]) * np.median(imu.dt_s))
     att_std[2] = math.hypot(track_std, gyro_bias_std_rad_s * moving_s) + 0.2 * DEG
-    if rest is not None and att_std[0] < 1 * DEG:
+    if at_rest:
         v = np.zeros(3)
     elif gnss.v_n is not None:
         v = gnss.v_n[g0].copy()
@@ -168,8 +170,8 @@ def align_track(imu: ImuIncrements, gnss: GnssPositions, stationary: np.ndarray,
         speed, course = gnss_speed(gnss)
         v = np.array([np.nan_to_num(speed[g0]) * math.cos(heading), np.nan_to_num(speed[g0]) * math.sin(heading), 0.0])
     state = _state(imu, gnss, k0, g0, [roll, pitch, heading - heading_offset(roll, pitch, mounting_rpy_rad)], v, lever_b,
-                   start if rest is not None and att_std[0] < 1 * DEG else None)
+                   start if at_rest else None)
     found = {"heading_from": "track", "chord_m": length, "chord_end_s": float(gnss.time_s[g_last]), "chords": int(len(ends)),
              "turned_deg": float(psi[-1] / DEG), "heading_std_deg": float(att_std[2] / DEG),
-             "at_rest": bool(rest is not None and att_std[0] < 1 * DEG)}
+             "at_rest": at_rest}
     return state, att_std, found

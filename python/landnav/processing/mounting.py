@@ -55,16 +55,16 @@ def _c_bv(x: np.ndarray, down: np.ndarray) -> np.ndarray:
 class _Epochs:
     """What the fine estimate needs at each epoch faster than the limit (see the docstring)."""
 
-    def __init__(self, tr: Trajectory, imu: ImuIncrements, speed_min_m_s: float):
+    def __init__(self, tr: Trajectory, speed_min_m_s: float):
         t = tr.time_s
         rp0 = np.ascontiguousarray(np.c_[tr.rpy_rad[:, :2], np.zeros(len(t))])
         level = _core.dcm_from_euler(rp0).reshape(-1, 3, 3)      # levelled IMU axes from b
         speed = np.hypot(tr.v_n[:, 0], tr.v_n[:, 1])
         keep = speed > speed_min_m_s
         self.t = t[keep]
-        c_nb = _core.dcm_from_euler(np.ascontiguousarray(tr.rpy_rad)).reshape(-1, 3, 3)
-        v_l = np.einsum("kij,klj,kl->ki", level, c_nb, tr.v_n)     # the velocity in the levelled axes: C_Lb C_bn v_n
-        self.fit = ((v_l[:, 0] + 1j * v_l[:, 1]) / np.maximum(speed, 1e-9))[keep]
+        # the velocity's horizontal direction in the levelled axes (C_Lb C_bn = Rz(yaw)^T): its
+        # course less the yaw
+        self.fit = ((tr.v_n[:, 0] + 1j * tr.v_n[:, 1]) * np.exp(-1j * tr.rpy_rad[:, 2]) / np.maximum(speed, 1e-9))[keep]
         self.climb = np.arctan2(-tr.v_n[:, 2], speed)[keep]
         self.level = level[keep]
         self.down_b = level[keep, 2, :]           # the levelled down axis in b: C_bn [0, 0, 1]
@@ -86,8 +86,7 @@ def coarse_mounting(imu: ImuIncrements, gnss: GnssPositions, speed_min_m_s: floa
     t = gnss.time_s
     ok = np.isfinite(speed) & (np.nan_to_num(speed) > speed_min_m_s) & (t > imu.time_s[0] + 1) & (t < imu.time_s[-1] - 1)
     if ok.sum() < 10:
-        raise InputError(f"vehicle.mounting_rpy_deg = \"auto\" needs the vehicle to move faster than {speed_min_m_s:g} m/s "
-                         "for a while; give the mounting angles", source=gnss.source)
+        raise _too_little_motion(speed_min_m_s, gnss.source)
     sp = np.nan_to_num(speed)
     a_v = np.gradient(sp, t) + 1j * sp * np.gradient(np.unwrap(course), t)
     n = max(1, int(round(1.0 / np.median(imu.dt_s))))
@@ -103,14 +102,17 @@ def coarse_mounting(imu: ImuIncrements, gnss: GnssPositions, speed_min_m_s: floa
     return _core.euler_from_dcm(np.ascontiguousarray(c_bv.reshape(1, 9)))[0]
 
 
-def estimate_mounting(tr: Trajectory, imu: ImuIncrements, att_std_rad: np.ndarray | None = None,
-                      speed_min_m_s: float = 3.0) -> dict:
+def _too_little_motion(speed_min_m_s: float, source: str) -> InputError:
+    return InputError(f"vehicle.mounting_rpy_deg = \"auto\" needs the vehicle to move faster than {speed_min_m_s:g} m/s "
+                      "for a while; give the mounting angles", source=source)
+
+
+def estimate_mounting(tr: Trajectory, att_std_rad: np.ndarray | None = None, speed_min_m_s: float = 3.0) -> dict:
     """{"rpy_deg", "std_deg", "halves_deg", ...} from a pass without NHC (see above);
     ``att_std_rad`` (n, 3), the pass's attitude std, is added to the jackknife's (its median)."""
-    e = _Epochs(tr, imu, speed_min_m_s)
+    e = _Epochs(tr, speed_min_m_s)
     if len(e.t) < 20:
-        raise InputError(f"vehicle.mounting_rpy_deg = \"auto\" needs the vehicle to move faster than {speed_min_m_s:g} m/s "
-                         "for a while; give the mounting angles", source=tr.source)
+        raise _too_little_motion(speed_min_m_s, tr.source)
     rpy = e.angles()
     blocks = np.floor((e.t - e.t[0]) / BLOCK_S).astype(int)
     ids = np.unique(blocks)

@@ -140,14 +140,12 @@ def _mounting(inputs: RunInputs, gnss: GnssPositions, cfg: Config, meta: dict[st
     if given != "auto":
         meta["mounting"] = {"rpy_deg": given, "from": "configuration"}
         return cfg
-    import numpy as np
-
     from landnav.processing.mounting import coarse_mounting, estimate_mounting
     coarse = [float(a) for a in np.degrees(coarse_mounting(inputs.imu, gnss))]
     first = process(inputs.imu, gnss, with_overrides(cfg, {"vehicle": {"mounting_rpy_deg": coarse},
                                                            "nhc": {"enabled": False}}, "mounting pass"),
                     inputs.odometer, week=inputs.week)
-    found = estimate_mounting(first.smoothed, inputs.imu, first.smoothed_std.att_rpy_rad)
+    found = estimate_mounting(first.smoothed, first.smoothed_std.att_rpy_rad)
     meta["mounting"] = found | {"from": "estimated: a first pass without NHC", "coarse_rpy_deg": coarse}
     return with_overrides(cfg, {"vehicle": {"mounting_rpy_deg": [round(a, 4) for a in found["rpy_deg"]]}},
                           "estimated mounting")

@@ -29,7 +29,8 @@ def gnss_lag(imu: ImuIncrements, gnss: GnssPositions, speed_min_m_s: float = 3.0
     rate = np.gradient(np.unwrap(course), t)
     ok &= np.abs(rate) < 1.0
     ok[:1] = ok[-1:] = False
-    ok &= np.r_[False, np.diff(t) < 1.5 * np.median(np.diff(t))] & np.r_[np.diff(t) < 1.5 * np.median(np.diff(t)), False]
+    steady = np.diff(t) < 1.5 * np.median(np.diff(t))          # no gap on either side of the fix
+    ok &= np.r_[False, steady] & np.r_[steady, False]
     dt = imu.dt_s
     f = imu.dv_b.sum(axis=0)
     down = -f / np.linalg.norm(f)
