@@ -166,19 +166,19 @@ def test_rotation_calibration(benchmark):
 
 
 def test_poses_at_the_imu_rate_one_hour(benchmark, hour_drive):
-    """The hour's solution at every IMU record (765 000 epochs: forward and smoothed trajectories, stds, IMU errors)."""
+    """The hour's forward and smoothed trajectories at every IMU record (765 000 times, the Rust core's poses)."""
     from landnav.config import config_for_grade
     from landnav.io.formats import RunInputs
     from landnav.processing.pipeline import run
     from landnav.processing.poses import at_times, output_times
     sol = run(RunInputs(hour_drive.imu, hour_drive.gnss), config_for_grade(sim.GRADES["mems-automotive"]), nominal=True)
     t = output_times(sol, hour_drive.imu.time_s, "imu")
-    p = benchmark.pedantic(at_times, args=(sol, t), rounds=2, iterations=1)
+    p = benchmark.pedantic(at_times, args=(sol, t), kwargs={"states": False}, rounds=3, iterations=1)
     assert len(p.smoothed) == len(t)
 
 
 def test_write_results_at_the_imu_rate_one_hour(benchmark, hour_drive, tmp_path_factory):
-    """Writing the hour's results folder at the IMU rate (six text files of 765 000 lines, 767 MB: poses and text block by block, formatted in the core)."""
+    """Writing the hour's results folder at the IMU rate (forward.nav and smoothed.nav of 765 000 lines, 217 MB, poses and text block by block, formatted in the core; the stds and IMU errors at the 5 Hz epochs)."""
     from landnav.config import config_for_grade
     from landnav.io.formats import RunInputs
     from landnav.output.results import write_run
@@ -187,7 +187,7 @@ def test_write_results_at_the_imu_rate_one_hour(benchmark, hour_drive, tmp_path_
     sol = run(RunInputs(hour_drive.imu, hour_drive.gnss), config_for_grade(sim.GRADES["mems-automotive"]), nominal=True)
     t = output_times(sol, hour_drive.imu.time_s, "imu")
     out = tmp_path_factory.mktemp("imu_rate")
-    benchmark.pedantic(write_run, args=(sol, out), kwargs={"times": t}, rounds=1, iterations=1)
+    benchmark.pedantic(write_run, args=(sol, out), kwargs={"times": t}, rounds=2, iterations=1)
 
 
 def test_convert_imu_one_hour_200hz(benchmark, hour, tmp_path_factory):

@@ -1,6 +1,7 @@
 """The solution at any time: IMU-rate output and poses at event times, against simulator truth."""
 
 import numpy as np
+import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
@@ -8,8 +9,9 @@ from landnav import sim
 from landnav.cli import app
 from landnav.config import config_for_grade, toml_section
 from landnav.evaluate import compare
-from landnav.io import read_nav, read_std
+from landnav.io import read_imu_errors, read_nav, read_std
 from landnav.io.formats import RunInputs
+from landnav.output.results import read_results
 from landnav.processing.pipeline import run
 from landnav.processing.poses import at_times, output_times
 
@@ -73,14 +75,54 @@ def test_process_writes_100_hz_and_events(tmp_path):
     events = [t1 - 5.0, t0 + 100.0, t1 + 50.0, t0 + 100.0]      # any order, a repeat, one outside
     (tmp_path / "events.txt").write_text("# camera triggers\n" + "\n".join(f"{x:.6f}" for x in events) + "\n")
     r = CliRunner().invoke(app, ["process", "--config", str(tmp_path / "c.toml"), "--out", str(tmp_path / "o"),
-                                 "--rate", "100", "--at", str(tmp_path / "events.txt")])
+                                 "--rate", "100", "--at", str(tmp_path / "events.txt"), "--export", "csv"])
     assert r.exit_code == 0, r.output
     nav = read_nav(tmp_path / "o" / "smoothed.nav")
     np.testing.assert_allclose(np.diff(nav.time_s), 0.01, atol=1e-9)
-    assert len(read_std(tmp_path / "o" / "smoothed_std.txt").time_s) == len(nav)
+    # the stds and IMU errors stay at the 5 Hz covariance epochs; read back, they are
+    # interpolated to the trajectory's times
+    std = read_std(tmp_path / "o" / "smoothed_std.txt")
+    np.testing.assert_allclose(np.diff(std.time_s), 0.2, atol=1e-9)
+    assert len(read_imu_errors(tmp_path / "o" / "imu_err.txt").time_s) == len(std.time_s)
+    res = read_results(tmp_path / "o")
+    tr, sd = res.solution("smoothed")
+    assert len(sd.time_s) == len(tr.time_s) == len(nav)
+    on = np.isin(np.round(tr.time_s, 6), np.round(std.time_s, 6))
+    np.testing.assert_allclose(sd.pos_ned_m[on], std.pos_ned_m[np.isin(np.round(std.time_s, 6), np.round(tr.time_s, 6))])
+    track = pd.read_csv(tmp_path / "o" / "track.csv")
+    assert len(track) == len(nav) and np.isfinite(track.std_north_m).all()
     rows = [line.split() for line in (tmp_path / "o" / "events.nav").read_text().splitlines() if not line.startswith("#")]
     assert [float(r[1]) for r in rows] == pytest.approx(events)
     assert [r[-1] for r in rows][2] == "outside" and rows[1][2:] == rows[3][2:]
     assert rows[0][-1] in ("gnss", "constrained", "free")
     e = compare(read_nav(tmp_path / "o" / "smoothed.nav"), s.truth)
     assert _rms(e.horizontal_m) < 0.5
+
+
+def test_states_at_the_output_rate_when_asked(tmp_path):
+    s = sim.simulate("straight", "tactical", 1, lever_arm_b_m=LEVER, week=2400)
+    sim.write(s, tmp_path / "data")
+    cfg = config_for_grade(sim.GRADES["tactical"], LEVER)
+    (tmp_path / "c.toml").write_text('[input]\nimu = "data/imu.txt"\ngnss = "data/gnss.txt"\ngps_week = 2400\n'
+                                     '[output]\nrate_hz = 50\nstates_at_rate = true\n'
+                                     + toml_section(cfg, "imu_noise") + toml_section(cfg, "gnss"))
+    r = CliRunner().invoke(app, ["process", "--config", str(tmp_path / "c.toml"), "--out", str(tmp_path / "o")])
+    assert r.exit_code == 0, r.output
+    nav = read_nav(tmp_path / "o" / "forward.nav")
+    np.testing.assert_allclose(np.diff(nav.time_s), 0.02, atol=1e-9)
+    for name in ("std.txt", "smoothed_std.txt"):
+        np.testing.assert_array_equal(read_std(tmp_path / "o" / name).time_s, nav.time_s)
+    for name in ("imu_err.txt", "smoothed_imu_err.txt"):
+        np.testing.assert_array_equal(read_imu_errors(tmp_path / "o" / name).time_s, nav.time_s)
+    assert read_results(tmp_path / "o").summary["output"]["states_at"] == "output times"
+
+
+def test_block_by_block_writes_the_bytes_of_one_pass(drive, tmp_path, monkeypatch):
+    import landnav.output.results as results
+    s, sol = drive
+    t = output_times(sol, s.imu.time_s, 10.0)
+    results.write_run(sol, tmp_path / "one", times=t, states_at_times=True)
+    monkeypatch.setattr(results, "OUTPUT_BLOCK", 777)    # blocks that end anywhere in an epoch interval
+    results.write_run(sol, tmp_path / "blocks", times=t, states_at_times=True)
+    for name in ("forward.nav", "smoothed.nav", "std.txt", "smoothed_imu_err.txt"):
+        assert (tmp_path / "one" / name).read_bytes() == (tmp_path / "blocks" / name).read_bytes(), name

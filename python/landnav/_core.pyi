@@ -74,6 +74,12 @@ def integrate(
 def overlapping_avar(theta: F64, tau0: float, ms: list[int]) -> F64:
     """Overlapping Allan variance of increments from their running sum (length n + 1)."""
 
+def poses_at(t: F64, epoch_t: F64, posterior: F64, smoothed: F64,
+             nominal: F64) -> tuple[F64, F64, npt.NDArray[np.uint64], F64]:
+    """Forward and smoothed rows (lat, lon, h, v_n, roll, pitch, yaw) at the times t, the epoch
+    interval of each and the weight in it (landnav_core::poses); nominal: (m, 10), time then
+    the 9 states."""
+
 # the engine's layouts (see landnav.processing.states)
 N_STATES: int
 STATE_BLOCKS: list[tuple[str, int]]

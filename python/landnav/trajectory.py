@@ -204,11 +204,21 @@ class StateStd:
                 raise InputError(f"{name} {a[i].tolist()}: a standard deviation is negative",
                                  **where(self.source, self.lines, i))
 
+    def at(self, time_s: np.ndarray) -> StateStd:
+        """The stds at ``time_s``, linear between the rows (the first and last held outside)."""
+        t = np.asarray(time_s, dtype=float)
+
+        def at(a: np.ndarray) -> np.ndarray:
+            return np.column_stack([np.interp(t, self.time_s, a[:, j]) for j in range(3)])
+        return StateStd(t, at(self.pos_ned_m), at(self.vel_ned_m_s), at(self.att_rpy_rad), at(self.gyro_bias_rad_s),
+                        at(self.accel_bias_m_s2), at(self.gyro_scale), at(self.accel_scale), source=self.source)
+
 
 @dataclass
 class Passes:
-    """Both passes of a solution at the same times: trajectories, state stds and IMU error
-    estimates, forward and smoothed."""
+    """Both passes of a solution: trajectories, state stds and IMU error estimates, forward and
+    smoothed; the stds and IMU errors at the trajectories' times, or (a results folder written
+    at the IMU rate) at the covariance epochs."""
 
     forward: Trajectory
     smoothed: Trajectory

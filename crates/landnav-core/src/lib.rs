@@ -43,6 +43,7 @@ pub mod filter;
 pub mod integration;
 pub mod measurements;
 pub mod mechanization;
+pub mod poses;
 pub mod smoother;
 pub mod text;
 pub mod ubx_frames;

@@ -189,14 +189,24 @@ fn fixed_fast(out: &mut String, x: f64, p: usize) -> bool {
     if ((s - r).abs() - 0.5).abs() <= margin {
         return false;
     }
-    let n = r as u64;
-    let scale = POW10[p] as u64;
     if x.is_sign_negative() {
         out.push('-');
     }
-    let _ = write!(out, "{}", n / scale);
-    if p > 0 {
-        let _ = write!(out, ".{:0p$}", n % scale);
+    // the digits of round(x 10^p) once (itoa: constant divisors, not write!'s machinery), the
+    // point put p digits from the end
+    let mut b = itoa::Buffer::new();
+    let digits = b.format(r as u64); // exact: r < 2^53
+    if p == 0 {
+        out.push_str(digits);
+    } else if digits.len() > p {
+        let (int, frac) = digits.split_at(digits.len() - p);
+        out.push_str(int);
+        out.push('.');
+        out.push_str(frac);
+    } else {
+        out.push_str("0.");
+        out.extend(std::iter::repeat_n('0', p - digits.len()));
+        out.push_str(digits);
     }
     true
 }

@@ -163,7 +163,7 @@ def process(
             from landnav.output.results import write_run
             from landnav.processing.poses import output_times
             times = output_times(sol, inputs.imu.time_s, want) if want and not isinstance(sol, ThesisSolution) else None
-            write_run(sol, out_dir, times=times)
+            write_run(sol, out_dir, times=times, states_at_times=bool(cfg.get("output", "states_at_rate")))
             if at is not None and not isinstance(sol, ThesisSolution):
                 counts = write_events(sol, read_events(at), Path(out_dir) / "events.nav")
                 if counts["outside"]:

@@ -167,7 +167,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "report": Key(bool, False),
     },
     # the solution's output times: the covariance epochs (0) or every IMU record at that rate
-    "output": {"rate_hz": Key(float, 0.0, 0.0, 10000.0, "Hz; 0 = the covariance epochs; the IMU rate or a divisor of it")},
+    "output": {"rate_hz": Key(float, 0.0, 0.0, 10000.0, "Hz; 0 = the covariance epochs; the IMU rate or a divisor of it"),
+               # the stds and IMU errors too (4 more files at the rate, 3.5x the bytes of the two nav files)
+               "states_at_rate": Key(bool, False)},
     "odometer": {"scale_factor": Key(float, 0.0, -0.5, 0.5, "ratio"), "std_m_s": Key(float, 0.1, 1e-4, 10.0, "m/s")},
     "filter": {
         "covariance_rate_hz": Key(float, 5.0, 0.1, 1000.0, "Hz"),

@@ -17,13 +17,16 @@ from landnav.processing.states import INNOVATION_UNITS
 from landnav.trajectory import Passes
 
 
-def write_run(sol, out: str | Path, extra: dict | None = None, times: np.ndarray | None = None) -> dict[str, Path]:
+def write_run(sol, out: str | Path, extra: dict | None = None, times: np.ndarray | None = None,
+              states_at_times: bool = False) -> dict[str, Path]:
     """A run's results folder, as every command writes it: for a filter solution
     forward.nav, smoothed.nav, imu_err.txt, std.txt (and their smoothed_ twins), updates.csv
     and summary.json; for a thesis-mode solution thesis.csv and summary.json. The summary
     holds the solution's own summary, what the run was given (``sol.meta``) and ``extra``.
-    ``times``: write the trajectories, stds and IMU errors at these times instead of the
-    covariance epochs (:func:`landnav.processing.poses.at_times`; the IMU rate or a divisor)."""
+    ``times``: write the trajectories at these times instead of the covariance epochs
+    (:func:`landnav.processing.poses.at_times`; the IMU rate or a divisor); the stds and IMU
+    errors stay at the epochs, where the filter computes them (between two they are a straight
+    line), unless ``states_at_times``."""
     from landnav.processing.pipeline import ThesisSolution
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -36,13 +39,14 @@ def write_run(sol, out: str | Path, extra: dict | None = None, times: np.ndarray
     else:
         p = {name: out / name for name in ("forward.nav", "smoothed.nav", "imu_err.txt", "std.txt",
                                            "smoothed_imu_err.txt", "smoothed_std.txt", "updates.csv", "summary.json")}
-        _write_passes(sol, times, p)
+        _write_passes(sol, times, p, states_at_times)
         u = sol.updates.copy()
         u["innovation_unit"] = u["kind"].map(INNOVATION_UNITS)
         atomic_write_text(p["updates.csv"], u.to_csv(index=False, float_format="%.12g"))
         summary = sol.summary()
         if times is not None:
-            summary["output"] = {"epochs": int(len(times)), "rate_hz": float((len(times) - 1) / max(times[-1] - times[0], 1e-9))}
+            summary["output"] = {"epochs": int(len(times)), "rate_hz": float((len(times) - 1) / max(times[-1] - times[0], 1e-9)),
+                                 "states_at": "output times" if states_at_times else "covariance epochs"}
     summary |= sol.meta | (extra or {})
     atomic_write_text(p["summary.json"], json.dumps(summary, indent=1, default=_json_default) + "\n")
     return p
@@ -51,9 +55,9 @@ def write_run(sol, out: str | Path, extra: dict | None = None, times: np.ndarray
 OUTPUT_BLOCK = 65536   # output times per block: the memory of IMU-rate output stays that of one block
 
 
-def _write_passes(sol, times: np.ndarray | None, p: dict) -> None:
-    """The six per-epoch files: at the covariance epochs, or at ``times`` block by block
-    (poses.at_times per block)."""
+def _write_passes(sol, times: np.ndarray | None, p: dict, states_at_times: bool) -> None:
+    """The six per-epoch files: at the covariance epochs, or the trajectories (and with
+    ``states_at_times`` the rest) at ``times``, block by block (poses.at_times per block)."""
     from contextlib import ExitStack
 
     from landnav.io.kfgins import IMU_ERR_HEADER, NAV_HEADER, STD_HEADER, imu_errors_columns, nav_columns, std_columns
@@ -64,13 +68,16 @@ def _write_passes(sol, times: np.ndarray | None, p: dict) -> None:
              ("std.txt", STD_HEADER, std_columns, "forward_std"),
              ("smoothed_imu_err.txt", IMU_ERR_HEADER, imu_errors_columns, "smoothed_imu_errors"),
              ("smoothed_std.txt", STD_HEADER, std_columns, "smoothed_std"))
+    at_rate = files if states_at_times or times is None else files[:2]
     with ExitStack() as stack:
-        writers = [stack.enter_context(TableWriter(p[name], [head])) for name, head, _c, _a in files]
-        blocks = [sol] if times is None else (at_times(sol, times[a:a + OUTPUT_BLOCK])
+        writers = [stack.enter_context(TableWriter(p[name], [head])) for name, head, _c, _a in at_rate]
+        blocks = [sol] if times is None else (at_times(sol, times[a:a + OUTPUT_BLOCK], states=states_at_times)
                                               for a in range(0, len(times), OUTPUT_BLOCK))
         for src in blocks:
-            for w, (_name, _head, columns, attr) in zip(writers, files):
+            for w, (_name, _head, columns, attr) in zip(writers, at_rate):
                 w.write(*columns(getattr(src, attr)))
+        for name, head, columns, attr in files[len(at_rate):]:
+            stack.enter_context(TableWriter(p[name], [head])).write(*columns(getattr(sol, attr)))
 
 
 def _json_default(x):
@@ -96,8 +103,12 @@ class Results(Passes):
         return None if w is None else int(w)
 
     def solution(self, name: str):
-        """(trajectory, stds) of the "smoothed" or "forward" pass."""
-        return (self.smoothed, self.smoothed_std) if name == "smoothed" else (self.forward, self.forward_std)
+        """(trajectory, stds at the trajectory's times) of the "smoothed" or "forward" pass:
+        a folder written at the IMU rate keeps its stds at the covariance epochs, and they are
+        interpolated here."""
+        tr, sd = (self.smoothed, self.smoothed_std) if name == "smoothed" else (self.forward, self.forward_std)
+        same = len(sd.time_s) == len(tr.time_s) and np.array_equal(sd.time_s, tr.time_s)
+        return tr, sd if same else sd.at(tr.time_s)
 
     def kinds(self, time_s: np.ndarray) -> np.ndarray:
         """Per epoch: "gnss", "constrained" or "free" (see Solution.kind_of_epochs)."""

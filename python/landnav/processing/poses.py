@@ -13,6 +13,8 @@ nominal at every IMU record and fix time as propagated (before the updates at th
   smoother knows between two epochs is this straight line: the error state propagates over
   0.2 s almost linearly.
 - **Stds** are interpolated linearly between the epochs.
+
+The arithmetic is the Rust core's (``landnav_core::poses``), over all times in one call.
 """
 
 from __future__ import annotations
@@ -24,79 +26,53 @@ from landnav.processing.states import ROW
 from landnav.trajectory import ImuErrors, Passes, StateStd, Trajectory
 
 
-def _wrap(a: np.ndarray) -> np.ndarray:
-    return (a + np.pi) % (2 * np.pi) - np.pi
-
-
 def _rows(tr: Trajectory) -> np.ndarray:
     """(n, 9): lat, lon, h, v_n, roll, pitch, yaw."""
     return np.column_stack([tr.lat_rad, tr.lon_rad, tr.height_m, tr.v_n, tr.rpy_rad])
 
 
-def _diff(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    d = a - b
-    d[:, 6:9] = _wrap(d[:, 6:9])
-    return d
-
-
-def _lerp_rows(a: np.ndarray, b: np.ndarray, w: np.ndarray) -> np.ndarray:
-    out = a + (b - a) * w[:, None]
-    out[:, 6:9] = a[:, 6:9] + _wrap(b[:, 6:9] - a[:, 6:9]) * w[:, None]
-    return out
-
-
-def at_times(sol, t: np.ndarray) -> Passes:
-    """Both passes at the times ``t`` (s of week, increasing, inside the processed span)."""
+def at_times(sol, t: np.ndarray, states: bool = True) -> Passes:
+    """Both passes at the times ``t`` (s of week, increasing, inside the processed span).
+    ``states=False``: the trajectories only; the stds and IMU errors stay at the epochs."""
+    from landnav import _core
     if sol.nominal is None or not len(sol.nominal):
         raise InputError("this solution has no IMU-rate nominal: run with output at the IMU rate "
                          "(processing.pipeline.run(..., nominal=True))")
-    t = np.asarray(t, dtype=float)
+    t = np.ascontiguousarray(t, dtype=float)
     ep = sol.forward.time_s
+    if len(ep) < 2 or len(sol.nominal) < 2:
+        raise InputError(f"poses between epochs need two epochs and two IMU records: {len(ep)} and {len(sol.nominal)}")
     if len(t) and (t[0] < ep[0] - 1e-9 or t[-1] > ep[-1] + 1e-9):
         raise InputError(f"times {t[0]:.3f}..{t[-1]:.3f} s reach outside the solution ({ep[0]:.3f}..{ep[-1]:.3f} s)")
     if len(t) > 1 and np.any(np.diff(t) <= 0):
         raise InputError("the output times must increase")
-    # a nominal row is laid out as the first columns of an output row: time, then the state
-    nt, nx = sol.nominal[:, ROW["time_s"]][:, 0], sol.nominal[:, ROW["state"]]
-    post, smo = _rows(sol.forward), _rows(sol.smoothed)
-    # the epoch interval (t_k, t_k+1] of each time; a time on an epoch is that epoch
-    k = np.clip(np.searchsorted(ep, t, side="left") - 1, 0, len(ep) - 2)
-    on = np.isclose(t, ep[k + 1], rtol=0, atol=1e-9)
-    first = np.isclose(t, ep[0], rtol=0, atol=1e-9)
-    # forward: between the IMU-rate nominal states around t; left of the first one after the
-    # epoch, the epoch's posterior
-    i = np.clip(np.searchsorted(nt, t - 1e-9, side="left"), 1, len(nt) - 1)
-    left_is_post = nt[i - 1] <= ep[k] + 1e-9
-    t_left = np.where(left_is_post, ep[k], nt[i - 1])
-    x_left = np.where(left_is_post[:, None], post[k], nx[i - 1])
-    w = np.where(nt[i] > t_left, (t - t_left) / np.maximum(nt[i] - t_left, 1e-12), 1.0)
-    fwd = _lerp_rows(x_left, nx[i], np.clip(w, 0.0, 1.0))
-    # smoothed: the forward value plus the correction interpolated across the epoch interval
-    j = np.searchsorted(nt, ep[k + 1] - 1e-9, side="left")       # the nominal at t_k+1, before its updates
-    c_plus = _diff(smo[k], post[k])
-    c_minus = _diff(smo[k + 1], nx[np.minimum(j, len(nt) - 1)])
-    wk = (t - ep[k]) / (ep[k + 1] - ep[k])
-    sm = fwd + c_plus + (c_minus - c_plus) * wk[:, None]
-    sm[:, 6:9] = _wrap(sm[:, 6:9])
-    # on an epoch: the epoch's own values (the forward posterior after its updates)
-    fwd[on], sm[on] = post[k[on] + 1], smo[k[on] + 1]
-    fwd[first], sm[first] = post[0], smo[0]
-    wk_std = np.where(on, 1.0, wk)
+    # a nominal row: time, then the state, as the first columns of an output row (read in place)
+    assert ROW["time_s"].start == 0 and ROW["state"] == slice(1, 10)
+    nominal = np.ascontiguousarray(sol.nominal[:, :10])
+    fwd, sm, k, wk = _core.poses_at(t, np.ascontiguousarray(ep), _rows(sol.forward), _rows(sol.smoothed), nominal)
+    k = k.astype(np.intp)
 
     def traj(x: np.ndarray, name: str) -> Trajectory:
-        return Trajectory(t, x[:, 0], x[:, 1], x[:, 2], x[:, 3:6], x[:, 6:9], week=sol.forward.week, source=name)
+        return Trajectory.from_rows(t, x, week=sol.forward.week, source=name)
+
+    def lerp(a: np.ndarray) -> np.ndarray:
+        return a[k] + (a[k + 1] - a[k]) * wk[:, None]
 
     def std(s: StateStd) -> StateStd:
-        f = {n: getattr(s, n) for n in ("pos_ned_m", "vel_ned_m_s", "att_rpy_rad", "gyro_bias_rad_s",
-                                        "accel_bias_m_s2", "gyro_scale", "accel_scale")}
-        return StateStd(t, *(a[k] + (a[k + 1] - a[k]) * wk_std[:, None] for a in f.values()), source=s.source)
+        if not states:
+            return s
+        f = [getattr(s, n) for n in ("pos_ned_m", "vel_ned_m_s", "att_rpy_rad", "gyro_bias_rad_s",
+                                     "accel_bias_m_s2", "gyro_scale", "accel_scale")]
+        return StateStd(t, *map(lerp, f), source=s.source)
 
     def errs(e: ImuErrors) -> ImuErrors:
+        if not states:
+            return e
         f = [e.gyro_bias_rad_s, e.accel_bias_m_s2, e.gyro_scale, e.accel_scale]
-        return ImuErrors(t, *(a[k] + (a[k + 1] - a[k]) * wk_std[:, None] for a in f), source=e.source)
+        return ImuErrors(t, *map(lerp, f), source=e.source)
 
     return Passes(traj(fwd, "forward"), traj(sm, "smoothed"), std(sol.forward_std), std(sol.smoothed_std),
-                 errs(sol.forward_imu_errors), errs(sol.smoothed_imu_errors))
+                  errs(sol.forward_imu_errors), errs(sol.smoothed_imu_errors))
 
 
 def output_times(sol, imu_time_s: np.ndarray, rate: str | float) -> np.ndarray:
