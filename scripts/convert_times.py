@@ -22,10 +22,15 @@ NOISE = "\n".join(f"{k} = 1" for k in ("arw_deg_sqrt_h", "vrw_m_s_sqrt_h", "gyro
 
 def wall(args: list[str], runs: int) -> float:
     """Median wall time of ``landnav ARGS`` after one warm-up run, with Python's bytecode cache on
-    as on a user's machine (some sandboxes set PYTHONDONTWRITEBYTECODE: every import compiles)."""
+    as on a user's machine (some sandboxes set PYTHONDONTWRITEBYTECODE: every import compiles).
+    An ``--out`` file is removed before each run: a conversion writes a new file (replacing an
+    old one of 100 MB adds its unlink, 0.05-0.15 s here, to the rename)."""
     env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    out = Path(args[args.index("--out") + 1]) if "--out" in args else None
     times = []
     for k in range(runs + 1):
+        if out is not None:
+            out.unlink(missing_ok=True)
         t = time.perf_counter()
         subprocess.run([sys.executable, "-m", "landnav", *args], capture_output=True, check=True, env=env)
         if k:

@@ -186,6 +186,11 @@ def test_mapped_imu_csv_bad_input(tmp_path, drive):
     with pytest.raises(InputError, match="must increase") as e:
         read_imu_columns(tmp_path / "imu.csv", m | {"gyro": ["wx_dps", "wy_dps", "wz_dps"]})
     assert e.value.line == 7
+    # a blank line before it: the file's own line is named (the core's parser counts lines)
+    (tmp_path / "imu.csv").write_text("\n".join(lines[:3] + [""] + lines[3:]) + "\n")
+    with pytest.raises(InputError, match="must increase") as e:
+        read_imu_columns(tmp_path / "imu.csv", m | {"gyro": ["wx_dps", "wy_dps", "wz_dps"]})
+    assert e.value.line == 8
 
 
 def test_unknown_units_and_typos_in_the_configuration(tmp_path):
@@ -294,3 +299,18 @@ def test_simulate_also_writes_receiver_logs(tmp_path):
     assert len(log.gnss) == len(g) and log.imu is not None and len(log.imu) > 10_000
     r = CliRunner().invoke(app, ["simulate", "--scenario", "straight", "--out", str(tmp_path / "x"), "--also", "rinex"])
     assert r.exit_code == 2 and "ubx or nmea" in r.output
+
+
+def test_numeric_csv_read_by_the_core_names_its_lines(tmp_path):
+    rows = [f"{345600 + 0.01 * k:.2f},0.1,0.2,0.3,0.0,0.0,-9.8" for k in range(6)]
+    rows[4], rows[5] = rows[5], rows[4]
+    (tmp_path / "imu.csv").write_text("t,gx,gy,gz,ax,ay,az\r\n" + "\r\n".join(rows[:2] + [""] + rows[2:]) + "\r\n")
+    m = _cfg(tmp_path).values["imu_columns"] | {"time": "t", "time_epoch": "gps_week_seconds", "gyro": ["gx", "gy", "gz"],
+                                                "accel": ["ax", "ay", "az"]}
+    with pytest.raises(InputError, match="must increase") as e:
+        read_imu_columns(tmp_path / "imu.csv", m)
+    assert e.value.line == 8       # header 1, rows 2-3, blank 4, rows 5-8: the row stepping back is line 8
+    (tmp_path / "imu.csv").write_text("t,gx,gy,gz,ax,ay,az\n" + "\n".join(sorted(rows)) + "\n")
+    imu, _week = read_imu_columns(tmp_path / "imu.csv", m)
+    np.testing.assert_array_equal(imu.lines, np.arange(2, 8))
+    np.testing.assert_allclose(imu.dtheta_b[1:, 0], 0.1 * 0.01)

@@ -10,6 +10,7 @@ from a file) or the sample index. Arrays are float64, SI units and radians.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -67,7 +68,7 @@ class ImuIncrements:
     def __len__(self) -> int:
         return len(self.time_s)
 
-    @property
+    @cached_property   # the arrays are fixed (frozen): a median over an hour once, not per use
     def nominal_dt_s(self) -> float:
         """Median sample interval (s); robust to gaps."""
         if len(self) < 2:

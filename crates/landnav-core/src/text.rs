@@ -11,9 +11,9 @@
 use std::fmt::Write;
 
 /// A column's format: `Fixed(n)` is printf's `%.nf`, `Exp(n)` its `%.ne`; `Shortest` the
-/// fewest significant digits that read back to the same double (the `ryu` crate: plain
-/// below 1e16 and from 1e-5, e-notation beyond, `2.5e-7`): bit-exact round trips at a
-/// fifth of `%.16e`'s cost.
+/// fewest significant digits that read back to the same double (the `zmij` crate, the same
+/// digits as `ryu` at 0.7x its time here: plain below 1e16 and from 1e-5, e-notation beyond,
+/// `2.5e-7`, `1e+16`): bit-exact round trips at a seventh of `%.16e`'s cost.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Spec {
     Fixed(usize),
@@ -36,13 +36,28 @@ fn threads(bytes: usize) -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get().min(8))
 }
 
+/// How the numbers of a line are separated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Sep {
+    /// Any run of blanks; `#` starts a comment (the KF-GINS text layouts).
+    Whitespace,
+    /// One delimiter byte between fields, blanks around it allowed; no comments, no empty
+    /// fields (a CSV's body).
+    Byte(u8),
+}
+
 /// Parse a table whose width is one of `widths`. Lines may end in `\n` or `\r\n`; `#` starts
 /// a comment; blank lines are skipped. Large inputs are parsed in pieces cut at line ends, on
 /// as many threads as there are cores.
 pub fn parse(raw: &[u8], widths: &[usize]) -> Option<Table> {
+    parse_sep(raw, widths, Sep::Whitespace)
+}
+
+/// [`parse`] with the fields separated as `sep` says.
+pub fn parse_sep(raw: &[u8], widths: &[usize], sep: Sep) -> Option<Table> {
     let n = threads(raw.len());
     if n == 1 {
-        return parse_piece(raw, widths, 0);
+        return parse_piece(raw, widths, 0, sep);
     }
     let mut cuts = vec![0usize];
     for k in 1..n {
@@ -69,7 +84,7 @@ pub fn parse(raw: &[u8], widths: &[usize]) -> Option<Table> {
                     if p.is_empty() {
                         None
                     } else {
-                        parse_piece(p, widths, f)
+                        parse_piece(p, widths, f, sep)
                     }
                 })
             })
@@ -97,25 +112,15 @@ pub fn parse(raw: &[u8], widths: &[usize]) -> Option<Table> {
     out
 }
 
-fn parse_piece(raw: &[u8], widths: &[usize], first_line: u64) -> Option<Table> {
+fn parse_piece(raw: &[u8], widths: &[usize], first_line: u64, sep: Sep) -> Option<Table> {
     let mut values = Vec::with_capacity(raw.len() / 12);
     let mut lines = Vec::new();
     let mut width = 0usize;
     for (k, line) in raw.split(|&b| b == b'\n').enumerate() {
-        let data = match line.iter().position(|&b| b == b'#') {
-            Some(i) => &line[..i],
-            None => line,
-        };
         let before = values.len();
-        for token in data
-            .split(|b| b.is_ascii_whitespace())
-            .filter(|t| !t.is_empty())
-        {
-            let v: f64 = std::str::from_utf8(token).ok()?.parse().ok()?;
-            if !v.is_finite() {
-                return None;
-            }
-            values.push(v);
+        match sep {
+            Sep::Whitespace => scan_blank_separated(line, &mut values)?,
+            Sep::Byte(d) => scan_delimited(line, d, &mut values)?,
         }
         let n = values.len() - before;
         if n == 0 {
@@ -141,6 +146,59 @@ fn parse_piece(raw: &[u8], widths: &[usize], first_line: u64) -> Option<Table> {
     })
 }
 
+/// One pass over a line: blanks skipped, each number parsed where it starts (fast-float2, the
+/// same grammar as str::parse); a number must end at a blank, a comment or the line's end.
+fn scan_blank_separated(line: &[u8], values: &mut Vec<f64>) -> Option<()> {
+    let mut i = 0;
+    while i < line.len() {
+        let c = line[i];
+        if c.is_ascii_whitespace() {
+            i += 1;
+            continue;
+        }
+        if c == b'#' {
+            break;
+        }
+        let (v, used) = fast_float2::parse_partial::<f64, _>(&line[i..]).ok()?;
+        i += used;
+        if !v.is_finite() || (i < line.len() && !line[i].is_ascii_whitespace() && line[i] != b'#') {
+            return None;
+        }
+        values.push(v);
+    }
+    Some(())
+}
+
+/// A delimited line: number, delimiter, number, ...; blanks around a field allowed; an empty
+/// field (two delimiters, a trailing one) or anything else refuses the table.
+fn scan_delimited(line: &[u8], d: u8, values: &mut Vec<f64>) -> Option<()> {
+    let skip = |mut i: usize| {
+        while i < line.len() && line[i] != d && line[i].is_ascii_whitespace() {
+            i += 1;
+        }
+        i
+    };
+    let mut i = skip(0);
+    if i == line.len() {
+        return Some(()); // a blank line
+    }
+    loop {
+        let (v, used) = fast_float2::parse_partial::<f64, _>(&line[i..]).ok()?;
+        if !v.is_finite() {
+            return None;
+        }
+        values.push(v);
+        i = skip(i + used);
+        if i == line.len() {
+            return Some(());
+        }
+        if line[i] != d {
+            return None;
+        }
+        i = skip(i + 1);
+    }
+}
+
 fn push_value(out: &mut String, x: f64, spec: Spec) {
     if x.is_nan() {
         out.push_str("nan");
@@ -162,7 +220,7 @@ fn push_value(out: &mut String, x: f64, spec: Spec) {
             c_exponent(out, start);
         }
         Spec::Shortest => {
-            let mut b = ryu::Buffer::new();
+            let mut b = zmij::Buffer::new();
             out.push_str(b.format_finite(x));
         }
     }
@@ -222,24 +280,26 @@ fn c_exponent(out: &mut String, start: usize) {
 /// Rows of `values` (row-major, `specs.len()` columns), one line each, columns separated by
 /// one space, each line ended by `\n`; large tables in pieces on every core.
 pub fn format(values: &[f64], specs: &[Spec]) -> String {
-    format_table(values, specs, false)
+    format_pieces(values, specs, false).concat()
 }
 
 /// The same from `values` held column by column (`specs.len()` columns of equal length, one
 /// after the other): what a caller with separate column arrays has without a transpose.
 pub fn format_columns(values: &[f64], specs: &[Spec]) -> String {
-    format_table(values, specs, true)
+    format_pieces(values, specs, true).concat()
 }
 
-fn format_table(values: &[f64], specs: &[Spec], by_column: bool) -> String {
+/// The table's text in consecutive pieces, one per thread: a caller that copies them into its
+/// own buffer (a Python bytes object) saves the join's copy of the whole text.
+pub fn format_pieces(values: &[f64], specs: &[Spec], by_column: bool) -> Vec<String> {
     let w = specs.len();
     let rows = values.len().checked_div(w).unwrap_or(0);
     let n = threads(rows * w * 8);
     if n == 1 {
-        return format_rows(values, specs, by_column, 0, rows);
+        return vec![format_rows(values, specs, by_column, 0, rows)];
     }
     let per = rows.div_ceil(n);
-    let parts: Vec<String> = std::thread::scope(|s| {
+    std::thread::scope(|s| {
         let handles: Vec<_> = (0..n)
             .map(|k| {
                 let (a, b) = ((k * per).min(rows), ((k + 1) * per).min(rows));
@@ -250,8 +310,7 @@ fn format_table(values: &[f64], specs: &[Spec], by_column: bool) -> String {
             .into_iter()
             .map(|h| h.join().unwrap_or_default())
             .collect()
-    });
-    parts.concat()
+    })
 }
 
 /// Rows `a..b` of the table.
@@ -310,6 +369,33 @@ mod tests {
         assert_eq!((t.width, t.lines.clone()), (3, vec![2, 4]));
         assert!(parse(b"1 2 3\n4 5\n", &[3]).is_none());
         assert!(parse(b"1 2 x\n", &[3]).is_none());
+        // what str::parse refuses, a prefix parse must not take: the number ends at a separator
+        for bad in [
+            "1e", "1.5.3", "0x10", "1_0", "1,5", "2x", "infinity", "1e400",
+        ] {
+            let row = format!("1 2 {bad}\n");
+            assert!(parse(row.as_bytes(), &[3]).is_none(), "{bad}");
+        }
+        let t = parse(b"1 2 3# note\n+4 .5 6.\n", &[3]).unwrap();
+        assert_eq!(t.values, vec![1.0, 2.0, 3.0, 4.0, 0.5, 6.0]);
+        // delimited: blanks around fields, CRLF, a blank line; empty fields and comments refused
+        let c = Sep::Byte(b',');
+        let t = parse_sep(b"1, 2 ,3\r\n\n4,5,6\n", &[3], c).unwrap();
+        assert_eq!(
+            (t.values, t.lines),
+            (vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0], vec![1, 3])
+        );
+        for bad in [
+            "1,,3\n",
+            "1,2,3,\n",
+            ",1,2\n",
+            "1,2,3 # c\n",
+            "1 2,3\n",
+            "1;2;3\n",
+            "1,2,nan\n",
+        ] {
+            assert!(parse_sep(bad.as_bytes(), &[3], c).is_none(), "{bad:?}");
+        }
         assert!(parse(b"1 2 nan\n", &[3]).is_none());
         assert!(parse(b"# only\n\n", &[3]).is_none());
         assert!(parse(b"1 2 3 4\n", &[3, 7]).is_none());
@@ -342,7 +428,7 @@ mod tests {
             }
         }
         let t = parse(text.as_bytes(), &[3]).unwrap();
-        let one = parse_piece(text.as_bytes(), &[3], 0).unwrap();
+        let one = parse_piece(text.as_bytes(), &[3], 0, Sep::Whitespace).unwrap();
         assert_eq!((t.values.len(), t.width), (vals.len(), 3));
         assert_eq!(t.values, one.values);
         assert_eq!(t.lines, one.lines);

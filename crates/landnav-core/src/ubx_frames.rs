@@ -76,66 +76,61 @@ pub fn scan(data: &[u8]) -> Frames {
     f
 }
 
-/// The time tag and data words of ESF-MEAS messages (their payload at `start + 6`, `length`
-/// bytes): per message the tag (ms) and the number of words taken (numMeas from the flags, at
-/// most what the length holds; a trailing calibTtag is not a data word), and all words in a row.
-pub fn esf_meas_words(
-    data: &[u8],
-    start: &[u64],
-    length: &[u32],
-) -> (Vec<u32>, Vec<u32>, Vec<u32>) {
-    let mut tags = Vec::with_capacity(start.len());
-    let mut counts = Vec::with_capacity(start.len());
-    let mut words = Vec::with_capacity(start.len() * 4);
-    let u32_at = |i: usize| u32::from_le_bytes([data[i], data[i + 1], data[i + 2], data[i + 3]]);
-    for (&s, &len) in start.iter().zip(length) {
-        let p = s as usize + 6;
-        let len = len as usize;
-        if len < 8 || p + len > data.len() {
-            tags.push(0);
-            counts.push(0);
-            continue;
-        }
-        tags.push(u32_at(p));
-        let flags = u16::from_le_bytes([data[p + 4], data[p + 5]]) as usize;
-        let n = (flags >> 11).min((len - 8) / 4);
-        counts.push(n as u32);
-        for k in 0..n {
-            words.push(u32_at(p + 8 + 4 * k));
-        }
-    }
-    (tags, counts, words)
+/// One sensor's triads from ESF-MEAS: the messages that hold all three axes (index among the
+/// messages given, and the signed 24-bit values; a repeated type: its last word), and how many
+/// messages held only some axes.
+#[derive(Default)]
+pub struct Triads {
+    pub message: Vec<u32>,
+    pub xyz: Vec<[i32; 3]>,
+    pub partial: u64,
 }
 
-/// ESF-MEAS messages decoded: per message the time tag (ms), the gyro (types 14, 13, 5) and
-/// accelerometer (16, 17, 18) words as signed 24-bit values (a repeated type: its last word)
-/// with a bit mask of the axes present, and every speed (11) and wheel-tick (10) word as
-/// (message index, raw 24-bit field).
+/// ESF-MEAS messages decoded: per message the time tag (ms); the gyro (types 14, 13, 5) and
+/// accelerometer (16, 17, 18) triads; every speed (11) and wheel-tick (10) word as (message
+/// index, value: the signed speed, the raw 24-bit tick field).
 #[derive(Default)]
 pub struct EsfMeas {
     pub tag_ms: Vec<u32>,
-    pub gyro: Vec<[i32; 3]>,
-    pub gyro_axes: Vec<u8>,
-    pub accel: Vec<[i32; 3]>,
-    pub accel_axes: Vec<u8>,
+    pub gyro: Triads,
+    pub accel: Triads,
     pub speed: Vec<(u32, i32)>,
     pub tick: Vec<(u32, u32)>,
 }
 
+/// Decode the ESF-MEAS messages at `start` (the sync byte; payload at `start + 6`, `length`
+/// bytes) in one pass: the payload's tag, flags (numMeas in the top 5 bits, at most what the
+/// length holds; a trailing calibTtag is not a data word) and data words. A message too
+/// short for its header keeps tag 0 and no words.
 pub fn esf_meas(data: &[u8], start: &[u64], length: &[u32]) -> EsfMeas {
-    let mut out = EsfMeas::default();
-    let (tags, counts, words) = esf_meas_words(data, start, length);
-    let mut w = words.iter();
-    for (i, (&tag, &n)) in tags.iter().zip(&counts).enumerate() {
+    let mut out = EsfMeas {
+        tag_ms: Vec::with_capacity(start.len()),
+        ..Default::default()
+    };
+    let u32_at = |i: usize| u32::from_le_bytes([data[i], data[i + 1], data[i + 2], data[i + 3]]);
+    let keep = |t: &mut Triads, i: usize, v: [i32; 3], mask: u8| match mask {
+        7 => {
+            t.message.push(i as u32);
+            t.xyz.push(v);
+        }
+        0 => {}
+        _ => t.partial += 1,
+    };
+    for (i, (&s, &len)) in start.iter().zip(length).enumerate() {
+        let (p, len) = (s as usize + 6, len as usize);
+        if len < 8 || p + len > data.len() {
+            out.tag_ms.push(0);
+            continue;
+        }
+        out.tag_ms.push(u32_at(p));
+        let flags = u16::from_le_bytes([data[p + 4], data[p + 5]]) as usize;
+        let n = (flags >> 11).min((len - 8) / 4);
         let (mut g, mut a, mut gm, mut am) = ([0i32; 3], [0i32; 3], 0u8, 0u8);
-        for _ in 0..n {
-            let word = *w.next().unwrap_or(&0);
+        for k in 0..n {
+            let word = u32_at(p + 8 + 4 * k);
             let field = word & 0xFF_FFFF;
-            let signed = if field & 0x80_0000 != 0 {
-                field as i32 - (1 << 24)
-            } else {
-                field as i32
-            };
+            // sign-extend the 24-bit field
+            let signed = ((field << 8) as i32) >> 8;
             match (word >> 24) & 0x3F {
                 14 => (g[0], gm) = (signed, gm | 1),
                 13 => (g[1], gm) = (signed, gm | 2),
@@ -148,11 +143,8 @@ pub fn esf_meas(data: &[u8], start: &[u64], length: &[u32]) -> EsfMeas {
                 _ => {}
             }
         }
-        out.tag_ms.push(tag);
-        out.gyro.push(g);
-        out.gyro_axes.push(gm);
-        out.accel.push(a);
-        out.accel_axes.push(am);
+        keep(&mut out.gyro, i, g, gm);
+        keep(&mut out.accel, i, a, am);
     }
     out
 }
@@ -192,7 +184,7 @@ mod tests {
     }
 
     #[test]
-    fn esf_meas_words_read_tag_count_and_words() {
+    fn esf_meas_reads_tag_count_and_words() {
         // tag 514157, flags numMeas 4 with calibTtag (the real F9R gyro message), 5 words
         let payload: Vec<u8> = [
             0x6d, 0xd8, 0x07, 0x00, 0x18, 0x20, 0x00, 0x00, 0xcd, 0x06, 0x00, 0x0e, 0xe4, 0xfe,
@@ -201,9 +193,17 @@ mod tests {
         .to_vec();
         let m = msg(0x10, 0x02, &payload);
         let f = scan(&m);
-        let (tags, counts, words) = esf_meas_words(&m, &f.start, &f.length);
-        assert_eq!((tags, counts), (vec![514157], vec![4]));
-        assert_eq!(words[0], 0x0e00_06cd);
-        assert_eq!(words.len(), 4);
+        let e = esf_meas(&m, &f.start, &f.length);
+        assert_eq!(e.tag_ms, vec![514157]);
+        // the gyro's three words (0x06cd, -0x011c, -0x05fd; the 4th, type 12, a temperature
+        // word, is not an axis; the calibTtag after numMeas is not read)
+        assert_eq!(
+            (e.gyro.message.clone(), e.gyro.xyz.clone()),
+            (vec![0], vec![[0x06cd, -0x011c, -0x05fd]])
+        );
+        assert_eq!(
+            (e.accel.message.len(), e.accel.partial, e.gyro.partial),
+            (0, 0, 0)
+        );
     }
 }

@@ -40,26 +40,33 @@ pub fn format_table<'py>(
     let flat = values
         .as_slice()
         .map_err(|_| PyValueError::new_err("values: array must be C-contiguous"))?;
-    let s = py.detach(|| {
-        if by_column {
-            text::format_columns(flat, &specs)
-        } else {
-            text::format(flat, &specs)
+    let pieces = py.detach(|| text::format_pieces(flat, &specs, by_column));
+    let len = pieces.iter().map(String::len).sum();
+    // the pieces copied once, straight into the bytes object
+    PyBytes::new_with(py, len, |buf| {
+        let mut at = 0;
+        for p in &pieces {
+            buf[at..at + p.len()].copy_from_slice(p.as_bytes());
+            at += p.len();
         }
-    });
-    Ok(PyBytes::new(py, s.as_bytes()))
+        Ok(())
+    })
 }
 
 /// A clean numeric table (width one of `widths`) as (values (n, k), 1-based line of each row),
-/// or None for anything else: the caller's slow path names the bad line.
+/// or None for anything else: the caller's slow path names the bad line. `delimiter`: one
+/// byte between fields (a CSV body) instead of blanks with `#` comments.
 #[pyfunction]
+#[pyo3(signature = (raw, widths, delimiter=None))]
 #[allow(clippy::type_complexity)]
 pub fn parse_table<'py>(
     py: Python<'py>,
     raw: &[u8],
     widths: Vec<usize>,
+    delimiter: Option<u8>,
 ) -> PyResult<Option<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<u64>>)>> {
-    match py.detach(|| text::parse(raw, &widths)) {
+    let sep = delimiter.map_or(text::Sep::Whitespace, text::Sep::Byte);
+    match py.detach(|| text::parse_sep(raw, &widths, sep)) {
         None => Ok(None),
         Some(t) => Ok(Some((
             to_rows(py, t.values, t.width)?,
@@ -85,9 +92,10 @@ pub fn ubx_frames<'py>(py: Python<'py>, data: &[u8]) -> PyResult<Bound<'py, PyDi
     Ok(d)
 }
 
-/// ESF-MEAS messages decoded (landnav_core::ubx_frames::esf_meas): a dict of `tag_ms` (m,),
-/// `gyro` and `accel` (m, 3) signed 24-bit fields with `gyro_axes`/`accel_axes` bit masks,
-/// `speed` (k, 2) and `tick` (k, 2) as (message index, field).
+/// ESF-MEAS messages decoded (landnav_core::ubx_frames::esf_meas): a dict of `tag_ms` (m,);
+/// per sensor (`gyro`, `accel`) the triads of the messages holding all three axes as (n, 3)
+/// raw values, `*_message` their message indices and `*_partial` the count of messages with
+/// only some axes; `speed` (k, 2) and `tick` (k, 2) as (message index, field).
 #[pyfunction]
 pub fn esf_meas<'py>(
     py: Python<'py>,
@@ -97,24 +105,15 @@ pub fn esf_meas<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let (s, l) = (start.as_slice()?, length.as_slice()?);
     let e = py.detach(|| landnav_core::ubx_frames::esf_meas(data, s, l));
-    let flat3 = |v: &[[i32; 3]]| {
-        v.iter()
-            .flat_map(|x| x.iter().copied())
-            .collect::<Vec<i32>>()
-    };
     let d = PyDict::new(py);
-    let m = e.tag_ms.len();
     d.set_item("tag_ms", PyArray1::from_vec(py, e.tag_ms))?;
-    d.set_item(
-        "gyro",
-        PyArray1::from_vec(py, flat3(&e.gyro)).reshape([m, 3])?,
-    )?;
-    d.set_item(
-        "accel",
-        PyArray1::from_vec(py, flat3(&e.accel)).reshape([m, 3])?,
-    )?;
-    d.set_item("gyro_axes", PyArray1::from_vec(py, e.gyro_axes))?;
-    d.set_item("accel_axes", PyArray1::from_vec(py, e.accel_axes))?;
+    for (name, t) in [("gyro", e.gyro), ("accel", e.accel)] {
+        let m = t.message.len();
+        let xyz: Vec<f64> = t.xyz.iter().flatten().map(|&v| v as f64).collect();
+        d.set_item(format!("{name}_message"), PyArray1::from_vec(py, t.message))?;
+        d.set_item(name, PyArray1::from_vec(py, xyz).reshape([m, 3])?)?;
+        d.set_item(format!("{name}_partial"), t.partial)?;
+    }
     let pairs = |v: Vec<(u32, i64)>| {
         let k = v.len();
         PyArray1::from_vec(

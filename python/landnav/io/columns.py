@@ -50,6 +50,32 @@ def _read_parquet(path: Path) -> dict[str, np.ndarray]:
         raise InputError(f"not a readable Parquet file: {type(e).__name__}: {e}", source=path) from None
 
 
+def _read_csv_core(path: Path, delimiter: str, text_columns: tuple) -> tuple[dict[str, np.ndarray], np.ndarray] | None:
+    """An all-numeric CSV by the Rust core's parser (no pyarrow import, 0.4 s of a run): the
+    columns and the file line of each row; None for a file it does not take (text columns,
+    quoted or empty fields, a one-byte delimiter it is not), which the readers below then read."""
+    from landnav import _core
+    if len(delimiter.encode()) != 1:
+        return None
+    raw = path.read_bytes()
+    if raw.startswith(b"\xef\xbb\xbf"):
+        raw = raw[3:]
+    end = raw.find(b"\n")
+    if end < 0:
+        return None
+    try:
+        names = [c.strip() for c in raw[:end].decode("utf-8").rstrip("\r").split(delimiter)]
+    except UnicodeDecodeError:
+        return None
+    if len(set(names)) != len(names) or any(n in text_columns for n in names) or '"' in "".join(names):
+        return None
+    fast = _core.parse_table(raw[end + 1:], [len(names)], delimiter.encode()[0])
+    if fast is None:
+        return None
+    values = np.ascontiguousarray(fast[0].T)   # one contiguous array per column
+    return dict(zip(names, values)), fast[1].astype(np.int64) + 1
+
+
 def _read_csv_arrow(path: Path, delimiter: str, text_columns: tuple) -> dict[str, np.ndarray] | None:
     """The table by pyarrow's CSV reader (multi-threaded, no pandas), when every column that is
     not text reads as numbers without a gap; None otherwise (the pandas path then finds the bad
@@ -90,21 +116,39 @@ def _read_csv_pandas(path: Path, delimiter: str, text_columns: tuple) -> dict[st
     return {str(c).strip(): df[c].to_numpy() for c in df.columns}
 
 
+def _data_lines(path: Path, rows: int) -> np.ndarray | None:
+    """The file line of each data row when blank lines (which pandas skips) lie among them;
+    None when the rows are the lines after the header (or the count does not match: a quoted
+    field over several lines)."""
+    raw = path.read_bytes()
+    if b"\n\n" not in raw and b"\n\r\n" not in raw:
+        return None
+    nonblank = np.array([i + 1 for i, line in enumerate(raw.split(b"\n")) if line.strip()], dtype=np.int64)
+    return nonblank[1:] if len(nonblank) - 1 == rows else None
+
+
 class Table:
     """A CSV or Parquet file's columns (``data``: name -> array), with the file line of each row
-    for messages. A clean CSV is read by pyarrow; one with a damaged field by pandas, whose
-    values name the bad line."""
+    for messages. An all-numeric CSV is read by the Rust core, one with text columns by
+    pyarrow, one with a damaged field by pandas, whose values name the bad line."""
 
     def __init__(self, path: str | Path, delimiter: str = ",", text_columns: tuple = ()):
         self.path = Path(path)
+        self._lines: np.ndarray | None = None   # each row's file line, when the reader knows them
         if not self.path.exists():
             raise InputError("file not found", source=self.path)
         if self.path.suffix.lower() == ".parquet":
             self.data = _read_parquet(self.path)
             self.first_line: int | None = None
         else:
-            fast = _read_csv_arrow(self.path, delimiter, text_columns) if self.path.stat().st_size else None
-            self.data = fast if fast is not None else _read_csv_pandas(self.path, delimiter, text_columns)
+            size = self.path.stat().st_size
+            core = _read_csv_core(self.path, delimiter, text_columns) if size else None
+            if core is not None:
+                self.data, self._lines = core
+            else:
+                fast = _read_csv_arrow(self.path, delimiter, text_columns) if size else None
+                self.data = fast if fast is not None else _read_csv_pandas(self.path, delimiter, text_columns)
+                self._lines = _data_lines(self.path, len(next(iter(self.data.values()))) if self.data else 0)
             self.first_line = 2
         self.columns = list(self.data)
         self.rows = len(next(iter(self.data.values()))) if self.data else 0
@@ -113,12 +157,15 @@ class Table:
 
     @property
     def lines(self) -> np.ndarray | None:
+        if self._lines is not None:
+            return self._lines
         return None if self.first_line is None else np.arange(self.rows) + self.first_line
 
     def where(self, row: int) -> dict:
         if self.first_line is None:
             return {"source": f"{self.path}, row {row}"}
-        return {"source": self.path, "line": int(row) + self.first_line}
+        line = self._lines[row] if self._lines is not None else row + self.first_line
+        return {"source": self.path, "line": int(line)}
 
     def column(self, name: str, section: str, key: str, numeric: bool = True) -> np.ndarray:
         if name not in self.data:

@@ -35,12 +35,11 @@ def esf_meas(data: bytes, starts: np.ndarray, lengths: np.ndarray, offset_s: flo
     t = tag + offset_s
     out: dict = {"start": starts, "tag": tag}
     for name, lsb in (("gyro", GYRO_LSB_DEG_S * DEG), ("accel", ACCEL_LSB_M_S2)):
-        axes = e[f"{name}_axes"]
-        full = axes == 7
-        out[f"{name}_partial"] = int(((axes > 0) & ~full).sum())
-        rows = np.empty((int(full.sum()), 5))
-        rows[:, 0], rows[:, 1], rows[:, 2:] = starts[full], t[full], e[name][full]
-        rows[:, 2:] *= lsb
+        k = e[f"{name}_message"]
+        out[f"{name}_partial"] = int(e[f"{name}_partial"])
+        rows = np.empty((len(k), 5))
+        rows[:, 0], rows[:, 1] = starts[k], t[k]
+        np.multiply(e[name], lsb, out=rows[:, 2:])
         out[name] = rows
     sp, tk = e["speed"], e["tick"]
     out["speeds"] = list(zip(t[sp[:, 0]].tolist(), (sp[:, 1] * SPEED_LSB_M_S).tolist()))
