@@ -1,6 +1,7 @@
 """Wall-clock time of `landnav convert` and `landnav inspect` on an hour of 200 Hz IMU data in
-each format (KF-GINS text, an F9R-style UBX log, a mapped CSV), each the median of fresh
-processes after a warm-up, as a user would run them. Writing the UBX hour takes about two minutes (pyubx2).
+each format (KF-GINS text, an F9R-style UBX log, a mapped CSV), and of `landnav mechanize` on
+it file to file (initial state from the truth), each the median of fresh processes after a
+warm-up, as a user would run them. Writing the UBX hour takes about two minutes (pyubx2).
 
     python scripts/convert_times.py [--runs 3]
 """
@@ -45,12 +46,13 @@ def main() -> int:
     import pandas as pd
 
     from landnav import sim
-    from landnav.io import write_imu
+    from landnav.io import write_imu, write_nav
     from landnav.io.ubx import write_ubx
     s = sim.simulate("static", "mems-automotive", 1, duration_s=3600.0)
     with tempfile.TemporaryDirectory() as d:
         p = Path(d)
         write_imu(p / "imu.txt", s.imu)
+        write_nav(p / "truth.nav", s.truth)
         write_ubx(p / "hour.ubx", s.gnss, s.info["week"], s.imu, accel_lag_s=0.005)
         rate = s.imu.dt_s[:, None]
         w, f = s.imu.dtheta_b / rate, s.imu.dv_b / rate
@@ -67,8 +69,11 @@ def main() -> int:
                  wall(["inspect", str(p / "hour.ubx")], a.runs)),
                 ("mapped CSV", wall(["convert", str(p / "hour.csv"), "--kind", "imu", "--out", out, "--config",
                                      str(p / "csv.toml")], a.runs), float("nan"))]
+        mech = wall(["mechanize", "--imu", str(p / "imu.txt"), "--init-from", str(p / "truth.nav"), "--out",
+                     str(p / "ins.nav")], a.runs)
     for name, c, i in rows:
         print(f"{name}: convert {c:.2f} s" + ("" if i != i else f", inspect {i:.2f} s"))
+    print(f"mechanize, {len(s.imu)} epochs file to file: {mech:.2f} s")
     return 0
 
 

@@ -17,14 +17,14 @@ finite = st.floats(allow_nan=False, allow_infinity=False)
 @settings(max_examples=300, deadline=None)
 @given(st.lists(finite, min_size=1, max_size=50), st.sampled_from(["%.9f", "%.16e", "%.6f", "%.12f", "%.0f", "%.3e"]))
 def test_format_equals_pythons_percent(values, fmt):
-    got = _core.format_table(np.array(values)[:, None], [(fmt[-1], int(fmt[2:-1]))], False).decode()
+    got = _core.format_table([np.array(values)[:, None]], [(fmt[-1], int(fmt[2:-1]))]).decode()
     assert got == "".join((fmt + "\n") % v for v in values)
 
 
 @settings(max_examples=300, deadline=None)
 @given(st.lists(finite, min_size=1, max_size=50))
 def test_shortest_reads_back_bit_for_bit(values):
-    text = _core.format_table(np.array(values)[None, :], [("r", 0)], True)
+    text = _core.format_table([np.array(values)[:, None]], [("r", 0)])
     back, lines = _core.parse_table(text, [1])
     assert back[:, 0].tolist() == [v + 0.0 for v in values]     # -0.0 == 0.0 as floats; the bits below
     assert np.array_equal(back[:, 0].view(np.int64), np.array(values).view(np.int64))

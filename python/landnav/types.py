@@ -90,18 +90,20 @@ class ImuIncrements:
 
     def check_range(self, gyro_range_rad_s: float, accel_range_m_s2: float) -> None:
         """Raise if a mean rate over an interval exceeds the sensor's range."""
-        dt = self.dt_s[:, None]
+        dt = self.dt_s
         for name, inc, lim, unit, scale in (
             ("angular rate", self.dtheta_b, gyro_range_rad_s, "deg/s", 1 / DEG),
             ("specific force", self.dv_b, accel_range_m_s2, "m/s^2", 1.0),
         ):
-            rate = np.abs(inc) / dt
-            bad = rate > lim * (1 + 1e-9)
-            if bad.any():
-                i, axis = np.unravel_index(int(np.argmax(bad)), bad.shape)
+            # the largest axis against the range times the interval: no (n, 3) division
+            limit = lim * (1 + 1e-9) * dt
+            over = np.abs(inc).max(axis=1) > limit
+            if over.any():
+                i = int(np.argmax(over))
+                axis = int(np.argmax(np.abs(inc[i]) > limit[i]))
                 raise InputError(
-                    f"{name} {rate[i, axis] * scale:.6g} {unit} on axis {'xyz'[axis]} is beyond "
-                    f"the sensor range {lim * scale:.6g} {unit}", **where(self.source, self.lines, int(i)))
+                    f"{name} {abs(inc[i, axis]) / dt[i] * scale:.6g} {unit} on axis {'xyz'[axis]} is beyond "
+                    f"the sensor range {lim * scale:.6g} {unit}", **where(self.source, self.lines, i))
 
     @classmethod
     def from_rates(cls, time_s: ArrayLike, omega_b_rad_s: ArrayLike, f_b_m_s2: ArrayLike,

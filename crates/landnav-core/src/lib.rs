@@ -37,6 +37,7 @@
 
 pub mod allan;
 pub mod attitude;
+pub mod columns;
 pub mod earth;
 pub mod error_state;
 pub mod filter;

@@ -9,6 +9,8 @@
 //!   `smoothed_k - posterior_k` to `smoothed_k+1 - nominal_k+1`; exact at both ends.
 //! - On an epoch: the epoch's own rows, bit for bit.
 
+pub use crate::columns::Column;
+
 /// Columns of a row.
 pub const WIDTH: usize = 9;
 const ANGLES: std::ops::Range<usize> = 6..9;
@@ -79,36 +81,6 @@ fn diff(a: &Row, b: &Row) -> Row {
         d[c] = wrap(d[c]);
     }
     d
-}
-
-/// One column of a row-major table of `stride` columns (the nominal's times, read in place).
-#[derive(Clone, Copy)]
-pub struct Column<'a> {
-    flat: &'a [f64],
-    stride: usize,
-    offset: usize,
-}
-
-impl<'a> Column<'a> {
-    pub fn new(flat: &'a [f64], stride: usize, offset: usize) -> Option<Self> {
-        (offset < stride && flat.len() % stride == 0).then_some(Column {
-            flat,
-            stride,
-            offset,
-        })
-    }
-
-    pub fn len(&self) -> usize {
-        self.flat.len() / self.stride
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.flat.is_empty()
-    }
-
-    fn get(&self, i: usize) -> f64 {
-        self.flat[i * self.stride + self.offset]
-    }
 }
 
 /// The first index with `xs[i] >= x` (numpy's searchsorted, side left), from the answer for

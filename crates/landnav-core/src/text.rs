@@ -8,6 +8,7 @@
 //! `%`) writes for `%.Nf` and `%.Ne`: Rust's float formatting rounds the exact binary value
 //! half to even as they do; only the exponent is written C's way (`e-05`, not `e-5`).
 
+use crate::columns::Column;
 use std::fmt::Write;
 
 /// A column's format: `Fixed(n)` is printf's `%.nf`, `Exp(n)` its `%.ne`; `Shortest` the
@@ -280,30 +281,44 @@ fn c_exponent(out: &mut String, start: usize) {
 /// Rows of `values` (row-major, `specs.len()` columns), one line each, columns separated by
 /// one space, each line ended by `\n`; large tables in pieces on every core.
 pub fn format(values: &[f64], specs: &[Spec]) -> String {
-    format_pieces(values, specs, false).concat()
+    let w = specs.len();
+    let cols: Vec<Column> = (0..w).filter_map(|c| Column::new(values, w, c)).collect();
+    format_pieces(&cols, specs).concat()
 }
 
 /// The same from `values` held column by column (`specs.len()` columns of equal length, one
 /// after the other): what a caller with separate column arrays has without a transpose.
 pub fn format_columns(values: &[f64], specs: &[Spec]) -> String {
-    format_pieces(values, specs, true).concat()
+    let rows = values.len().checked_div(specs.len()).unwrap_or(0);
+    if rows == 0 {
+        return String::new();
+    }
+    let cols: Vec<Column> = values
+        .chunks_exact(rows)
+        .filter_map(|c| Column::new(c, 1, 0))
+        .collect();
+    format_pieces(&cols, specs).concat()
 }
 
-/// The table's text in consecutive pieces, one per thread: a caller that copies them into its
-/// own buffer (a Python bytes object) saves the join's copy of the whole text.
-pub fn format_pieces(values: &[f64], specs: &[Spec], by_column: bool) -> Vec<String> {
-    let w = specs.len();
-    let rows = values.len().checked_div(w).unwrap_or(0);
-    let n = threads(rows * w * 8);
+/// The table of `columns` (one spec each, of equal length) as text in consecutive pieces, one
+/// per thread: a caller that copies them into its own buffer (a Python bytes object) saves the
+/// join's copy of the whole text.
+pub fn format_pieces(columns: &[Column], specs: &[Spec]) -> Vec<String> {
+    let rows = columns.first().map_or(0, |c| c.len());
+    assert!(
+        columns.len() == specs.len() && columns.iter().all(|c| c.len() == rows),
+        "one spec per column, the columns of one length"
+    );
+    let n = threads(rows * columns.len() * 8);
     if n == 1 {
-        return vec![format_rows(values, specs, by_column, 0, rows)];
+        return vec![format_rows(columns, specs, 0, rows)];
     }
     let per = rows.div_ceil(n);
     std::thread::scope(|s| {
         let handles: Vec<_> = (0..n)
             .map(|k| {
                 let (a, b) = ((k * per).min(rows), ((k + 1) * per).min(rows));
-                s.spawn(move || format_rows(values, specs, by_column, a, b))
+                s.spawn(move || format_rows(columns, specs, a, b))
             })
             .collect();
         handles
@@ -314,21 +329,14 @@ pub fn format_pieces(values: &[f64], specs: &[Spec], by_column: bool) -> Vec<Str
 }
 
 /// Rows `a..b` of the table.
-fn format_rows(values: &[f64], specs: &[Spec], by_column: bool, a: usize, b: usize) -> String {
-    let w = specs.len();
-    let rows = values.len().checked_div(w).unwrap_or(0);
-    let mut out = String::with_capacity((b - a) * w * 20);
+fn format_rows(columns: &[Column], specs: &[Spec], a: usize, b: usize) -> String {
+    let mut out = String::with_capacity((b - a) * specs.len() * 20);
     for r in a..b {
-        for (c, &spec) in specs.iter().enumerate() {
+        for (c, (col, &spec)) in columns.iter().zip(specs).enumerate() {
             if c > 0 {
                 out.push(' ');
             }
-            let x = if by_column {
-                values[c * rows + r]
-            } else {
-                values[r * w + c]
-            };
-            push_value(&mut out, x, spec);
+            push_value(&mut out, col.get(r), spec);
         }
         out.push('\n');
     }
@@ -413,7 +421,8 @@ mod tests {
         }
         let specs = [Spec::Fixed(6), Spec::Exp(12), Spec::Fixed(3)];
         let s = format(&vals, &specs);
-        assert_eq!(s, format_rows(&vals, &specs, false, 0, vals.len() / 3));
+        let cols: Vec<Column> = (0..3).map(|c| Column::new(&vals, 3, c).unwrap()).collect();
+        assert_eq!(s, format_rows(&cols, &specs, 0, vals.len() / 3));
         // the same table held column by column
         let cols: Vec<f64> = (0..3)
             .flat_map(|c| vals.iter().skip(c).step_by(3).copied())

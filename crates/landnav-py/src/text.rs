@@ -1,4 +1,5 @@
 use crate::conversion::to_rows;
+use landnav_core::columns::Column;
 use landnav_core::text::{self, Spec};
 use numpy::{
     PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
@@ -7,15 +8,15 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 
-/// Rows of a (n, k) float64 array (or with `by_column` a (k, n) one) as text, one format per column: ("f", n) is `%.nf`,
-/// ("e", n) is `%.ne`, ("r", 0) the shortest round-trip e-notation; columns separated by a
-/// space, lines ended by `\n`.
+/// The rows of `arrays` (each (n, k_i) float64, C-contiguous, the same n) side by side as
+/// text, one format per column: ("f", n) is `%.nf`, ("e", n) is `%.ne`, ("r", 0) the shortest
+/// round-trip digits; columns separated by a space, lines ended by `\n`. The arrays are read
+/// in place: no table is assembled first.
 #[pyfunction]
 pub fn format_table<'py>(
     py: Python<'py>,
-    values: PyReadonlyArray2<'py, f64>,
+    arrays: Vec<PyReadonlyArray2<'py, f64>>,
     specs: Vec<(String, usize)>,
-    by_column: bool,
 ) -> PyResult<Bound<'py, PyBytes>> {
     let specs: Vec<Spec> = specs
         .iter()
@@ -24,23 +25,35 @@ pub fn format_table<'py>(
             "e" => Ok(Spec::Exp(*p)),
             "r" => Ok(Spec::Shortest),
             other => Err(PyValueError::new_err(format!(
-                "format kind {other:?}: \"f\" or \"e\""
+                "format kind {other:?}: \"f\", \"e\" or \"r\""
             ))),
         })
         .collect::<PyResult<_>>()?;
-    // by_column: the array is (columns, rows), one column a row
-    let (r, c) = (values.shape()[0], values.shape()[1]);
-    let width = if by_column { r } else { c };
-    if width != specs.len() && r * c > 0 {
+    let rows = arrays.first().map_or(0, |a| a.shape()[0]);
+    let mut columns = Vec::with_capacity(specs.len());
+    for (i, a) in arrays.iter().enumerate() {
+        let (n, k) = (a.shape()[0], a.shape()[1]);
+        if n != rows {
+            return Err(PyValueError::new_err(format!(
+                "array {i}: {n} rows, the first has {rows}"
+            )));
+        }
+        let flat = a
+            .as_slice()
+            .map_err(|_| PyValueError::new_err(format!("array {i}: must be C-contiguous")))?;
+        columns.extend((0..k).filter_map(|c| Column::new(flat, k, c)));
+    }
+    if columns.len() != specs.len() && rows > 0 {
         return Err(PyValueError::new_err(format!(
-            "{} formats for {width} columns",
-            specs.len()
+            "{} formats for {} columns",
+            specs.len(),
+            columns.len()
         )));
     }
-    let flat = values
-        .as_slice()
-        .map_err(|_| PyValueError::new_err("values: array must be C-contiguous"))?;
-    let pieces = py.detach(|| text::format_pieces(flat, &specs, by_column));
+    if rows == 0 {
+        return Ok(PyBytes::new(py, b""));
+    }
+    let pieces = py.detach(|| text::format_pieces(&columns, &specs));
     let len = pieces.iter().map(String::len).sum();
     // the pieces copied once, straight into the bytes object
     PyBytes::new_with(py, len, |buf| {

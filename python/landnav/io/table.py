@@ -156,13 +156,8 @@ def format_rows(columns: Sequence[np.ndarray], formats: Sequence[str]) -> bytes:
     whole = all(np.array_equal(c, np.round(c)) for c, f in zip(cols, formats) if f == "%d")
     if all(s is not None for s in specs) and whole:
         from landnav import _core
-        # column by column: each column a contiguous row of this array, no transpose
-        values = np.empty((len(specs), n))
-        k = 0
-        for c in cols:
-            values[k:k + c.shape[1]] = c.T
-            k += c.shape[1]
-        return bytes(_core.format_table(values, specs, True))
+        # the arrays as they are (read in place by the core; a copy only of what is not float64 rows)
+        return _core.format_table([np.ascontiguousarray(c, dtype=np.float64) for c in cols], specs)
     fmt = " ".join(fmts) + "\n"
     # tolist() gives Python ints and floats: the %-formatting below then runs at C speed
     rows = list(zip(*[col.tolist() for c in cols for col in c.T]))
