@@ -1,7 +1,9 @@
 """Wall time, CPU time and peak memory of `landnav process` over the simulated hour (the `long`
 scenario, 200 Hz IMU, 1 Hz GNSS, KF-GINS text files), forward + RTS with every output written:
 at the 5 Hz covariance epochs and at the IMU rate (`--rate imu`), the two alternating in fresh
-processes (a noisy machine then slows both alike), each the median of the runs after a warm-up.
+processes (a noisy machine then slows both alike), the median and the minimum of the runs after
+a warm-up (on a shared machine the minimum is the cost of the work itself; the median adds what
+else ran).
 
     python scripts/process_times.py [--runs 5]
 """
@@ -57,12 +59,13 @@ def main() -> int:
                 if k:
                     cases[name].append(r)
         size = sum(f.stat().st_size for f in (p / "oi").iterdir()) / 1e6
-    med = {n: [statistics.median(x[i] for x in v) for i in range(3)] for n, v in cases.items()}
-    for n, (w, c, m) in med.items():
-        print(f"{n}: {w:.2f} s wall, {c:.2f} s CPU, {m:.2f} GiB peak")
-    (w5, c5, _), (wi, ci, _) = med["5 Hz epochs"], med["IMU rate"]
-    print(f"IMU-rate output adds {100 * (wi / w5 - 1):.0f} % wall, {100 * (ci / c5 - 1):.0f} % CPU "
-          f"({records} IMU records, the results folder {size:.0f} MB)")
+    for stat in (statistics.median, min):
+        v = {n: [stat(x[i] for x in r) for i in range(3)] for n, r in cases.items()}
+        for n, (w, c, m) in v.items():
+            print(f"{stat.__name__} {n}: {w:.2f} s wall, {c:.2f} s CPU, {m:.2f} GiB peak")
+        (w5, c5, _), (wi, ci, _) = v["5 Hz epochs"], v["IMU rate"]
+        print(f"{stat.__name__}: IMU-rate output adds {100 * (wi / w5 - 1):.0f} % wall, {100 * (ci / c5 - 1):.0f} % CPU "
+              f"({records} IMU records, the results folder {size:.0f} MB)")
     return 0
 
 
