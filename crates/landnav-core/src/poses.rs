@@ -18,38 +18,8 @@ const ON: f64 = 1e-9; // a time this close to an epoch or a nominal time is that
 
 pub type Row = [f64; WIDTH];
 
-/// Rows of WIDTH values inside a row-major table of `stride` columns, from column `offset`:
-/// the arrays the run returned, read in place (an hour's nominal is 60 MB).
-#[derive(Clone, Copy)]
-pub struct Rows<'a> {
-    flat: &'a [f64],
-    stride: usize,
-    offset: usize,
-}
-
-impl<'a> Rows<'a> {
-    /// `None` when the table's length is not a whole number of rows or a row is too short.
-    pub fn new(flat: &'a [f64], stride: usize, offset: usize) -> Option<Self> {
-        (stride >= offset + WIDTH && flat.len() % stride == 0).then_some(Rows {
-            flat,
-            stride,
-            offset,
-        })
-    }
-
-    pub fn len(&self) -> usize {
-        self.flat.len() / self.stride
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.flat.is_empty()
-    }
-
-    fn get(&self, i: usize) -> Row {
-        let a = i * self.stride + self.offset;
-        self.flat[a..a + WIDTH].try_into().expect("WIDTH values")
-    }
-}
+/// Rows of WIDTH values in a table read in place (`Column::spanning(.., WIDTH)`).
+pub type Rows<'a> = Column<'a>;
 
 /// Both passes at each output time, with the epoch interval and the weight within it that the
 /// stds and IMU errors are interpolated by (`x_k + (x_k+1 - x_k) weight`).
@@ -150,8 +120,8 @@ pub fn at_times(
             } else {
                 k + 1
             };
-            out.forward.push(posterior.get(e));
-            out.smoothed.push(smoothed.get(e));
+            out.forward.push(posterior.row::<WIDTH>(e));
+            out.smoothed.push(smoothed.row::<WIDTH>(e));
             out.epoch.push(k);
             out.weight.push(if e == 0 { 0.0 } else { 1.0 });
             continue;
@@ -160,16 +130,16 @@ pub fn at_times(
         // when no nominal lies after the epoch yet
         let i = at_nominal.seek(nominal_t, ti - ON).clamp(1, nn - 1);
         let (t_left, x_left) = if nominal_t.get(i - 1) <= t0 + ON {
-            (t0, posterior.get(k))
+            (t0, posterior.row::<WIDTH>(k))
         } else {
-            (nominal_t.get(i - 1), nominal.get(i - 1))
+            (nominal_t.get(i - 1), nominal.row::<WIDTH>(i - 1))
         };
         let w = if nominal_t.get(i) > t_left {
             ((ti - t_left) / (nominal_t.get(i) - t_left).max(1e-12)).clamp(0.0, 1.0)
         } else {
             1.0
         };
-        let x_right = nominal.get(i);
+        let x_right = nominal.row::<WIDTH>(i);
         let mut fwd = [0.0; WIDTH];
         for c in 0..WIDTH {
             fwd[c] = x_left[c] + (x_right[c] - x_left[c]) * w;
@@ -180,8 +150,8 @@ pub fn at_times(
         // smoothed: the forward value plus the correction across the epoch interval; the
         // nominal at t_k+1 is the one before its updates
         let j = at_next.seek(nominal_t, t1 - ON).min(nn - 1);
-        let c_plus = diff(&smoothed.get(k), &posterior.get(k));
-        let c_minus = diff(&smoothed.get(k + 1), &nominal.get(j));
+        let c_plus = diff(&smoothed.row::<WIDTH>(k), &posterior.row::<WIDTH>(k));
+        let c_minus = diff(&smoothed.row::<WIDTH>(k + 1), &nominal.row::<WIDTH>(j));
         let wk = (ti - t0) / (t1 - t0);
         let mut sm = [0.0; WIDTH];
         for c in 0..WIDTH {
@@ -216,7 +186,7 @@ mod tests {
         let nt: Vec<f64> = (0..=8).map(|i| i as f64 * 0.25).collect();
         let nx: Vec<Row> = nt.iter().map(|&t| row(t + 0.1, 3.1)).collect();
         let (post_f, smo_f, nx_f) = (post.concat(), smo.concat(), nx.concat());
-        let rows = |f| Rows::new(f, WIDTH, 0).unwrap();
+        let rows = |f| Rows::spanning(f, WIDTH, 0, WIDTH).unwrap();
         let (post_r, smo_r, nx_r) = (rows(&post_f), rows(&smo_f), rows(&nx_f));
         let times = [0.0, 0.125, 1.0, 1.25, 1.5, 2.0];
         let nt = Column::new(&nt, 1, 0).unwrap();
@@ -250,6 +220,6 @@ mod tests {
             yaws.collect::<Vec<_>>()
         );
         assert!(at_times(&[0.5], &ep[..1], post_r, smo_r, nt, nx_r).is_err());
-        assert!(Rows::new(&[0.0; 10], WIDTH, 0).is_none());
+        assert!(Rows::spanning(&[0.0; 10], WIDTH, 0, WIDTH).is_none());
     }
 }

@@ -13,7 +13,7 @@ fn flat(rows: Vec<Row>) -> Vec<f64> {
 fn table<'a>(a: &'a PyReadonlyArray2<'_, f64>, offset: usize, what: &str) -> PyResult<Rows<'a>> {
     let cols = a.shape()[1];
     let flat = rows(a, cols, what)?;
-    Rows::new(flat, cols, offset).ok_or_else(|| {
+    Rows::spanning(flat, cols, offset, WIDTH).ok_or_else(|| {
         PyValueError::new_err(format!(
             "{what}: {cols} columns, need {WIDTH} from column {offset}"
         ))
