@@ -1,7 +1,8 @@
 """Wall-clock time of `landnav convert` and `landnav inspect` on an hour of 200 Hz IMU data in
 each format (KF-GINS text, an F9R-style UBX log, a mapped CSV), and of `landnav mechanize` on
-it file to file (initial state from the truth), each the median of fresh processes after a
-warm-up, as a user would run them. Writing the UBX hour takes about two minutes (pyubx2).
+it file to file (initial state from the truth), each the median and the minimum of fresh
+processes after a warm-up, as a user would run them (on a shared machine the minimum is the
+cost of the work itself; the median adds what else ran). Writing the UBX hour takes about two minutes (pyubx2).
 
     python scripts/convert_times.py [--runs 3]
 """
@@ -21,7 +22,7 @@ NOISE = "\n".join(f"{k} = 1" for k in ("arw_deg_sqrt_h", "vrw_m_s_sqrt_h", "gyro
                                         "gyro_scale_std_ppm", "accel_scale_std_ppm"))
 
 
-def wall(args: list[str], runs: int) -> float:
+def wall(args: list[str], runs: int) -> tuple[float, float]:
     """Median wall time of ``landnav ARGS`` after one warm-up run, with Python's bytecode cache on
     as on a user's machine (some sandboxes set PYTHONDONTWRITEBYTECODE: every import compiles).
     An ``--out`` file is removed before each run: a conversion writes a new file (replacing an
@@ -36,7 +37,7 @@ def wall(args: list[str], runs: int) -> float:
         subprocess.run([sys.executable, "-m", "landnav", *args], capture_output=True, check=True, env=env)
         if k:
             times.append(time.perf_counter() - t)
-    return statistics.median(times)
+    return statistics.median(times), min(times)
 
 
 def main() -> int:
@@ -68,12 +69,14 @@ def main() -> int:
                 ("F9R-style UBX", wall(["convert", str(p / "hour.ubx"), "--kind", "imu", "--out", out], a.runs),
                  wall(["inspect", str(p / "hour.ubx")], a.runs)),
                 ("mapped CSV", wall(["convert", str(p / "hour.csv"), "--kind", "imu", "--out", out, "--config",
-                                     str(p / "csv.toml")], a.runs), float("nan"))]
+                                     str(p / "csv.toml")], a.runs), None)]
         mech = wall(["mechanize", "--imu", str(p / "imu.txt"), "--init-from", str(p / "truth.nav"), "--out",
                      str(p / "ins.nav")], a.runs)
+    def both(x: tuple[float, float]) -> str:
+        return f"{x[0]:.2f} s (min {x[1]:.2f} s)"
     for name, c, i in rows:
-        print(f"{name}: convert {c:.2f} s" + ("" if i != i else f", inspect {i:.2f} s"))
-    print(f"mechanize, {len(s.imu)} epochs file to file: {mech:.2f} s")
+        print(f"{name}: convert {both(c)}" + ("" if i is None else f", inspect {both(i)}"))
+    print(f"mechanize, {len(s.imu)} epochs file to file: {both(mech)}")
     return 0
 
 

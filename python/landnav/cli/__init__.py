@@ -9,8 +9,6 @@ options, makes one library call and prints (no navigation or file-format logic h
 - ``files``: convert, inspect
 """
 
-from __future__ import annotations
-
 import sys
 
 from landnav.cli import navigate, outputs, fleet, sensors, thesis, files  # noqa: F401,I001  (they register the commands, in this order)

@@ -1,8 +1,6 @@
 """The ``landnav`` application and what every command shares: the console (errors on stderr,
 one line each, never wrapped), option parsing, progress bars and the one way to fail."""
 
-from __future__ import annotations
-
 from typing import NoReturn
 
 import typer

@@ -1,7 +1,5 @@
 """``landnav convert`` and ``inspect``: any readable input to KF-GINS text, and what a file holds."""
 
-from __future__ import annotations
-
 import json
 from pathlib import Path
 from typing import Annotated, Optional

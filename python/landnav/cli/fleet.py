@@ -1,7 +1,5 @@
 """``landnav outage``, ``score``, ``batch``, ``study`` and ``demo``: runs of one or many drives."""
 
-from __future__ import annotations
-
 from pathlib import Path
 from typing import Annotated, Optional
 

@@ -1,7 +1,5 @@
 """``landnav simulate``, ``mechanize``, ``evaluate`` and ``process``: parse, one library call, print."""
 
-from __future__ import annotations
-
 import json
 from pathlib import Path
 from typing import Annotated, Optional

@@ -1,7 +1,5 @@
 """``landnav export``, ``plot`` and ``report`` of a results folder."""
 
-from __future__ import annotations
-
 from pathlib import Path
 from typing import Annotated, Optional
 

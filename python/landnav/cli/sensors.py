@@ -1,7 +1,5 @@
 """``landnav characterize`` and ``calibrate``: a unit's noise and calibration."""
 
-from __future__ import annotations
-
 from pathlib import Path
 from typing import Annotated, Optional
 

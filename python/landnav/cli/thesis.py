@@ -1,7 +1,5 @@
 """``landnav thesis ...``: the 2004 study's experiments on Gyroview logs."""
 
-from __future__ import annotations
-
 from pathlib import Path
 from typing import Annotated, Optional
 

@@ -18,7 +18,8 @@ def sniff(path: Path) -> str:
     parquet, kfgins_imu or kfgins_gnss (7 or 13 numbers a line: GNSS when a latitude,
     longitude or height column exceeds 1, which increments in rad and m/s never do)."""
     try:
-        head = path.read_bytes()[:4096]
+        with path.open("rb") as f:
+            head = f.read(4096)     # the head only: the reader then reads the file once
     except FileNotFoundError:
         raise InputError("file not found", source=path) from None
     except OSError as e:
