@@ -168,6 +168,10 @@ def _summary_row(sol, truth) -> dict:
     return row
 
 
+WORKER_TRIM_BYTES = 512 << 20   # freed memory a worker keeps for its next drive
+WORKER_MMAP_BYTES = 256 << 20   # allocations below this come from the heap, reused
+
+
 @contextmanager
 def dask_client(scheduler: str | None, workers: int, threads: int = 1, timeout_s: float = 10.0):
     """A Dask client: to ``scheduler`` (``tcp://host:8786``) when given, else an embedded
@@ -187,8 +191,14 @@ def dask_client(scheduler: str | None, workers: int, threads: int = 1, timeout_s
         finally:
             client.close()
         return
-    with LocalCluster(n_workers=workers, threads_per_worker=threads, processes=True, host="127.0.0.1",
-                      dashboard_address=":0") as cluster, Client(cluster) as client:
+    # Dask's nanny starts workers with MALLOC_TRIM_THRESHOLD_=65536: glibc then hands freed
+    # memory back at once and, the threshold being set, stops raising its mmap threshold, so
+    # every drive faults its arrays in afresh (60 000 page faults a 10-minute drive, twice the
+    # time in the worker). Thresholds above a drive's arrays keep the memory for the next one.
+    with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": WORKER_TRIM_BYTES,
+                          "distributed.nanny.pre-spawn-environ.MALLOC_MMAP_THRESHOLD_": WORKER_MMAP_BYTES}), \
+            LocalCluster(n_workers=workers, threads_per_worker=threads, processes=True, host="127.0.0.1",
+                         dashboard_address=":0") as cluster, Client(cluster) as client:
         yield client
 
 
