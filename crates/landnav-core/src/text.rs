@@ -286,20 +286,6 @@ pub fn format(values: &[f64], specs: &[Spec]) -> String {
     format_pieces(&cols, specs).concat()
 }
 
-/// The same from `values` held column by column (`specs.len()` columns of equal length, one
-/// after the other): what a caller with separate column arrays has without a transpose.
-pub fn format_columns(values: &[f64], specs: &[Spec]) -> String {
-    let rows = values.len().checked_div(specs.len()).unwrap_or(0);
-    if rows == 0 {
-        return String::new();
-    }
-    let cols: Vec<Column> = values
-        .chunks_exact(rows)
-        .filter_map(|c| Column::new(c, 1, 0))
-        .collect();
-    format_pieces(&cols, specs).concat()
-}
-
 /// The table of `columns` (one spec each, of equal length) as text in consecutive pieces, one
 /// per thread: a caller that copies them into its own buffer (a Python bytes object) saves the
 /// join's copy of the whole text.
@@ -423,11 +409,15 @@ mod tests {
         let s = format(&vals, &specs);
         let cols: Vec<Column> = (0..3).map(|c| Column::new(&vals, 3, c).unwrap()).collect();
         assert_eq!(s, format_rows(&cols, &specs, 0, vals.len() / 3));
-        // the same table held column by column
-        let cols: Vec<f64> = (0..3)
+        // the same table held column by column, one contiguous column after the other
+        let by_column: Vec<f64> = (0..3)
             .flat_map(|c| vals.iter().skip(c).step_by(3).copied())
             .collect();
-        assert_eq!(format_columns(&cols, &specs), s);
+        let cols: Vec<Column> = by_column
+            .chunks_exact(vals.len() / 3)
+            .map(|c| Column::new(c, 1, 0).unwrap())
+            .collect();
+        assert_eq!(format_pieces(&cols, &specs).concat(), s);
         let mut text = String::from("# head\n");
         for (k, line) in s.lines().enumerate() {
             text.push_str(line);

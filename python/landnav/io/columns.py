@@ -50,14 +50,14 @@ def _read_parquet(path: Path) -> dict[str, np.ndarray]:
         raise InputError(f"not a readable Parquet file: {type(e).__name__}: {e}", source=path) from None
 
 
-def _read_csv_core(path: Path, delimiter: str, text_columns: tuple) -> tuple[dict[str, np.ndarray], np.ndarray] | None:
-    """An all-numeric CSV by the Rust core's parser (no pyarrow import, 0.4 s of a run): the
-    columns and the file line of each row; None for a file it does not take (text columns,
-    quoted or empty fields, a one-byte delimiter it is not), which the readers below then read."""
+def _read_csv_core(raw: bytes, delimiter: str, text_columns: tuple) -> tuple[dict[str, np.ndarray], np.ndarray] | None:
+    """An all-numeric CSV (the file's bytes) by the Rust core's parser (no pyarrow import, 0.4 s
+    of a run): the columns and the file line of each row; None for a file it does not take
+    (text columns, quoted or empty fields, a delimiter of more than one byte), which the
+    readers below then read."""
     from landnav import _core
     if len(delimiter.encode()) != 1:
         return None
-    raw = path.read_bytes()
     if raw.startswith(b"\xef\xbb\xbf"):
         raw = raw[3:]
     end = raw.find(b"\n")
@@ -116,11 +116,10 @@ def _read_csv_pandas(path: Path, delimiter: str, text_columns: tuple) -> dict[st
     return {str(c).strip(): df[c].to_numpy() for c in df.columns}
 
 
-def _data_lines(path: Path, rows: int) -> np.ndarray | None:
+def _data_lines(raw: bytes, rows: int) -> np.ndarray | None:
     """The file line of each data row when blank lines (which pandas skips) lie among them;
     None when the rows are the lines after the header (or the count does not match: a quoted
     field over several lines)."""
-    raw = path.read_bytes()
     if b"\n\n" not in raw and b"\n\r\n" not in raw:
         return None
     nonblank = np.array([i + 1 for i, line in enumerate(raw.split(b"\n")) if line.strip()], dtype=np.int64)
@@ -135,23 +134,29 @@ class Table:
     def __init__(self, path: str | Path, delimiter: str = ",", text_columns: tuple = ()):
         self.path = Path(path)
         self._lines: np.ndarray | None = None   # each row's file line, when the reader knows them
+        counted_by_pandas: bytes | None = None  # the bytes whose blank lines pandas skipped
         if not self.path.exists():
             raise InputError("file not found", source=self.path)
         if self.path.suffix.lower() == ".parquet":
             self.data = _read_parquet(self.path)
             self.first_line: int | None = None
         else:
-            size = self.path.stat().st_size
-            core = _read_csv_core(self.path, delimiter, text_columns) if size else None
+            try:
+                raw = self.path.read_bytes()    # once: the core's parse and the blank-line count
+            except OSError as e:
+                raise InputError(f"not a readable table: {e.strerror}", source=self.path) from None
+            core = _read_csv_core(raw, delimiter, text_columns) if raw else None
             if core is not None:
                 self.data, self._lines = core
             else:
-                fast = _read_csv_arrow(self.path, delimiter, text_columns) if size else None
+                fast = _read_csv_arrow(self.path, delimiter, text_columns) if raw else None
                 self.data = fast if fast is not None else _read_csv_pandas(self.path, delimiter, text_columns)
-                self._lines = _data_lines(self.path, len(next(iter(self.data.values()))) if self.data else 0)
+                counted_by_pandas = raw
             self.first_line = 2
         self.columns = list(self.data)
         self.rows = len(next(iter(self.data.values()))) if self.data else 0
+        if counted_by_pandas is not None:
+            self._lines = _data_lines(counted_by_pandas, self.rows)
         if not self.rows:
             raise InputError("no data rows", source=self.path)
 
