@@ -24,7 +24,7 @@ use crate::measurements::{
     gnss_position, gnss_velocity, nhc, odometer, tilt, zupt, Kind, Measurement,
 };
 use crate::mechanization::{step, ImuIncrement, NavState};
-use crate::smoother::{rts, Store};
+use crate::smoother::{rts_chunk, Carry, Records, Store};
 use nalgebra::{Matrix3, Vector3};
 use std::fmt;
 
@@ -253,141 +253,307 @@ struct Divergence {
     gnss_rejected_in_row: usize,
 }
 
-/// Runs the forward filter and the smoother over the whole data set.
-pub fn run(cfg: &Config, init: &Init, inp: &Inputs) -> Result<Output, RunError> {
-    let n = inp.imu_t.len();
-    if inp.dtheta.len() != 3 * n || inp.dv.len() != 3 * n || inp.stationary.len() != n {
-        return Err(RunError::Input("IMU arrays differ in length".into()));
-    }
-    let ng = inp.gnss_t.len();
-    if inp.gnss_llh.len() != 3 * ng || inp.gnss_std.len() != 3 * ng {
-        return Err(RunError::Input("GNSS arrays differ in length".into()));
-    }
-    // the density of equal-axis white noise does not depend on the attitude: computed once
-    let qc = es::noise_density(&cfg.noise, &Matrix3::identity());
-    let nom = Nominal {
-        s: init.state,
-        errs: init.imu_errors,
-    };
-    let p = Cov::from_diagonal(&init.std.component_mul(&init.std));
-    let raw = |k: usize, t_prev: f64| ImuIncrement {
-        dtheta_b: Vector3::from_column_slice(&inp.dtheta[3 * k..3 * k + 3]),
-        dv_b: Vector3::from_column_slice(&inp.dv[3 * k..3 * k + 3]),
-        dt_s: inp.imu_t[k] - t_prev,
-    };
-    let mut t = init.time_s;
-    let prev = match &inp.prev {
-        Some(pr) => nom.correct(pr),
-        None if n > 0 => nom.correct(&raw(0, t)),
-        None => return Err(RunError::Input("no IMU records".into())),
-    };
-    let capacity = ((inp.imu_t.last().unwrap_or(&t) - t) / cfg.cov_dt_s) as usize + ng + 2;
-    let started = std::time::Instant::now();
-    // a fix at the initial time itself would duplicate the initial epoch: start after it
-    let mut g = inp.gnss_t.partition_point(|&tg| tg <= t + 1e-9);
-    let gnss_before = g;
-    let mut next_cov = t + cfg.cov_dt_s;
-    let mut ps = Pass {
-        nom,
-        p,
-        prev,
-        dv_n_prev: Vector3::zeros(),
-        acc_th: Vector3::zeros(),
-        acc_dv: Vector3::zeros(),
-        acc_dt: 0.0,
-        records: Store::new(es::DENSE, capacity),
-        nominals: Vec::with_capacity(capacity),
-        forward: Vec::with_capacity(capacity),
-        nominal: Vec::with_capacity(if cfg.nominal_output {
-            NOMINAL_COLS * (n + ng + 1)
-        } else {
-            0
-        }),
-        updates: Vec::new(),
-        div: Divergence {
-            timing: Timing::default(),
-            since: [None; 7],
-            gnss_rejected_in_row: 0,
-        },
-        o: inp.odo_t.partition_point(|&to| to < t - 1e-9),
-        a: inp.tilt_t.partition_point(|&ta| ta < t - 1e-9),
-    };
-    // the initial record (the smoother's starting point)
-    ps.records
-        .push(&Cov::identity(), &ps.p, &ps.p, &ErrVec::zeros());
-    ps.nominals
-        .push((t, ps.nom.state_row(), ps.nom.errors_row()));
-    ps.forward.push(epoch_row(t, &ps.nom, &ps.p));
+/// The IMU records of a run, or of one chunk of it (flat slices, 3 values per row).
+#[derive(Clone, Copy)]
+pub struct ImuChunk<'a> {
+    pub imu_t: &'a [f64],
+    pub dtheta: &'a [f64],
+    pub dv: &'a [f64],
+    pub stationary: &'a [bool],
+}
 
-    for k in 0..n {
-        let t_k = inp.imu_t[k];
-        let mut inc = ps.nom.correct(&raw(k, t));
-        if inc.dt_s.is_nan() || inc.dt_s <= 0.0 {
-            return Err(RunError::Input(format!(
-                "IMU record {k}: time does not increase"
-            )));
-        }
-        // GNSS fixes inside this interval: split the increment at each (linear in time)
-        while g < ng && inp.gnss_t[g] <= t_k + 1e-9 {
-            // strictly inside (t, t_k] by construction: every earlier fix was consumed
-            let tg = inp.gnss_t[g];
-            let lam = ((tg - t) / inc.dt_s).clamp(0.0, 1.0);
-            if lam > 1e-9 {
-                let part = ImuIncrement {
-                    dtheta_b: inc.dtheta_b * lam,
-                    dv_b: inc.dv_b * lam,
-                    dt_s: inc.dt_s * lam,
-                };
-                ps.advance(&part);
-                inc = ImuIncrement {
-                    dtheta_b: inc.dtheta_b * (1.0 - lam),
-                    dv_b: inc.dv_b * (1.0 - lam),
-                    dt_s: inc.dt_s * (1.0 - lam),
-                };
-            }
-            t = tg;
-            if cfg.nominal_output {
-                ps.record_nominal(t);
-            }
-            let at_cov = t >= next_cov - 1e-6;
-            ps.epoch(cfg, &qc, inp, k, Some(g), at_cov, t)?;
-            if at_cov {
-                next_cov += cfg.cov_dt_s * ((t - next_cov) / cfg.cov_dt_s + 1.0).floor().max(1.0);
-            }
-            g += 1;
-        }
-        if inc.dt_s > 1e-9 {
-            ps.advance(&inc);
-        }
-        t = t_k;
-        if cfg.nominal_output {
-            ps.record_nominal(t);
-        }
-        if t >= next_cov - 1e-6 && ps.acc_dt > 0.0 {
-            ps.epoch(cfg, &qc, inp, k, None, true, t)?;
-            next_cov += cfg.cov_dt_s * ((t - next_cov) / cfg.cov_dt_s + 1.0).floor().max(1.0);
+/// The aiding measurements of a whole run (small beside the IMU's: they are given once).
+#[derive(Clone, Copy)]
+pub struct Aiding<'a> {
+    pub gnss_t: &'a [f64],
+    pub gnss_llh: &'a [f64],
+    pub gnss_std: &'a [f64],
+    pub gnss_vel: Option<(&'a [f64], &'a [f64])>,
+    pub odo_t: &'a [f64],
+    pub odo_speed: &'a [f64],
+    pub tilt_t: &'a [f64],
+    pub tilt_rp: &'a [f64],
+    pub tilt_std: &'a [f64],
+}
+
+impl<'a> Inputs<'a> {
+    pub fn imu(&self) -> ImuChunk<'a> {
+        ImuChunk {
+            imu_t: self.imu_t,
+            dtheta: self.dtheta,
+            dv: self.dv,
+            stationary: self.stationary,
         }
     }
-    let t_smooth = std::time::Instant::now();
-    let sm = rts(&ps.records).map_err(|k| RunError::NotPositiveDefinite {
-        time_s: ps.nominals[k].0,
+
+    pub fn aiding(&self) -> Aiding<'a> {
+        Aiding {
+            gnss_t: self.gnss_t,
+            gnss_llh: self.gnss_llh,
+            gnss_std: self.gnss_std,
+            gnss_vel: self.gnss_vel,
+            odo_t: self.odo_t,
+            odo_speed: self.odo_speed,
+            tilt_t: self.tilt_t,
+            tilt_rp: self.tilt_rp,
+            tilt_std: self.tilt_std,
+        }
+    }
+}
+
+/// What the forward pass produced since the last [`Forward::drain`]: the smoother's packed
+/// records (`smoother::Store` layout, one per forward epoch), the forward epochs, the
+/// updates and (with `Config::nominal_output`) the nominal rows.
+pub struct Drained {
+    pub records: Vec<f64>,
+    pub forward: Vec<Epoch>,
+    pub updates: Vec<UpdateRecord>,
+    pub nominal: Vec<f64>,
+}
+
+/// The forward pass, resumable: fed the IMU records chunk by chunk it gives, bit for bit,
+/// what one call over all of them gives ([`run`] is this with one chunk). A run of days
+/// keeps only a chunk of IMU records in memory, and its smoother records can go to disk
+/// between chunks ([`Forward::drain`], [`smooth_chunk`]).
+pub struct Forward {
+    cfg: Config,
+    qc: es::Density,
+    ps: Pass,
+    /// time of the last record fed (the initial time before any)
+    t: f64,
+    next_cov: f64,
+    /// the next GNSS fix
+    g: usize,
+    gnss_before: usize,
+    /// IMU records fed so far (for messages)
+    fed: usize,
+    elapsed_s: f64,
+}
+
+impl Forward {
+    /// `prev`: the IMU record ending the interval before the initial time (raw, as measured).
+    pub fn new(
+        cfg: &Config,
+        init: &Init,
+        prev: &ImuIncrement,
+        aid: &Aiding,
+    ) -> Result<Self, RunError> {
+        let ng = aid.gnss_t.len();
+        if aid.gnss_llh.len() != 3 * ng || aid.gnss_std.len() != 3 * ng {
+            return Err(RunError::Input("GNSS arrays differ in length".into()));
+        }
+        let t = init.time_s;
+        let nom = Nominal {
+            s: init.state,
+            errs: init.imu_errors,
+        };
+        let prev = nom.correct(prev);
+        let p = Cov::from_diagonal(&init.std.component_mul(&init.std));
+        // a fix at the initial time itself would duplicate the initial epoch: start after it
+        let g = aid.gnss_t.partition_point(|&tg| tg <= t + 1e-9);
+        let mut ps = Pass {
+            nom,
+            p,
+            prev,
+            dv_n_prev: Vector3::zeros(),
+            acc_th: Vector3::zeros(),
+            acc_dv: Vector3::zeros(),
+            acc_dt: 0.0,
+            records: Store::new(es::DENSE, 0),
+            forward: Vec::new(),
+            nominal: Vec::new(),
+            updates: Vec::new(),
+            div: Divergence {
+                timing: Timing::default(),
+                since: [None; 7],
+                gnss_rejected_in_row: 0,
+            },
+            o: aid.odo_t.partition_point(|&to| to < t - 1e-9),
+            a: aid.tilt_t.partition_point(|&ta| ta < t - 1e-9),
+        };
+        // the initial record (the smoother's starting point)
+        ps.records
+            .push(&Cov::identity(), &ps.p, &ps.p, &ErrVec::zeros());
+        ps.forward.push(epoch_row(t, &ps.nom, &ps.p));
+        Ok(Forward {
+            cfg: cfg.clone(),
+            // the density of equal-axis white noise does not depend on the attitude: once
+            qc: es::noise_density(&cfg.noise, &Matrix3::identity()),
+            ps,
+            t,
+            next_cov: t + cfg.cov_dt_s,
+            g,
+            gnss_before: g,
+            fed: 0,
+            elapsed_s: 0.0,
+        })
+    }
+
+    /// Room for `records` more IMU records and their epochs (one allocation, not doublings).
+    pub fn reserve(&mut self, records: usize, span_s: f64, fixes: usize) {
+        let epochs = (span_s / self.cfg.cov_dt_s) as usize + fixes + 2;
+        self.ps.forward.reserve(epochs);
+        self.ps.records.reserve(epochs);
+        if self.cfg.nominal_output {
+            self.ps.nominal.reserve(NOMINAL_COLS * (records + fixes + 1));
+        }
+    }
+
+    /// Runs the forward pass over the next IMU records (times after those fed before).
+    pub fn feed(&mut self, aid: &Aiding, imu: &ImuChunk) -> Result<(), RunError> {
+        let n = imu.imu_t.len();
+        if imu.dtheta.len() != 3 * n || imu.dv.len() != 3 * n || imu.stationary.len() != n {
+            return Err(RunError::Input("IMU arrays differ in length".into()));
+        }
+        let started = std::time::Instant::now();
+        let cfg = &self.cfg;
+        let ps = &mut self.ps;
+        let ng = aid.gnss_t.len();
+        let (mut t, mut g, mut next_cov) = (self.t, self.g, self.next_cov);
+        let raw = |k: usize, t_prev: f64| ImuIncrement {
+            dtheta_b: Vector3::from_column_slice(&imu.dtheta[3 * k..3 * k + 3]),
+            dv_b: Vector3::from_column_slice(&imu.dv[3 * k..3 * k + 3]),
+            dt_s: imu.imu_t[k] - t_prev,
+        };
+        let result = (|| {
+            for k in 0..n {
+                let t_k = imu.imu_t[k];
+                let mut inc = ps.nom.correct(&raw(k, t));
+                if inc.dt_s.is_nan() || inc.dt_s <= 0.0 {
+                    return Err(RunError::Input(format!(
+                        "IMU record {}: time does not increase",
+                        self.fed + k
+                    )));
+                }
+                // GNSS fixes inside this interval: split the increment at each (linear in time)
+                while g < ng && aid.gnss_t[g] <= t_k + 1e-9 {
+                    // strictly inside (t, t_k] by construction: every earlier fix was consumed
+                    let tg = aid.gnss_t[g];
+                    let lam = ((tg - t) / inc.dt_s).clamp(0.0, 1.0);
+                    if lam > 1e-9 {
+                        let part = ImuIncrement {
+                            dtheta_b: inc.dtheta_b * lam,
+                            dv_b: inc.dv_b * lam,
+                            dt_s: inc.dt_s * lam,
+                        };
+                        ps.advance(&part);
+                        inc = ImuIncrement {
+                            dtheta_b: inc.dtheta_b * (1.0 - lam),
+                            dv_b: inc.dv_b * (1.0 - lam),
+                            dt_s: inc.dt_s * (1.0 - lam),
+                        };
+                    }
+                    t = tg;
+                    if cfg.nominal_output {
+                        ps.record_nominal(t);
+                    }
+                    let at_cov = t >= next_cov - 1e-6;
+                    ps.epoch(cfg, &self.qc, aid, imu.stationary[k], Some(g), at_cov, t)?;
+                    if at_cov {
+                        next_cov +=
+                            cfg.cov_dt_s * ((t - next_cov) / cfg.cov_dt_s + 1.0).floor().max(1.0);
+                    }
+                    g += 1;
+                }
+                if inc.dt_s > 1e-9 {
+                    ps.advance(&inc);
+                }
+                t = t_k;
+                if cfg.nominal_output {
+                    ps.record_nominal(t);
+                }
+                if t >= next_cov - 1e-6 && ps.acc_dt > 0.0 {
+                    ps.epoch(cfg, &self.qc, aid, imu.stationary[k], None, true, t)?;
+                    next_cov +=
+                        cfg.cov_dt_s * ((t - next_cov) / cfg.cov_dt_s + 1.0).floor().max(1.0);
+                }
+            }
+            Ok(())
+        })();
+        (self.t, self.g, self.next_cov) = (t, g, next_cov);
+        self.fed += n;
+        self.elapsed_s += started.elapsed().as_secs_f64();
+        result
+    }
+
+    /// Values per smoother record in [`Drained::records`].
+    pub fn record_stride(&self) -> usize {
+        self.ps.records.stride()
+    }
+
+    /// Takes what the pass produced since the last call.
+    pub fn drain(&mut self) -> Drained {
+        Drained {
+            records: self.ps.records.take(),
+            forward: std::mem::take(&mut self.ps.forward),
+            updates: std::mem::take(&mut self.ps.updates),
+            nominal: std::mem::take(&mut self.ps.nominal),
+        }
+    }
+
+    /// The fixes outside the processed span (at or before the initial time, after the last
+    /// record fed) and the pass's timing (`smoothing` and `total` without the smoother).
+    pub fn finish(&self, aid: &Aiding) -> ((usize, usize), Timing) {
+        let mut timing = self.ps.div.timing;
+        timing.total = self.elapsed_s;
+        ((self.gnss_before, aid.gnss_t.len() - self.g), timing)
+    }
+}
+
+/// The smoothed epochs of a chunk of forward epochs and their records (as drained), given
+/// the carry from the chunk after it (`None` for the run's last chunk); returns the carry for
+/// the chunk before. `carried_time_s`: the time of the carried record (for messages).
+pub fn smooth_chunk(
+    records: &[f64],
+    forward: &[Epoch],
+    carry: Option<Carry<N>>,
+    carried_time_s: f64,
+) -> Result<(Vec<Epoch>, Option<Carry<N>>), RunError> {
+    let recs = Records::<N>::new(es::DENSE, records)
+        .filter(|r| r.len() == forward.len())
+        .ok_or_else(|| RunError::Input("smoother records and forward epochs differ in number".into()))?;
+    let (sm, carry) = rts_chunk(recs, carry).map_err(|k| RunError::NotPositiveDefinite {
+        time_s: forward.get(k).map_or(carried_time_s, |e| e.time_s),
     })?;
-    let smoothed = ps
-        .nominals
+    let smoothed = forward
         .iter()
         .zip(&sm)
-        .map(|((time_s, state, errs), (ds, var))| smoothed_row(*time_s, state, errs, ds, var))
+        .map(|(f, (ds, var))| smoothed_row(f.time_s, &f.state, &f.imu_errors, ds, var))
         .collect();
-    let mut timing = ps.div.timing;
+    Ok((smoothed, carry))
+}
+
+/// Runs the forward filter and the smoother over the whole data set.
+pub fn run(cfg: &Config, init: &Init, inp: &Inputs) -> Result<Output, RunError> {
+    let imu = inp.imu();
+    let aid = inp.aiding();
+    let n = imu.imu_t.len();
+    let prev = match &inp.prev {
+        Some(pr) => *pr,
+        None if n > 0 && inp.dtheta.len() >= 3 && inp.dv.len() >= 3 => ImuIncrement {
+            dtheta_b: Vector3::from_column_slice(&inp.dtheta[..3]),
+            dv_b: Vector3::from_column_slice(&inp.dv[..3]),
+            dt_s: inp.imu_t[0] - init.time_s,
+        },
+        None => return Err(RunError::Input("no IMU records".into())),
+    };
+    let mut fw = Forward::new(cfg, init, &prev, &aid)?;
+    let span = inp.imu_t.last().map_or(0.0, |l| l - init.time_s);
+    fw.reserve(n, span, aid.gnss_t.len());
+    fw.feed(&aid, &imu)?;
+    let (gnss_outside, mut timing) = fw.finish(&aid);
+    let d = fw.drain();
+    let t_smooth = std::time::Instant::now();
+    let (smoothed, _) = smooth_chunk(&d.records, &d.forward, None, f64::NAN)?;
     timing.smoothing = t_smooth.elapsed().as_secs_f64();
-    timing.total = started.elapsed().as_secs_f64();
+    timing.total += timing.smoothing;
     Ok(Output {
-        forward: ps.forward,
+        forward: d.forward,
         smoothed,
-        updates: ps.updates,
+        updates: d.updates,
         timing,
-        gnss_outside: (gnss_before, ng - g),
-        nominal: ps.nominal,
+        gnss_outside,
+        nominal: d.nominal,
     })
 }
 
@@ -453,7 +619,6 @@ struct Pass {
     acc_dv: Vector3<f64>,
     acc_dt: f64,
     records: Store<N>,
-    nominals: Vec<(f64, [f64; 9], [f64; 12])>,
     forward: Vec<Epoch>,
     /// the propagated nominal at IMU and fix times (empty unless `Config::nominal_output`)
     nominal: Vec<f64>,
@@ -494,8 +659,8 @@ impl Pass {
         &mut self,
         cfg: &Config,
         qc: &es::Density,
-        inp: &Inputs,
-        k: usize,
+        inp: &Aiding,
+        stationary: bool,
         gnss: Option<usize>,
         constraints: bool,
         t: f64,
@@ -507,7 +672,6 @@ impl Pass {
             acc_dv,
             acc_dt,
             records,
-            nominals,
             forward,
             updates,
             div,
@@ -649,7 +813,7 @@ impl Pass {
             }
         }
         if constraints {
-            let still = inp.stationary[k] && nom.s.v_n.norm() < cfg.zupt_speed_max_m_s;
+            let still = stationary && nom.s.v_n.norm() < cfg.zupt_speed_max_m_s;
             if cfg.use_zupt && still {
                 let m = zupt::zupt(&nom.s, cfg.zupt_std_m_s);
                 let r = filter::apply(p, &m, cfg.gate[3]);
@@ -697,7 +861,7 @@ impl Pass {
             }
         }
         // inclinometer: the latest sample at or before this epoch, if it is recent
-        let still = inp.stationary[k] && nom.s.v_n.norm() < cfg.zupt_speed_max_m_s;
+        let still = stationary && nom.s.v_n.norm() < cfg.zupt_speed_max_m_s;
         if constraints && (cfg.tilt_moving || still) {
             let na = inp.tilt_t.len();
             while *a < na && inp.tilt_t[*a] <= t + 1e-9 {
@@ -719,7 +883,6 @@ impl Pass {
             return Err(RunError::NotPositiveDefinite { time_s: t });
         }
         records.push(&phi, &prior, p, &dx_total);
-        nominals.push((t, nom.state_row(), nom.errors_row()));
         forward.push(epoch_row(t, nom, p));
         *acc_th = Vector3::zeros();
         *acc_dv = Vector3::zeros();

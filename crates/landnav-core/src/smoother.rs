@@ -71,6 +71,62 @@ impl<const S: usize> Store<S> {
         self.data.extend_from_slice(dx.as_slice());
     }
 
+    /// The records as a borrowed view (the smoother reads them so, from memory or from a
+    /// chunk read back from disk).
+    pub fn records(&self) -> Records<'_, S> {
+        Records {
+            dense: self.dense,
+            stride: self.stride,
+            data: &self.data,
+        }
+    }
+
+    /// Room for `records` more records.
+    pub fn reserve(&mut self, records: usize) {
+        self.data.reserve(records * self.stride);
+    }
+
+    /// Values per record.
+    pub fn stride(&self) -> usize {
+        self.stride
+    }
+
+    /// The packed records so far, leaving the store empty (a long run writes them to disk
+    /// chunk by chunk).
+    pub fn take(&mut self) -> Vec<f64> {
+        std::mem::take(&mut self.data)
+    }
+}
+
+/// Packed records (see [`Store`]), borrowed.
+#[derive(Clone, Copy)]
+pub struct Records<'a, const S: usize> {
+    dense: usize,
+    stride: usize,
+    data: &'a [f64],
+}
+
+impl<'a, const S: usize> Records<'a, S> {
+    /// Records packed by a [`Store`] with `dense` full rows of Phi; `None` when `data` is not a
+    /// whole number of records.
+    pub fn new(dense: usize, data: &'a [f64]) -> Option<Self> {
+        let tri = S * (S + 1) / 2;
+        let stride = dense * S + (S - dense) + 2 * tri + S;
+        (dense <= S && data.len() % stride == 0).then_some(Records {
+            dense,
+            stride,
+            data,
+        })
+    }
+
+    pub fn len(&self) -> usize {
+        self.data.len() / self.stride
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.data.is_empty()
+    }
+
     fn get(
         &self,
         k: usize,
@@ -132,34 +188,58 @@ pub fn spd_inverse<const S: usize>(p: &SMatrix<f64, S, S>) -> Option<SMatrix<f64
 /// Per record: the smoothed correction and the smoothed variances.
 pub type Smoothed<const S: usize> = Vec<(SVector<f64, S>, SVector<f64, S>)>;
 
+/// What the backward pass carries from the first record of a later chunk into the chunk
+/// before it: that record's smoothed correction and covariance, its transition, prior and
+/// fed-back correction.
+#[derive(Clone, Debug)]
+pub struct Carry<const S: usize> {
+    pub ds: SVector<f64, S>,
+    pub ps: SMatrix<f64, S, S>,
+    pub phi_next: SMatrix<f64, S, S>,
+    pub prior_next: SMatrix<f64, S, S>,
+    pub dx_next: SVector<f64, S>,
+}
+
 /// Smoothed corrections (to remove from the forward posterior states, as the forward pass
 /// removes its own) and the smoothed variances. `Err(k)` if the prior covariance of record
 /// `k` is not positive definite.
 pub fn rts<const S: usize>(store: &Store<S>) -> Result<Smoothed<S>, usize> {
-    let n = store.len();
+    rts_chunk(store.records(), None).map(|(out, _)| out)
+}
+
+/// [`rts`] over a chunk of the records: `carry` from the chunk after it (`None` for the
+/// last chunk of the run); returns the carry for the chunk before. Chunk by chunk, from the
+/// last to the first, it gives the same numbers as one pass over all records. `Err(k)` as
+/// for [`rts`], with `k == records.len()` for the carried record.
+pub fn rts_chunk<const S: usize>(
+    records: Records<'_, S>,
+    carry: Option<Carry<S>>,
+) -> Result<(Smoothed<S>, Option<Carry<S>>), usize> {
+    let n = records.len();
     let mut out = vec![(SVector::zeros(), SVector::zeros()); n];
-    if n == 0 {
-        return Ok(out);
-    }
-    let (_, _, mut p_post_k, _) = store.get(n - 1);
-    let mut ds = SVector::<f64, S>::zeros();
-    let mut ps = p_post_k;
-    out[n - 1] = (ds, ps.diagonal());
-    let (mut phi_next, mut prior_next, _, mut dx_next) = store.get(n - 1);
-    for k in (0..n - 1).rev() {
-        let (phi_k, prior_k, post_k, dx_k) = store.get(k);
-        p_post_k = post_k;
-        let inv = spd_inverse(&prior_next).ok_or(k + 1)?;
-        let c = p_post_k * phi_next.transpose() * inv;
-        ds = c * (ds + dx_next);
-        let p = p_post_k + c * (ps - prior_next) * c.transpose();
-        ps = 0.5 * (p + p.transpose());
+    let mut carry = carry;
+    for k in (0..n).rev() {
+        let (phi_k, prior_k, post_k, dx_k) = records.get(k);
+        let (ds, ps) = match &carry {
+            // the last record of the run: smoothed = filtered
+            None => (SVector::zeros(), post_k),
+            Some(c) => {
+                let inv = spd_inverse(&c.prior_next).ok_or(k + 1)?;
+                let gain = post_k * c.phi_next.transpose() * inv;
+                let p = post_k + gain * (c.ps - c.prior_next) * gain.transpose();
+                (gain * (c.ds + c.dx_next), 0.5 * (p + p.transpose()))
+            }
+        };
         out[k] = (ds, ps.diagonal());
-        phi_next = phi_k;
-        prior_next = prior_k;
-        dx_next = dx_k;
+        carry = Some(Carry {
+            ds,
+            ps,
+            phi_next: phi_k,
+            prior_next: prior_k,
+            dx_next: dx_k,
+        });
     }
-    Ok(out)
+    Ok((out, carry))
 }
 
 #[cfg(test)]

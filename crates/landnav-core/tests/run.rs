@@ -5,8 +5,10 @@
 use landnav_core::attitude::{dcm_from_euler, euler_from_quat, quat_from_euler};
 use landnav_core::earth::{normal_gravity_m_s2, omega_ie_n};
 use landnav_core::error_state::{ErrVec, ImuNoise, N, PHI_ID, P_ID};
-use landnav_core::integration::{run, Config, Init, Inputs, NOMINAL_COLS};
-use landnav_core::mechanization::NavState;
+use landnav_core::integration::{
+    run, smooth_chunk, Config, Epoch, Forward, ImuChunk, Init, Inputs, NOMINAL_COLS,
+};
+use landnav_core::mechanization::{ImuIncrement, NavState};
 use nalgebra::{Matrix3, Vector3};
 
 fn config() -> Config {
@@ -156,4 +158,139 @@ fn a_unit_at_rest_is_levelled_and_the_smoother_never_widens_the_std() {
             ((e.state[0] - lat) * 6.37e6).abs() < 0.05 && ((e.state[1] - lon) * 4.5e6).abs() < 0.05
         );
     }
+}
+
+/// A run fed in chunks, and smoothed in chunks of other sizes from the last to the first,
+/// gives the one-call run's numbers bit for bit: the promise a drive of days rests on.
+#[test]
+fn chunked_forward_and_backward_passes_equal_the_whole_run() {
+    let (lat, lon, h) = (30f64.to_radians(), 114f64.to_radians(), 20.0);
+    let (rate, secs) = (200.0, 60.0);
+    let n = (rate * secs) as usize;
+    let dt = 1.0 / rate;
+    let t0 = 100_000.0;
+    let imu_t: Vec<f64> = (1..=n).map(|k| t0 + k as f64 * dt).collect();
+    // at rest with a wobble, so the gains and corrections are not all alike
+    let g = normal_gravity_m_s2(lat, h);
+    let mut dtheta = Vec::with_capacity(3 * n);
+    let mut dv = Vec::with_capacity(3 * n);
+    for k in 0..n {
+        let w = (k as f64 * 0.013).sin();
+        dtheta.extend_from_slice(&[1e-5 * w * dt, -2e-5 * w * dt, 3e-5 * dt]);
+        dv.extend_from_slice(&[0.02 * w * dt, 0.01 * dt, -g * dt]);
+    }
+    // fixes between records (they split increments), one exactly on a record
+    let mut gnss_t: Vec<f64> = (1..secs as usize).map(|k| t0 + k as f64 + 0.0037).collect();
+    gnss_t[10] = imu_t[2199];
+    let llh: Vec<f64> = gnss_t.iter().flat_map(|_| [lat, lon, h]).collect();
+    let std: Vec<f64> = gnss_t.iter().flat_map(|_| [0.5, 0.5, 1.0]).collect();
+    let stationary: Vec<bool> = (0..n).map(|k| (k / 1500) % 2 == 0).collect();
+    let mut s0 = ErrVec::repeat(1e-3);
+    for i in 0..3 {
+        s0[P_ID + i] = 1.0;
+        s0[PHI_ID + i] = 0.5f64.to_radians();
+    }
+    let init = Init {
+        time_s: t0,
+        state: NavState {
+            lat_rad: lat,
+            lon_rad: lon,
+            height_m: h,
+            v_n: Vector3::zeros(),
+            q_nb: quat_from_euler(&Vector3::new(0.01, -0.02, 1.0)),
+        },
+        imu_errors: [Vector3::zeros(); 4],
+        std: s0,
+    };
+    let inp = Inputs {
+        imu_t: &imu_t,
+        dtheta: &dtheta,
+        dv: &dv,
+        prev: None,
+        stationary: &stationary,
+        gnss_t: &gnss_t,
+        gnss_llh: &llh,
+        gnss_std: &std,
+        gnss_vel: None,
+        odo_t: &[],
+        odo_speed: &[],
+        tilt_t: &[],
+        tilt_rp: &[],
+        tilt_std: &[],
+    };
+    let cfg = config();
+    let whole = run(&cfg, &init, &inp).expect("the run");
+
+    let aid = inp.aiding();
+    let prev = ImuIncrement {
+        dtheta_b: Vector3::from_column_slice(&dtheta[..3]),
+        dv_b: Vector3::from_column_slice(&dv[..3]),
+        dt_s: imu_t[0] - t0,
+    };
+    let mut fw = Forward::new(&cfg, &init, &prev, &aid).unwrap();
+    let (mut records, mut forward, mut updates, mut nominal) = (vec![], vec![], vec![], vec![]);
+    // cuts at odd places, one right after the record a fix falls on
+    let cuts = [0, 997, 2200, 2201, 7000, n];
+    for w in cuts.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let chunk = ImuChunk {
+            imu_t: &imu_t[a..b],
+            dtheta: &dtheta[3 * a..3 * b],
+            dv: &dv[3 * a..3 * b],
+            stationary: &stationary[a..b],
+        };
+        fw.feed(&aid, &chunk).unwrap();
+        let d = fw.drain();
+        records.extend(d.records);
+        forward.extend(d.forward);
+        updates.extend(d.updates);
+        nominal.extend(d.nominal);
+    }
+    assert_eq!(fw.finish(&aid).0, whole.gnss_outside);
+    let same = |a: &[Epoch], b: &[Epoch]| {
+        a.len() == b.len()
+            && a.iter().zip(b).all(|(x, y)| {
+                x.time_s == y.time_s
+                    && x.state == y.state
+                    && x.std == y.std
+                    && x.imu_errors == y.imu_errors
+            })
+    };
+    assert!(same(&forward, &whole.forward));
+    assert_eq!(nominal, whole.nominal);
+    assert_eq!(updates.len(), whole.updates.len());
+    assert!(updates
+        .iter()
+        .zip(&whole.updates)
+        .all(|(a, b)| a.time_s == b.time_s && a.z == b.z && a.nis == b.nis));
+
+    // backward in chunks that do not match the forward ones
+    let stride = fw.record_stride();
+    let m = forward.len();
+    let mut smoothed = vec![None; m];
+    let mut carry = None;
+    let mut end = m;
+    for size in [41, 1, 100, 7].iter().cycle() {
+        if end == 0 {
+            break;
+        }
+        let start = end.saturating_sub(*size);
+        let carried = forward.get(end).map_or(f64::NAN, |e| e.time_s);
+        let (sm, c) = smooth_chunk(
+            &records[stride * start..stride * end],
+            &forward[start..end],
+            carry,
+            carried,
+        )
+        .unwrap();
+        for (i, e) in sm.into_iter().enumerate() {
+            smoothed[start + i] = Some(e);
+        }
+        carry = c;
+        end = start;
+    }
+    let smoothed: Vec<Epoch> = smoothed.into_iter().map(Option::unwrap).collect();
+    assert!(same(&smoothed, &whole.smoothed));
+    // and the smoother did work: the smoothed start differs from the forward one
+    assert_ne!(whole.smoothed[0].state, whole.forward[0].state);
 }

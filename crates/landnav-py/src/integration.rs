@@ -1,9 +1,13 @@
 //! Binding of the GNSS/INS run: arrays and a settings dict in, a dict of arrays out.
 
-use crate::conversion::{rows, vector};
+use crate::conversion::{rows, to_rows, vector};
 use landnav_core::attitude::{dcm_from_euler, quat_from_euler};
 use landnav_core::error_state::{ErrVec, ImuNoise, N};
-use landnav_core::integration::{run, Config, Epoch, Init, Inputs, NOMINAL_COLS};
+use landnav_core::integration::{
+    run, smooth_chunk as core_smooth_chunk, Aiding, Config, Epoch, Forward, ImuChunk, Init,
+    Inputs, Timing, UpdateRecord, NOMINAL_COLS,
+};
+use landnav_core::smoother::Carry;
 use landnav_core::mechanization::{ImuIncrement, NavState};
 use nalgebra::Vector3;
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
@@ -64,32 +68,7 @@ fn epochs<'py>(py: Python<'py>, e: &[Epoch]) -> PyResult<Bound<'py, PyArray2<f64
     PyArray1::from_vec(py, v).reshape([e.len(), ROW])
 }
 
-/// The loosely coupled GNSS/INS filter and RTS smoother over a whole run. See `_core.pyi`.
-#[pyfunction]
-#[pyo3(signature = (settings, init, imu_t, dtheta_b, dv_b, stationary, gnss_t, gnss_llh, gnss_std,
-                    gnss_vel=None, gnss_vel_std=None, odo_t=None, odo_speed=None, tilt_t=None,
-                    tilt_rp=None, tilt_std=None, prev=None))]
-#[allow(clippy::too_many_arguments)]
-pub fn integrate<'py>(
-    py: Python<'py>,
-    settings: &Bound<'py, PyDict>,
-    init: &Bound<'py, PyDict>,
-    imu_t: PyReadonlyArray1<'py, f64>,
-    dtheta_b: PyReadonlyArray2<'py, f64>,
-    dv_b: PyReadonlyArray2<'py, f64>,
-    stationary: PyReadonlyArray1<'py, bool>,
-    gnss_t: PyReadonlyArray1<'py, f64>,
-    gnss_llh: PyReadonlyArray2<'py, f64>,
-    gnss_std: PyReadonlyArray2<'py, f64>,
-    gnss_vel: Option<PyReadonlyArray2<'py, f64>>,
-    gnss_vel_std: Option<PyReadonlyArray2<'py, f64>>,
-    odo_t: Option<PyReadonlyArray1<'py, f64>>,
-    odo_speed: Option<PyReadonlyArray1<'py, f64>>,
-    tilt_t: Option<PyReadonlyArray1<'py, f64>>,
-    tilt_rp: Option<PyReadonlyArray2<'py, f64>>,
-    tilt_std: Option<PyReadonlyArray2<'py, f64>>,
-    prev: Option<PyReadonlyArray1<'py, f64>>,
-) -> PyResult<Bound<'py, PyDict>> {
+fn engine_config(settings: &Bound<'_, PyDict>) -> PyResult<Config> {
     let gate: Vec<f64> = get(settings, "gate")?;
     if gate.len() != 4 {
         return Err(PyValueError::new_err(
@@ -97,7 +76,7 @@ pub fn integrate<'py>(
         ));
     }
     let mount = vec3(settings, "mounting_rpy_rad")?;
-    let cfg = Config {
+    Ok(Config {
         cov_dt_s: get(settings, "cov_dt_s")?,
         noise: ImuNoise {
             arw: vec3(settings, "arw")?,
@@ -130,7 +109,10 @@ pub fn integrate<'py>(
         check_spd: get(settings, "check_spd")?,
         nominal_output: get(settings, "nominal_output")?,
         tilt_moving: get(settings, "tilt_moving")?,
-    };
+    })
+}
+
+fn engine_init(init: &Bound<'_, PyDict>) -> PyResult<Init> {
     let st: Vec<f64> = get(init, "state")?;
     let errs: Vec<f64> = get(init, "imu_errors")?;
     let std: Vec<f64> = get(init, "std")?;
@@ -140,7 +122,7 @@ pub fn integrate<'py>(
         ));
     }
     let v3 = |a: &[f64], i: usize| Vector3::new(a[i], a[i + 1], a[i + 2]);
-    let init = Init {
+    Ok(Init {
         time_s: get(init, "time_s")?,
         state: NavState {
             lat_rad: st[0],
@@ -151,81 +133,113 @@ pub fn integrate<'py>(
         },
         imu_errors: [v3(&errs, 0), v3(&errs, 3), v3(&errs, 6), v3(&errs, 9)],
         std: ErrVec::from_column_slice(&std),
-    };
-    let prev = match &prev {
-        Some(p) => {
-            let p = vector(p, "prev")?;
-            if p.len() != 7 {
-                return Err(PyValueError::new_err(
-                    "prev: expected dtheta (3), dv (3), dt",
-                ));
-            }
-            Some(ImuIncrement {
-                dtheta_b: v3(p, 0),
-                dv_b: v3(p, 3),
-                dt_s: p[6],
-            })
+    })
+}
+
+fn increment(p: &PyReadonlyArray1<'_, f64>) -> PyResult<ImuIncrement> {
+    let p = vector(p, "prev")?;
+    if p.len() != 7 {
+        return Err(PyValueError::new_err(
+            "prev: expected dtheta (3), dv (3), dt",
+        ));
+    }
+    Ok(ImuIncrement {
+        dtheta_b: Vector3::new(p[0], p[1], p[2]),
+        dv_b: Vector3::new(p[3], p[4], p[5]),
+        dt_s: p[6],
+    })
+}
+
+/// The aiding arrays, copied (they are small beside the IMU's, and a forward pass fed in
+/// chunks keeps them between calls).
+struct OwnedAiding {
+    gnss: [Vec<f64>; 3],
+    vel: Option<[Vec<f64>; 2]>,
+    odo: [Vec<f64>; 2],
+    tilt: [Vec<f64>; 3],
+}
+
+impl OwnedAiding {
+    fn view(&self) -> Aiding<'_> {
+        Aiding {
+            gnss_t: &self.gnss[0],
+            gnss_llh: &self.gnss[1],
+            gnss_std: &self.gnss[2],
+            gnss_vel: self.vel.as_ref().map(|[v, s]| (&v[..], &s[..])),
+            odo_t: &self.odo[0],
+            odo_speed: &self.odo[1],
+            tilt_t: &self.tilt[0],
+            tilt_rp: &self.tilt[1],
+            tilt_std: &self.tilt[2],
         }
-        None => None,
-    };
-    let stationary = stationary
-        .as_slice()
-        .map_err(|_| PyValueError::new_err("stationary must be contiguous"))?;
-    let (vel, vel_std) = match (&gnss_vel, &gnss_vel_std) {
-        (Some(a), Some(b)) => (
-            Some(rows(a, 3, "gnss_vel")?),
-            Some(rows(b, 3, "gnss_vel_std")?),
-        ),
-        (None, None) => (None, None),
+    }
+}
+
+type Opt1<'py> = Option<PyReadonlyArray1<'py, f64>>;
+type Opt2<'py> = Option<PyReadonlyArray2<'py, f64>>;
+
+#[allow(clippy::too_many_arguments)]
+fn owned_aiding(
+    gnss_t: &PyReadonlyArray1<'_, f64>,
+    gnss_llh: &PyReadonlyArray2<'_, f64>,
+    gnss_std: &PyReadonlyArray2<'_, f64>,
+    gnss_vel: &Opt2<'_>,
+    gnss_vel_std: &Opt2<'_>,
+    odo_t: &Opt1<'_>,
+    odo_speed: &Opt1<'_>,
+    tilt_t: &Opt1<'_>,
+    tilt_rp: &Opt2<'_>,
+    tilt_std: &Opt2<'_>,
+) -> PyResult<OwnedAiding> {
+    let vel = match (gnss_vel, gnss_vel_std) {
+        (Some(a), Some(b)) => Some([
+            rows(a, 3, "gnss_vel")?.to_vec(),
+            rows(b, 3, "gnss_vel_std")?.to_vec(),
+        ]),
+        (None, None) => None,
         _ => {
             return Err(PyValueError::new_err(
                 "give gnss_vel and gnss_vel_std together",
             ))
         }
     };
-    let (ot, os) = match (&odo_t, &odo_speed) {
-        (Some(a), Some(b)) => (vector(a, "odo_t")?, vector(b, "odo_speed")?),
-        (None, None) => (&[][..], &[][..]),
+    let odo = match (odo_t, odo_speed) {
+        (Some(a), Some(b)) => [
+            vector(a, "odo_t")?.to_vec(),
+            vector(b, "odo_speed")?.to_vec(),
+        ],
+        (None, None) => [vec![], vec![]],
         _ => return Err(PyValueError::new_err("give odo_t and odo_speed together")),
     };
-    let (tt, trp, tstd) = match (&tilt_t, &tilt_rp, &tilt_std) {
-        (Some(a), Some(b), Some(c)) => (
-            vector(a, "tilt_t")?,
-            rows(b, 2, "tilt_rp")?,
-            rows(c, 2, "tilt_std")?,
-        ),
-        (None, None, None) => (&[][..], &[][..], &[][..]),
+    let tilt = match (tilt_t, tilt_rp, tilt_std) {
+        (Some(a), Some(b), Some(c)) => [
+            vector(a, "tilt_t")?.to_vec(),
+            rows(b, 2, "tilt_rp")?.to_vec(),
+            rows(c, 2, "tilt_std")?.to_vec(),
+        ],
+        (None, None, None) => [vec![], vec![], vec![]],
         _ => {
             return Err(PyValueError::new_err(
                 "give tilt_t, tilt_rp and tilt_std together",
             ))
         }
     };
-    let inputs = Inputs {
-        imu_t: vector(&imu_t, "imu_t")?,
-        dtheta: rows(&dtheta_b, 3, "dtheta_b")?,
-        dv: rows(&dv_b, 3, "dv_b")?,
-        prev,
-        stationary,
-        gnss_t: vector(&gnss_t, "gnss_t")?,
-        gnss_llh: rows(&gnss_llh, 3, "gnss_llh")?,
-        gnss_std: rows(&gnss_std, 3, "gnss_std")?,
-        gnss_vel: vel.zip(vel_std),
-        odo_t: ot,
-        odo_speed: os,
-        tilt_t: tt,
-        tilt_rp: trp,
-        tilt_std: tstd,
-    };
-    let out = py
-        .detach(|| run(&cfg, &init, &inputs))
-        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-    let d = PyDict::new(py);
-    d.set_item("forward", epochs(py, &out.forward)?)?;
-    d.set_item("smoothed", epochs(py, &out.smoothed)?)?;
-    let mut u = Vec::with_capacity(out.updates.len() * UPDATE_COLUMNS.len());
+    Ok(OwnedAiding {
+        gnss: [
+            vector(gnss_t, "gnss_t")?.to_vec(),
+            rows(gnss_llh, 3, "gnss_llh")?.to_vec(),
+            rows(gnss_std, 3, "gnss_std")?.to_vec(),
+        ],
+        vel,
+        odo,
+        tilt,
+    })
+}
+
+fn updates_array<'py>(py: Python<'py>, updates: &[UpdateRecord]) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let mut u = Vec::with_capacity(updates.len() * UPDATE_COLUMNS.len());
     let flag = |b: bool| if b { 1.0 } else { 0.0 };
-    for r in &out.updates {
+    for r in updates {
         u.extend_from_slice(&[
             r.time_s,
             r.kind as u8 as f64,
@@ -238,25 +252,219 @@ pub fn integrate<'py>(
             flag(r.forced),
         ]);
     }
-    d.set_item(
-        "updates",
-        PyArray1::from_vec(py, u).reshape([out.updates.len(), UPDATE_COLUMNS.len()])?,
-    )?;
+    to_rows(py, u, UPDATE_COLUMNS.len())
+}
+
+fn timing_dict<'py>(py: Python<'py>, t: &Timing) -> PyResult<Bound<'py, PyDict>> {
     let tm = PyDict::new(py);
-    tm.set_item("total_s", out.timing.total)?;
-    tm.set_item("propagation_s", out.timing.propagation)?;
-    tm.set_item("updates_s", out.timing.updates)?;
-    tm.set_item("smoothing_s", out.timing.smoothing)?;
+    tm.set_item("total_s", t.total)?;
+    tm.set_item("propagation_s", t.propagation)?;
+    tm.set_item("updates_s", t.updates)?;
+    tm.set_item("smoothing_s", t.smoothing)?;
     tm.set_item(
         "mechanization_and_rest_s",
-        out.timing.total - out.timing.propagation - out.timing.updates - out.timing.smoothing,
+        t.total - t.propagation - t.updates - t.smoothing,
     )?;
-    d.set_item("timing", tm)?;
+    Ok(tm)
+}
+
+fn imu_chunk<'a>(
+    imu_t: &'a PyReadonlyArray1<'_, f64>,
+    dtheta_b: &'a PyReadonlyArray2<'_, f64>,
+    dv_b: &'a PyReadonlyArray2<'_, f64>,
+    stationary: &'a PyReadonlyArray1<'_, bool>,
+) -> PyResult<ImuChunk<'a>> {
+    Ok(ImuChunk {
+        imu_t: vector(imu_t, "imu_t")?,
+        dtheta: rows(dtheta_b, 3, "dtheta_b")?,
+        dv: rows(dv_b, 3, "dv_b")?,
+        stationary: stationary
+            .as_slice()
+            .map_err(|_| PyValueError::new_err("stationary must be contiguous"))?,
+    })
+}
+
+/// The loosely coupled GNSS/INS filter and RTS smoother over a whole run. See `_core.pyi`.
+#[pyfunction]
+#[pyo3(signature = (settings, init, imu_t, dtheta_b, dv_b, stationary, gnss_t, gnss_llh, gnss_std,
+                    gnss_vel=None, gnss_vel_std=None, odo_t=None, odo_speed=None, tilt_t=None,
+                    tilt_rp=None, tilt_std=None, prev=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn integrate<'py>(
+    py: Python<'py>,
+    settings: &Bound<'py, PyDict>,
+    init: &Bound<'py, PyDict>,
+    imu_t: PyReadonlyArray1<'py, f64>,
+    dtheta_b: PyReadonlyArray2<'py, f64>,
+    dv_b: PyReadonlyArray2<'py, f64>,
+    stationary: PyReadonlyArray1<'py, bool>,
+    gnss_t: PyReadonlyArray1<'py, f64>,
+    gnss_llh: PyReadonlyArray2<'py, f64>,
+    gnss_std: PyReadonlyArray2<'py, f64>,
+    gnss_vel: Opt2<'py>,
+    gnss_vel_std: Opt2<'py>,
+    odo_t: Opt1<'py>,
+    odo_speed: Opt1<'py>,
+    tilt_t: Opt1<'py>,
+    tilt_rp: Opt2<'py>,
+    tilt_std: Opt2<'py>,
+    prev: Opt1<'py>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let cfg = engine_config(settings)?;
+    let init = engine_init(init)?;
+    let prev = prev.as_ref().map(increment).transpose()?;
+    let aid = owned_aiding(
+        &gnss_t, &gnss_llh, &gnss_std, &gnss_vel, &gnss_vel_std, &odo_t, &odo_speed, &tilt_t,
+        &tilt_rp, &tilt_std,
+    )?;
+    let imu = imu_chunk(&imu_t, &dtheta_b, &dv_b, &stationary)?;
+    let a = aid.view();
+    let inputs = Inputs {
+        imu_t: imu.imu_t,
+        dtheta: imu.dtheta,
+        dv: imu.dv,
+        prev,
+        stationary: imu.stationary,
+        gnss_t: a.gnss_t,
+        gnss_llh: a.gnss_llh,
+        gnss_std: a.gnss_std,
+        gnss_vel: a.gnss_vel,
+        odo_t: a.odo_t,
+        odo_speed: a.odo_speed,
+        tilt_t: a.tilt_t,
+        tilt_rp: a.tilt_rp,
+        tilt_std: a.tilt_std,
+    };
+    let out = py
+        .detach(|| run(&cfg, &init, &inputs))
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let d = PyDict::new(py);
+    d.set_item("forward", epochs(py, &out.forward)?)?;
+    d.set_item("smoothed", epochs(py, &out.smoothed)?)?;
+    d.set_item("updates", updates_array(py, &out.updates)?)?;
+    d.set_item("timing", timing_dict(py, &out.timing)?)?;
     d.set_item("gnss_outside", out.gnss_outside)?;
-    let rows = out.nominal.len() / NOMINAL_COLS;
-    d.set_item(
-        "nominal",
-        PyArray1::from_vec(py, out.nominal).reshape([rows, NOMINAL_COLS])?,
-    )?;
+    d.set_item("nominal", to_rows(py, out.nominal, NOMINAL_COLS)?)?;
     Ok(d)
+}
+
+/// The forward pass fed chunk by chunk (a drive too long to hold). See `_core.pyi`.
+#[pyclass(module = "landnav._core")]
+pub struct ForwardPass {
+    fw: Forward,
+    aid: OwnedAiding,
+}
+
+#[pymethods]
+impl ForwardPass {
+    #[new]
+    #[pyo3(signature = (settings, init, prev, gnss_t, gnss_llh, gnss_std, gnss_vel=None,
+                        gnss_vel_std=None, odo_t=None, odo_speed=None, tilt_t=None, tilt_rp=None,
+                        tilt_std=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new<'py>(
+        settings: &Bound<'py, PyDict>,
+        init: &Bound<'py, PyDict>,
+        prev: PyReadonlyArray1<'py, f64>,
+        gnss_t: PyReadonlyArray1<'py, f64>,
+        gnss_llh: PyReadonlyArray2<'py, f64>,
+        gnss_std: PyReadonlyArray2<'py, f64>,
+        gnss_vel: Opt2<'py>,
+        gnss_vel_std: Opt2<'py>,
+        odo_t: Opt1<'py>,
+        odo_speed: Opt1<'py>,
+        tilt_t: Opt1<'py>,
+        tilt_rp: Opt2<'py>,
+        tilt_std: Opt2<'py>,
+    ) -> PyResult<Self> {
+        let cfg = engine_config(settings)?;
+        let init = engine_init(init)?;
+        let aid = owned_aiding(
+            &gnss_t, &gnss_llh, &gnss_std, &gnss_vel, &gnss_vel_std, &odo_t, &odo_speed,
+            &tilt_t, &tilt_rp, &tilt_std,
+        )?;
+        let fw = Forward::new(&cfg, &init, &increment(&prev)?, &aid.view())
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        Ok(ForwardPass { fw, aid })
+    }
+
+    /// Runs the pass over the next IMU records.
+    fn feed<'py>(
+        &mut self,
+        py: Python<'py>,
+        imu_t: PyReadonlyArray1<'py, f64>,
+        dtheta_b: PyReadonlyArray2<'py, f64>,
+        dv_b: PyReadonlyArray2<'py, f64>,
+        stationary: PyReadonlyArray1<'py, bool>,
+    ) -> PyResult<()> {
+        let imu = imu_chunk(&imu_t, &dtheta_b, &dv_b, &stationary)?;
+        let (fw, aid) = (&mut self.fw, &self.aid);
+        py.detach(|| fw.feed(&aid.view(), &imu))
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))
+    }
+
+    /// What the pass produced since the last call.
+    fn drain<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let stride = self.fw.record_stride();
+        let out = self.fw.drain();
+        let d = PyDict::new(py);
+        d.set_item("records", to_rows(py, out.records, stride)?)?;
+        d.set_item("forward", epochs(py, &out.forward)?)?;
+        d.set_item("updates", updates_array(py, &out.updates)?)?;
+        d.set_item("nominal", to_rows(py, out.nominal, NOMINAL_COLS)?)?;
+        Ok(d)
+    }
+
+    /// The pass's timing and the fixes outside the span fed.
+    fn finish<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let (outside, timing) = self.fw.finish(&self.aid.view());
+        let d = PyDict::new(py);
+        d.set_item("timing", timing_dict(py, &timing)?)?;
+        d.set_item("gnss_outside", outside)?;
+        Ok(d)
+    }
+}
+
+/// What the backward pass carries between chunks (opaque to Python).
+#[pyclass(module = "landnav._core", frozen)]
+pub struct SmootherCarry(Carry<N>);
+
+fn epochs_from(a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Epoch>> {
+    let flat = rows(a, ROW, "forward")?;
+    Ok(flat
+        .chunks_exact(ROW)
+        .map(|r| {
+            let mut e = Epoch {
+                time_s: r[0],
+                state: [0.0; 9],
+                std: [0.0; N],
+                imu_errors: [0.0; 12],
+            };
+            e.state.copy_from_slice(&r[1..10]);
+            e.std.copy_from_slice(&r[10..10 + N]);
+            e.imu_errors.copy_from_slice(&r[10 + N..ROW]);
+            e
+        })
+        .collect())
+}
+
+/// The smoothed rows of a chunk of forward rows and their records. See `_core.pyi`.
+#[pyfunction]
+#[pyo3(signature = (records, forward, carry=None, carried_time_s=f64::NAN))]
+pub fn smooth_chunk<'py>(
+    py: Python<'py>,
+    records: PyReadonlyArray2<'py, f64>,
+    forward: PyReadonlyArray2<'py, f64>,
+    carry: Option<&SmootherCarry>,
+    carried_time_s: f64,
+) -> PyResult<(Bound<'py, PyArray2<f64>>, Option<SmootherCarry>)> {
+    let recs = records
+        .as_slice()
+        .map_err(|_| PyValueError::new_err("records must be C-contiguous"))?;
+    let fwd = epochs_from(&forward)?;
+    let carry = carry.map(|c| c.0.clone());
+    let (sm, c) = py
+        .detach(|| core_smooth_chunk(recs, &fwd, carry, carried_time_s))
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    Ok((epochs(py, &sm)?, c.map(SmootherCarry)))
 }

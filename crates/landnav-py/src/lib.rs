@@ -25,8 +25,16 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("N_STATES", N)?;
     m.add("OUTPUT_ROW", integration::ROW_BLOCKS.to_vec())?;
     m.add("UPDATE_COLUMNS", integration::UPDATE_COLUMNS.to_vec())?;
+    // values per packed smoother record (landnav_core::smoother::Store)
+    m.add(
+        "SMOOTHER_RECORD",
+        landnav_core::smoother::Store::<N>::new(landnav_core::error_state::DENSE, 0).stride(),
+    )?;
     m.add_function(wrap_pyfunction!(mechanization::mechanize, m)?)?;
     m.add_function(wrap_pyfunction!(integration::integrate, m)?)?;
+    m.add_function(wrap_pyfunction!(integration::smooth_chunk, m)?)?;
+    m.add_class::<integration::ForwardPass>()?;
+    m.add_class::<integration::SmootherCarry>()?;
     m.add_function(wrap_pyfunction!(earth::normal_gravity, m)?)?;
     m.add_function(wrap_pyfunction!(earth::radii, m)?)?;
     m.add_function(wrap_pyfunction!(earth::overlapping_avar, m)?)?;

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from landnav.errors import InputError
 from landnav.io.gyroview import GyroviewLog
@@ -27,10 +28,13 @@ class RunInputs:
     week: int | None = None
     notes: dict = field(default_factory=dict)   # the readers' counts, the configuration file
     gyroview: GyroviewLog | None = None         # the log itself when the IMU is a Gyroview log
+    # a long KF-GINS IMU file read in chunks (processing/stream.py); ``imu`` is then its first chunk
+    imu_stream: Any = None
 
     def describe(self) -> dict:
         """What the run was given, for its summary.json."""
-        d = {"imu": self.imu.source, "gnss": self.gnss.source, "gps_week": self.week, "imu_records": len(self.imu),
+        d = {"imu": self.imu.source, "gnss": self.gnss.source, "gps_week": self.week,
+             "imu_records": len(self.imu) if self.imu_stream is None else None,
              "gnss_fixes": len(self.gnss), "imu_rate_hz": 1.0 / self.imu.nominal_dt_s,
              "reader_notes": {k: v for k, v in self.notes.items() if k != "configuration"}}
         if self.odometer is not None:
@@ -113,7 +117,7 @@ def file_readers(cfg, strict: bool = False):
 
     def imu(path: Path):
         """(ImuIncrements, GPS week or None, the Gyroview log or None)."""
-        fmt = _format(path, v["input"]["imu_format"], bool(v["imu_columns"]["gyro"]), imu=True)
+        fmt = imu_format(cfg, path)
         if fmt == "gyroview":
             from landnav.io.gyroview import increments, read_gyroview
             log = read_gyroview(path)
@@ -165,10 +169,23 @@ def file_readers(cfg, strict: bool = False):
     return imu, gnss, notes
 
 
+def imu_format(cfg, path: Path) -> str:
+    """The reader an IMU file needs (``input.imu_format``, or found from the file)."""
+    v = cfg.values
+    return _format(path, v["input"]["imu_format"], bool(v["imu_columns"]["gyro"]), imu=True)
+
+
 def read_run(cfg, imu_path: Path, gnss_path: Path, odometer_path: Path | None = None, strict: bool = False) -> RunInputs:
-    """The IMU, GNSS and odometer data of a run in landnav's types."""
+    """The IMU, GNSS and odometer data of a run in landnav's types; a long KF-GINS IMU file
+    as a stream (``processing.stream``), its first chunk read."""
+    from landnav.processing.stream import stream_of, wants_stream
     read_imu_file, read_gnss_file, notes = file_readers(cfg, strict)
-    imu, w_imu, gyroview = read_imu_file(imu_path)
+    stream = None
+    if wants_stream(cfg, imu_path, imu_format(cfg, imu_path)):
+        stream = stream_of(cfg, imu_path, strict)
+        imu, w_imu, gyroview = stream.head(), None, None
+    else:
+        imu, w_imu, gyroview = read_imu_file(imu_path)
     gnss, w_gnss, odo = read_gnss_file(gnss_path)
     if odometer_path is not None:
         from landnav.io.odometer import read_odometer
@@ -177,4 +194,4 @@ def read_run(cfg, imu_path: Path, gnss_path: Path, odometer_path: Path | None = 
     if len(known) > 1:
         raise InputError(f"the IMU and GNSS files are in different GPS weeks ({sorted(known)})", source=gnss_path)
     week = known.pop() if known else None
-    return RunInputs(imu, gnss, odo, week, notes, gyroview)
+    return RunInputs(imu, gnss, odo, week, notes, gyroview, stream)

@@ -99,6 +99,11 @@ def _check_inputs(imu: ImuIncrements, gnss: GnssPositions, cfg: Config) -> None:
     if gnss.time_s[-1] < imu.time_s[0] or gnss.time_s[0] > imu.time_s[-1]:
         raise InputError(f"GNSS ({gnss.time_s[0]:.3f}..{gnss.time_s[-1]:.3f} s) and IMU ({imu.time_s[0]:.3f}.."
                          f"{imu.time_s[-1]:.3f} s) do not overlap in time", source=gnss.source)
+    check_rate(imu, cfg)
+
+
+def check_rate(imu: ImuIncrements, cfg: Config) -> None:
+    """The IMU's rate is the configuration's, within 1 %."""
     rate = 1.0 / imu.nominal_dt_s
     want = cfg.get("input", "imu_rate_hz")
     if abs(rate - want) > 0.01 * want:
@@ -193,32 +198,45 @@ def process(imu: ImuIncrements, gnss: GnssPositions, cfg: Config, odometer: Odom
     dt = imu.dt_s
     prev = np.concatenate([imu.dtheta_b[k], imu.dv_b[k], [dt[k]]])
     sl = slice(k + 1, None)
-    p = cfg.get("filter", "gate_probability")
-    gate = chi2_gates(p)
-    settings = cfg.settings() | {"gate": gate, "nominal_output": bool(nominal)}
     c = np.ascontiguousarray
-    tilt = {}
+    gz = np.stack([gnss.lat_rad, gnss.lon_rad, gnss.height_m], -1)
+    settings, init_d, aid = engine_arguments(cfg, init, std0, gnss, odometer, inclinometer, nominal)
+    try:
+        out = _core.integrate(settings, init_d, c(imu.time_s[sl]), c(imu.dtheta_b[sl]), c(imu.dv_b[sl]),
+                              c(stationary[sl]), c(gnss.time_s), c(gz), c(gnss.std_ned_m), prev=prev, **aid)
+    except RuntimeError as e:
+        raise InputError(str(e), source=f"{imu.source} + {gnss.source}") from None
+    if not nominal:
+        out["nominal"] = None
+    return solution_of(out, init, float(stationary[sl].mean()), alignment, week)
+
+
+def engine_arguments(cfg: Config, init: NavState, std0: np.ndarray, gnss: GnssPositions,
+                     odometer: Odometer | None, inclinometer: Inclinometer | None,
+                     nominal: bool) -> tuple[dict, dict, dict]:
+    """The engine's settings, initial state and optional aiding arrays (``_core.integrate``,
+    ``_core.ForwardPass``)."""
+    settings = cfg.settings() | {"gate": chi2_gates(cfg.get("filter", "gate_probability")), "nominal_output": bool(nominal)}
+    c = np.ascontiguousarray
+    aid = {}
     if inclinometer is not None:
         settings["tilt_arw"] = cfg.get("inclinometer", "tilt_rate_noise_deg_sqrt_h") * DEG_PER_SQRT_H
         # the roll and pitch channels are exact zeros, not noisy gyros: at a standstill they
         # pin their "bias" states to the Earth rate the zeros leave out (10 deg/h at 45 deg)
         settings["zaru_std"] = [cfg.get("inclinometer", "unsensed_zaru_std_deg_h") * DEG_PER_H] * 2 + settings["zaru_std"][2:]
-        tilt = {"tilt_t": c(inclinometer.time_s, dtype=float), "tilt_rp": c(inclinometer.roll_pitch_rad, dtype=float),
+        aid |= {"tilt_t": c(inclinometer.time_s, dtype=float), "tilt_rp": c(inclinometer.roll_pitch_rad, dtype=float),
                 "tilt_std": c(inclinometer.std_rad, dtype=float)}
     init_d = {"time_s": init.time_s, "state": init.as_array().tolist(), "imu_errors": cfg.initial_imu_errors().tolist(),
               "std": std0.tolist()}
-    gv = {}
     if gnss.v_n is not None and gnss.v_std_ned is not None:
-        gv = {"gnss_vel": c(gnss.v_n), "gnss_vel_std": c(gnss.v_std_ned)}
-    odo = {}
+        aid |= {"gnss_vel": c(gnss.v_n), "gnss_vel_std": c(gnss.v_std_ned)}
     if odometer is not None:
-        odo = {"odo_t": c(odometer.time_s, dtype=float), "odo_speed": c(odometer.speed_m_s, dtype=float)}
-    try:
-        out = _core.integrate(settings, init_d, c(imu.time_s[sl]), c(imu.dtheta_b[sl]), c(imu.dv_b[sl]),
-                              c(stationary[sl]), c(gnss.time_s), c(np.stack([gnss.lat_rad, gnss.lon_rad, gnss.height_m], -1)),
-                              c(gnss.std_ned_m), prev=prev, **gv, **odo, **tilt)
-    except RuntimeError as e:
-        raise InputError(str(e), source=f"{imu.source} + {gnss.source}") from None
+        aid |= {"odo_t": c(odometer.time_s, dtype=float), "odo_speed": c(odometer.speed_m_s, dtype=float)}
+    return settings, init_d, aid
+
+
+def solution_of(out: dict, init: NavState, stationary_fraction: float, alignment: dict, week: int | None) -> Solution:
+    """The engine's output (``_core.integrate``'s dict) as a :class:`Solution`."""
     fwd, fstd, ferr = _trajectory(out["forward"], week, "forward")
     smo, sstd, serr = _trajectory(out["smoothed"], week, "smoothed")
     u = out["updates"]
@@ -234,5 +252,5 @@ def process(imu: ImuIncrements, gnss: GnssPositions, cfg: Config, odometer: Odom
     })
     # fixes before an automatic start are expected (they found the start): counted, not warned
     before, after = out["gnss_outside"]
-    return Solution(fwd, smo, fstd, sstd, ferr, serr, updates, init, float(stationary[sl].mean()), dict(out["timing"]),
-                    (int(before), int(after)), out["nominal"] if nominal else None, alignment)
+    return Solution(fwd, smo, fstd, sstd, ferr, serr, updates, init, stationary_fraction, dict(out["timing"]),
+                    (int(before), int(after)), out["nominal"], alignment)

@@ -103,12 +103,19 @@ def withhold_fixes(gnss: GnssPositions, windows: Windows) -> GnssPositions:
 
 
 def run(inputs: RunInputs, cfg: Config, withhold: Windows | None = None,
-        setup: dict[str, Any] | None = None, nominal: bool = False) -> Solution | ThesisSolution:
+        setup: dict[str, Any] | None = None, nominal: bool = False, scratch_dir: Path | None = None,
+        progress: Any = None) -> Solution | ThesisSolution:
     """The run's solution (see the module docstring). ``setup``: for a Gyroview log, the
     mounting and start found by an earlier run of the same log (reused instead of estimated
     again, as a calibration drive would be). ``nominal``: keep the IMU-rate nominal for output
     at any time (:mod:`landnav.processing.poses`; ``landnav process`` asks for it when
-    ``--rate``, ``--at`` or ``output.rate_hz`` want it)."""
+    ``--rate``, ``--at`` or ``output.rate_hz`` want it). A streamed IMU file
+    (:mod:`landnav.processing.stream`) keeps its smoother records in ``scratch_dir`` (default:
+    the system's temporary folder) and tells ``progress(stage, fraction)``."""
+    if inputs.imu_stream is not None and nominal:
+        raise InputError("output at the IMU rate (--rate, --at, output.rate_hz) needs the nominal at every IMU "
+                         "record, which a streamed drive does not keep: set processing.stream = \"off\" (memory "
+                         "grows with the drive) or use the covariance epochs", source=inputs.imu.source)
     windows = [(float(a), float(b)) for a, b in (withhold or [])]
     meta = inputs.describe() | {"configuration_values": cfg.values}
     if inputs.gyroview is None and cfg.get("processing", "mechanization") != "thesis":
@@ -128,7 +135,12 @@ def run(inputs: RunInputs, cfg: Config, withhold: Windows | None = None,
         meta["reduced_set_setup"] = found
     else:
         cfg = _mounting(inputs, gnss, cfg, meta)
-        sol = process(inputs.imu, gnss, cfg, inputs.odometer, week=inputs.week, nominal=nominal)
+        if inputs.imu_stream is not None:
+            from landnav.processing.stream import process_streamed
+            sol = process_streamed(inputs.imu_stream, inputs.imu, gnss, cfg, inputs.odometer, inputs.week,
+                                   scratch_dir=scratch_dir, progress=progress, meta=meta)
+        else:
+            sol = process(inputs.imu, gnss, cfg, inputs.odometer, week=inputs.week, nominal=nominal)
     sol.meta = meta
     return sol
 
@@ -146,7 +158,8 @@ def _mounting(inputs: RunInputs, gnss: GnssPositions, cfg: Config, meta: dict[st
                                                            "nhc": {"enabled": False}}, "mounting pass"),
                     inputs.odometer, week=inputs.week)
     found = estimate_mounting(first.smoothed, first.smoothed_std.att_rpy_rad)
-    meta["mounting"] = found | {"from": "estimated: a first pass without NHC", "coarse_rpy_deg": coarse}
+    span = "" if inputs.imu_stream is None else f" over the stream's head ({inputs.imu.time_s[-1] - inputs.imu.time_s[0]:.0f} s)"
+    meta["mounting"] = found | {"from": f"estimated: a first pass without NHC{span}", "coarse_rpy_deg": coarse}
     return with_overrides(cfg, {"vehicle": {"mounting_rpy_deg": [round(a, 4) for a in found["rpy_deg"]]}},
                           "estimated mounting")
 
@@ -161,11 +174,21 @@ def prepared(inputs: RunInputs, cfg: Config, meta: dict[str, Any]) -> RunInputs:
     from landnav.processing.timing import gnss_lag, shift_gnss
     from landnav.units import DEG
     i = cfg.values["input"]
-    imu, spikes = repair_spikes(inputs.imu, i["spike_gyro_deg_s"] * DEG, i["spike_accel_m_s2"], i["spike_max_samples"])
-    meta["imu_glitches"] = spikes
+    spike = (i["spike_gyro_deg_s"] * DEG, i["spike_accel_m_s2"], i["spike_max_samples"])
+    if inputs.imu_stream is not None:
+        # the first chunk, for what is found from the start; the stream repairs every chunk
+        # itself (and reports the runs): its end here is not the data's end
+        from landnav.processing.stream import MARGIN_S
+        head = len(inputs.imu) - int(MARGIN_S * inputs.imu_stream.rate_hz)
+        imu, _ = repair_spikes(inputs.imu, *spike, interior=(0, max(head, 1)), warn=False)
+    else:
+        imu, spikes = repair_spikes(inputs.imu, *spike)
+        meta["imu_glitches"] = spikes
     lag = cfg.get("time", "gnss_lag_s")
     if cfg.get("time", "estimate_gnss_lag"):
         found = gnss_lag(imu, inputs.gnss)
+        if inputs.imu_stream is not None:
+            found["from"] = "the head of a streamed drive (processing/stream.py)"
         meta["gnss_lag_estimate"] = found
         lag = found["lag_s"] if found["lag_s"] is not None else lag
     meta["gnss_lag_s"] = lag

@@ -17,15 +17,22 @@ from landnav.types import ImuIncrements
 
 
 def repair_spikes(imu: ImuIncrements, gyro_max_rad_s: float, accel_max_m_s2: float,
-                  max_samples: int) -> tuple[ImuIncrements, list[dict]]:
-    """The increments with glitch runs replaced (see the module docstring) and the runs found."""
+                  max_samples: int, interior: tuple[int, int] | None = None,
+                  warn: bool = True) -> tuple[ImuIncrements, list[dict]]:
+    """The increments with glitch runs replaced (see the module docstring) and the runs found.
+    ``interior``: a chunk of a longer drive with margins either side (processing/stream.py):
+    only the runs starting in ``imu[lo:hi]`` are judged and reported (the margins are
+    another chunk's), and an end of ``imu`` is the data's end only where the margin is empty."""
     dt = imu.dt_s[:, None]
     w, f = imu.dtheta_b / dt, imu.dv_b / dt
     bad = (np.linalg.norm(w, axis=1) > gyro_max_rad_s) | (np.linalg.norm(f, axis=1) > accel_max_m_s2)
     if not bad.any():
         return imu, []
+    lo, hi = interior or (0, len(imu))
     found = []
     for a, b in runs_of(bad):
+        if not lo <= a < hi:
+            continue
         found.append({"time_s": float(imu.time_s[a]), "samples": int(b - a),
                       "max_rate_rad_s": float(np.linalg.norm(w[a:b], axis=1).max()),
                       "max_specific_force_m_s2": float(np.linalg.norm(f[a:b], axis=1).max())})
@@ -34,11 +41,22 @@ def repair_spikes(imu: ImuIncrements, gyro_max_rad_s: float, accel_max_m_s2: flo
                              f"or {accel_max_m_s2:g} m/s^2 (up to {found[-1]['max_rate_rad_s']:.3g} rad/s): more than a "
                              f"glitch of input.spike_max_samples = {max_samples}, or at the end of the data",
                              source=imu.source, line=None if imu.lines is None else int(imu.lines[a]))
+    if not bad[lo:hi].any():    # only in the margins: another chunk's to repair
+        return imu, []
+    # only the glitch samples change: the others keep their bits (rate x dt would not)
     good = ~bad
     t = imu.time_s
-    w2 = np.stack([np.interp(t, t[good], w[good, i]) for i in range(3)], -1)
-    f2 = np.stack([np.interp(t, t[good], f[good, i]) for i in range(3)], -1)
+    dtheta, dv = imu.dtheta_b.copy(), imu.dv_b.copy()
+    for i in range(3):
+        dtheta[bad, i] = np.interp(t[bad], t[good], w[good, i]) * dt[bad, 0]
+        dv[bad, i] = np.interp(t[bad], t[good], f[good, i]) * dt[bad, 0]
+    if warn and found:
+        warn_glitches(found, imu.source)
+    return ImuIncrements(t, dtheta, dv, imu.source, imu.lines, imu.first_dt_s), found
+
+
+def warn_glitches(found: list[dict], source: str) -> None:
+    """The one counted warning about the glitch runs repaired."""
     warn_counted("IMU glitch runs beyond what a land vehicle does, replaced by the line between their neighbours",
                  [f"{r['time_s']:.3f} s ({r['samples']} samples, {r['max_rate_rad_s']:.3g} rad/s)" for r in found],
-                 imu.source)
-    return ImuIncrements(t, w2 * dt, f2 * dt, imu.source, imu.lines, imu.first_dt_s), found
+                 source)
