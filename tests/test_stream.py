@@ -49,7 +49,8 @@ def drive(tmp_path_factory):
 
 
 def _run(d, stream: str):
-    cfg, inputs = load(d / "c.toml", overrides={"processing": {"stream": stream}})
+    # streamed with every smoother record on disk (the CLI test below keeps them in memory)
+    cfg, inputs = load(d / "c.toml", overrides={"processing": {"stream": stream, "stream_memory_mb": 0.0}})
     with warnings.catch_warnings(record=True) as w:
         warnings.simplefilter("always")
         sol = run(inputs, cfg, scratch_dir=d / "scratch")
@@ -60,7 +61,7 @@ def test_a_streamed_drive_equals_the_whole_run_bit_for_bit(drive):
     d, _s = drive
     whole, w_whole = _run(d, "off")
     streamed, w_streamed = _run(d, "on")
-    assert streamed.meta["streamed"]["chunks"] >= 19
+    assert streamed.meta["streamed"]["chunks"] >= 19 and streamed.meta["streamed"]["smoother_records_on_disk"]
     assert "streamed" not in whole.meta
     for name in ("forward", "smoothed"):
         a, b = getattr(whole, name), getattr(streamed, name)
@@ -96,7 +97,7 @@ def test_the_cli_writes_the_same_files_streamed(drive):
         assert (outs["off"] / f).read_bytes() == (outs["on"] / f).read_bytes(), f
     sim_imu = s.imu
     s = json.loads((outs["on"] / "summary.json").read_text())
-    assert s["streamed"]["chunk_s"] == CHUNK_S and s["imu_records"] == len(sim_imu)
+    assert s["streamed"]["chunk_s"] == CHUNK_S and not s["streamed"]["smoother_records_on_disk"] and s["imu_records"] == len(sim_imu)
     assert "streamed" not in json.loads((outs["off"] / "summary.json").read_text())
     r = CliRunner().invoke(app, ["process", "--config", str(d / "c_on.toml"), "--out", str(d / "r"), "--rate", "imu"])
     assert r.exit_code == 2 and "streamed drive does not keep" in r.output

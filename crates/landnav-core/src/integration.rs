@@ -390,12 +390,14 @@ impl Forward {
     }
 
     /// Room for `records` more IMU records and their epochs (one allocation, not doublings).
-    pub fn reserve(&mut self, records: usize, span_s: f64, fixes: usize) {
+    fn reserve(&mut self, records: usize, span_s: f64, fixes: usize) {
         let epochs = (span_s / self.cfg.cov_dt_s) as usize + fixes + 2;
         self.ps.forward.reserve(epochs);
         self.ps.records.reserve(epochs);
         if self.cfg.nominal_output {
-            self.ps.nominal.reserve(NOMINAL_COLS * (records + fixes + 1));
+            self.ps
+                .nominal
+                .reserve(NOMINAL_COLS * (records + fixes + 1));
         }
     }
 
@@ -406,6 +408,13 @@ impl Forward {
             return Err(RunError::Input("IMU arrays differ in length".into()));
         }
         let started = std::time::Instant::now();
+        // room for the chunk's epochs at once: a chunk's Vecs grown by doubling would hold
+        // up to twice their size, and copy it
+        if let Some(&last) = imu.imu_t.last() {
+            let fixes =
+                aid.gnss_t[self.g.min(aid.gnss_t.len())..].partition_point(|&tg| tg <= last + 1e-9);
+            self.reserve(n, last - self.t, fixes);
+        }
         let cfg = &self.cfg;
         let ps = &mut self.ps;
         let ng = aid.gnss_t.len();
@@ -511,7 +520,9 @@ pub fn smooth_chunk(
 ) -> Result<(Vec<Epoch>, Option<Carry<N>>), RunError> {
     let recs = Records::<N>::new(es::DENSE, records)
         .filter(|r| r.len() == forward.len())
-        .ok_or_else(|| RunError::Input("smoother records and forward epochs differ in number".into()))?;
+        .ok_or_else(|| {
+            RunError::Input("smoother records and forward epochs differ in number".into())
+        })?;
     let (sm, carry) = rts_chunk(recs, carry).map_err(|k| RunError::NotPositiveDefinite {
         time_s: forward.get(k).map_or(carried_time_s, |e| e.time_s),
     })?;
@@ -538,8 +549,6 @@ pub fn run(cfg: &Config, init: &Init, inp: &Inputs) -> Result<Output, RunError> 
         None => return Err(RunError::Input("no IMU records".into())),
     };
     let mut fw = Forward::new(cfg, init, &prev, &aid)?;
-    let span = inp.imu_t.last().map_or(0.0, |l| l - init.time_s);
-    fw.reserve(n, span, aid.gnss_t.len());
     fw.feed(&aid, &imu)?;
     let (gnss_outside, mut timing) = fw.finish(&aid);
     let d = fw.drain();

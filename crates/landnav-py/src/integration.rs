@@ -4,11 +4,11 @@ use crate::conversion::{rows, to_rows, vector};
 use landnav_core::attitude::{dcm_from_euler, quat_from_euler};
 use landnav_core::error_state::{ErrVec, ImuNoise, N};
 use landnav_core::integration::{
-    run, smooth_chunk as core_smooth_chunk, Aiding, Config, Epoch, Forward, ImuChunk, Init,
-    Inputs, Timing, UpdateRecord, NOMINAL_COLS,
+    run, smooth_chunk as core_smooth_chunk, Aiding, Config, Epoch, Forward, ImuChunk, Init, Inputs,
+    Timing, UpdateRecord, NOMINAL_COLS,
 };
-use landnav_core::smoother::Carry;
 use landnav_core::mechanization::{ImuIncrement, NavState};
+use landnav_core::smoother::Carry;
 use nalgebra::Vector3;
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyKeyError, PyRuntimeError, PyValueError};
@@ -236,7 +236,10 @@ fn owned_aiding(
     })
 }
 
-fn updates_array<'py>(py: Python<'py>, updates: &[UpdateRecord]) -> PyResult<Bound<'py, PyArray2<f64>>> {
+fn updates_array<'py>(
+    py: Python<'py>,
+    updates: &[UpdateRecord],
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let mut u = Vec::with_capacity(updates.len() * UPDATE_COLUMNS.len());
     let flag = |b: bool| if b { 1.0 } else { 0.0 };
     for r in updates {
@@ -314,8 +317,16 @@ pub fn integrate<'py>(
     let init = engine_init(init)?;
     let prev = prev.as_ref().map(increment).transpose()?;
     let aid = owned_aiding(
-        &gnss_t, &gnss_llh, &gnss_std, &gnss_vel, &gnss_vel_std, &odo_t, &odo_speed, &tilt_t,
-        &tilt_rp, &tilt_std,
+        &gnss_t,
+        &gnss_llh,
+        &gnss_std,
+        &gnss_vel,
+        &gnss_vel_std,
+        &odo_t,
+        &odo_speed,
+        &tilt_t,
+        &tilt_rp,
+        &tilt_std,
     )?;
     let imu = imu_chunk(&imu_t, &dtheta_b, &dv_b, &stationary)?;
     let a = aid.view();
@@ -380,8 +391,16 @@ impl ForwardPass {
         let cfg = engine_config(settings)?;
         let init = engine_init(init)?;
         let aid = owned_aiding(
-            &gnss_t, &gnss_llh, &gnss_std, &gnss_vel, &gnss_vel_std, &odo_t, &odo_speed,
-            &tilt_t, &tilt_rp, &tilt_std,
+            &gnss_t,
+            &gnss_llh,
+            &gnss_std,
+            &gnss_vel,
+            &gnss_vel_std,
+            &odo_t,
+            &odo_speed,
+            &tilt_t,
+            &tilt_rp,
+            &tilt_std,
         )?;
         let fw = Forward::new(&cfg, &init, &increment(&prev)?, &aid.view())
             .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;

@@ -23,7 +23,7 @@ def simulate(
     lever_arm: Annotated[str, typer.Option(help="GNSS antenna in the body frame forward,right,down (m)")] = "0,0,-1",
     outage: Annotated[Optional[list[str]], typer.Option(help="GNSS outage START:END (s from the start); repeatable")] = None,
     outliers: Annotated[int, typer.Option(help="number of GNSS outliers (jumps of 5-50 m)")] = 0,
-    duration: Annotated[Optional[float], typer.Option(help="length of the static scenario (s)")] = None,
+    duration: Annotated[Optional[float], typer.Option(help="length of the static or long scenario (s; long: to the nearest 20 min)")] = None,
     start: Annotated[str, typer.Option(help="start position lat,lon (deg),height (m)")] = "45,10,100",
     heading: Annotated[float, typer.Option(help="initial heading (deg from north)")] = 30.0,
     also: Annotated[Optional[str], typer.Option(help="also write the drive as receiver logs: ubx (drive.ubx: NAV-PVT + ESF-MEAS), nmea (gnss.nmea)")] = None,

@@ -159,7 +159,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "thesis_gain_m_s2": Key(float, 9.8071, 9.0, 10.5, "m/s^2"),
         "stream": _c("auto", "on", "off"),
         "stream_above_mb": Key(float, 256.0, 0.0, 1e7, "MB of KF-GINS IMU text (about 2.5 h at 200 Hz) above which auto streams"),
-        "stream_chunk_s": Key(float, 1800.0, 60.0, 86400.0, "s of IMU data per chunk"),
+        "stream_chunk_s": Key(float, 600.0, 60.0, 86400.0, "s of IMU data per chunk"),
+        "stream_memory_mb": Key(float, 64.0, 0.0, 1e7, "MB of smoother records kept in memory; beyond, all go to a scratch file"),
     },
     "time": {"leap_seconds": Key(int, -1, -1, 100, "s, GPS - UTC; -1 = by the data's date (IERS table: 18 since 2017-01-01)"),
              # fixes stamped late against the IMU clock (a phone's delivery stamps): see processing/timing.py

@@ -40,9 +40,7 @@ def write_run(sol, out: str | Path, extra: dict | None = None, times: np.ndarray
         p = {name: out / name for name in ("forward.nav", "smoothed.nav", "imu_err.txt", "std.txt",
                                            "smoothed_imu_err.txt", "smoothed_std.txt", "updates.csv", "summary.json")}
         _write_passes(sol, times, p, states_at_times)
-        u = sol.updates.copy()
-        u["innovation_unit"] = u["kind"].map(INNOVATION_UNITS)
-        atomic_write_text(p["updates.csv"], u.to_csv(index=False, float_format="%.12g"))
+        _write_updates(sol.updates, p["updates.csv"])
         summary = sol.summary()
         if times is not None:
             summary["output"] = {"epochs": int(len(times)), "rate_hz": float((len(times) - 1) / max(times[-1] - times[0], 1e-9)),
@@ -52,7 +50,29 @@ def write_run(sol, out: str | Path, extra: dict | None = None, times: np.ndarray
     return p
 
 
-OUTPUT_BLOCK = 65536   # output times per block: the memory of IMU-rate output stays that of one block
+OUTPUT_BLOCK = 65536   # output times per block: the memory of the output stays that of one block
+
+
+def _write_updates(updates: pd.DataFrame, path: Path) -> None:
+    """updates.csv with each kind's innovation unit, written block by block (a day's updates
+    as one string would be 100 MB), all or nothing."""
+    u = updates.copy(deep=False)     # the unit column is new; the data are shared
+    u["innovation_unit"] = u["kind"].map(INNOVATION_UNITS)
+    tmp = path.with_name(f".{path.name}.tmp")
+    try:
+        u.to_csv(tmp, index=False, float_format="%.12g", chunksize=OUTPUT_BLOCK)
+        tmp.replace(path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def _sliced(x, a: int, b: int):
+    """A trajectory, stds or IMU errors with only their rows ``a:b``."""
+    import dataclasses
+    n = len(x.time_s)
+    rows = {f.name: v[a:b] for f in dataclasses.fields(x)
+            if isinstance(v := getattr(x, f.name), np.ndarray) and v.ndim and len(v) == n}
+    return dataclasses.replace(x, **rows)
 
 
 def _write_passes(sol, times: np.ndarray | None, p: dict, states_at_times: bool) -> None:
@@ -71,11 +91,17 @@ def _write_passes(sol, times: np.ndarray | None, p: dict, states_at_times: bool)
     at_rate = files if states_at_times or times is None else files[:2]
     with ExitStack() as stack:
         writers = [stack.enter_context(TableWriter(p[name], [head])) for name, head, _c, _a in at_rate]
-        blocks = [sol] if times is None else (at_times(sol, times[a:a + OUTPUT_BLOCK], states=states_at_times)
-                                              for a in range(0, len(times), OUTPUT_BLOCK))
-        for src in blocks:
-            for w, (_name, _head, columns, attr) in zip(writers, at_rate):
-                w.write(*columns(getattr(src, attr)))
+        if times is None:
+            # the epochs in blocks too: a day's std.txt is 110 MB of text
+            n = len(sol.forward.time_s)
+            for a in range(0, n, OUTPUT_BLOCK):
+                for w, (_name, _head, columns, attr) in zip(writers, at_rate):
+                    w.write(*columns(_sliced(getattr(sol, attr), a, a + OUTPUT_BLOCK)))
+        else:
+            for src in (at_times(sol, times[a:a + OUTPUT_BLOCK], states=states_at_times)
+                        for a in range(0, len(times), OUTPUT_BLOCK)):
+                for w, (_name, _head, columns, attr) in zip(writers, at_rate):
+                    w.write(*columns(getattr(src, attr)))
         for name, head, columns, attr in files[len(at_rate):]:
             stack.enter_context(TableWriter(p[name], [head])).write(*columns(getattr(sol, attr)))
 

@@ -3,12 +3,12 @@ smoother's records kept on disk, so memory stays bounded by the chunk and the 5 
 
 An hour at 200 Hz is 720 000 IMU records (40 MB as arrays, 100 MB as text) and 18 000 smoother
 records (5.5 kB each: 100 MB); a whole run of a day holds 24 times that. Streamed, the run
-holds two chunks of IMU records (``processing.stream_chunk_s``, 30 min by default), writes each
-chunk's smoother records to a scratch file beside the results as the forward pass makes them,
-and reads them back a chunk at a time, last first, for the RTS pass
-(``landnav_core::smoother::rts_chunk``: the same numbers as one pass). What stays in memory
-for the whole run are the forward and smoothed epochs at the covariance rate (43 numbers each,
-70 MB a day each) and the updates.
+holds two chunks of IMU records (``processing.stream_chunk_s``, 10 min by default), keeps the
+smoother records the forward pass makes in memory up to ``processing.stream_memory_mb`` (64
+MB, 40 min) and beyond that all of them in a scratch file beside the results, and reads them
+back a chunk at a time, last first, for the RTS pass (``landnav_core::smoother::rts_chunk``:
+the same numbers as one pass). What stays in memory for the whole run are the forward and
+smoothed epochs at the covariance rate (43 numbers each, 150 MB a day each) and the updates.
 
 The records are read back with explicit reads, not a memory map: a mapped file's pages count
 in the process's resident memory as they are touched, the reads keep it at one chunk.
@@ -109,7 +109,7 @@ class ImuStream:
                     piece, rest = data[:cut], data[cut:]
                 else:
                     piece, rest = data, b""
-                if piece.strip():
+                if piece and not piece.isspace():
                     imu = self._parse(piece, lines_before, prev_t)
                     if imu is not None:
                         if nominal_dt is None:
@@ -265,7 +265,9 @@ def process_streamed(stream: ImuStream, head: ImuIncrements, gnss: GnssPositions
     c = np.ascontiguousarray
     fw = None
     glitches: list[dict] = []
-    forward, updates = [], []
+    epochs = _expected_epochs(stream, cfg, len(gnss))
+    forward = Rows(_core.OUTPUT_ROW[-1][2], epochs)
+    updates = Rows(len(_core.UPDATE_COLUMNS), 2 * epochs + 2 * len(gnss))
     counts: list[int] = []
     still = [0, 0]
     # the start from the head, as a whole run finds it (the head reaches beyond the alignment)
@@ -279,9 +281,8 @@ def process_streamed(stream: ImuStream, head: ImuIncrements, gnss: GnssPositions
         raise InputError(f"the initial state ({init.time_s:.3f} s) lies beyond the first {HEAD_S:g} s the stream "
                          "aligns on", source=stream.path)
     settings, init_d, aid = ig.engine_arguments(cfg, init, std0, gnss, odometer, inclinometer, False)
-    if scratch_dir is not None:
-        Path(scratch_dir).mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryFile(dir=scratch_dir, prefix="landnav-smoother-") as scratch:
+    store = Store(cfg.get("processing", "stream_memory_mb") * 1e6, scratch_dir)
+    with store:
         for ext, lo, hi in with_margins(stream.chunks(read=read), margin):
             ext, found = repair_spikes(ext, *spike, interior=(lo, hi), warn=False)
             glitches += found
@@ -306,7 +307,7 @@ def process_streamed(stream: ImuStream, head: ImuIncrements, gnss: GnssPositions
             still[0] += int(stationary[sl].sum())
             still[1] += len(stationary[sl])
             d = fw.drain()
-            d["records"].tofile(scratch)
+            store.append(d["records"])
             counts.append(len(d["forward"]))
             forward.append(d["forward"])
             updates.append(d["updates"])
@@ -315,25 +316,100 @@ def process_streamed(stream: ImuStream, head: ImuIncrements, gnss: GnssPositions
         if glitches:
             warn_glitches(glitches, str(stream.path))
         end = fw.finish()
-        fwd_rows = np.concatenate(forward)
-        del forward
-        smoothed, seconds = _smooth_backward(scratch, fwd_rows, counts, progress)
+        fwd_rows = forward.array()
+        smoothed, seconds = _smooth_backward(store, fwd_rows, counts, progress)
     timing = dict(end["timing"])
     timing["smoothing_s"] = seconds
     timing["total_s"] += seconds
-    out = {"forward": fwd_rows, "smoothed": smoothed, "updates": np.concatenate(updates), "timing": timing,
+    out = {"forward": fwd_rows, "smoothed": smoothed, "updates": updates.array(), "timing": timing,
            "gnss_outside": end["gnss_outside"], "nominal": None}
     if meta is not None:
         meta["imu_glitches"] = glitches
         meta["imu_records"] = stream.records
         meta["streamed"] = {"chunk_s": stream.chunk_s, "chunks": len(counts), "margin_s": MARGIN_S,
-                            "smoother_records_mb": round(len(fwd_rows) * _core.SMOOTHER_RECORD * 8 / 1e6, 1)}
+                            "smoother_records_mb": round(len(fwd_rows) * _core.SMOOTHER_RECORD * 8 / 1e6, 1),
+                            "smoother_records_on_disk": store.on_disk}
     return ig.solution_of(out, init, still[0] / max(still[1], 1), alignment, week)
 
 
-def _smooth_backward(scratch, forward: np.ndarray, counts: list[int],
+def _expected_epochs(stream: ImuStream, cfg: Config, fixes: int) -> int:
+    """The forward epochs a streamed file will give, from its size (for one allocation)."""
+    with stream.path.open("rb") as f:
+        head = f.read(HEAD_BYTES)
+    records = stream.size_bytes / max(len(head) / max(head.count(b"\n"), 1), 1.0)
+    return int(records / stream.rate_hz * cfg.get("filter", "covariance_rate_hz") * 1.02) + fixes + 16
+
+
+class Rows:
+    """Rows appended chunk by chunk into one array (grown by half when full): a long run's
+    results in one block. Kept as a list of each chunk's arrays, they sat between the chunks'
+    temporaries and fragmented the heap (25 MB of resident memory an hour, measured)."""
+
+    def __init__(self, cols: int, capacity: int):
+        self.a = np.empty((max(capacity, 1), cols))
+        self.n = 0
+
+    def append(self, x: np.ndarray) -> None:
+        need = self.n + len(x)
+        if need > len(self.a):
+            grown = np.empty((max(need, len(self.a) * 3 // 2), self.a.shape[1]))
+            grown[:self.n] = self.a[:self.n]
+            self.a = grown
+        self.a[self.n:need] = x
+        self.n = need
+
+    def array(self) -> np.ndarray:
+        return self.a[:self.n]
+
+
+class Store:
+    """The smoother's records, in memory up to ``budget_bytes`` and then all in a scratch file
+    in ``folder`` (removed when closed)."""
+
+    def __init__(self, budget_bytes: float, folder: Path | None):
+        self.budget, self.folder = budget_bytes, folder
+        self.parts: list[np.ndarray] = []
+        self.bytes = 0
+        self.file = None
+
+    @property
+    def on_disk(self) -> bool:
+        return self.file is not None
+
+    def append(self, records: np.ndarray) -> None:
+        self.bytes += records.nbytes
+        if self.file is None and self.bytes > self.budget:
+            if self.folder is not None:
+                Path(self.folder).mkdir(parents=True, exist_ok=True)
+            self.file = tempfile.TemporaryFile(dir=self.folder, prefix="landnav-smoother-")
+            for p in self.parts:
+                p.tofile(self.file)
+            self.parts = []
+        if self.file is not None:
+            records.tofile(self.file)
+        else:
+            self.parts.append(records)
+
+    def read(self, j: int, a: int, b: int, stride: int) -> np.ndarray:
+        """The records of the ``j``-th append, ``a`` to ``b`` in the store's numbering (in
+        memory, given up: the backward pass reads each once)."""
+        if self.file is None:
+            part, self.parts[j] = self.parts[j], np.empty((0, stride))
+            return part
+        self.file.seek(a * stride * 8)
+        return np.fromfile(self.file, dtype=np.float64, count=(b - a) * stride).reshape(b - a, stride)
+
+    def __enter__(self) -> Store:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self.file is not None:
+            self.file.close()
+
+
+def _smooth_backward(store: Store, forward: np.ndarray, counts: list[int],
                      progress: Progress | None) -> tuple[np.ndarray, float]:
-    """The RTS pass over the scratch file's records, a forward chunk at a time, last first."""
+    """The RTS pass over the stored records, a forward chunk at a time, last first."""
     import time
     started = time.perf_counter()
     stride = _core.SMOOTHER_RECORD
@@ -342,8 +418,7 @@ def _smooth_backward(scratch, forward: np.ndarray, counts: list[int],
     carry = None
     for j in range(len(counts) - 1, -1, -1):
         a, b = int(ends[j] - counts[j]), int(ends[j])
-        scratch.seek(a * stride * 8)
-        records = np.fromfile(scratch, dtype=np.float64, count=(b - a) * stride).reshape(b - a, stride)
+        records = store.read(j, a, b, stride)
         carried = float(forward[b, 0]) if b < len(forward) else float("nan")
         try:
             out[a:b], carry = _core.smooth_chunk(records, forward[a:b], carry, carried)

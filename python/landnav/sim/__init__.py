@@ -53,11 +53,13 @@ def simulate(scenario: str | Sequence[Segment] = "city", grade: str | Grade = "r
              heading_deg: float = 30.0, week: int = DEFAULT_WEEK, sow0: float = DEFAULT_SOW0,
              duration_s: float | None = None, progress: Callable[[int], None] | None = None) -> Simulation:
     """Simulate a drive. Times are GNSS seconds of week from ``sow0``; ``outages_s`` are windows
-    in seconds from the start; ``duration_s`` sets the length of the ``static`` scenario."""
+    in seconds from the start; ``duration_s`` sets the length of the ``static`` and ``long``
+    scenarios."""
     if isinstance(scenario, str):
         if scenario not in SCENARIOS:
             raise ValueError(f"unknown scenario {scenario!r}; choose one of {', '.join(SCENARIOS)}")
-        segs = SCENARIOS[scenario](duration_s) if scenario == "static" and duration_s else SCENARIOS[scenario]()
+        sized = scenario in ("static", "long") and duration_s
+        segs = SCENARIOS[scenario](duration_s) if sized else SCENARIOS[scenario]()
         name = scenario
     else:
         segs, name = list(scenario), "custom"

@@ -63,10 +63,11 @@ def city() -> list[Segment]:
     return segs
 
 
-def long() -> list[Segment]:
-    """About an hour: three rounds of the city blocks, each followed by a highway stretch."""
+def long(duration_s: float = 3600.0) -> list[Segment]:
+    """About an hour (or ``duration_s``, to the nearest 20 minutes): rounds of the city blocks,
+    each followed by a highway stretch, three an hour."""
     segs = [stand(60.0)]
-    for r in range(3):
+    for r in range(max(1, round(3 * duration_s / 3600.0))):
         for i, a in enumerate(_CITY_TURNS):
             segs += _city_block(a, i)
         segs += [accelerate(15.0, 90.0), cruise(30.0), turn(20.0, 30.0 * (-1) ** r), cruise(30.0),
