@@ -58,14 +58,14 @@ def main() -> int:
     rows = []
     for h in hours:
         d = drive(a.data, h)
-        records = json.loads((d / "data" / "scenario.json").read_text()).get("imu_records")
+        span = json.loads((d / "data" / "scenario.json").read_text())["duration_s"]
         for mode in ("on", "off"):
             if mode == "off" and h > a.whole_up_to:
                 continue
             r = [run(["process", "--config", f"{mode}.toml", "--out", f"out_{mode}"], d) for _ in range(a.runs)]
             wall, cpu, rss = (statistics.median(x[i] for x in r) for i in range(3))
             rows.append((h, mode, wall, cpu, rss))
-            print(f"{h:g} h ({records or '?'} IMU records), stream {mode}: {wall:.2f} s wall, {cpu:.2f} s CPU, "
+            print(f"{h:g} h ({span:.0f} s, {span * 200:.3g} IMU records), stream {mode}: {wall:.2f} s wall, {cpu:.2f} s CPU, "
                   f"{rss:.2f} GiB peak; {wall / h:.2f} s wall per hour of driving", flush=True)
     on = [r for r in rows if r[1] == "on"]
     if len(on) > 1:

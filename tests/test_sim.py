@@ -168,3 +168,12 @@ def test_write_produces_the_files(tmp_path):
     import json
     info = json.loads(paths["scenario"].read_text())
     assert info["grade"]["name"] == "rga300ca" and info["grade"]["gyro_range_dps"] == 100.0
+
+
+def test_the_long_scenario_takes_its_length_in_rounds_of_20_minutes():
+    hour = Profile(sim.SCENARIOS["long"](), 0.005).total_s
+    six = Profile(sim.SCENARIOS["long"](6 * 3600.0), 0.005).total_s
+    # the one-minute stand at the start, then three rounds an hour
+    assert 3500 < hour < 4000
+    assert six - 60.0 == pytest.approx(6 * (hour - 60.0), rel=1e-9)
+    assert Profile(sim.SCENARIOS["long"](60.0), 0.005).total_s - 60.0 == pytest.approx((hour - 60.0) / 3, rel=1e-9)
