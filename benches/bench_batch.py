@@ -1,10 +1,12 @@
 """Scaling of `landnav batch`: 16 simulated 10-minute drives (mems-automotive, 200 Hz, 1 Hz
 GNSS) in a plain loop, and on a local Dask cluster of 1 and 2 worker processes.
 
-Run: python3 benches/bench_batch.py [WORKDIR] [--json OUT]. Cluster start-up is outside the
-timings; with --json the figures are written to OUT too (scripts/readme_figures.py --bench).
+Run: python3 benches/bench_batch.py [WORKDIR] [--rounds 3] [--json OUT]. The cases alternate
+round after round and the medians are reported; cluster start-up is outside the timings; with
+--json the figures are written to OUT too (scripts/readme_figures.py --bench).
 """
 
+import statistics
 import sys
 import tempfile
 import time
@@ -34,6 +36,11 @@ def make_fleet(d: Path, n: int = 16) -> Path:
 def main() -> None:
     args = sys.argv[1:]
     json_out = None
+    rounds = 3
+    if "--rounds" in args:
+        k = args.index("--rounds")
+        rounds = int(args[k + 1])
+        del args[k:k + 2]
     if "--json" in args:
         k = args.index("--json")
         json_out = Path(args[k + 1])
@@ -45,33 +52,33 @@ def main() -> None:
         make_fleet(work)
     drives = read_manifest(manifest)
     span = sim.Profile(sim.SCENARIOS["city"](), 0.005).total_s
-    t = time.perf_counter()
-    run_batch(drives, work / "loop", None, force=True)
-    loop = time.perf_counter() - t
-    times = {}
-    for w in (1, 2):
-        with dask_client(None, w) as client:
-            run_batch(drives[:2], work / f"warm{w}", client, force=True)   # imports on the workers
-            t = time.perf_counter()
-            table = run_batch(drives, work / f"dask{w}", client, force=True)
-            times[w] = time.perf_counter() - t
-            assert (table.status == "ok").all()
-    with dask_client(None, 1, threads=2) as client:
-        run_batch(drives[:2], work / "warmt", client, force=True)
+    cases = {"loop": [], 1: [], 2: [], "threads": []}
+    # the cases alternate, round after round: a shared machine's slow minutes then slow all alike
+    for _round in range(rounds):
         t = time.perf_counter()
-        run_batch(drives, work / "threads", client, force=True)
-        threads = time.perf_counter() - t
-    print(f"{len(drives)} drives of {table.span_s.iloc[0]:.0f} s (the city drive is {span:.0f} s)")
-    print(f"plain loop: {loop:.2f} s ({loop / len(drives):.3f} s a drive)")
+        run_batch(drives, work / "loop", None, force=True)
+        cases["loop"].append(time.perf_counter() - t)
+        for key, (w, th) in {1: (1, 1), 2: (2, 1), "threads": (1, 2)}.items():
+            with dask_client(None, w, threads=th) as client:
+                run_batch(drives[:2], work / f"warm{key}", client, force=True)   # imports on the workers
+                t = time.perf_counter()
+                table = run_batch(drives, work / f"dask{key}", client, force=True)
+                cases[key].append(time.perf_counter() - t)
+                assert (table.status == "ok").all()
+    med = {k: statistics.median(v) for k, v in cases.items()}
+    loop, times, threads = med["loop"], {1: med[1], 2: med[2]}, med["threads"]
+    print(f"{len(drives)} drives of {table.span_s.iloc[0]:.0f} s (the city drive is {span:.0f} s); medians of {rounds} rounds")
+    print(f"plain loop: {loop:.2f} s ({loop / len(drives):.3f} s a drive); rounds: "
+          + ", ".join(f"{x:.2f}" for x in cases["loop"]))
     for w, x in times.items():
-        print(f"dask, {w} worker(s): {x:.2f} s")
+        print(f"dask, {w} worker(s): {x:.2f} s; rounds: " + ", ".join(f"{y:.2f}" for y in cases[w]))
     print(f"dask, 1 worker with 2 threads: {threads:.2f} s (the engine releases the GIL; reading and writing text do not)")
     print(f"speed-up 1 -> 2 workers: {times[1] / times[2]:.2f}x; Dask overhead over the loop on 1 worker: "
           f"{100 * (times[1] - loop) / loop:.1f} % ({(times[1] - loop) / len(drives) * 1000:.0f} ms a drive)")
     if json_out:
         import json
         json_out.write_text(json.dumps({"drives": len(drives), "loop_s": loop, "dask_1_s": times[1], "dask_2_s": times[2],
-                                        "threads_2_s": threads}) + "\n")
+                                        "threads_2_s": threads, "rounds": rounds}) + "\n")
 
 
 if __name__ == "__main__":

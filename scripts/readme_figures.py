@@ -398,7 +398,8 @@ def run_benchmarks() -> None:
     k = bb["drives"]
     items += [
         {"what": f"`landnav batch`, {k} simulated 10-minute drives (200 Hz, read + process + write), plain loop "
-                 "(benches/bench_batch.py).", "figure": f"{bb['loop_s']:.3g} s ({bb['loop_s'] / k:.3f} s a drive)"},
+                 f"(benches/bench_batch.py, medians of {bb.get('rounds', 1)} alternating rounds).",
+         "figure": f"{bb['loop_s']:.3g} s ({bb['loop_s'] / k:.3f} s a drive)"},
         {"what": "The same on a LocalCluster, 1 worker / 2 workers.",
          "figure": f"{bb['dask_1_s']:.3g} s / {bb['dask_2_s']:.3g} s: speed-up {bb['dask_1_s'] / bb['dask_2_s']:.2f}x; "
                    f"Dask's overhead on 1 worker {100 * (bb['dask_1_s'] - bb['loop_s']) / bb['loop_s']:.0f} %"},

@@ -84,6 +84,10 @@ def test_rerun_after_a_killed_batch_finishes_the_missing_drives_only(fleet, tmp_
     assert 2 <= len(done_before) < N_DRIVES
     with dask_client(None, 2) as c:
         table = run_batch(read_manifest(fleet / "fleet.toml"), out, c)
+        # the workers share the cores: their text threads are capped, their freed memory kept
+        env = c.run(lambda: {k: os.environ.get(k) for k in ("LANDNAV_THREADS", "MALLOC_TRIM_THRESHOLD_")})
+    assert all(e == {"LANDNAV_THREADS": str(max(1, (os.cpu_count() or 1) // 2)), "MALLOC_TRIM_THRESHOLD_": str(512 << 20)}
+               for e in env.values()), env
     skipped = set(table.drive[table.status == "skipped (done)"])
     assert skipped == done_before and (table.status[~table.drive.isin(skipped)] == "ok").all()
 

@@ -195,8 +195,13 @@ def dask_client(scheduler: str | None, workers: int, threads: int = 1, timeout_s
     # memory back at once and, the threshold being set, stops raising its mmap threshold, so
     # every drive faults its arrays in afresh (60 000 page faults a 10-minute drive, twice the
     # time in the worker). Thresholds above a drive's arrays keep the memory for the next one.
+    # and the core's text threads share the cores among the workers (two workers of two text
+    # threads each on two cores contend)
+    import os
+    text_threads = max(1, (os.cpu_count() or 1) // max(workers * threads, 1))
     with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": WORKER_TRIM_BYTES,
-                          "distributed.nanny.pre-spawn-environ.MALLOC_MMAP_THRESHOLD_": WORKER_MMAP_BYTES}), \
+                          "distributed.nanny.pre-spawn-environ.MALLOC_MMAP_THRESHOLD_": WORKER_MMAP_BYTES,
+                          "distributed.nanny.pre-spawn-environ.LANDNAV_THREADS": text_threads}), \
             LocalCluster(n_workers=workers, threads_per_worker=threads, processes=True, host="127.0.0.1",
                          dashboard_address=":0") as cluster, Client(cluster) as client:
         yield client
