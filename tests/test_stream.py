@@ -15,7 +15,7 @@ from landnav.config import config_for_grade, toml_section
 from landnav.errors import DataWarning, InputError
 from landnav.io import read_imu, write_imu
 from landnav.processing.pipeline import load, run
-from landnav.processing.stream import ImuStream
+from landnav.io.imu_chunks import ImuStream
 from landnav.types import ImuIncrements
 
 LEVER = (0.0, 0.0, -1.0)

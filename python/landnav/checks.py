@@ -33,6 +33,10 @@ def check_finite(name: str, arr: ArrayLike, source: str, lines: np.ndarray | Non
     sample index, and its time when ``time_s`` is given (a time that is not finite counts
     too). ``allow_inf``: only NaN is bad (an infinite std marks a sample not to be used)."""
     a = np.asarray(arr, dtype=float)
+    # a finite sum proves every value finite (a NaN or an infinity would carry into it): one
+    # pass without a temporary, the usual case; an overflowing sum falls through to the scan
+    if np.isfinite(a.sum()) and (time_s is None or np.isfinite(np.sum(time_s, dtype=float))):
+        return
     rows = a.reshape(len(a), -1)
     bad = (np.isnan(rows) if allow_inf else ~np.isfinite(rows)).any(axis=1)
     if time_s is not None:
@@ -66,7 +70,11 @@ def _lengths_agree(source: str, n: int, **arrays: np.ndarray | None) -> None:
 
 def _check_geodetic(lat_rad: ArrayLike, lon_rad: ArrayLike, source: str, lines: np.ndarray | None) -> None:
     for name, a, lo, hi in (("latitude", lat_rad, -90.0, 90.0), ("longitude", lon_rad, -180.0, 360.0)):
-        deg = np.atleast_1d(a) / DEG
+        r = np.atleast_1d(a)
+        # the range by the extremes first: two passes, no temporary (a whole trajectory's check)
+        if len(r) and (lo - 1e-9) * DEG <= r.min() and r.max() <= (hi + 1e-9) * DEG:
+            continue
+        deg = r / DEG
         bad = (deg < lo - 1e-9) | (deg > hi + 1e-9)
         if bad.any():
             i = int(np.argmax(bad))

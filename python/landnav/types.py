@@ -95,6 +95,10 @@ class ImuIncrements:
             ("angular rate", self.dtheta_b, gyro_range_rad_s, "deg/s", 1 / DEG),
             ("specific force", self.dv_b, accel_range_m_s2, "m/s^2", 1.0),
         ):
+            # every increment within the range at the shortest interval: nothing to look at
+            shortest = lim * (1 + 1e-9) * dt.min()
+            if inc.max() <= shortest and -inc.min() <= shortest:    # NaN compares False: checked below
+                continue
             # the largest axis against the range times the interval: no (n, 3) division
             limit = lim * (1 + 1e-9) * dt
             over = np.abs(inc).max(axis=1) > limit

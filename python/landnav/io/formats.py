@@ -178,7 +178,7 @@ def imu_format(cfg, path: Path) -> str:
 def read_run(cfg, imu_path: Path, gnss_path: Path, odometer_path: Path | None = None, strict: bool = False) -> RunInputs:
     """The IMU, GNSS and odometer data of a run in landnav's types; a long KF-GINS IMU file
     as a stream (``processing.stream``), its first chunk read."""
-    from landnav.processing.stream import stream_of, wants_stream
+    from landnav.io.imu_chunks import stream_of, wants_stream
     read_imu_file, read_gnss_file, notes = file_readers(cfg, strict)
     stream = None
     if wants_stream(cfg, imu_path, imu_format(cfg, imu_path)):
