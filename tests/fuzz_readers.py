@@ -61,12 +61,16 @@ def readers() -> dict:
     from landnav.io import read_gnss, read_imu
     from landnav.io.columns import read_imu_columns
     from landnav.io.gyroview import read_gyroview_blocks
+    from landnav.io.imu_chunks import ImuStream
     from landnav.io.nmea import read_nmea
     from landnav.io.ubx import read_ubx
     cols = {"time": "t", "time_unit": "s", "time_epoch": "gps_week_seconds", "time_zone": "UTC", "gps_week": -1,
             "delimiter": ",", "gyro": ["gx", "gy", "gz"], "gyro_unit": "rad/s", "accel": ["ax", "ay", "az"],
             "accel_unit": "m/s^2", "axes": "forward,right,down"}
-    return {"kfgins_imu": (".txt", read_imu), "kfgins_gnss": (".txt", read_gnss), "nmea": (".nmea", read_nmea),
+    return {"kfgins_imu": (".txt", read_imu),
+            # a drive of days' reader, in blocks of 700 bytes: lines cut across every block
+            "kfgins_imu_chunks": (".txt", lambda p: list(ImuStream(p, 60.0, 50.0, block_bytes=700).chunks())),
+            "kfgins_gnss": (".txt", read_gnss), "nmea": (".nmea", read_nmea),
             "ubx": (".ubx", read_ubx), "gyroview": (".txt", read_gyroview_blocks),
             "csv_imu": (".csv", lambda p: read_imu_columns(p, cols)),
             "parquet_imu": (".parquet", lambda p: read_imu_columns(p, cols))}
@@ -91,7 +95,7 @@ def seeds(folder: Path) -> dict[str, bytes]:
     (folder / "imu.csv").write_text("t,gx,gy,gz,ax,ay,az\n" + "\n".join(",".join(f"{x:.9g}" for x in r) for r in rates))
     import pandas as pd
     pd.read_csv(folder / "imu.csv").to_parquet(folder / "imu.parquet")
-    names = {"kfgins_imu": "imu.txt", "kfgins_gnss": "gnss.txt", "nmea": "fix.nmea", "ubx": "log.ubx",
+    names = {"kfgins_imu": "imu.txt", "kfgins_imu_chunks": "imu.txt", "kfgins_gnss": "gnss.txt", "nmea": "fix.nmea", "ubx": "log.ubx",
              "gyroview": "gyro.txt", "csv_imu": "imu.csv", "parquet_imu": "imu.parquet"}
     return {k: (folder / v).read_bytes() for k, v in names.items()}
 

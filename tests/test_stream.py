@@ -107,6 +107,24 @@ def _lines(path):
     return path.read_bytes().splitlines(keepends=True)
 
 
+def test_chunks_of_any_size_are_the_file_as_read_whole(drive, tmp_path):
+    d, _s = drive
+    lines = _lines(d / "data" / "imu.txt")
+    # comments and blank lines inside, a last line without its newline
+    body = lines[:3000] + [b"# a comment\n", b"\n"] + lines[3000:6000]
+    body[-1] = body[-1].rstrip(b"\n")
+    (tmp_path / "imu.txt").write_bytes(b"".join(body))
+    whole = read_imu(tmp_path / "imu.txt")
+    for block in (700, 4096, 1 << 20):
+        parts = list(ImuStream(tmp_path / "imu.txt", CHUNK_S, 200.0, block_bytes=block).chunks())
+        assert len(parts) > 1 or block == 1 << 20
+        np.testing.assert_array_equal(np.concatenate([p.time_s for p in parts]), whole.time_s)
+        np.testing.assert_array_equal(np.concatenate([p.dv_b for p in parts]), whole.dv_b)
+        np.testing.assert_array_equal(np.concatenate([p.lines for p in parts]), whole.lines)
+        # each chunk's first interval is the one before it in the file
+        np.testing.assert_array_equal(np.concatenate([p.dt_s for p in parts])[1:], whole.dt_s[1:])
+
+
 def test_errors_in_a_later_chunk_name_the_files_line(drive, tmp_path):
     d, _s = drive
     lines = _lines(d / "data" / "imu.txt")

@@ -35,12 +35,15 @@ class ImuStream:
     strict: bool = False
     max_gap_intervals: float = 5.0
     records: int = 0          # read by the last pass of chunks()
+    block_bytes: int = 0      # bytes per read; 0: about chunk_s of data (tests and fuzzing cut finer)
 
     @property
     def size_bytes(self) -> int:
         return self.path.stat().st_size
 
     def _block_bytes(self) -> int:
+        if self.block_bytes > 0:
+            return self.block_bytes
         with self.path.open("rb") as f:
             head = f.read(HEAD_BYTES)
         per_line = len(head) / max(head.count(b"\n"), 1)
@@ -64,6 +67,8 @@ class ImuStream:
             f = self.path.open("rb")
         except FileNotFoundError:
             raise InputError("file not found", source=self.path) from None
+        except IsADirectoryError:
+            raise InputError("is a directory, not a file", source=self.path) from None
         block = self._block_bytes()
         self.records = 0
         lines_before = 0
