@@ -86,22 +86,10 @@ pub struct Init {
 
 /// Measurements of a run, time-ordered, flat slices (3 values per row for vectors).
 pub struct Inputs<'a> {
-    pub imu_t: &'a [f64],
-    pub dtheta: &'a [f64],
-    pub dv: &'a [f64],
+    pub imu: ImuChunk<'a>,
     /// IMU record ending the interval that preceded the initial time
     pub prev: Option<ImuIncrement>,
-    pub stationary: &'a [bool],
-    pub gnss_t: &'a [f64],
-    pub gnss_llh: &'a [f64],
-    pub gnss_std: &'a [f64],
-    pub gnss_vel: Option<(&'a [f64], &'a [f64])>,
-    pub odo_t: &'a [f64],
-    pub odo_speed: &'a [f64],
-    /// inclinometer roll and pitch (rad, 2 per row) and their stds (rad; infinite: unused)
-    pub tilt_t: &'a [f64],
-    pub tilt_rp: &'a [f64],
-    pub tilt_std: &'a [f64],
+    pub aid: Aiding<'a>,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -271,32 +259,25 @@ pub struct Aiding<'a> {
     pub gnss_vel: Option<(&'a [f64], &'a [f64])>,
     pub odo_t: &'a [f64],
     pub odo_speed: &'a [f64],
+    /// inclinometer roll and pitch (rad, 2 per row) and their stds (rad; infinite: unused)
     pub tilt_t: &'a [f64],
     pub tilt_rp: &'a [f64],
     pub tilt_std: &'a [f64],
 }
 
-impl<'a> Inputs<'a> {
-    pub fn imu(&self) -> ImuChunk<'a> {
-        ImuChunk {
-            imu_t: self.imu_t,
-            dtheta: self.dtheta,
-            dv: self.dv,
-            stationary: self.stationary,
-        }
-    }
-
-    pub fn aiding(&self) -> Aiding<'a> {
+impl<'a> Aiding<'a> {
+    /// GNSS positions (lat, lon, h and their stds N, E, D per row) and nothing else.
+    pub fn gnss_only(gnss_t: &'a [f64], gnss_llh: &'a [f64], gnss_std: &'a [f64]) -> Self {
         Aiding {
-            gnss_t: self.gnss_t,
-            gnss_llh: self.gnss_llh,
-            gnss_std: self.gnss_std,
-            gnss_vel: self.gnss_vel,
-            odo_t: self.odo_t,
-            odo_speed: self.odo_speed,
-            tilt_t: self.tilt_t,
-            tilt_rp: self.tilt_rp,
-            tilt_std: self.tilt_std,
+            gnss_t,
+            gnss_llh,
+            gnss_std,
+            gnss_vel: None,
+            odo_t: &[],
+            odo_speed: &[],
+            tilt_t: &[],
+            tilt_rp: &[],
+            tilt_std: &[],
         }
     }
 }
@@ -536,15 +517,14 @@ pub fn smooth_chunk(
 
 /// Runs the forward filter and the smoother over the whole data set.
 pub fn run(cfg: &Config, init: &Init, inp: &Inputs) -> Result<Output, RunError> {
-    let imu = inp.imu();
-    let aid = inp.aiding();
+    let (imu, aid) = (inp.imu, inp.aid);
     let n = imu.imu_t.len();
     let prev = match &inp.prev {
         Some(pr) => *pr,
-        None if n > 0 && inp.dtheta.len() >= 3 && inp.dv.len() >= 3 => ImuIncrement {
-            dtheta_b: Vector3::from_column_slice(&inp.dtheta[..3]),
-            dv_b: Vector3::from_column_slice(&inp.dv[..3]),
-            dt_s: inp.imu_t[0] - init.time_s,
+        None if n > 0 && imu.dtheta.len() >= 3 && imu.dv.len() >= 3 => ImuIncrement {
+            dtheta_b: Vector3::from_column_slice(&imu.dtheta[..3]),
+            dv_b: Vector3::from_column_slice(&imu.dv[..3]),
+            dt_s: imu.imu_t[0] - init.time_s,
         },
         None => return Err(RunError::Input("no IMU records".into())),
     };

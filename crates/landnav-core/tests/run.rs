@@ -6,7 +6,7 @@ use landnav_core::attitude::{dcm_from_euler, euler_from_quat, quat_from_euler};
 use landnav_core::earth::{normal_gravity_m_s2, omega_ie_n};
 use landnav_core::error_state::{ErrVec, ImuNoise, N, PHI_ID, P_ID};
 use landnav_core::integration::{
-    run, smooth_chunk, Config, Epoch, Forward, ImuChunk, Init, Inputs, NOMINAL_COLS,
+    run, smooth_chunk, Aiding, Config, Epoch, Forward, ImuChunk, Init, Inputs, NOMINAL_COLS,
 };
 use landnav_core::mechanization::{ImuIncrement, NavState};
 use nalgebra::{Matrix3, Vector3};
@@ -90,20 +90,14 @@ fn a_unit_at_rest_is_levelled_and_the_smoother_never_widens_the_std() {
         std: s0,
     };
     let inp = Inputs {
-        imu_t: &imu_t,
-        dtheta: &dtheta,
-        dv: &dv,
+        imu: ImuChunk {
+            imu_t: &imu_t,
+            dtheta: &dtheta,
+            dv: &dv,
+            stationary: &stationary,
+        },
         prev: None,
-        stationary: &stationary,
-        gnss_t: &gnss_t,
-        gnss_llh: &llh,
-        gnss_std: &std,
-        gnss_vel: None,
-        odo_t: &[],
-        odo_speed: &[],
-        tilt_t: &[],
-        tilt_rp: &[],
-        tilt_std: &[],
+        aid: Aiding::gnss_only(&gnss_t, &llh, &std),
     };
     let out = run(&config(), &init, &inp).expect("the run");
     // one epoch at the start, one per covariance interval (5 Hz), GNSS fixes fall on them
@@ -203,25 +197,19 @@ fn chunked_forward_and_backward_passes_equal_the_whole_run() {
         std: s0,
     };
     let inp = Inputs {
-        imu_t: &imu_t,
-        dtheta: &dtheta,
-        dv: &dv,
+        imu: ImuChunk {
+            imu_t: &imu_t,
+            dtheta: &dtheta,
+            dv: &dv,
+            stationary: &stationary,
+        },
         prev: None,
-        stationary: &stationary,
-        gnss_t: &gnss_t,
-        gnss_llh: &llh,
-        gnss_std: &std,
-        gnss_vel: None,
-        odo_t: &[],
-        odo_speed: &[],
-        tilt_t: &[],
-        tilt_rp: &[],
-        tilt_std: &[],
+        aid: Aiding::gnss_only(&gnss_t, &llh, &std),
     };
     let cfg = config();
     let whole = run(&cfg, &init, &inp).expect("the run");
 
-    let aid = inp.aiding();
+    let aid = inp.aid;
     let prev = ImuIncrement {
         dtheta_b: Vector3::from_column_slice(&dtheta[..3]),
         dv_b: Vector3::from_column_slice(&dv[..3]),

@@ -329,22 +329,10 @@ pub fn integrate<'py>(
         &tilt_std,
     )?;
     let imu = imu_chunk(&imu_t, &dtheta_b, &dv_b, &stationary)?;
-    let a = aid.view();
     let inputs = Inputs {
-        imu_t: imu.imu_t,
-        dtheta: imu.dtheta,
-        dv: imu.dv,
+        imu,
         prev,
-        stationary: imu.stationary,
-        gnss_t: a.gnss_t,
-        gnss_llh: a.gnss_llh,
-        gnss_std: a.gnss_std,
-        gnss_vel: a.gnss_vel,
-        odo_t: a.odo_t,
-        odo_speed: a.odo_speed,
-        tilt_t: a.tilt_t,
-        tilt_rp: a.tilt_rp,
-        tilt_std: a.tilt_std,
+        aid: aid.view(),
     };
     let out = py
         .detach(|| run(&cfg, &init, &inputs))
