@@ -71,6 +71,32 @@ def integrate(
     Raises RuntimeError on divergence (naming the time) or a covariance that is not positive definite.
     """
 
+class ForwardPass:
+    """The forward pass of integrate(), fed chunk by chunk (a drive of days: landnav.processing.stream).
+    Fed all records at once it gives integrate()'s forward rows, updates and records bit for bit."""
+
+    def __init__(self, settings: dict[str, Any], init: dict[str, Any], prev: F64, gnss_t: F64, gnss_llh: F64,
+                 gnss_std: F64, gnss_vel: F64 | None = None, gnss_vel_std: F64 | None = None,
+                 odo_t: F64 | None = None, odo_speed: F64 | None = None, tilt_t: F64 | None = None,
+                 tilt_rp: F64 | None = None, tilt_std: F64 | None = None) -> None: ...
+    def feed(self, imu_t: F64, dtheta_b: F64, dv_b: F64, stationary: npt.NDArray[np.bool_]) -> None:
+        """Runs the pass over the next IMU records (times after those fed before)."""
+    def drain(self) -> dict[str, Any]:
+        """{"records": (m, SMOOTHER_RECORD), "forward": (m, 43), "updates": (u, 9), "nominal": (k, 10)}
+        produced since the last call."""
+    def finish(self) -> dict[str, Any]:
+        """{"timing": dict (no smoothing), "gnss_outside": (before, after)}."""
+
+class SmootherCarry:
+    """What the backward pass carries from one chunk to the chunk before it (opaque)."""
+
+def smooth_chunk(records: F64, forward: F64, carry: SmootherCarry | None = None,
+                 carried_time_s: float = ...) -> tuple[F64, SmootherCarry | None]:
+    """Smoothed rows of a chunk of forward rows and their records (as drained), given the carry
+    from the chunk after it (None for the run's last chunk), and the carry for the chunk before."""
+
+SMOOTHER_RECORD: int
+
 def overlapping_avar(theta: F64, tau0: float, ms: list[int]) -> F64:
     """Overlapping Allan variance of increments from their running sum (length n + 1)."""
 

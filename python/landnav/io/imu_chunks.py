@@ -181,7 +181,7 @@ def wants_stream(cfg: Config, imu_path: Path | None, fmt: str) -> bool:
     if mode == "on":
         return True
     try:
-        return imu_path.stat().st_size > cfg.get("processing", "stream_above_mb") * 1e6
+        return bool(imu_path.stat().st_size > cfg.get("processing", "stream_above_mb") * 1e6)
     except OSError:
         return False
 

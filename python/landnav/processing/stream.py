@@ -29,6 +29,7 @@ from __future__ import annotations
 import tempfile
 from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import IO, TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -37,6 +38,9 @@ from landnav.config import Config
 from landnav.errors import InputError
 from landnav.io.imu_chunks import HEAD_BYTES, HEAD_S, ImuStream, join_imu
 from landnav.types import GnssPositions, Inclinometer, ImuIncrements, Odometer
+
+if TYPE_CHECKING:
+    from landnav.processing.integrate import Solution
 
 MARGIN_S = 30.0
 
@@ -76,7 +80,8 @@ def _head(imu: ImuIncrements, m: int) -> ImuIncrements:
 def process_streamed(stream: ImuStream, head: ImuIncrements, gnss: GnssPositions, cfg: Config,
                      odometer: Odometer | None = None,
                      week: int | None = None, inclinometer: Inclinometer | None = None,
-                     scratch_dir: Path | None = None, progress: Progress | None = None, meta: dict | None = None):
+                     scratch_dir: Path | None = None, progress: Progress | None = None,
+                     meta: dict[str, Any] | None = None) -> Solution:
     """:func:`landnav.processing.integrate.process` over a streamed IMU file: the same
     :class:`~landnav.processing.integrate.Solution`, bit for bit (see the module docstring).
     ``head``: the stream's head as prepared (its glitches repaired), for the start."""
@@ -98,7 +103,7 @@ def process_streamed(stream: ImuStream, head: ImuIncrements, gnss: GnssPositions
     gz = np.stack([gnss.lat_rad, gnss.lon_rad, gnss.height_m], -1)
     c = np.ascontiguousarray
     fw = None
-    glitches: list[dict] = []
+    glitches: list[dict[str, Any]] = []
     epochs = _expected_epochs(stream, cfg, len(gnss))
     forward = Rows(_core.OUTPUT_ROW[-1][2], epochs)
     updates = Rows(len(_core.UPDATE_COLUMNS), 2 * epochs + 2 * len(gnss))
@@ -204,7 +209,7 @@ class Store:
         self.budget, self.folder = budget_bytes, folder
         self.parts: list[np.ndarray] = []
         self.bytes = 0
-        self.file = None
+        self.file: IO[bytes] | None = None
 
     @property
     def on_disk(self) -> bool:
@@ -215,9 +220,9 @@ class Store:
         if self.file is None and self.bytes > self.budget:
             if self.folder is not None:
                 Path(self.folder).mkdir(parents=True, exist_ok=True)
-            self.file = tempfile.TemporaryFile(dir=self.folder, prefix="landnav-smoother-")
+            f = self.file = tempfile.TemporaryFile(dir=self.folder, prefix="landnav-smoother-")
             for p in self.parts:
-                p.tofile(self.file)
+                p.tofile(f)
             self.parts = []
         if self.file is not None:
             records.tofile(self.file)
@@ -236,7 +241,7 @@ class Store:
     def __enter__(self) -> Store:
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         if self.file is not None:
             self.file.close()
 
