@@ -4,9 +4,17 @@ GNSS) in a plain loop, and on a local Dask cluster of 1 and 2 worker processes.
 Run: python3 benches/bench_batch.py [WORKDIR] [--rounds 3] [--json OUT]. The cases alternate
 round after round and the medians are reported; cluster start-up is outside the timings; with
 --json the figures are written to OUT too (scripts/readme_figures.py --bench).
+
+Two cases without Dask measure what the machine itself gives two processes: the drives in one
+plain process on one text thread, and the same drives split between two such processes started
+together (imports and a first drive done before the clock starts). Their ratio is the ceiling
+of any two-worker speed-up on this machine (a virtual machine's two cores need not be two
+whole cores).
 """
 
+import os
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
@@ -33,6 +41,41 @@ def make_fleet(d: Path, n: int = 16) -> Path:
     return d / "fleet.toml"
 
 
+_PART = """
+import sys, time
+from landnav.fleet.batch import read_manifest, run_batch
+manifest, out, part, n = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
+drives = read_manifest(manifest)[part::n]
+run_batch(drives[:1], out + "/warm", None, force=True)
+print("ready", flush=True)
+sys.stdin.readline()
+t = time.perf_counter()
+run_batch(drives, out, None, force=True)
+print(time.perf_counter() - t, flush=True)
+"""
+
+
+def plain_processes(manifest: Path, work: Path, n: int) -> float:
+    """Wall time of the drives split among ``n`` plain processes (one text thread each) that
+    start together once all have imported and run a first drive."""
+    env = os.environ | {"LANDNAV_THREADS": "1"}
+    procs = [subprocess.Popen([sys.executable, "-c", _PART, str(manifest), str(work / f"plain{n}-{i}"), str(i), str(n)],
+                              stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=env) for i in range(n)]
+    for p in procs:
+        assert p.stdout.readline().strip() == "ready"
+    t = time.perf_counter()
+    for p in procs:
+        p.stdin.write("go\n")
+        p.stdin.flush()
+    for p in procs:
+        p.stdout.readline()
+    wall = time.perf_counter() - t
+    for p in procs:
+        p.wait()
+        assert p.returncode == 0
+    return wall
+
+
 def main() -> None:
     args = sys.argv[1:]
     json_out = None
@@ -52,7 +95,7 @@ def main() -> None:
         make_fleet(work)
     drives = read_manifest(manifest)
     span = sim.Profile(sim.SCENARIOS["city"](), 0.005).total_s
-    cases = {"loop": [], 1: [], 2: [], "threads": []}
+    cases = {"loop": [], 1: [], 2: [], "threads": [], "solo": [], "pair": []}
     # the cases alternate, round after round: a shared machine's slow minutes then slow all alike
     for _round in range(rounds):
         t = time.perf_counter()
@@ -65,6 +108,8 @@ def main() -> None:
                 table = run_batch(drives, work / f"dask{key}", client, force=True)
                 cases[key].append(time.perf_counter() - t)
                 assert (table.status == "ok").all()
+        cases["solo"].append(plain_processes(manifest, work, 1))
+        cases["pair"].append(plain_processes(manifest, work, 2))
     med = {k: statistics.median(v) for k, v in cases.items()}
     loop, times, threads = med["loop"], {1: med[1], 2: med[2]}, med["threads"]
     print(f"{len(drives)} drives of {table.span_s.iloc[0]:.0f} s (the city drive is {span:.0f} s); medians of {rounds} rounds")
@@ -73,12 +118,16 @@ def main() -> None:
     for w, x in times.items():
         print(f"dask, {w} worker(s): {x:.2f} s; rounds: " + ", ".join(f"{y:.2f}" for y in cases[w]))
     print(f"dask, 1 worker with 2 threads: {threads:.2f} s (the engine releases the GIL; reading and writing text do not)")
+    solo, pair = med["solo"], med["pair"]
+    print(f"plain processes, one text thread each: 1 process {solo:.2f} s, 2 processes {pair:.2f} s: the machine's "
+          f"ceiling for two workers {solo / pair:.2f}x; rounds: " + ", ".join(f"{a / b:.2f}" for a, b in zip(cases["solo"], cases["pair"])))
     print(f"speed-up 1 -> 2 workers: {times[1] / times[2]:.2f}x; Dask overhead over the loop on 1 worker: "
           f"{100 * (times[1] - loop) / loop:.1f} % ({(times[1] - loop) / len(drives) * 1000:.0f} ms a drive)")
     if json_out:
         import json
         json_out.write_text(json.dumps({"drives": len(drives), "loop_s": loop, "dask_1_s": times[1], "dask_2_s": times[2],
-                                        "threads_2_s": threads, "rounds": rounds}) + "\n")
+                                        "threads_2_s": threads, "plain_1_s": solo,
+                                        "plain_2_s": pair, "rounds": rounds}) + "\n")
 
 
 if __name__ == "__main__":

@@ -404,7 +404,10 @@ def run_benchmarks() -> None:
          "figure": f"{bb['dask_1_s']:.3g} s / {bb['dask_2_s']:.3g} s: speed-up {bb['dask_1_s'] / bb['dask_2_s']:.2f}x; "
                    f"Dask's overhead on 1 worker {100 * (bb['dask_1_s'] - bb['loop_s']) / bb['loop_s']:.0f} %"},
         {"what": "The same on 1 worker with 2 threads.",
-         "figure": f"{bb['threads_2_s']:.3g} s: {bb['dask_1_s'] / bb['threads_2_s']:.2f}x over 1 thread"}]
+         "figure": f"{bb['threads_2_s']:.3g} s: {bb['dask_1_s'] / bb['threads_2_s']:.2f}x over 1 thread"},
+        {"what": "Without Dask, the machine's own ceiling: the drives in 1 plain process / split between 2 started "
+                 "together (one text thread each).",
+         "figure": f"{bb['plain_1_s']:.3g} s / {bb['plain_2_s']:.3g} s: {bb['plain_1_s'] / bb['plain_2_s']:.2f}x"}]
     cpu = "unknown CPU"
     try:
         cpu = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name"))
