@@ -69,8 +69,8 @@ def test_gnss_outliers_are_rejected_and_do_not_move_the_solution():
     for t in t_out:
         row = u[np.isclose(u.time_s, t, rtol=0, atol=1e-6)]
         if len(row):   # an outlier before the automatic initialisation is not used at all
-            assert not row.accepted.iloc[0], t
-    assert (~u.accepted).sum() == sum(np.isclose(u.time_s.values[:, None], t_out, rtol=0, atol=1e-6).any(axis=1))
+            assert not row.accepted[0], t
+    assert (~u.accepted).sum() == sum(np.isclose(u.time_s[:, None], t_out, rtol=0, atol=1e-6).any(axis=1))
     for t in t_out:
         k = np.searchsorted(b.forward.time_s, t)
         if k < len(b.forward) and b.forward.time_s[k] == t:

@@ -157,9 +157,9 @@ def process(
                 p.update(task, description=f"{stage} {100 * done:.0f} %")
             sol = run(inputs, cfg, nominal=bool(want or at), scratch_dir=Path(out_dir), progress=told)
             p.update(task, advance=1, description="writing")
-            # the writers (and pandas) imported once the work has begun: the run reaches its reading first
+            # the writers imported once the work has begun (the run reaches its reading first), the
+            # exports (and pandas, 0.4-0.6 s) only when asked for
             from landnav.output.events import read_events, write_events
-            from landnav.output.export import export_and_report
             from landnav.output.results import write_run
             from landnav.processing.poses import output_times
             times = output_times(sol, inputs.imu.time_s, want) if want and not isinstance(sol, ThesisSolution) else None
@@ -173,6 +173,7 @@ def process(
             formats = export if export is not None else cfg.get("export", "formats")
             want_report = report or cfg.get("export", "report")
             if not isinstance(sol, ThesisSolution) and (formats or want_report):
+                from landnav.output.export import export_and_report
                 export_and_report(out_dir, formats, cfg.get("export", "solution"), want_report, truth,
                                   leap_seconds(cfg.get("time", "leap_seconds"), inputs.week))
             p.update(task, advance=1)

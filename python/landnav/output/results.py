@@ -8,12 +8,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
 from landnav.io import read_imu_errors, read_nav, read_std
 from landnav.io.table import atomic_write_text
 from landnav.processing.integrate import kinds_at
-from landnav.processing.states import INNOVATION_UNITS
+from landnav.processing.updates import Updates
 from landnav.trajectory import Passes
 
 
@@ -40,7 +39,7 @@ def write_run(sol, out: str | Path, extra: dict | None = None, times: np.ndarray
         p = {name: out / name for name in ("forward.nav", "smoothed.nav", "imu_err.txt", "std.txt",
                                            "smoothed_imu_err.txt", "smoothed_std.txt", "updates.csv", "summary.json")}
         _write_passes(sol, times, p, states_at_times)
-        _write_updates(sol.updates, p["updates.csv"])
+        sol.updates.write_csv(p["updates.csv"], OUTPUT_BLOCK)
         summary = sol.summary()
         if times is not None:
             summary["output"] = {"epochs": int(len(times)), "rate_hz": float((len(times) - 1) / max(times[-1] - times[0], 1e-9)),
@@ -51,19 +50,6 @@ def write_run(sol, out: str | Path, extra: dict | None = None, times: np.ndarray
 
 
 OUTPUT_BLOCK = 65536   # output times per block: the memory of the output stays that of one block
-
-
-def _write_updates(updates: pd.DataFrame, path: Path) -> None:
-    """updates.csv with each kind's innovation unit, written block by block (a day's updates
-    as one string would be 100 MB), all or nothing."""
-    u = updates.copy(deep=False)     # the unit column is new; the data are shared
-    u["innovation_unit"] = u["kind"].map(INNOVATION_UNITS)
-    tmp = path.with_name(f".{path.name}.tmp")
-    try:
-        u.to_csv(tmp, index=False, float_format="%.12g", chunksize=OUTPUT_BLOCK)
-        tmp.replace(path)
-    finally:
-        tmp.unlink(missing_ok=True)
 
 
 def _sliced(x, a: int, b: int):
@@ -120,7 +106,7 @@ class Results(Passes):
     table and the summary."""
 
     folder: Path
-    updates: pd.DataFrame
+    updates: Updates
     summary: dict
 
     @property
@@ -150,8 +136,8 @@ def read_results(folder: str | Path) -> Results:
     if missing:
         raise InputError(f"not a landnav results folder: {', '.join(missing)} missing (write one with landnav "
                          "process)", source=folder)
-    u = pd.read_csv(folder / "updates.csv")
-    u["accepted"] = u["accepted"].astype(bool)
+    import pandas as pd
+    u = Updates.from_frame(pd.read_csv(folder / "updates.csv"))
     return Results(read_nav(folder / "forward.nav"), read_nav(folder / "smoothed.nav"), read_std(folder / "std.txt"),
                    read_std(folder / "smoothed_std.txt"), read_imu_errors(folder / "imu_err.txt"),
                    read_imu_errors(folder / "smoothed_imu_err.txt"), folder=folder, updates=u,

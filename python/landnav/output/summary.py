@@ -17,7 +17,7 @@ def gnss_outages(res: Results, min_gap_s: float | None = None) -> list[tuple[flo
     """Spans without an accepted GNSS position: between accepted fixes further apart than
     ``min_gap_s`` (default 3 fix intervals), and before the first or after the last fix."""
     u = res.updates
-    t = np.sort(u.time_s[(u.kind == "gnss_position") & u.accepted].to_numpy())
+    t = np.sort(u.time_s[(u.kind == "gnss_position") & u.accepted])
     tr = res.forward.time_s
     if not len(t):
         return [(float(tr[0]), float(tr[-1]))]
@@ -49,9 +49,10 @@ def std_stats(res: Results) -> pd.DataFrame:
 def update_stats(res: Results) -> pd.DataFrame:
     u = res.updates
     rows = []
-    for kind, g in u.groupby("kind", sort=False):
+    for kind in u.kinds():
+        g = u[u.kind == kind]
         rows.append({"update": kind, "accepted": int(g.accepted.sum()), "rejected": int((~g.accepted).sum()),
-                     "forced": int(g.forced.sum()) if "forced" in g else 0,
+                     "forced": int(g.forced.sum()),
                      "median normalised innovation": float(np.median(g.normalised_innovation))})
     return pd.DataFrame(rows)
 
@@ -60,9 +61,9 @@ def gates(res: Results) -> dict[str, float]:
     """The gate on the normalised innovation sqrt(NIS / dim) of each update kind."""
     p = (res.summary.get("configuration_values") or {}).get("filter", {}).get("gate_probability", 0.9999)
     out = {}
-    for kind, g in res.updates.groupby("kind"):
-        dim = int(g.dim.iloc[0])
-        out[kind] = normalised_gate(p, dim)
+    u = res.updates
+    for kind in sorted(u.kinds()):
+        out[kind] = normalised_gate(p, int(u.dim[u.kind == kind][0]))
     return out
 
 

@@ -54,12 +54,12 @@ def plot_imu_errors(t_s, errs, stds, path: str | Path, title: str = "Estimated I
 def plot_innovations(updates, gates: dict, t0: float, path: str | Path, title: str = "Normalised innovations") -> Path:
     """sqrt(NIS / dim) of every update against time, one panel per kind, the gate dashed and
     rejected updates in red."""
-    kinds = [k for k in updates.kind.unique()]
+    kinds = updates.kinds()
     fig, axes = plt.subplots(len(kinds), 1, figsize=(10, 1.9 * len(kinds) + 1), sharex=True, squeeze=False)
     for ax, kind in zip(axes[:, 0], kinds):
         u = updates[updates.kind == kind]
-        ok = u.accepted.to_numpy()
-        t = u.time_s.to_numpy() - t0
+        ok = u.accepted
+        t = u.time_s - t0
         ax.plot(t[ok], u.normalised_innovation[ok], ".", ms=2, label="accepted")
         if (~ok).any():
             ax.plot(t[~ok], u.normalised_innovation[~ok], "x", color="red", ms=4, label="rejected")

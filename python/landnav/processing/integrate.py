@@ -4,7 +4,6 @@ smoother, and the results as landnav types."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -14,17 +13,14 @@ from landnav.checks import check_finite
 from landnav.errors import InputError
 from landnav.processing.alignment import align_course, align_track
 from landnav.processing.standstill import detect_stationary
-from landnav.processing.states import ROW, STATE, UPDATE_COLUMNS, UPDATE_KINDS, chi2_gates
+from landnav.processing.states import ROW, STATE, UPDATE_KINDS, chi2_gates
+from landnav.processing.updates import Updates
 from landnav.trajectory import Passes
 from landnav.types import GnssPositions, ImuErrors, ImuIncrements, Inclinometer, NavState, Odometer, StateStd, Trajectory
 from landnav.units import DEG, DEG_PER_H, DEG_PER_SQRT_H
 
 
-if TYPE_CHECKING:
-    import pandas as pd
-
-
-def kinds_at(t: np.ndarray, updates: pd.DataFrame, aided_within_s: float = 1.5) -> np.ndarray:
+def kinds_at(t: np.ndarray, updates: Updates, aided_within_s: float = 1.5) -> np.ndarray:
     """Per epoch at ``t``: "gnss" (an accepted fix within ``aided_within_s``), "constrained"
     (only vehicle constraints, odometer or inclinometer accepted there) or "free"."""
     u = updates[updates.accepted]
@@ -37,7 +33,7 @@ def kinds_at(t: np.ndarray, updates: pd.DataFrame, aided_within_s: float = 1.5) 
         i = np.clip(np.searchsorted(times, t), 1, len(times) - 1) if len(times) > 1 else np.zeros(len(t), int)
         d = np.minimum(np.abs(times[i] - t), np.abs(times[np.maximum(i - 1, 0)] - t))
         return d <= within
-    is_gnss = u.kind.isin(["gnss_position", "gnss_velocity"])
+    is_gnss = np.isin(u.kind, ["gnss_position", "gnss_velocity"])
     gnss = near(u.time_s[is_gnss], aided_within_s)
     cons = near(u.time_s[~is_gnss], 1e-4)    # at this very epoch (times as files keep them)
     return np.where(gnss, "gnss", np.where(cons, "constrained", "free"))
@@ -47,7 +43,7 @@ def kinds_at(t: np.ndarray, updates: pd.DataFrame, aided_within_s: float = 1.5) 
 class Solution(Passes):
     """Both passes at the covariance epochs, with the run's updates and what it found."""
 
-    updates: pd.DataFrame
+    updates: Updates
     initial: NavState
     stationary_fraction: float
     timing_s: dict
@@ -239,17 +235,7 @@ def solution_of(out: dict, init: NavState, stationary_fraction: float, alignment
     """The engine's output (``_core.integrate``'s dict) as a :class:`Solution`."""
     fwd, fstd, ferr = _trajectory(out["forward"], week, "forward")
     smo, sstd, serr = _trajectory(out["smoothed"], week, "smoothed")
-    u = out["updates"]
-    col = {name: u[:, i] for name, i in UPDATE_COLUMNS.items()}
-    dim = col["dim"].astype(int)
-    import pandas as pd   # here: importing it takes 0.3-0.4 s, and a run reaches its reading first
-    updates = pd.DataFrame({
-        "time_s": col["time_s"], "kind": np.array(UPDATE_KINDS)[col["kind"].astype(int)], "dim": dim,
-        "innovation_1": col["innovation_1"], "innovation_2": np.where(dim >= 2, col["innovation_2"], np.nan),
-        "innovation_3": np.where(dim >= 3, col["innovation_3"], np.nan), "nis": col["nis"],
-        "normalised_innovation": np.sqrt(col["nis"] / dim), "accepted": col["accepted"] > 0.5,
-        "forced": col["forced"] > 0.5,
-    })
+    updates = Updates.from_engine(out["updates"])
     # fixes before an automatic start are expected (they found the start): counted, not warned
     before, after = out["gnss_outside"]
     return Solution(fwd, smo, fstd, sstd, ferr, serr, updates, init, stationary_fraction, dict(out["timing"]),

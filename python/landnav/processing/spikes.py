@@ -24,6 +24,12 @@ def repair_spikes(imu: ImuIncrements, gyro_max_rad_s: float, accel_max_m_s2: flo
     only the runs starting in ``imu[lo:hi]`` are judged and reported (the margins are
     another chunk's), and an end of ``imu`` is the data's end only where the margin is empty."""
     dt = imu.dt_s[:, None]
+    # every axis within range / sqrt(3) at the shortest interval: no norm can exceed the range
+    # (the usual case; NaN compares False and takes the full look)
+    short = float(dt.min()) / np.sqrt(3.0)
+    if (max(imu.dtheta_b.max(), -imu.dtheta_b.min()) <= gyro_max_rad_s * short
+            and max(imu.dv_b.max(), -imu.dv_b.min()) <= accel_max_m_s2 * short):
+        return imu, []
     w, f = imu.dtheta_b / dt, imu.dv_b / dt
     bad = (np.linalg.norm(w, axis=1) > gyro_max_rad_s) | (np.linalg.norm(f, axis=1) > accel_max_m_s2)
     if not bad.any():

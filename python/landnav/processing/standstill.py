@@ -9,17 +9,27 @@ from landnav import _core
 from landnav.types import GnssPositions, ImuIncrements
 
 
-def _moving(x: np.ndarray, w: int) -> tuple[np.ndarray, np.ndarray]:
-    """Centred moving mean and std over ``w`` samples (cumulative sums; edges shrink)."""
-    n = len(x)
-    c1 = np.concatenate(([0.0], np.cumsum(x)))
-    c2 = np.concatenate(([0.0], np.cumsum(x * x)))
+def _window(n: int, w: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The bounds of the centred window of ``w`` samples around each of ``n`` (edges shrink)
+    and its sample count, for :func:`_moving_mean` and :func:`_moving_std`."""
     lo = np.clip(np.arange(n) - w // 2, 0, n)
     hi = np.clip(np.arange(n) + (w - w // 2), 0, n)
-    cnt = hi - lo
-    mean = (c1[hi] - c1[lo]) / cnt
-    var = np.maximum((c2[hi] - c2[lo]) / cnt - mean * mean, 0.0)
-    return mean, np.sqrt(var)
+    return lo, hi, (hi - lo)[:, None]
+
+
+def _moving_mean(x: np.ndarray, win: tuple) -> np.ndarray:
+    """Moving mean of each column of ``x`` (n, k) over the windows ``win`` (cumulative sums)."""
+    lo, hi, cnt = win
+    c1 = np.concatenate((np.zeros((1, x.shape[1])), np.cumsum(x, axis=0)))
+    return (c1[hi] - c1[lo]) / cnt
+
+
+def _moving_std(x: np.ndarray, win: tuple) -> np.ndarray:
+    """Moving std of each column of ``x`` (n, k) over the windows ``win``."""
+    lo, hi, cnt = win
+    mean = _moving_mean(x, win)
+    c2 = np.concatenate((np.zeros((1, x.shape[1])), np.cumsum(x * x, axis=0)))
+    return np.sqrt(np.maximum((c2[hi] - c2[lo]) / cnt - mean * mean, 0.0))
 
 
 def gnss_speed(gnss: GnssPositions) -> tuple[np.ndarray, np.ndarray]:
@@ -54,13 +64,13 @@ def detect_stationary(imu: ImuIncrements, gnss: GnssPositions | None, window_s: 
     w = max(2, int(round(window_s / np.median(dt))))
     # the std of each specific-force axis, not of its magnitude: a steady braking changes the
     # direction of f far more than its size (|f| grows only by a^2 / 2g)
-    f = imu.dv_b / dt[:, None]
-    f_std = np.max([_moving(f[:, k], w)[1] for k in range(3)], axis=0)
-    rate = np.stack([_moving(imu.dtheta_b[:, k] / dt, w)[0] for k in range(3)], -1)
+    win = _window(len(dt), w)
+    f_std = np.max(_moving_std(imu.dv_b / dt[:, None], win), axis=1)
+    rate = _moving_mean(imu.dtheta_b / dt[:, None], win)
     quiet = (f_std < accel_std_max) & (np.linalg.norm(rate, axis=1) < gyro_max_rad_s)
     # a sample is still only if every window containing it is quiet: this erosion keeps the
     # ZUPT off the last and first moments of motion, when a smooth stop looks quiet already
-    still = _moving(quiet.astype(float), w)[0] > 1 - 0.5 / w
+    still = _moving_mean(quiet.astype(float)[:, None], win)[:, 0] > 1 - 0.5 / w
     if gnss is not None and len(gnss) > 1:
         speed, _c = gnss_speed(gnss)
         i = np.clip(np.searchsorted(gnss.time_s, imu.time_s), 1, len(gnss) - 1)

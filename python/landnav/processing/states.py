@@ -9,6 +9,7 @@ kinds, and the chi-square gates on the normalised innovation.
 from __future__ import annotations
 
 import math
+from statistics import NormalDist
 
 from landnav import _core
 
@@ -27,8 +28,33 @@ def chi2_gates(probability: float) -> list[float]:
     takes it): the chi-square quantile at ``probability``; no gate at 1."""
     if probability >= 1:
         return [math.inf] * 4
-    from scipy.special import chdtri   # the inverse survival function; scipy.stats takes 1.5 s to import
-    return [math.inf] + [float(chdtri(m, 1.0 - probability)) for m in (1, 2, 3)]
+    return [math.inf] + [chi2_quantile(m, probability) for m in (1, 2, 3)]
+
+
+def chi2_quantile(dof: int, probability: float) -> float:
+    """The chi-square quantile for 1, 2 or 3 degrees of freedom, from closed forms (scipy.special
+    takes 0.3 s to import, a third of a run's start): for 1 the square of a normal quantile,
+    for 2 -2 ln(1 - p), for 3 Newton's method on the exact survival function
+    erfc(sqrt(x/2)) + sqrt(2x/pi) exp(-x/2) (tested against scipy's chdtri to 1e-12)."""
+    if not 0.0 < probability < 1.0:
+        raise ValueError(f"a chi-square quantile needs 0 < probability < 1, got {probability}")
+    q = 1.0 - probability
+    if dof == 1:
+        return NormalDist().inv_cdf(q / 2.0) ** 2     # the lower tail keeps its digits where q is tiny
+    if dof == 2:
+        return -2.0 * math.log(q)
+    if dof != 3:
+        raise ValueError(f"chi2_quantile covers 1 to 3 degrees of freedom, got {dof}")
+    x = -2.0 * math.log(q) + 1.0                       # above the quantile for 2: a start on the right side
+    for _ in range(100):
+        r = math.sqrt(x / 2.0)
+        sf = math.erfc(r) + 2.0 * r / math.sqrt(math.pi) * math.exp(-x / 2.0)
+        pdf = r / math.sqrt(math.pi) * math.exp(-x / 2.0)
+        step = (math.log(sf) - math.log(q)) * sf / pdf   # Newton on log sf: well scaled in the far tail
+        x = max(x + step, x / 4.0)
+        if abs(step) <= 1e-15 * x:
+            return x
+    raise ArithmeticError(f"chi-square quantile for {probability} did not converge")
 
 
 def normalised_gate(probability: float, dim: int) -> float:

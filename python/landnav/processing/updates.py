@@ -1,0 +1,112 @@
+"""A run's measurement updates, one row each, as numpy columns.
+
+Not a DataFrame: importing pandas takes 0.4-0.6 s, a sixth of processing an hour of 200 Hz
+data, and a run needs only masks and counts of its updates. :meth:`Updates.frame` gives a
+DataFrame for the report and for users; ``updates.csv`` is written here, byte for byte what
+``DataFrame.to_csv(float_format="%.12g")`` writes (tested).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from landnav.processing.states import INNOVATION_UNITS, UPDATE_COLUMNS, UPDATE_KINDS
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+FLOATS = ("time_s", "innovation_1", "innovation_2", "innovation_3", "nis", "normalised_innovation")
+COLUMNS = ("time_s", "kind", "dim", "innovation_1", "innovation_2", "innovation_3", "nis", "normalised_innovation",
+           "accepted", "forced")
+
+
+@dataclass(frozen=True, eq=False)
+class Updates:
+    """Every update of a run in the order the filter made them: its time, kind (a name of
+    ``UPDATE_KINDS``), rows, innovation (unused rows NaN), NIS, sqrt(NIS / dim), whether the
+    gate accepted it and whether the recovery forced it in. Indexing with a mask or indices
+    gives the selected rows; ``len`` is the row count."""
+
+    time_s: np.ndarray
+    kind: np.ndarray
+    dim: np.ndarray
+    innovation_1: np.ndarray
+    innovation_2: np.ndarray
+    innovation_3: np.ndarray
+    nis: np.ndarray
+    normalised_innovation: np.ndarray
+    accepted: np.ndarray
+    forced: np.ndarray
+
+    @classmethod
+    def from_engine(cls, rows: np.ndarray) -> Updates:
+        """From the engine's updates rows (the columns of ``_core.UPDATE_COLUMNS``)."""
+        col = {name: rows[:, i] for name, i in UPDATE_COLUMNS.items()}
+        dim = col["dim"].astype(int)
+        return cls(col["time_s"], np.array(UPDATE_KINDS)[col["kind"].astype(int)], dim, col["innovation_1"],
+                   np.where(dim >= 2, col["innovation_2"], np.nan), np.where(dim >= 3, col["innovation_3"], np.nan),
+                   col["nis"], np.sqrt(col["nis"] / dim), col["accepted"] > 0.5, col["forced"] > 0.5)
+
+    @classmethod
+    def from_frame(cls, table: pd.DataFrame) -> Updates:
+        """From a table with these columns (``updates.csv`` read back; a folder written before
+        the forced column had none: no update forced)."""
+        n = len(table)
+        forced = table["forced"].to_numpy(bool) if "forced" in table else np.zeros(n, bool)
+        return cls(table["time_s"].to_numpy(float), table["kind"].to_numpy(str),
+                   table["dim"].to_numpy(int), *(table[c].to_numpy(float) for c in FLOATS[1:]),
+                   table["accepted"].to_numpy(bool), forced)
+
+    def __len__(self) -> int:
+        return len(self.time_s)
+
+    def __getitem__(self, rows: Any) -> Updates:
+        return Updates(*(getattr(self, c)[rows] for c in COLUMNS))
+
+    def kinds(self) -> list[str]:
+        """The kinds present, in the order of their first update."""
+        names, first = np.unique(self.kind, return_index=True)
+        return [str(k) for k in names[np.argsort(first)]]
+
+    def equals(self, other: Updates) -> bool:
+        """Every column equal, NaN where the other has NaN."""
+        return all(np.array_equal(getattr(self, c), getattr(other, c), equal_nan=c in FLOATS) for c in COLUMNS)
+
+    def frame(self) -> pd.DataFrame:
+        import pandas as pd
+        return pd.DataFrame({c: getattr(self, c) for c in COLUMNS})
+
+    def write_csv(self, path: Path, block: int = 65536) -> None:
+        """``updates.csv`` with each kind's innovation unit, ``block`` rows at a time (a day's
+        updates as one string would be 100 MB), all or nothing. Floats as ``%.12g``, NaN
+        empty, booleans True/False: what pandas writes, without importing it."""
+        tmp = path.with_name(f".{path.name}.tmp")
+        units = np.array([INNOVATION_UNITS[k] for k in UPDATE_KINDS])
+        codes = {k: i for i, k in enumerate(UPDATE_KINDS)}
+        try:
+            with open(tmp, "w", encoding="utf-8", newline="") as f:
+                f.write(",".join(COLUMNS + ("innovation_unit",)) + "\n")
+                for a in range(0, len(self), block):
+                    u = self[a:a + block]
+                    cols = [_floats(u.time_s), u.kind.tolist(), [str(d) for d in u.dim.tolist()],
+                            *(_floats(getattr(u, c)) for c in FLOATS[1:]), _bools(u.accepted), _bools(u.forced),
+                            units[[codes[k] for k in u.kind.tolist()]].tolist()]
+                    f.writelines(",".join(row) + "\n" for row in zip(*cols))
+            tmp.replace(path)
+        finally:
+            tmp.unlink(missing_ok=True)
+
+
+def _floats(x: np.ndarray) -> list[str]:
+    out = [f"{v:.12g}" for v in x.tolist()]
+    for i in np.flatnonzero(np.isnan(x)).tolist():
+        out[i] = ""
+    return out
+
+
+def _bools(x: np.ndarray) -> list[str]:
+    return ["True" if v else "False" for v in x.tolist()]
