@@ -112,6 +112,16 @@ def main() -> int:
         print(f"{who}: {summary[who]['wall_s']:.2f} s wall, {summary[who]['cpu_s']:.2f} s CPU (median of {a.runs})")
     ratio = summary["kfgins"]["cpu_s"] / summary["landnav"]["cpu_s"]
     print(f"KF-GINS used {ratio:.1f}x landnav's CPU time (the issue asks at least 12x)")
+    # the same files, two filters: their errors against the simulator's truth
+    from landnav.evaluate import compare, summary as error_summary
+    truth = read_nav(d / "data" / "truth.nav")
+    for who, nav in (("KF-GINS forward (every IMU record)", d / "out_kfgins" / "KF_GINS_Navresult.nav"),
+                     ("landnav forward (5 Hz)", d / "out_landnav" / "forward.nav"),
+                     ("landnav smoothed (5 Hz)", d / "out_landnav" / "smoothed.nav")):
+        e = error_summary(compare(read_nav(nav), truth))
+        summary[who] = e
+        print(f"{who}: horizontal RMS {e['horizontal_m']['rms']:.3f} m (max {e['horizontal_m']['max']:.3f} m), "
+              f"vertical RMS {e['vertical_m']['rms']:.3f} m, yaw RMS {e['yaw_deg']['rms']:.4f} deg")
     print(json.dumps(summary))
     if tmp:
         tmp.cleanup()

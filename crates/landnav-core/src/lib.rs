@@ -46,6 +46,7 @@ pub mod measurements;
 pub mod mechanization;
 pub mod poses;
 pub mod smoother;
+pub mod standstill;
 pub mod text;
 pub mod ubx_frames;
 

@@ -7,6 +7,7 @@ mod earth;
 mod integration;
 mod mechanization;
 mod poses;
+mod standstill;
 mod text;
 
 use landnav_core::error_state::{BLOCKS, N};
@@ -45,6 +46,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(attitude::quat_from_rotvec, m)?)?;
     m.add_function(wrap_pyfunction!(attitude::rotvec_from_quat, m)?)?;
     m.add_function(wrap_pyfunction!(poses::poses_at, m)?)?;
+    m.add_function(wrap_pyfunction!(standstill::still_mask, m)?)?;
     m.add_function(wrap_pyfunction!(text::format_table, m)?)?;
     m.add_function(wrap_pyfunction!(text::parse_table, m)?)?;
     m.add_function(wrap_pyfunction!(text::ubx_frames, m)?)?;

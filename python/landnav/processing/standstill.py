@@ -9,29 +9,6 @@ from landnav import _core
 from landnav.types import GnssPositions, ImuIncrements
 
 
-def _window(n: int, w: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The bounds of the centred window of ``w`` samples around each of ``n`` (edges shrink)
-    and its sample count, for :func:`_moving_mean` and :func:`_moving_std`."""
-    lo = np.clip(np.arange(n) - w // 2, 0, n)
-    hi = np.clip(np.arange(n) + (w - w // 2), 0, n)
-    return lo, hi, (hi - lo)[:, None]
-
-
-def _moving_mean(x: np.ndarray, win: tuple) -> np.ndarray:
-    """Moving mean of each column of ``x`` (n, k) over the windows ``win`` (cumulative sums)."""
-    lo, hi, cnt = win
-    c1 = np.concatenate((np.zeros((1, x.shape[1])), np.cumsum(x, axis=0)))
-    return (c1[hi] - c1[lo]) / cnt
-
-
-def _moving_std(x: np.ndarray, win: tuple) -> np.ndarray:
-    """Moving std of each column of ``x`` (n, k) over the windows ``win``."""
-    lo, hi, cnt = win
-    mean = _moving_mean(x, win)
-    c2 = np.concatenate((np.zeros((1, x.shape[1])), np.cumsum(x * x, axis=0)))
-    return np.sqrt(np.maximum((c2[hi] - c2[lo]) / cnt - mean * mean, 0.0))
-
-
 def gnss_speed(gnss: GnssPositions) -> tuple[np.ndarray, np.ndarray]:
     """Horizontal speed and course (rad) from central differences of the fixes, with the
     velocity column when the file has one."""
@@ -62,15 +39,13 @@ def detect_stationary(imu: ImuIncrements, gnss: GnssPositions | None, window_s: 
     wheels stop, and a zero-velocity update there pins a wrong velocity with a tiny std."""
     dt = imu.dt_s
     w = max(2, int(round(window_s / np.median(dt))))
-    # the std of each specific-force axis, not of its magnitude: a steady braking changes the
-    # direction of f far more than its size (|f| grows only by a^2 / 2g)
-    win = _window(len(dt), w)
-    f_std = np.max(_moving_std(imu.dv_b / dt[:, None], win), axis=1)
-    rate = _moving_mean(imu.dtheta_b / dt[:, None], win)
-    quiet = (f_std < accel_std_max) & (np.linalg.norm(rate, axis=1) < gyro_max_rad_s)
-    # a sample is still only if every window containing it is quiet: this erosion keeps the
-    # ZUPT off the last and first moments of motion, when a smooth stop looks quiet already
-    still = _moving_mean(quiet.astype(float)[:, None], win)[:, 0] > 1 - 0.5 / w
+    # over every window no specific-force axis spreads by more than accel_std_max (the std of
+    # each axis, not of |f|: a steady braking turns f far more than it changes its size) and
+    # the mean rate is small; then the erosion: a sample is still only if every window holding
+    # it is quiet, which keeps the ZUPT off the last and first moments of motion, when a smooth
+    # stop looks quiet already (the Rust core: one pass per axis, no arrays of the drive's size)
+    still = _core.still_mask(np.ascontiguousarray(imu.dtheta_b), np.ascontiguousarray(imu.dv_b), dt, w,
+                             accel_std_max, gyro_max_rad_s)
     if gnss is not None and len(gnss) > 1:
         speed, _c = gnss_speed(gnss)
         i = np.clip(np.searchsorted(gnss.time_s, imu.time_s), 1, len(gnss) - 1)
