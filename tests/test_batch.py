@@ -7,6 +7,7 @@ import sys
 import time
 from pathlib import Path
 
+import dask
 import pandas as pd
 import pytest
 
@@ -86,8 +87,12 @@ def test_rerun_after_a_killed_batch_finishes_the_missing_drives_only(fleet, tmp_
         table = run_batch(read_manifest(fleet / "fleet.toml"), out, c)
         # the workers share the cores: their text threads are capped, their freed memory kept
         env = c.run(lambda: {k: os.environ.get(k) for k in ("LANDNAV_THREADS", "MALLOC_TRIM_THRESHOLD_")})
+        # and their periodic work is quiet: no sampling profiler, memory checked every second
+        quiet = c.run(lambda: (dask.config.get("distributed.worker.profile.enabled"),
+                               dask.config.get("distributed.worker.memory.monitor-interval")))
     assert all(e == {"LANDNAV_THREADS": str(max(1, (os.cpu_count() or 1) // 2)), "MALLOC_TRIM_THRESHOLD_": str(512 << 20)}
                for e in env.values()), env
+    assert set(quiet.values()) == {(False, "1s")}, quiet
     skipped = set(table.drive[table.status == "skipped (done)"])
     assert skipped == done_before and (table.status[~table.drive.isin(skipped)] == "ok").all()
 

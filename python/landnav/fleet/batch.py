@@ -170,6 +170,12 @@ def _summary_row(sol, truth) -> dict:
 
 WORKER_TRIM_BYTES = 512 << 20   # freed memory a worker keeps for its next drive
 WORKER_MMAP_BYTES = 256 << 20   # allocations below this come from the heap, reused
+# The periodic work of an embedded cluster shares the two cores with the drives: the loop
+# tick of each server every 20 ms, the nannies' memory checks every 100 ms, the system
+# monitors every 500 ms (all in this process), each worker's sampling profiler every 10 ms.
+# A drive takes seconds: ticks of 1 s, memory checks and monitors every 1-2 s, no profiler.
+QUIET_CLUSTER = {"distributed.admin.tick.interval": "1s", "distributed.worker.memory.monitor-interval": "1s",
+                 "distributed.admin.system-monitor.interval": "2s", "distributed.worker.profile.enabled": False}
 
 
 @contextmanager
@@ -199,7 +205,7 @@ def dask_client(scheduler: str | None, workers: int, threads: int = 1, timeout_s
     # threads each on two cores contend)
     import os
     text_threads = max(1, (os.cpu_count() or 1) // max(workers * threads, 1))
-    with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": WORKER_TRIM_BYTES,
+    with dask.config.set({**QUIET_CLUSTER, "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": WORKER_TRIM_BYTES,
                           "distributed.nanny.pre-spawn-environ.MALLOC_MMAP_THRESHOLD_": WORKER_MMAP_BYTES,
                           "distributed.nanny.pre-spawn-environ.LANDNAV_THREADS": text_threads}), \
             LocalCluster(n_workers=workers, threads_per_worker=threads, processes=True, host="127.0.0.1",
