@@ -26,6 +26,7 @@ import pandas as pd
 
 from landnav.errors import InputError
 from landnav.io.table import atomic_write_text
+from landnav.memory import HEAP_BELOW_BYTES, KEEP_FREED_BYTES
 
 DONE = "done.json"
 
@@ -168,8 +169,6 @@ def _summary_row(sol, truth) -> dict:
     return row
 
 
-WORKER_TRIM_BYTES = 512 << 20   # freed memory a worker keeps for its next drive
-WORKER_MMAP_BYTES = 256 << 20   # allocations below this come from the heap, reused
 # The periodic work of an embedded cluster shares the two cores with the drives: the loop
 # tick of each server every 20 ms, the nannies' memory checks every 100 ms, the system
 # monitors every 500 ms (all in this process), each worker's sampling profiler every 10 ms.
@@ -203,10 +202,9 @@ def dask_client(scheduler: str | None, workers: int, threads: int = 1, timeout_s
     # time in the worker). Thresholds above a drive's arrays keep the memory for the next one.
     # and the core's text threads share the cores among the workers (two workers of two text
     # threads each on two cores contend)
-    import os
     text_threads = max(1, (os.cpu_count() or 1) // max(workers * threads, 1))
-    with dask.config.set({**QUIET_CLUSTER, "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": WORKER_TRIM_BYTES,
-                          "distributed.nanny.pre-spawn-environ.MALLOC_MMAP_THRESHOLD_": WORKER_MMAP_BYTES,
+    with dask.config.set({**QUIET_CLUSTER, "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": KEEP_FREED_BYTES,
+                          "distributed.nanny.pre-spawn-environ.MALLOC_MMAP_THRESHOLD_": HEAP_BELOW_BYTES,
                           "distributed.nanny.pre-spawn-environ.LANDNAV_THREADS": text_threads}), \
             LocalCluster(n_workers=workers, threads_per_worker=threads, processes=True, host="127.0.0.1",
                          dashboard_address=":0") as cluster, Client(cluster) as client:
