@@ -59,3 +59,37 @@ def test_bad_tables_still_name_their_line(tmp_path):
     p.write_text("# only a comment\n\n")
     with pytest.raises(InputError, match="no data lines"):
         read_table(p, (7,))
+
+
+@pytest.mark.parametrize("threads", ["1", "2", "3"])
+def test_large_tables_in_pieces_equal_float_line_by_line(tmp_path, monkeypatch, threads):
+    """Over 1 MB the core parses in pieces on threads, each into its slot of one table; the
+    comment and blank lines (a block of them in the middle, where a piece may hold no data)
+    close up, and the rows and their lines equal float()'s, file mapped, not read."""
+    monkeypatch.setenv("LANDNAV_THREADS", threads)
+    rng = np.random.default_rng(5)
+    v = rng.standard_normal((40_000, 7)) * 10.0 ** rng.integers(-9, 9, (40_000, 7))
+    write_table(tmp_path / "t.txt", [v[:, :1], v[:, 1:]], ["%.9f", SHORTEST], ["head"])
+    text = (tmp_path / "t.txt").read_text().splitlines()
+    text[20_000:20_000] = ["# a block of comments"] * 30_000 + [""] * 5
+    text[1000] += "  # a note"
+    (tmp_path / "t.txt").write_text("\n".join(text))            # the last line without its \n
+    data, lines = read_table(tmp_path / "t.txt", (7,))
+    want = [(k, [float(x) for x in line.split("#")[0].split()]) for k, line in enumerate(text, 1)
+            if line.split("#")[0].strip()]
+    assert lines.tolist() == [k for k, _ in want]
+    np.testing.assert_array_equal(data, np.array([r for _, r in want]))
+    # a row of another width in the second half refuses the fast path; the slow one names it
+    text[-100] += " 1.5"
+    (tmp_path / "t.txt").write_text("\n".join(text))
+    with pytest.raises(InputError, match=f"line {len(text) - 99}: expected 7 columns"):
+        read_table(tmp_path / "t.txt", (7,))
+
+
+def test_parse_reads_only_read_only_buffers(tmp_path):
+    assert _core.parse_table(memoryview(b"1 2\n3 4\n"), [2])[0].tolist() == [[1, 2], [3, 4]]
+    with pytest.raises(ValueError, match="read-only"):
+        _core.parse_table(bytearray(b"1 2\n"), [2])     # could change while the core reads it
+    (tmp_path / "empty.txt").write_bytes(b"")
+    with pytest.raises(InputError, match="file is empty"):
+        read_table(tmp_path / "empty.txt", (2,))

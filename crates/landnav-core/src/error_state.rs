@@ -194,16 +194,24 @@ pub const DENSE: usize = BG_ID;
 pub fn discretise(f: &Cov, qc: &Density, dt: f64) -> (Cov, Cov) {
     let fdt = f * dt;
     let mut sq = Cov::zeros();
-    let nonzero =
-        |m: &Cov, r: usize, c: usize| m.fixed_view::<3, 3>(r, c).iter().any(|&x| x != 0.0);
+    // which 3x3 blocks of F dt are not zero, found once (the loops below ask 700 times)
+    let mut nz = [[false; N / 3]; N / 3];
+    for (bi, row) in nz.iter_mut().enumerate() {
+        for (bk, b) in row.iter_mut().enumerate() {
+            *b = fdt
+                .fixed_view::<3, 3>(3 * bi, 3 * bk)
+                .iter()
+                .any(|&x| x != 0.0);
+        }
+    }
     for bi in (0..N).step_by(3) {
         for bk in (0..N).step_by(3) {
-            if !nonzero(&fdt, bi, bk) {
+            if !nz[bi / 3][bk / 3] {
                 continue;
             }
             let a = fdt.fixed_view::<3, 3>(bi, bk).into_owned();
             for bj in (0..N).step_by(3) {
-                if nonzero(&fdt, bk, bj) {
+                if nz[bk / 3][bj / 3] {
                     let prod = a * fdt.fixed_view::<3, 3>(bk, bj);
                     let mut dst = sq.fixed_view_mut::<3, 3>(bi, bj);
                     dst += prod;
@@ -220,10 +228,10 @@ pub fn discretise(f: &Cov, qc: &Density, dt: f64) -> (Cov, Cov) {
     for bi in (0..N).step_by(3) {
         for bj in (0..N).step_by(3) {
             let mut add = Matrix3::zeros();
-            if nonzero(&fdt, bi, bj) {
+            if nz[bi / 3][bj / 3] {
                 add += fdt.fixed_view::<3, 3>(bi, bj) * qc.blocks[bj / 3];
             }
-            if nonzero(&fdt, bj, bi) {
+            if nz[bj / 3][bi / 3] {
                 add += qc.blocks[bi / 3] * fdt.fixed_view::<3, 3>(bj, bi).transpose();
             }
             if add != Matrix3::zeros() {
@@ -238,12 +246,12 @@ pub fn discretise(f: &Cov, qc: &Density, dt: f64) -> (Cov, Cov) {
     for bk in (0..N).step_by(3) {
         let qk = qc.blocks[bk / 3];
         for bi in (0..N).step_by(3) {
-            if !nonzero(&fdt, bi, bk) {
+            if !nz[bi / 3][bk / 3] {
                 continue;
             }
             let a = fdt.fixed_view::<3, 3>(bi, bk) * qk;
             for bj in (0..N).step_by(3) {
-                if nonzero(&fdt, bj, bk) {
+                if nz[bj / 3][bk / 3] {
                     let prod = a * fdt.fixed_view::<3, 3>(bj, bk).transpose() * (dt / 3.0);
                     let mut dst = q.fixed_view_mut::<3, 3>(bi, bj);
                     dst += prod;

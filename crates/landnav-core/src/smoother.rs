@@ -127,19 +127,19 @@ impl<'a, const S: usize> Records<'a, S> {
         self.data.is_empty()
     }
 
-    fn get(
+    /// Record `k` unpacked into `phi` (only its dense rows and diagonal are written: the rest
+    /// of `phi` must be zero), the two covariances and the fed-back correction.
+    fn get_into(
         &self,
         k: usize,
-    ) -> (
-        SMatrix<f64, S, S>,
-        SMatrix<f64, S, S>,
-        SMatrix<f64, S, S>,
-        SVector<f64, S>,
+        phi: &mut SMatrix<f64, S, S>,
+        p_prior: &mut SMatrix<f64, S, S>,
+        p_post: &mut SMatrix<f64, S, S>,
+        dx: &mut SVector<f64, S>,
     ) {
         let mut it = self.data[k * self.stride..(k + 1) * self.stride]
             .iter()
             .copied();
-        let mut phi = SMatrix::zeros();
         for i in 0..self.dense {
             for j in 0..S {
                 phi[(i, j)] = it.next().unwrap();
@@ -148,8 +148,7 @@ impl<'a, const S: usize> Records<'a, S> {
         for i in self.dense..S {
             phi[(i, i)] = it.next().unwrap();
         }
-        let mut unpack = || {
-            let mut p = SMatrix::<f64, S, S>::zeros();
+        for p in [p_prior, p_post] {
             for i in 0..S {
                 for j in i..S {
                     let v = it.next().unwrap();
@@ -157,32 +156,11 @@ impl<'a, const S: usize> Records<'a, S> {
                     p[(j, i)] = v;
                 }
             }
-            p
-        };
-        let p_prior = unpack();
-        let p_post = unpack();
-        let dx = SVector::from_iterator(it);
-        (phi, p_prior, p_post, dx)
-    }
-}
-
-/// Inverse of a symmetric positive definite matrix: Cholesky `P = L L^T`, `L^-1` by forward
-/// substitution, `P^-1 = L^-T L^-1`. Three times faster here than a Cholesky solve with S
-/// right-hand sides (nalgebra's triangular solves are column-at-a-time).
-pub fn spd_inverse<const S: usize>(p: &SMatrix<f64, S, S>) -> Option<SMatrix<f64, S, S>> {
-    let l = p.cholesky()?.unpack();
-    let mut li = SMatrix::<f64, S, S>::zeros();
-    for j in 0..S {
-        li[(j, j)] = 1.0 / l[(j, j)];
-        for i in j + 1..S {
-            let mut acc = 0.0;
-            for k in j..i {
-                acc += l[(i, k)] * li[(k, j)];
-            }
-            li[(i, j)] = -acc / l[(i, i)];
+        }
+        for (d, v) in dx.iter_mut().zip(it) {
+            *d = v;
         }
     }
-    Some(li.transpose() * li)
 }
 
 /// Per record: the smoothed correction and the smoothed variances.
@@ -198,6 +176,18 @@ pub struct Carry<const S: usize> {
     pub phi_next: SMatrix<f64, S, S>,
     pub prior_next: SMatrix<f64, S, S>,
     pub dx_next: SVector<f64, S>,
+}
+
+impl<const S: usize> Carry<S> {
+    fn zeros() -> Self {
+        Carry {
+            ds: SVector::zeros(),
+            ps: SMatrix::zeros(),
+            phi_next: SMatrix::zeros(),
+            prior_next: SMatrix::zeros(),
+            dx_next: SVector::zeros(),
+        }
+    }
 }
 
 /// Smoothed corrections (to remove from the forward posterior states, as the forward pass
@@ -217,29 +207,94 @@ pub fn rts_chunk<const S: usize>(
 ) -> Result<(Smoothed<S>, Option<Carry<S>>), usize> {
     let n = records.len();
     let mut out = vec![(SVector::zeros(), SVector::zeros()); n];
-    let mut carry = carry;
-    for k in (0..n).rev() {
-        let (phi_k, prior_k, post_k, dx_k) = records.get(k);
-        let (ds, ps) = match &carry {
+    let (mut c, below) = match carry {
+        Some(c) => (c, n),
+        None => {
             // the last record of the run: smoothed = filtered
-            None => (SVector::zeros(), post_k),
-            Some(c) => {
-                let inv = spd_inverse(&c.prior_next).ok_or(k + 1)?;
-                let gain = post_k * c.phi_next.transpose() * inv;
-                let p = post_k + gain * (c.ps - c.prior_next) * gain.transpose();
-                (gain * (c.ds + c.dx_next), 0.5 * (p + p.transpose()))
-            }
-        };
-        out[k] = (ds, ps.diagonal());
-        carry = Some(Carry {
-            ds,
-            ps,
-            phi_next: phi_k,
-            prior_next: prior_k,
-            dx_next: dx_k,
-        });
+            let Some(k) = n.checked_sub(1) else {
+                return Ok((out, None));
+            };
+            let mut c = Carry::zeros();
+            let mut post = SMatrix::zeros();
+            records.get_into(
+                k,
+                &mut c.phi_next,
+                &mut c.prior_next,
+                &mut post,
+                &mut c.dx_next,
+            );
+            out[k] = (SVector::zeros(), post.diagonal());
+            c.ps = post;
+            (c, k)
+        }
+    };
+    // work matrices kept across records: a product written into one costs no 3.5 kB move
+    let mut phi = SMatrix::<f64, S, S>::zeros();
+    let (mut prior, mut post) = (SMatrix::zeros(), SMatrix::zeros());
+    let mut dx = SVector::zeros();
+    let mut gain = SMatrix::<f64, S, S>::zeros();
+    let (mut gain_t, mut m, mut d) = (gain, gain, gain);
+    for k in (0..below).rev() {
+        records.get_into(k, &mut phi, &mut prior, &mut post, &mut dx);
+        // C_k = P+_k Phi^T (P-)^-1, solved with the Cholesky factor of P- rather than formed
+        // from its inverse; P+_k Phi^T uses Phi's diagonal rows
+        let l = c.prior_next.cholesky().ok_or(k + 1)?.unpack();
+        post_phi_t(&post, &c.phi_next, records.dense, &mut gain);
+        right_solve_spd(&l, &mut gain);
+        let ds = gain * (c.ds + c.dx_next);
+        // Ps_k = P+_k + C (Ps - P-) C^T
+        d.copy_from(&c.ps);
+        d -= &c.prior_next;
+        gain.mul_to(&d, &mut m);
+        gain.transpose_to(&mut gain_t);
+        m.mul_to(&gain_t, &mut d);
+        // exactly symmetric, as the forward pass keeps its covariance
+        d.transpose_to(&mut m);
+        c.ps = post + (d + m) * 0.5;
+        c.ds = ds;
+        out[k] = (ds, c.ps.diagonal());
+        std::mem::swap(&mut c.phi_next, &mut phi);
+        std::mem::swap(&mut c.prior_next, &mut prior);
+        c.dx_next = dx;
     }
-    Ok((out, carry))
+    Ok((out, Some(c)))
+}
+
+/// `b = P Phi^T` for a `Phi` whose rows from `dense` on are diagonal (its other entries there
+/// zero): column `j` of `b` is `P` times row `j` of `Phi`.
+fn post_phi_t<const S: usize>(
+    p: &SMatrix<f64, S, S>,
+    phi: &SMatrix<f64, S, S>,
+    dense: usize,
+    b: &mut SMatrix<f64, S, S>,
+) {
+    for j in 0..S {
+        if j < dense {
+            b.set_column(j, &(p * phi.row(j).transpose()));
+        } else {
+            b.set_column(j, &(p.column(j) * phi[(j, j)]));
+        }
+    }
+}
+
+/// `b <- b (L L^T)^-1` in place, `l` lower triangular: `Z L^T = B` column by column from the
+/// first, then `W L = Z` from the last. Each step updates a whole column by whole columns,
+/// which vectorises; nalgebra's solves go element by element down a column.
+fn right_solve_spd<const S: usize>(l: &SMatrix<f64, S, S>, b: &mut SMatrix<f64, S, S>) {
+    for i in 0..S {
+        let mut c: SVector<f64, S> = b.column(i).into_owned();
+        for k in 0..i {
+            c.axpy(-l[(i, k)], &b.column(k), 1.0);
+        }
+        b.set_column(i, &(c / l[(i, i)]));
+    }
+    for i in (0..S).rev() {
+        let mut c: SVector<f64, S> = b.column(i).into_owned();
+        for k in i + 1..S {
+            c.axpy(-l[(k, i)], &b.column(k), 1.0);
+        }
+        b.set_column(i, &(c / l[(i, i)]));
+    }
 }
 
 #[cfg(test)]
@@ -247,11 +302,29 @@ mod tests {
     use super::*;
 
     #[test]
-    fn spd_inverse_is_the_inverse() {
-        let b = SMatrix::<f64, 21, 21>::from_fn(|i, j| ((i * 7 + j * 3) % 11) as f64 * 0.1 - 0.5);
-        let p = b * b.transpose() + SMatrix::<f64, 21, 21>::identity() * 0.01;
-        let inv = spd_inverse(&p).unwrap();
-        assert!((inv * p - SMatrix::<f64, 21, 21>::identity()).abs().max() < 1e-9);
-        assert!(spd_inverse(&(-p)).is_none());
+    fn right_solve_spd_divides_by_the_matrix() {
+        let f = SMatrix::<f64, 21, 21>::from_fn(|i, j| ((i * 7 + j * 3) % 11) as f64 * 0.1 - 0.5);
+        let p = f * f.transpose() + SMatrix::<f64, 21, 21>::identity() * 0.01;
+        let b = SMatrix::<f64, 21, 21>::from_fn(|i, j| ((i * 5 + j * 13) % 17) as f64 - 8.0);
+        let l = p.cholesky().unwrap().unpack();
+        let mut w = b;
+        right_solve_spd(&l, &mut w);
+        assert!((w * p - b).abs().max() < 1e-9 * b.abs().max());
+    }
+
+    #[test]
+    fn post_phi_t_is_the_product() {
+        let p = SMatrix::<f64, 21, 21>::from_fn(|i, j| ((i * 3 + j * 3) % 7) as f64 - 3.0);
+        let mut phi = SMatrix::<f64, 21, 21>::from_fn(|i, j| ((i * 7 + j) % 5) as f64 - 2.0);
+        for i in 9..21 {
+            for j in 0..21 {
+                if i != j {
+                    phi[(i, j)] = 0.0;
+                }
+            }
+        }
+        let mut b = SMatrix::zeros();
+        post_phi_t(&p, &phi, 9, &mut b);
+        assert_eq!(b, p * phi.transpose());
     }
 }

@@ -80,46 +80,103 @@ pub fn parse_sep(raw: &[u8], widths: &[usize], sep: Sep) -> Option<Table> {
     }
     cuts.push(raw.len());
     let pieces: Vec<&[u8]> = cuts.windows(2).map(|w| &raw[w[0]..w[1]]).collect();
-    // the line number each piece starts at
-    let mut first = vec![0u64; pieces.len()];
-    for k in 1..pieces.len() {
-        first[k] = first[k - 1] + pieces[k - 1].iter().filter(|&&b| b == b'\n').count() as u64;
-    }
-    let parts: Vec<Option<Table>> = std::thread::scope(|s| {
+    let width = first_width(raw, widths, sep)?;
+    // Each piece writes its rows into its own slot of one table sized for a row per line (no
+    // per-thread tables merged by copying, which cost more than the second thread saved); the
+    // slots are closed up afterwards over the comment and blank lines' rows.
+    let newlines: Vec<usize> = std::thread::scope(|s| {
         let handles: Vec<_> = pieces
             .iter()
-            .zip(&first)
-            .map(|(p, &f)| {
-                s.spawn(move || {
-                    if p.is_empty() {
-                        None
-                    } else {
-                        parse_piece(p, widths, f, sep)
-                    }
-                })
-            })
+            .map(|p| s.spawn(move || p.iter().filter(|&&b| b == b'\n').count()))
             .collect();
+        handles.into_iter().map(|h| h.join().unwrap_or(0)).collect()
+    });
+    let slot_rows: Vec<usize> = newlines.iter().map(|c| c + 1).collect();
+    let total: usize = slot_rows.iter().sum();
+    let mut values = vec![0.0; total * width];
+    let mut lines = vec![0u64; total];
+    let rows: Vec<Option<usize>> = std::thread::scope(|s| {
+        let mut handles = Vec::with_capacity(n);
+        let (mut v_rest, mut l_rest) = (&mut values[..], &mut lines[..]);
+        let mut first_line = 0u64;
+        for (k, p) in pieces.iter().enumerate() {
+            let (v, vr) = std::mem::take(&mut v_rest).split_at_mut(slot_rows[k] * width);
+            let (l, lr) = std::mem::take(&mut l_rest).split_at_mut(slot_rows[k]);
+            (v_rest, l_rest) = (vr, lr);
+            let f = first_line;
+            handles.push(s.spawn(move || parse_into(p, width, f, sep, v, l)));
+            first_line += newlines[k] as u64;
+        }
         handles
             .into_iter()
             .map(|h| h.join().ok().flatten())
             .collect()
     });
-    let mut out: Option<Table> = None;
-    for (piece, part) in pieces.iter().zip(parts) {
-        match (part, &mut out) {
-            (None, _) if piece.iter().all(|b| b.is_ascii_whitespace()) => {}
-            (None, _) => return None, // a bad piece, or one of only comments: the slow path decides
-            (Some(t), None) => out = Some(t),
-            (Some(t), Some(o)) => {
-                if t.width != o.width {
-                    return None;
-                }
-                o.values.extend(t.values);
-                o.lines.extend(t.lines);
-            }
+    let mut at = 0;
+    let mut slot = 0;
+    for (r, size) in rows.into_iter().zip(&slot_rows) {
+        let r = r?; // a bad line: the slow path names it
+        if slot != at {
+            values.copy_within(slot * width..(slot + r) * width, at * width);
+            lines.copy_within(slot..slot + r, at);
+        }
+        at += r;
+        slot += size;
+    }
+    values.truncate(at * width);
+    lines.truncate(at);
+    Some(Table {
+        values,
+        width,
+        lines,
+    })
+}
+
+/// The width of the first data line, if it is one of `widths`.
+fn first_width(raw: &[u8], widths: &[usize], sep: Sep) -> Option<usize> {
+    let mut buf = Vec::new();
+    for line in raw.split(|&b| b == b'\n') {
+        scan(line, sep, &mut buf)?;
+        if !buf.is_empty() {
+            return widths.contains(&buf.len()).then_some(buf.len());
         }
     }
-    out
+    None
+}
+
+fn scan(line: &[u8], sep: Sep, values: &mut Vec<f64>) -> Option<()> {
+    match sep {
+        Sep::Whitespace => scan_blank_separated(line, values),
+        Sep::Byte(d) => scan_delimited(line, d, values),
+    }
+}
+
+/// The rows of `raw` (lines from `first_line` + 1 on) into `values` and `lines`, which have
+/// room for a row per line; `None` for a bad line or a row not `width` wide.
+fn parse_into(
+    raw: &[u8],
+    width: usize,
+    first_line: u64,
+    sep: Sep,
+    values: &mut [f64],
+    lines: &mut [u64],
+) -> Option<usize> {
+    let mut row = Vec::with_capacity(2 * width);
+    let mut rows = 0;
+    for (k, line) in raw.split(|&b| b == b'\n').enumerate() {
+        row.clear();
+        scan(line, sep, &mut row)?;
+        if row.is_empty() {
+            continue;
+        }
+        if row.len() != width {
+            return None;
+        }
+        values[rows * width..(rows + 1) * width].copy_from_slice(&row);
+        lines[rows] = first_line + k as u64 + 1;
+        rows += 1;
+    }
+    Some(rows)
 }
 
 fn parse_piece(raw: &[u8], widths: &[usize], first_line: u64, sep: Sep) -> Option<Table> {
@@ -128,10 +185,7 @@ fn parse_piece(raw: &[u8], widths: &[usize], first_line: u64, sep: Sep) -> Optio
     let mut width = 0usize;
     for (k, line) in raw.split(|&b| b == b'\n').enumerate() {
         let before = values.len();
-        match sep {
-            Sep::Whitespace => scan_blank_separated(line, &mut values)?,
-            Sep::Byte(d) => scan_delimited(line, d, &mut values)?,
-        }
+        scan(line, sep, &mut values)?;
         let n = values.len() - before;
         if n == 0 {
             continue;

@@ -4,6 +4,7 @@ use landnav_core::text::{self, Spec};
 use numpy::{
     PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
 };
+use pyo3::buffer::PyBuffer;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
@@ -67,19 +68,32 @@ pub fn format_table<'py>(
 }
 
 /// A clean numeric table (width one of `widths`) as (values (n, k), 1-based line of each row),
-/// or None for anything else: the caller's slow path names the bad line. `delimiter`: one
-/// byte between fields (a CSV body) instead of blanks with `#` comments.
+/// or None for anything else: the caller's slow path names the bad line. `raw`: a read-only
+/// buffer of bytes (`bytes`, or a file mapped read-only with `mmap`). `delimiter`: one byte
+/// between fields (a CSV body) instead of blanks with `#` comments.
 #[pyfunction]
 #[pyo3(signature = (raw, widths, delimiter=None))]
 #[allow(clippy::type_complexity)]
 pub fn parse_table<'py>(
     py: Python<'py>,
-    raw: &[u8],
+    raw: PyBuffer<u8>,
     widths: Vec<usize>,
     delimiter: Option<u8>,
 ) -> PyResult<Option<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<u64>>)>> {
+    // read-only and contiguous: nothing can change the bytes while the GIL is released
+    if !raw.readonly() || !raw.is_c_contiguous() {
+        return Err(PyValueError::new_err(
+            "parse_table reads a read-only contiguous buffer (bytes or a read-only mmap)",
+        ));
+    }
+    // SAFETY: the buffer is held (and so kept alive and unmoved) until `raw` drops at return,
+    // it is read-only and contiguous, and u8 has no invalid values
+    let bytes: &[u8] = match raw.len_bytes() {
+        0 => &[],
+        n => unsafe { std::slice::from_raw_parts(raw.buf_ptr() as *const u8, n) },
+    };
     let sep = delimiter.map_or(text::Sep::Whitespace, text::Sep::Byte);
-    match py.detach(|| text::parse_sep(raw, &widths, sep)) {
+    match py.detach(|| text::parse_sep(bytes, &widths, sep)) {
         None => Ok(None),
         Some(t) => Ok(Some((
             to_rows(py, t.values, t.width)?,

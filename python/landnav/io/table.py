@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import io
 import math
+import mmap
 import os
 from collections.abc import Sequence
 from pathlib import Path
@@ -91,12 +92,20 @@ def read_table(path: str | Path, ncols: Sequence[int]) -> tuple[np.ndarray, np.n
     """
     path = Path(path)
     try:
-        raw = path.read_bytes()
+        f = path.open("rb")
     except FileNotFoundError:
         raise InputError("file not found", source=path) from None
     except IsADirectoryError:
         raise InputError("is a directory, not a file", source=path) from None
-    return parse_table(raw, path, ncols)
+    with f:
+        if os.fstat(f.fileno()).st_size == 0:
+            return parse_table(b"", path, ncols)
+        # mapped, not read: the core parses the page cache in place (a read copied 117 MB for
+        # an hour at 200 Hz into 28 000 fresh pages). The file's size is fixed at the mapping:
+        # a log still being appended to is read up to there (one cut short by another program
+        # while it is parsed would end the process with SIGBUS, as for any mapped reader).
+        with mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ) as raw:
+            return parse_table(raw, path, ncols)
 
 
 def read_table_head(path: str | Path, ncols: Sequence[int], until: float, column: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -123,12 +132,13 @@ def read_table_head(path: str | Path, ncols: Sequence[int], until: float, column
         raise InputError("is a directory, not a file", source=path) from None
 
 
-def parse_table(raw: bytes, path: Path, ncols: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`read_table` on the file's bytes."""
+def parse_table(raw: bytes | mmap.mmap, path: Path, ncols: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`read_table` on the file's bytes (or the file mapped read-only)."""
     from landnav import _core
     fast = _core.parse_table(raw, list(ncols))
     if fast is not None:
-        return fast[0], fast[1].astype(np.int64)
+        return fast[0], fast[1].view(np.int64)   # line numbers < 2^63: the same bits
+    raw = bytes(raw)   # the diagnostics below need bytes' methods; a bad file's copy is cheap
     if not raw.strip():
         raise InputError("file is empty", source=path)
     import pandas as pd   # the slow path only: an import of 0.2 s that good files skip
