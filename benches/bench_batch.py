@@ -10,6 +10,10 @@ plain process on one text thread, and the same drives split between two such pro
 together (imports and a first drive done before the clock starts). Their ratio is the ceiling
 of any two-worker speed-up on this machine (a virtual machine's two cores need not be two
 whole cores).
+
+One worker alone on two cores parses and writes text on both (LANDNAV_THREADS = cores /
+workers), which two workers cannot add to; a fifth case holds one worker to one text thread,
+each of the two workers' share, for the speed-up on equal resources a worker.
 """
 
 import os
@@ -20,11 +24,21 @@ import tempfile
 import time
 from pathlib import Path
 
-from landnav import sim
-from landnav.fleet.batch import dask_client, read_manifest, run_batch
-from landnav.demo import demo_config_text
-from landnav.sim.scenarios import _CITY_TURNS, _city_block
-from landnav.sim.motion import stand
+# the loop and the plain processes run as the landnav command does (cli/__init__.py): one
+# OpenBLAS thread, set before numpy's import, and freed memory kept for the next drive, as the
+# Dask workers have them too (their nanny's environment). Without them the loop and the plain
+# processes faulted every drive's arrays in afresh, and OpenBLAS's idle threads took the
+# other core: an unfair baseline for the workers.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+from landnav.memory import keep_freed_memory  # noqa: E402
+
+keep_freed_memory()
+
+from landnav import sim  # noqa: E402,I001
+from landnav.fleet.batch import dask_client, read_manifest, run_batch  # noqa: E402
+from landnav.demo import demo_config_text  # noqa: E402
+from landnav.sim.scenarios import _CITY_TURNS, _city_block  # noqa: E402
+from landnav.sim.motion import stand  # noqa: E402
 
 
 def make_fleet(d: Path, n: int = 16) -> Path:
@@ -43,6 +57,8 @@ def make_fleet(d: Path, n: int = 16) -> Path:
 
 _PART = """
 import sys, time
+from landnav.memory import keep_freed_memory
+keep_freed_memory()
 from landnav.fleet.batch import read_manifest, run_batch
 manifest, out, part, n = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
 drives = read_manifest(manifest)[part::n]
@@ -95,14 +111,16 @@ def main() -> None:
         make_fleet(work)
     drives = read_manifest(manifest)
     span = sim.Profile(sim.SCENARIOS["city"](), 0.005).total_s
-    cases = {"loop": [], 1: [], 2: [], "threads": [], "solo": [], "pair": []}
+    cases = {"loop": [], 1: [], 2: [], "threads": [], "one_core": [], "solo": [], "pair": []}
     # the cases alternate, round after round: a shared machine's slow minutes then slow all alike
     for _round in range(rounds):
         t = time.perf_counter()
         run_batch(drives, work / "loop", None, force=True)
         cases["loop"].append(time.perf_counter() - t)
-        for key, (w, th) in {1: (1, 1), 2: (2, 1), "threads": (1, 2)}.items():
-            with dask_client(None, w, threads=th) as client:
+        # (workers, threads a worker, text threads a worker; None: the cores shared out)
+        for key, (w, th, text) in {1: (1, 1, None), 2: (2, 1, None), "threads": (1, 2, None),
+                                   "one_core": (1, 1, 1)}.items():
+            with dask_client(None, w, threads=th, text_threads=text) as client:
                 run_batch(drives[:2], work / f"warm{key}", client, force=True)   # imports on the workers
                 t = time.perf_counter()
                 table = run_batch(drives, work / f"dask{key}", client, force=True)
@@ -121,12 +139,17 @@ def main() -> None:
     solo, pair = med["solo"], med["pair"]
     print(f"plain processes, one text thread each: 1 process {solo:.2f} s, 2 processes {pair:.2f} s: the machine's "
           f"ceiling for two workers {solo / pair:.2f}x; rounds: " + ", ".join(f"{a / b:.2f}" for a, b in zip(cases["solo"], cases["pair"])))
-    print(f"speed-up 1 -> 2 workers: {times[1] / times[2]:.2f}x; Dask overhead over the loop on 1 worker: "
+    one_core = med["one_core"]
+    print(f"dask, 1 worker on one text thread (one core's share, as each of two workers has): {one_core:.2f} s; "
+          "rounds: " + ", ".join(f"{y:.2f}" for y in cases["one_core"]))
+    print(f"speed-up 1 -> 2 workers: {times[1] / times[2]:.2f}x; against the worker of one core's share: "
+          f"{one_core / times[2]:.2f}x; rounds: " + ", ".join(f"{a / b:.2f}" for a, b in zip(cases["one_core"], cases[2])))
+    print(f"Dask overhead over the loop on 1 worker: "
           f"{100 * (times[1] - loop) / loop:.1f} % ({(times[1] - loop) / len(drives) * 1000:.0f} ms a drive)")
     if json_out:
         import json
         json_out.write_text(json.dumps({"drives": len(drives), "loop_s": loop, "dask_1_s": times[1], "dask_2_s": times[2],
-                                        "threads_2_s": threads, "plain_1_s": solo,
+                                        "threads_2_s": threads, "dask_1_one_core_s": one_core, "plain_1_s": solo,
                                         "plain_2_s": pair, "rounds": rounds}) + "\n")
 
 

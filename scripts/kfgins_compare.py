@@ -98,20 +98,27 @@ def main() -> int:
             vd=t0.v_n[2], roll=np.degrees(t0.rpy_rad[0]), pitch=np.degrees(t0.rpy_rad[1]), yaw=np.degrees(t0.rpy_rad[2]),
             arw=n["arw_deg_sqrt_h"], vrw=n["vrw_m_s_sqrt_h"], gb=n["gyro_bias_std_deg_h"], ab=n["accel_bias_std_mgal"],
             gs=n["gyro_scale_std_ppm"], as_=n["accel_scale_std_ppm"], corr=n["corr_time_h"]))
-    times: dict[str, list[tuple[float, float]]] = {"landnav": [], "kfgins": []}
+    # landnav as it starts by default (text parsed and written on every core) and held to one
+    # thread as KF-GINS runs: on a machine whose second core is slow or shared, the threads buy
+    # little wall time for their CPU time
+    times: dict[str, list[tuple[float, float]]] = {"landnav": [], "landnav_1_thread": [], "kfgins": []}
     for k in range(a.runs + 1):                  # the first round warms the caches
-        shutil.rmtree(d / "out_landnav", ignore_errors=True)
-        w, c, _rss = run(["process", "--config", "landnav.yaml", "--out", "out_landnav"], d)
+        for who, env in (("landnav", {}), ("landnav_1_thread", {"LANDNAV_THREADS": "1"})):
+            shutil.rmtree(d / "out_landnav", ignore_errors=True)
+            w, c, _rss = run(["process", "--config", "landnav.yaml", "--out", "out_landnav"], d, env)
+            if k:
+                times[who].append((w, c))
         kw, kc = external([str(a.kf_gins.resolve()), "kfgins.yaml"], d)
         if k:
-            times["landnav"].append((w, c))
             times["kfgins"].append((kw, kc))
     summary = {}
     for who, r in times.items():
         summary[who] = {"wall_s": statistics.median(x[0] for x in r), "cpu_s": statistics.median(x[1] for x in r)}
         print(f"{who}: {summary[who]['wall_s']:.2f} s wall, {summary[who]['cpu_s']:.2f} s CPU (median of {a.runs})")
-    ratio = summary["kfgins"]["cpu_s"] / summary["landnav"]["cpu_s"]
-    print(f"KF-GINS used {ratio:.1f}x landnav's CPU time (the issue asks at least 12x)")
+    for who in ("landnav", "landnav_1_thread"):
+        ratio = summary["kfgins"]["cpu_s"] / summary[who]["cpu_s"]
+        summary[who]["kfgins_cpu_ratio"] = ratio
+        print(f"KF-GINS used {ratio:.1f}x the CPU time of {who} (the issue asks at least 12x)")
     # the same files, two filters: their errors against the simulator's truth
     from landnav.evaluate import compare, summary as error_summary
     truth = read_nav(d / "data" / "truth.nav")

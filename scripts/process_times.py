@@ -22,10 +22,11 @@ import time
 from pathlib import Path
 
 
-def run(args: list[str], cwd: Path) -> tuple[float, float, float]:
+def run(args: list[str], cwd: Path, env_extra: dict[str, str] | None = None) -> tuple[float, float, float]:
     """(wall s, CPU s, peak RSS GiB) of one `landnav ARGS`, measured from the child itself
-    (wait4's rusage: that process only), with Python's bytecode cache on as on a user's machine."""
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    (wait4's rusage: that process only), with Python's bytecode cache on as on a user's machine;
+    `env_extra`: variables set for the child."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"} | (env_extra or {})
     t = time.perf_counter()
     p = subprocess.Popen([sys.executable, "-m", "landnav", *args], cwd=cwd, env=env,
                          stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)

@@ -178,10 +178,12 @@ QUIET_CLUSTER = {"distributed.admin.tick.interval": "1s", "distributed.worker.me
 
 
 @contextmanager
-def dask_client(scheduler: str | None, workers: int, threads: int = 1, timeout_s: float = 10.0):
+def dask_client(scheduler: str | None, workers: int, threads: int = 1, timeout_s: float = 10.0,
+                text_threads: int | None = None):
     """A Dask client: to ``scheduler`` (``tcp://host:8786``) when given, else an embedded
     LocalCluster of ``workers`` processes on loopback. An unreachable scheduler is an error
-    within ``timeout_s``."""
+    within ``timeout_s``. ``text_threads``: the core's text threads in each worker (default:
+    the cores shared among the workers' threads)."""
     import dask
     from distributed import Client, LocalCluster
 
@@ -202,7 +204,8 @@ def dask_client(scheduler: str | None, workers: int, threads: int = 1, timeout_s
     # time in the worker). Thresholds above a drive's arrays keep the memory for the next one.
     # and the core's text threads share the cores among the workers (two workers of two text
     # threads each on two cores contend)
-    text_threads = max(1, (os.cpu_count() or 1) // max(workers * threads, 1))
+    if text_threads is None:
+        text_threads = max(1, (os.cpu_count() or 1) // max(workers * threads, 1))
     with dask.config.set({**QUIET_CLUSTER, "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": KEEP_FREED_BYTES,
                           "distributed.nanny.pre-spawn-environ.MALLOC_MMAP_THRESHOLD_": HEAP_BELOW_BYTES,
                           "distributed.nanny.pre-spawn-environ.LANDNAV_THREADS": text_threads}), \
