@@ -46,6 +46,45 @@ fn threads(bytes: usize) -> usize {
     }
 }
 
+/// Into how many pieces `n` threads cut `bytes` of work: four a thread (of 256 kB at least),
+/// taken one after the other as each thread finishes its last, so that a core that is slow or
+/// shared with another process does less of the work instead of holding up the rest.
+fn pieces_for(n: usize, bytes: usize) -> usize {
+    (4 * n).min(bytes >> 18).max(n)
+}
+
+/// `f` of every item on `n` threads, each taking the next item when it is done, the results
+/// in the items' order. A panic in `f` is a bug: it propagates.
+fn on_threads<T: Send, R: Send>(items: Vec<T>, n: usize, f: impl Fn(T) -> R + Sync) -> Vec<R> {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    use std::sync::Mutex;
+    let queue: Vec<Mutex<Option<T>>> = items.into_iter().map(|t| Mutex::new(Some(t))).collect();
+    let next = AtomicUsize::new(0);
+    let mut done: Vec<(usize, R)> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..n.min(queue.len()))
+            .map(|_| {
+                s.spawn(|| {
+                    let mut out = Vec::new();
+                    loop {
+                        let k = next.fetch_add(1, Ordering::Relaxed);
+                        let Some(slot) = queue.get(k) else { break };
+                        if let Ok(Some(item)) = slot.lock().map(|mut g| g.take()) {
+                            out.push((k, f(item)));
+                        }
+                    }
+                    out
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .collect()
+    });
+    done.sort_by_key(|(k, _)| *k);
+    done.into_iter().map(|(_, r)| r).collect()
+}
+
 /// How the numbers of a line are separated.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Sep {
@@ -70,8 +109,9 @@ pub fn parse_sep(raw: &[u8], widths: &[usize], sep: Sep) -> Option<Table> {
         return parse_piece(raw, widths, 0, sep);
     }
     let mut cuts = vec![0usize];
-    for k in 1..n {
-        let at = (raw.len() * k / n).max(*cuts.last().unwrap());
+    let parts = pieces_for(n, raw.len());
+    for k in 1..parts {
+        let at = (raw.len() * k / parts).max(*cuts.last().unwrap());
         let end = raw[at..]
             .iter()
             .position(|&b| b == b'\n')
@@ -84,34 +124,24 @@ pub fn parse_sep(raw: &[u8], widths: &[usize], sep: Sep) -> Option<Table> {
     // Each piece writes its rows into its own slot of one table sized for a row per line (no
     // per-thread tables merged by copying, which cost more than the second thread saved); the
     // slots are closed up afterwards over the comment and blank lines' rows.
-    let newlines: Vec<usize> = std::thread::scope(|s| {
-        let handles: Vec<_> = pieces
-            .iter()
-            .map(|p| s.spawn(move || p.iter().filter(|&&b| b == b'\n').count()))
-            .collect();
-        handles.into_iter().map(|h| h.join().unwrap_or(0)).collect()
+    let newlines = on_threads(pieces.clone(), n, |p| {
+        p.iter().filter(|&&b| b == b'\n').count()
     });
     let slot_rows: Vec<usize> = newlines.iter().map(|c| c + 1).collect();
     let total: usize = slot_rows.iter().sum();
     let mut values = vec![0.0; total * width];
     let mut lines = vec![0u64; total];
-    let rows: Vec<Option<usize>> = std::thread::scope(|s| {
-        let mut handles = Vec::with_capacity(n);
-        let (mut v_rest, mut l_rest) = (&mut values[..], &mut lines[..]);
-        let mut first_line = 0u64;
-        for (k, p) in pieces.iter().enumerate() {
-            let (v, vr) = std::mem::take(&mut v_rest).split_at_mut(slot_rows[k] * width);
-            let (l, lr) = std::mem::take(&mut l_rest).split_at_mut(slot_rows[k]);
-            (v_rest, l_rest) = (vr, lr);
-            let f = first_line;
-            handles.push(s.spawn(move || parse_into(p, width, f, sep, v, l)));
-            first_line += newlines[k] as u64;
-        }
-        handles
-            .into_iter()
-            .map(|h| h.join().ok().flatten())
-            .collect()
-    });
+    let mut work = Vec::with_capacity(pieces.len());
+    let (mut v_rest, mut l_rest) = (&mut values[..], &mut lines[..]);
+    let mut first_line = 0u64;
+    for (k, p) in pieces.iter().enumerate() {
+        let (v, vr) = std::mem::take(&mut v_rest).split_at_mut(slot_rows[k] * width);
+        let (l, lr) = std::mem::take(&mut l_rest).split_at_mut(slot_rows[k]);
+        (v_rest, l_rest) = (vr, lr);
+        work.push((*p, first_line, v, l));
+        first_line += newlines[k] as u64;
+    }
+    let rows = on_threads(work, n, |(p, f, v, l)| parse_into(p, width, f, sep, v, l));
     let mut at = 0;
     let mut slot = 0;
     for (r, size) in rows.into_iter().zip(&slot_rows) {
@@ -362,19 +392,11 @@ pub fn format_pieces(columns: &[Column], specs: &[Spec]) -> Vec<String> {
     if n == 1 {
         return vec![format_rows(columns, specs, 0, rows)];
     }
-    let per = rows.div_ceil(n);
-    std::thread::scope(|s| {
-        let handles: Vec<_> = (0..n)
-            .map(|k| {
-                let (a, b) = ((k * per).min(rows), ((k + 1) * per).min(rows));
-                s.spawn(move || format_rows(columns, specs, a, b))
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| h.join().unwrap_or_default())
-            .collect()
-    })
+    let per = rows.div_ceil(pieces_for(n, rows * columns.len() * 8));
+    let ranges: Vec<(usize, usize)> = (0..rows.div_ceil(per))
+        .map(|k| (k * per, ((k + 1) * per).min(rows)))
+        .collect();
+    on_threads(ranges, n, |(a, b)| format_rows(columns, specs, a, b))
 }
 
 /// Rows `a..b` of the table.
