@@ -357,8 +357,8 @@ def timings() -> str:
         text += (f"\n\nThe engine's own split of the forward EKF + RTS hour (`summary.json`, `engine_timing_s`, last "
                  f"round): {e['total_s']:.2f} s in the Rust core, of which mechanization at 200 Hz and bookkeeping "
                  f"{e['mechanization_and_rest_s']:.2f} s, covariance propagation {e['propagation_s']:.2f} s, updates "
-                 f"{e['updates_s']:.2f} s, smoothing {e['smoothing_s']:.2f} s (a 21x21 inverse and four 21x21 products "
-                 f"per epoch); the rest of the benchmark's time is Python: the standstill detector, checks, and "
+                 f"{e['updates_s']:.2f} s, smoothing {e['smoothing_s']:.2f} s (per epoch a 21x21 Cholesky factor, a solve "
+                 f"with it and two 21x21 products); the rest of the benchmark's time is Python: the standstill detector, checks, and "
                  f"building the result types.")
     return text
 
@@ -405,6 +405,8 @@ def run_benchmarks() -> None:
                    f"Dask's overhead on 1 worker {100 * (bb['dask_1_s'] - bb['loop_s']) / bb['loop_s']:.0f} %"},
         {"what": "The same on 1 worker with 2 threads.",
          "figure": f"{bb['threads_2_s']:.3g} s: {bb['dask_1_s'] / bb['threads_2_s']:.2f}x over 1 thread"},
+        {"what": "The same on 1 worker held to one text thread (each of 2 workers' share of the cores).",
+         "figure": f"{bb['dask_1_one_core_s']:.3g} s: 2 workers {bb['dask_1_one_core_s'] / bb['dask_2_s']:.2f}x this"},
         {"what": "Without Dask, the machine's own ceiling: the drives in 1 plain process / split between 2 started "
                  "together (one text thread each).",
          "figure": f"{bb['plain_1_s']:.3g} s / {bb['plain_2_s']:.3g} s: {bb['plain_1_s'] / bb['plain_2_s']:.2f}x"}]
