@@ -2,6 +2,8 @@
 %.Nf and %.Ne digit as Python's % writes it, the shortest format reading back bit for bit,
 the parsed values and line numbers those of float() line by line."""
 
+import os
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -93,3 +95,21 @@ def test_parse_reads_only_read_only_buffers(tmp_path):
     (tmp_path / "empty.txt").write_bytes(b"")
     with pytest.raises(InputError, match="file is empty"):
         read_table(tmp_path / "empty.txt", (2,))
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="named pipes are POSIX")
+def test_tables_from_a_pipe_are_read_not_mapped(tmp_path):
+    """A pipe (a shell's <(...)) cannot be mapped and has no size: it is read to its end."""
+    import threading
+    fifo = tmp_path / "imu.fifo"
+    os.mkfifo(fifo)
+    text = "".join(f"{k} 1 2 3 4 5 6\n" for k in range(1000)).encode()
+
+    def feed():
+        with open(fifo, "wb") as w:
+            w.write(text)
+    t = threading.Thread(target=feed)
+    t.start()
+    data, lines = read_table(fifo, (7,))
+    t.join()
+    assert data.shape == (1000, 7) and data[-1, 0] == 999 and lines[-1] == 1000

@@ -15,6 +15,7 @@ import io
 import math
 import mmap
 import os
+import stat
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -98,14 +99,21 @@ def read_table(path: str | Path, ncols: Sequence[int]) -> tuple[np.ndarray, np.n
     except IsADirectoryError:
         raise InputError("is a directory, not a file", source=path) from None
     with f:
-        if os.fstat(f.fileno()).st_size == 0:
-            return parse_table(b"", path, ncols)
-        # mapped, not read: the core parses the page cache in place (a read copied 117 MB for
-        # an hour at 200 Hz into 28 000 fresh pages). The file's size is fixed at the mapping:
-        # a log still being appended to is read up to there (one cut short by another program
-        # while it is parsed would end the process with SIGBUS, as for any mapped reader).
-        with mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ) as raw:
-            return parse_table(raw, path, ncols)
+        st = os.fstat(f.fileno())
+        # a regular file is mapped, not read: the core parses the page cache in place (a read
+        # copied 117 MB for an hour at 200 Hz into 28 000 fresh pages). The file's size is fixed
+        # at the mapping: a log still being appended to is read up to there (one cut short by
+        # another program while it is parsed would end the process with SIGBUS, as for any
+        # mapped reader). A pipe, an empty file or a file system that cannot map is read.
+        if stat.S_ISREG(st.st_mode) and st.st_size > 0:
+            try:
+                raw = mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ)
+            except (OSError, ValueError):
+                pass
+            else:
+                with raw:
+                    return parse_table(raw, path, ncols)
+        return parse_table(f.read(), path, ncols)
 
 
 def read_table_head(path: str | Path, ncols: Sequence[int], until: float, column: int = 0) -> tuple[np.ndarray, np.ndarray]:
