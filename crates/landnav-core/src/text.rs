@@ -106,7 +106,7 @@ pub fn parse(raw: &[u8], widths: &[usize]) -> Option<Table> {
 pub fn parse_sep(raw: &[u8], widths: &[usize], sep: Sep) -> Option<Table> {
     let n = threads(raw.len());
     if n == 1 {
-        return parse_piece(raw, widths, 0, sep);
+        return parse_piece(raw, widths, sep);
     }
     let mut cuts = vec![0usize];
     let parts = pieces_for(n, raw.len());
@@ -191,8 +191,41 @@ fn parse_into(
     values: &mut [f64],
     lines: &mut [u64],
 ) -> Option<usize> {
-    let mut row = Vec::with_capacity(2 * width);
     let mut rows = 0;
+    each_row(raw, width, first_line, sep, |row, line| {
+        values[rows * width..(rows + 1) * width].copy_from_slice(row);
+        lines[rows] = line;
+        rows += 1;
+    })?;
+    Some(rows)
+}
+
+/// One thread's whole table: the width that of the first data line.
+fn parse_piece(raw: &[u8], widths: &[usize], sep: Sep) -> Option<Table> {
+    let width = first_width(raw, widths, sep)?;
+    let mut values = Vec::with_capacity(raw.len() / 12);
+    let mut lines = Vec::new();
+    each_row(raw, width, 0, sep, |row, line| {
+        values.extend_from_slice(row);
+        lines.push(line);
+    })?;
+    Some(Table {
+        values,
+        width,
+        lines,
+    })
+}
+
+/// `emit(row, line)` for each data line of `raw` (1-based lines counted from `first_line`),
+/// comments and blank lines skipped; `None` for a bad line or a row not `width` wide.
+fn each_row(
+    raw: &[u8],
+    width: usize,
+    first_line: u64,
+    sep: Sep,
+    mut emit: impl FnMut(&[f64], u64),
+) -> Option<()> {
+    let mut row = Vec::with_capacity(2 * width);
     for (k, line) in raw.split(|&b| b == b'\n').enumerate() {
         row.clear();
         scan(line, sep, &mut row)?;
@@ -202,42 +235,9 @@ fn parse_into(
         if row.len() != width {
             return None;
         }
-        values[rows * width..(rows + 1) * width].copy_from_slice(&row);
-        lines[rows] = first_line + k as u64 + 1;
-        rows += 1;
+        emit(&row, first_line + k as u64 + 1);
     }
-    Some(rows)
-}
-
-fn parse_piece(raw: &[u8], widths: &[usize], first_line: u64, sep: Sep) -> Option<Table> {
-    let mut values = Vec::with_capacity(raw.len() / 12);
-    let mut lines = Vec::new();
-    let mut width = 0usize;
-    for (k, line) in raw.split(|&b| b == b'\n').enumerate() {
-        let before = values.len();
-        scan(line, sep, &mut values)?;
-        let n = values.len() - before;
-        if n == 0 {
-            continue;
-        }
-        if width == 0 {
-            if !widths.contains(&n) {
-                return None;
-            }
-            width = n;
-        } else if n != width {
-            return None;
-        }
-        lines.push(first_line + k as u64 + 1);
-    }
-    if width == 0 {
-        return None;
-    }
-    Some(Table {
-        values,
-        width,
-        lines,
-    })
+    Some(())
 }
 
 /// One pass over a line: blanks skipped, each number parsed where it starts (fast-float2, the
@@ -512,7 +512,7 @@ mod tests {
             }
         }
         let t = parse(text.as_bytes(), &[3]).unwrap();
-        let one = parse_piece(text.as_bytes(), &[3], 0, Sep::Whitespace).unwrap();
+        let one = parse_piece(text.as_bytes(), &[3], Sep::Whitespace).unwrap();
         assert_eq!((t.values.len(), t.width), (vals.len(), 3));
         assert_eq!(t.values, one.values);
         assert_eq!(t.lines, one.lines);
