@@ -24,15 +24,14 @@ import tempfile
 import time
 from pathlib import Path
 
-# the loop and the plain processes run as the landnav command does (cli/__init__.py): one
-# OpenBLAS thread, set before numpy's import, and freed memory kept for the next drive, as the
-# Dask workers have them too (their nanny's environment). Without them the loop and the plain
-# processes faulted every drive's arrays in afresh, and OpenBLAS's idle threads took the
-# other core: an unfair baseline for the workers.
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-from landnav.memory import keep_freed_memory  # noqa: E402
+# the loop and the plain processes run as the landnav command does (landnav/startup.py): one
+# OpenBLAS thread and freed memory kept for the next drive, as the Dask workers have them too
+# (their nanny's environment). Without them the loop and the plain processes faulted every
+# drive's arrays in afresh, and OpenBLAS's idle threads took the other core: an unfair
+# baseline for the workers.
+from landnav.startup import prepare_process
 
-keep_freed_memory()
+prepare_process()
 
 from landnav import sim  # noqa: E402,I001
 from landnav.fleet.batch import dask_client, read_manifest, run_batch  # noqa: E402
@@ -57,8 +56,8 @@ def make_fleet(d: Path, n: int = 16) -> Path:
 
 _PART = """
 import sys, time
-from landnav.memory import keep_freed_memory
-keep_freed_memory()
+from landnav.startup import prepare_process
+prepare_process()
 from landnav.fleet.batch import read_manifest, run_batch
 manifest, out, part, n = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
 drives = read_manifest(manifest)[part::n]
