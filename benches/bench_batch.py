@@ -9,7 +9,9 @@ Two cases without Dask measure what the machine itself gives two processes: the 
 plain process on one text thread, and the same drives split between two such processes started
 together (imports and a first drive done before the clock starts). Their ratio is the ceiling
 of any two-worker speed-up on this machine (a virtual machine's two cores need not be two
-whole cores).
+whole cores). A pure computation (integer additions, no memory) split the same way gives the
+cores' own ceiling: where the two agree, the machine and not landnav's memory traffic is the
+limit.
 
 One worker alone on two cores parses and writes text on both (LANDNAV_THREADS = cores /
 workers), which two workers cannot add to; a fifth case holds one worker to one text thread,
@@ -70,12 +72,40 @@ print(time.perf_counter() - t, flush=True)
 """
 
 
+# a fixed count of integer additions in the interpreter: no memory beyond the first cache, no
+# landnav; the same total split among the processes
+_COMPUTE = """
+import sys
+n = int(sys.argv[1])
+print("ready", flush=True)
+sys.stdin.readline()
+s = 0
+for i in range(n):
+    s += i
+print(s, flush=True)
+"""
+COMPUTE_STEPS = 12_000_000
+
+
 def plain_processes(manifest: Path, work: Path, n: int) -> float:
     """Wall time of the drives split among ``n`` plain processes (one text thread each) that
     start together once all have imported and run a first drive."""
+    return _together([[sys.executable, "-c", _PART, str(manifest), str(work / f"plain{n}-{i}"), str(i), str(n)]
+                      for i in range(n)])
+
+
+def compute_processes(n: int) -> float:
+    """Wall time of COMPUTE_STEPS additions split among ``n`` processes started together: what
+    the machine's cores give work that touches no memory (a virtual machine's second core may
+    be shared with other machines)."""
+    return _together([[sys.executable, "-c", _COMPUTE, str(COMPUTE_STEPS // n)] for _ in range(n)])
+
+
+def _together(commands: list[list[str]]) -> float:
+    """Wall time from a common start of processes that each print "ready", wait for a line and
+    print one line when done."""
     env = os.environ | {"LANDNAV_THREADS": "1"}
-    procs = [subprocess.Popen([sys.executable, "-c", _PART, str(manifest), str(work / f"plain{n}-{i}"), str(i), str(n)],
-                              stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=env) for i in range(n)]
+    procs = [subprocess.Popen(c, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=env) for c in commands]
     for p in procs:
         assert p.stdout.readline().strip() == "ready"
     t = time.perf_counter()
@@ -110,7 +140,8 @@ def main() -> None:
         make_fleet(work)
     drives = read_manifest(manifest)
     span = sim.Profile(sim.SCENARIOS["city"](), 0.005).total_s
-    cases = {"loop": [], 1: [], 2: [], "threads": [], "one_core": [], "solo": [], "pair": []}
+    cases = {"loop": [], 1: [], 2: [], "threads": [], "one_core": [], "solo": [], "pair": [], "compute_1": [],
+             "compute_2": []}
     # the cases alternate, round after round: a shared machine's slow minutes then slow all alike
     for _round in range(rounds):
         t = time.perf_counter()
@@ -127,6 +158,8 @@ def main() -> None:
                 assert (table.status == "ok").all()
         cases["solo"].append(plain_processes(manifest, work, 1))
         cases["pair"].append(plain_processes(manifest, work, 2))
+        cases["compute_1"].append(compute_processes(1))
+        cases["compute_2"].append(compute_processes(2))
     med = {k: statistics.median(v) for k, v in cases.items()}
     loop, times, threads = med["loop"], {1: med[1], 2: med[2]}, med["threads"]
     print(f"{len(drives)} drives of {table.span_s.iloc[0]:.0f} s (the city drive is {span:.0f} s); medians of {rounds} rounds")
@@ -138,6 +171,9 @@ def main() -> None:
     solo, pair = med["solo"], med["pair"]
     print(f"plain processes, one text thread each: 1 process {solo:.2f} s, 2 processes {pair:.2f} s: the machine's "
           f"ceiling for two workers {solo / pair:.2f}x; rounds: " + ", ".join(f"{a / b:.2f}" for a, b in zip(cases["solo"], cases["pair"])))
+    c1, c2 = med["compute_1"], med["compute_2"]
+    print(f"pure computation (no memory, no landnav) in 1 / 2 processes: {c1:.2f} s / {c2:.2f} s: the cores' own "
+          f"ceiling {c1 / c2:.2f}x; rounds: " + ", ".join(f"{a / b:.2f}" for a, b in zip(cases["compute_1"], cases["compute_2"])))
     one_core = med["one_core"]
     print(f"dask, 1 worker on one text thread (one core's share, as each of two workers has): {one_core:.2f} s; "
           "rounds: " + ", ".join(f"{y:.2f}" for y in cases["one_core"]))
@@ -149,7 +185,8 @@ def main() -> None:
         import json
         json_out.write_text(json.dumps({"drives": len(drives), "loop_s": loop, "dask_1_s": times[1], "dask_2_s": times[2],
                                         "threads_2_s": threads, "dask_1_one_core_s": one_core, "plain_1_s": solo,
-                                        "plain_2_s": pair, "rounds": rounds}) + "\n")
+                                        "plain_2_s": pair, "compute_1_s": c1,
+                                        "compute_2_s": c2, "rounds": rounds}) + "\n")
 
 
 if __name__ == "__main__":

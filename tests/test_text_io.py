@@ -113,3 +113,21 @@ def test_tables_from_a_pipe_are_read_not_mapped(tmp_path):
     data, lines = read_table(fifo, (7,))
     t.join()
     assert data.shape == (1000, 7) and data[-1, 0] == 999 and lines[-1] == 1000
+
+
+@pytest.mark.parametrize("fmt", ["%.9f", "%10.4f"])          # the core's path; Python's %-formatting
+def test_tables_written_in_blocks_equal_the_whole_text(tmp_path, monkeypatch, fmt):
+    """write_table formats and writes a few thousand rows at a time; the file is the one text
+    Python's % makes of all the rows, with a whole-number column and a 2-D one, and a last
+    block shorter than the others."""
+    import landnav.io.table as table
+    monkeypatch.setattr(table, "BLOCK_VALUES", 4096)              # 1024 rows a block: 4 blocks and a bit
+    rng = np.random.default_rng(7)
+    n = 4 * 1024 + 17
+    week = np.full(n, 2300.0)
+    v = rng.standard_normal((n, 3)) * 1e3
+    write_table(tmp_path / "t.txt", [week, v], ["%d", fmt], ["head"])
+    want = "# head\n" + "".join(f"%d {fmt} {fmt} {fmt}\n" % (w, *r) for w, r in zip(week, v))
+    assert (tmp_path / "t.txt").read_text() == want
+    write_table(tmp_path / "e.txt", [v[:0]], [fmt])                 # no rows: the header alone
+    assert (tmp_path / "e.txt").read_text() == ""

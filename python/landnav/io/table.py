@@ -182,6 +182,9 @@ def format_rows(columns: Sequence[np.ndarray], formats: Sequence[str]) -> bytes:
     return "".join(map(fmt.__mod__, rows)).encode()
 
 
+BLOCK_VALUES = 1 << 19   # numbers formatted at a time: 4 MB of float64, 5-10 MB of text
+
+
 class TableWriter:
     """A table written in pieces (``write`` per block of rows), all or nothing: to a temporary
     file beside ``path``, renamed on a clean ``close`` (or the end of a ``with`` block)."""
@@ -193,7 +196,15 @@ class TableWriter:
         self.f.write("".join(f"# {h}\n" for h in header).encode())
 
     def write(self, columns: Sequence[np.ndarray], formats: Sequence[str]) -> None:
-        self.f.write(format_rows(columns, formats))
+        # in blocks of about BLOCK_VALUES numbers: each block's text is made and written while
+        # it is in the cache, in memory freed by the block before (the hour's nav as one text
+        # of 100 MB faulted 49 000 fresh pages and took 0.1-0.3 s more)
+        cols = [np.asarray(c) for c in columns]
+        n = len(cols[0])
+        width = sum(int(np.prod(c.shape[1:], dtype=int)) for c in cols)
+        step = max(1024, BLOCK_VALUES // max(width, 1))
+        for a in range(0, n, step):
+            self.f.write(format_rows([c[a:a + step] for c in cols], formats))
 
     def write_bytes(self, data: bytes) -> None:
         self.f.write(data)
