@@ -1,6 +1,7 @@
 """Attitude conversions: round trips to 1e-12, and agreement with an independent DCM formula."""
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
@@ -59,3 +60,20 @@ def test_known_rotation():
     # pitch 90 deg: body forward points up (-down)
     c = _core.dcm_from_euler(np.array([[0.0, np.pi / 2, 0.0]])).reshape(3, 3)
     np.testing.assert_allclose(c @ [1, 0, 0], [0, 0, -1], atol=1e-15)
+
+
+def test_the_core_refuses_column_ordered_rows():
+    """A Fortran-ordered (n, 3) array (``np.array([r, p, y]).T``) is contiguous, but its values
+    run column after column: the core read them as rows and returned another rotation, without
+    a word. It is now a ValueError, in every entry point that takes rows."""
+    rpy = np.array([[0.1, 0.2, 0.3], [0.0, 0.0, 0.0]])
+    by_columns = np.asfortranarray(rpy)
+    assert by_columns.flags.f_contiguous and not by_columns.flags.c_contiguous
+    with pytest.raises(ValueError, match="rpy: array must be C-contiguous"):
+        _core.dcm_from_euler(by_columns)
+    with pytest.raises(ValueError, match="array 0: array must be C-contiguous"):
+        _core.format_table([by_columns], [("f", 3)] * 3)
+    dt = np.full(2, 0.005)
+    with pytest.raises(ValueError, match="dv_b: array must be C-contiguous"):
+        _core.still_mask(np.zeros((2, 3)), by_columns, dt, 2, 0.05, 0.01)
+    np.testing.assert_array_equal(_core.dcm_from_euler(np.ascontiguousarray(by_columns)), _core.dcm_from_euler(rpy))

@@ -1,6 +1,6 @@
 //! Binding of the GNSS/INS run: arrays and a settings dict in, a dict of arrays out.
 
-use crate::conversion::{rows, to_rows, vector};
+use crate::conversion::{c_order, rows, to_rows, vector};
 use landnav_core::attitude::{dcm_from_euler, quat_from_euler};
 use landnav_core::error_state::{ErrVec, ImuNoise, N};
 use landnav_core::integration::{
@@ -465,9 +465,7 @@ pub fn smooth_chunk<'py>(
     carry: Option<&SmootherCarry>,
     carried_time_s: f64,
 ) -> PyResult<(Bound<'py, PyArray2<f64>>, Option<SmootherCarry>)> {
-    let recs = records
-        .as_slice()
-        .map_err(|_| PyValueError::new_err("records must be C-contiguous"))?;
+    let recs = c_order(&records, "records")?;
     let fwd = epochs_from(&forward)?;
     let carry = carry.map(|c| c.0.clone());
     let (sm, c) = py

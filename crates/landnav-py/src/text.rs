@@ -1,4 +1,4 @@
-use crate::conversion::to_rows;
+use crate::conversion::{c_order, to_rows};
 use landnav_core::columns::Column;
 use landnav_core::text::{self, Spec};
 use numpy::{
@@ -39,9 +39,7 @@ pub fn format_table<'py>(
                 "array {i}: {n} rows, the first has {rows}"
             )));
         }
-        let flat = a
-            .as_slice()
-            .map_err(|_| PyValueError::new_err(format!("array {i}: must be C-contiguous")))?;
+        let flat = c_order(a, &format!("array {i}"))?;
         columns.extend((0..k).filter_map(|c| Column::new(flat, k, c)));
     }
     if columns.len() != specs.len() && rows > 0 {
