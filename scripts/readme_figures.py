@@ -392,7 +392,8 @@ def run_benchmarks() -> None:
                   "figure": f"{np.mean(secs):.3g} s mean (min {min(secs):.3g} s, {len(secs)} rounds: "
                             f"{n / min(secs) / 1e6:.1f} M epochs/s)"})
     with tempfile.TemporaryDirectory() as d:
-        subprocess.run([sys.executable, str(ROOT / "benches" / "bench_batch.py"), d, "--json", f"{d}/batch.json"],
+        # five alternating rounds: on a shared machine three gave medians 2x apart from run to run
+        subprocess.run([sys.executable, str(ROOT / "benches" / "bench_batch.py"), d, "--rounds", "5", "--json", f"{d}/batch.json"],
                        cwd=ROOT, check=True, capture_output=True)
         bb = json.loads(Path(f"{d}/batch.json").read_text())
     k = bb["drives"]
@@ -410,6 +411,11 @@ def run_benchmarks() -> None:
         {"what": "Without Dask, the machine's own ceiling: the drives in 1 plain process / split between 2 started "
                  "together (one text thread each).",
          "figure": f"{bb['plain_1_s']:.3g} s / {bb['plain_2_s']:.3g} s: {bb['plain_1_s'] / bb['plain_2_s']:.2f}x"}]
+    if "compute_1_s" in bb:
+        items.append({"what": "The cores alone: a pure computation (integer additions, no memory, no landnav) in 1 process / "
+                              "split between 2.",
+                      "figure": f"{bb['compute_1_s']:.3g} s / {bb['compute_2_s']:.3g} s: "
+                                f"{bb['compute_1_s'] / bb['compute_2_s']:.2f}x"})
     cpu = "unknown CPU"
     try:
         cpu = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name"))
