@@ -9,9 +9,10 @@ Two cases without Dask measure what the machine itself gives two processes: the 
 plain process on one text thread, and the same drives split between two such processes started
 together (imports and a first drive done before the clock starts). Their ratio is the ceiling
 of any two-worker speed-up on this machine (a virtual machine's two cores need not be two
-whole cores). A pure computation (integer additions, no memory) split the same way gives the
-cores' own ceiling: where the two agree, the machine and not landnav's memory traffic is the
-limit.
+whole cores). A pure computation (integer additions, no memory) split the same way shows what
+the cores themselves give work that only computes: well below 2x here (1.5-1.75x), so the two
+cores are not two whole cores whatever runs on them (landnav's processes, which also wait on
+memory, scaled better).
 
 One worker alone on two cores parses and writes text on both (LANDNAV_THREADS = cores /
 workers), which two workers cannot add to; a fifth case holds one worker to one text thread,
