@@ -20,13 +20,15 @@ pub fn rows<'a>(a: &'a PyReadonlyArray2<'_, f64>, cols: usize, what: &str) -> Py
 /// A 2-D array's values row after row. `as_slice` alone takes a Fortran-ordered array too (its
 /// values column after column: `np.array([x, y, z]).T` is one), which read as rows is garbage.
 pub fn c_order<'a>(a: &'a PyReadonlyArray2<'_, f64>, what: &str) -> PyResult<&'a [f64]> {
-    if !a.is_c_contiguous() {
-        return Err(PyValueError::new_err(format!(
+    let refuse = || {
+        PyValueError::new_err(format!(
             "{what}: array must be C-contiguous (np.ascontiguousarray)"
-        )));
+        ))
+    };
+    if !a.is_c_contiguous() {
+        return Err(refuse());
     }
-    a.as_slice()
-        .map_err(|_| PyValueError::new_err(format!("{what}: array must be C-contiguous")))
+    a.as_slice().map_err(|_| refuse())
 }
 
 pub fn vector<'a>(a: &'a PyReadonlyArray1<'_, f64>, what: &str) -> PyResult<&'a [f64]> {
