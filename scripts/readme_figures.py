@@ -411,11 +411,10 @@ def run_benchmarks() -> None:
         {"what": "Without Dask, the machine's own ceiling: the drives in 1 plain process / split between 2 started "
                  "together (one text thread each).",
          "figure": f"{bb['plain_1_s']:.3g} s / {bb['plain_2_s']:.3g} s: {bb['plain_1_s'] / bb['plain_2_s']:.2f}x"}]
-    if "compute_1_s" in bb:
-        items.append({"what": "The cores alone: a pure computation (integer additions, no memory, no landnav) in 1 process / "
-                              "split between 2.",
-                      "figure": f"{bb['compute_1_s']:.3g} s / {bb['compute_2_s']:.3g} s: "
-                                f"{bb['compute_1_s'] / bb['compute_2_s']:.2f}x"})
+    items.append({"what": "The cores alone: a pure computation (integer additions, no memory, no landnav) in 1 process / "
+                          "split between 2.",
+                  "figure": f"{bb['compute_1_s']:.3g} s / {bb['compute_2_s']:.3g} s: "
+                            f"{bb['compute_1_s'] / bb['compute_2_s']:.2f}x"})
     cpu = "unknown CPU"
     try:
         cpu = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name"))
