@@ -1,5 +1,6 @@
 """Scaling of `landnav batch`: 16 simulated 10-minute drives (mems-automotive, 200 Hz, 1 Hz
-GNSS) in a plain loop, and on a local Dask cluster of 1 and 2 worker processes.
+GNSS) in a plain loop, and on a local Dask cluster of 1 and 2 worker processes (pinned to a
+core each, as `landnav batch` starts them, and left to the kernel).
 
 Run: python3 benches/bench_batch.py [WORKDIR] [--rounds 3] [--json OUT]. The cases alternate
 round after round and the medians are reported; cluster start-up is outside the timings; with
@@ -141,17 +142,18 @@ def main() -> None:
         make_fleet(work)
     drives = read_manifest(manifest)
     span = sim.Profile(sim.SCENARIOS["city"](), 0.005).total_s
-    cases = {"loop": [], 1: [], 2: [], "threads": [], "one_core": [], "solo": [], "pair": [], "compute_1": [],
-             "compute_2": []}
+    cases = {"loop": [], 1: [], 2: [], "unpinned": [], "threads": [], "one_core": [], "solo": [], "pair": [],
+             "compute_1": [], "compute_2": []}
     # the cases alternate, round after round: a shared machine's slow minutes then slow all alike
     for _round in range(rounds):
         t = time.perf_counter()
         run_batch(drives, work / "loop", None, force=True)
         cases["loop"].append(time.perf_counter() - t)
-        # (workers, threads a worker, text threads a worker; None: the cores shared out)
-        for key, (w, th, text) in {1: (1, 1, None), 2: (2, 1, None), "threads": (1, 2, None),
-                                   "one_core": (1, 1, 1)}.items():
-            with dask_client(None, w, threads=th, text_threads=text) as client:
+        # (workers, threads a worker, text threads a worker (None: the cores shared out), workers
+        # pinned to cores of their own, as landnav batch does by default)
+        for key, (w, th, text, pin) in {1: (1, 1, None, True), 2: (2, 1, None, True), "unpinned": (2, 1, None, False),
+                                        "threads": (1, 2, None, True), "one_core": (1, 1, 1, True)}.items():
+            with dask_client(None, w, threads=th, text_threads=text, pin=pin) as client:
                 run_batch(drives[:2], work / f"warm{key}", client, force=True)   # imports on the workers
                 t = time.perf_counter()
                 table = run_batch(drives, work / f"dask{key}", client, force=True)
@@ -168,6 +170,9 @@ def main() -> None:
           + ", ".join(f"{x:.2f}" for x in cases["loop"]))
     for w, x in times.items():
         print(f"dask, {w} worker(s): {x:.2f} s; rounds: " + ", ".join(f"{y:.2f}" for y in cases[w]))
+    unpinned = med["unpinned"]
+    print(f"dask, 2 workers left to the kernel (--no-pin): {unpinned:.2f} s: {times[1] / unpinned:.2f}x one worker; "
+          "rounds: " + ", ".join(f"{a / b:.2f}" for a, b in zip(cases[1], cases["unpinned"])))
     print(f"dask, 1 worker with 2 threads: {threads:.2f} s (the engine releases the GIL; reading and writing text do not)")
     solo, pair = med["solo"], med["pair"]
     print(f"plain processes, one text thread each: 1 process {solo:.2f} s, 2 processes {pair:.2f} s: the machine's "
@@ -185,6 +190,7 @@ def main() -> None:
     if json_out:
         import json
         json_out.write_text(json.dumps({"drives": len(drives), "loop_s": loop, "dask_1_s": times[1], "dask_2_s": times[2],
+                                        "dask_2_unpinned_s": unpinned,
                                         "threads_2_s": threads, "dask_1_one_core_s": one_core, "plain_1_s": solo,
                                         "plain_2_s": pair, "compute_1_s": c1,
                                         "compute_2_s": c2, "rounds": rounds}) + "\n")

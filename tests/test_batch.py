@@ -13,6 +13,7 @@ import pytest
 
 from landnav import InputError, sim
 from landnav.fleet.batch import dask_client, read_manifest, run_batch, run_drive
+from landnav.fleet.pinning import worker_cores
 from landnav.demo import demo_config_text
 
 N_DRIVES = 8
@@ -95,6 +96,48 @@ def test_rerun_after_a_killed_batch_finishes_the_missing_drives_only(fleet, tmp_
     assert set(quiet.values()) == {(False, "1s")}, quiet
     skipped = set(table.drive[table.status == "skipped (done)"])
     assert skipped == done_before and (table.status[~table.drive.isin(skipped)] == "ok").all()
+
+
+def _thread_cores() -> list[list[int]]:
+    """The distinct core sets of all the calling process's threads (a thread ending meanwhile is
+    passed over)."""
+    sets = set()
+    for tid in os.listdir("/proc/self/task"):
+        try:
+            sets.add(tuple(sorted(os.sched_getaffinity(int(tid)))))
+        except ProcessLookupError:
+            pass
+    return [list(c) for c in sorted(sets)]
+
+
+def _cores_by_worker_name(c) -> dict:
+    """Each local worker's name: the core sets of its threads, and the cores of a task's thread."""
+    names = {a: w["name"] for a, w in c.scheduler_info()["workers"].items()}
+    threads = c.run(_thread_cores)
+    tasks = {a: c.submit(lambda: sorted(os.sched_getaffinity(0)), workers=[a], pure=False, allow_other_workers=False).result()
+             for a in names}
+    return {names[a]: (threads[a], tasks[a]) for a in names}
+
+
+def test_worker_cores_cut_the_cores_into_disjoint_runs():
+    assert worker_cores(2, [0, 1]) == [[0], [1]]
+    assert worker_cores(3, list(range(8))) == [[0, 1, 2], [3, 4, 5], [6, 7]]
+    assert worker_cores(2, [7, 2, 5, 3]) == [[2, 3], [5, 7]]      # the cores this process may use, sorted
+    assert worker_cores(4, list(range(6))) == [[0, 1], [2, 3], [4], [5]]
+    assert all(type(c) is int for run in worker_cores(2, [0, 1]) for c in run)   # os.sched_setaffinity takes no numpy ints
+    assert worker_cores(1, [0, 1]) is None and worker_cores(3, [0, 1]) is None
+
+
+@pytest.mark.skipif(not hasattr(os, "sched_getaffinity"), reason="core affinity is Linux only")
+def test_local_workers_hold_cores_of_their_own_also_after_a_restart(client):
+    cores = sorted(os.sched_getaffinity(0))
+    runs = worker_cores(2, cores) or [cores, cores]      # one core: nothing pinned
+    for _ in ("started", "restarted"):
+        got = _cores_by_worker_name(client)
+        assert got == {i: ([runs[i]], runs[i]) for i in (0, 1)}, got
+        client.restart()
+    with dask_client(None, 2, pin=False) as c:
+        assert _cores_by_worker_name(c) == {i: ([cores], cores) for i in (0, 1)}
 
 
 def test_manifest_errors(fleet, tmp_path):

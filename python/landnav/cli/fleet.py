@@ -117,6 +117,9 @@ def demo(
     console.print(f"open {(out / 'report.html').resolve()} in a browser to see the drive")
 
 
+PIN_HELP = "hold each local worker to cores of its own (Linux); --no-pin on a machine shared with other work"
+
+
 @app.command()
 def batch(
     manifest: Annotated[Path, typer.Argument(help="TOML or CSV list of drives (imu, gnss, config, optional odometer, truth, overrides)")],
@@ -125,6 +128,7 @@ def batch(
     workers: Annotated[int, typer.Option(help="worker processes of the local cluster")] = 2,
     threads: Annotated[int, typer.Option(help="threads per worker of the local cluster")] = 1,
     force: Annotated[bool, typer.Option(help="redo drives already done")] = False,
+    pin: Annotated[bool, typer.Option(help=PIN_HELP)] = True,
 ) -> None:
     """Process many drives on Dask, one task per drive; failing drives are recorded, done drives skipped."""
     from landnav.fleet.batch import check_overrides, dask_client, read_manifest, run_batch
@@ -132,7 +136,7 @@ def batch(
     try:
         drives = read_manifest(manifest)
         check_overrides(drives, str(manifest))
-        with dask_client(scheduler, workers, threads) as client, progress() as p:
+        with dask_client(scheduler, workers, threads, pin=pin) as client, progress() as p:
             task = p.add_task(f"{len(drives)} drives", total=len(drives))
             done = run_batch(drives, out, client, force, on_done=lambda row: p.advance(task))
     except InputError as e:
@@ -156,6 +160,7 @@ def study(
     scenario: Annotated[str, typer.Option(help="static, straight, survey, city or long")] = "city",
     scheduler: Annotated[Optional[str], typer.Option(help="Dask scheduler address; default: a local cluster")] = None,
     workers: Annotated[int, typer.Option(help="worker processes of the local cluster")] = 2,
+    pin: Annotated[bool, typer.Option(help=PIN_HELP)] = True,
 ) -> None:
     """Monte-Carlo outage study: distribution of the maximum horizontal error per outage (m),
     median, 68 % and 95 %, per grade and outage length (one outage every 300 s of each drive)."""
@@ -172,7 +177,7 @@ def study(
         if scenario not in SCENARIOS:
             raise InputError(f"unknown scenario {scenario!r}; choose from {', '.join(SCENARIOS)}")
         lengths = floats(outage_lengths, None, "--outage-lengths")
-        with dask_client(scheduler, workers) as client, progress() as p:
+        with dask_client(scheduler, workers, pin=pin) as client, progress() as p:
             task = p.add_task(f"{len(gl) * seeds} simulated drives", total=len(gl) * seeds)
             summ = run_study(gl, lengths, seeds, scenario, out, client, on_done=lambda: p.advance(task))
         plot_study(summ, out / "study.png")

@@ -179,13 +179,16 @@ QUIET_CLUSTER = {"distributed.admin.tick.interval": "1s", "distributed.worker.me
 
 @contextmanager
 def dask_client(scheduler: str | None, workers: int, threads: int = 1, timeout_s: float = 10.0,
-                text_threads: int | None = None):
+                text_threads: int | None = None, pin: bool = True):
     """A Dask client: to ``scheduler`` (``tcp://host:8786``) when given, else an embedded
     LocalCluster of ``workers`` processes on loopback. An unreachable scheduler is an error
     within ``timeout_s``. ``text_threads``: the core's text threads in each worker (default:
-    the cores shared among the workers' threads)."""
+    the cores shared among the workers' threads). ``pin``: each local worker held to its own
+    cores (landnav.fleet.pinning; Linux), a gain where the batch has the machine to itself."""
     import dask
     from distributed import Client, LocalCluster
+
+    from landnav.fleet.pinning import pin_workers
 
     dask.config.set({"distributed.worker.daemon": False})
     if scheduler:
@@ -211,6 +214,8 @@ def dask_client(scheduler: str | None, workers: int, threads: int = 1, timeout_s
                           "distributed.nanny.pre-spawn-environ.LANDNAV_THREADS": text_threads}), \
             LocalCluster(n_workers=workers, threads_per_worker=threads, processes=True, host="127.0.0.1",
                          dashboard_address=":0") as cluster, Client(cluster) as client:
+        if pin:
+            pin_workers(client, workers)
         yield client
 
 
