@@ -50,9 +50,12 @@ def spans(text: str | None, option: str) -> list[tuple[float, float]] | None:
 
 
 def progress() -> Progress:
-    # no bar where nobody watches (a log file, a pipe, CI): it would leave a blank line
+    # no bar where nobody watches (a log file, a pipe, CI): it would leave a blank line. Two
+    # refreshes a second: rich's default of 10 took 1.9 % of a core (0.4 % at 2), CPU that a
+    # batch's workers and a long run's engine share the cores with; the clock shows seconds
     return Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.percentage:>3.0f}%"),
-                    TimeElapsedColumn(), console=console, transient=True, disable=not console.is_terminal)
+                    TimeElapsedColumn(), console=console, transient=True, disable=not console.is_terminal,
+                    refresh_per_second=2)
 
 
 def fail(e: Exception) -> NoReturn:
