@@ -89,6 +89,19 @@ print(s, flush=True)
 COMPUTE_STEPS = 12_000_000
 
 
+def migrations() -> int:
+    """The moves between cores of all of this process's threads so far (Linux's
+    se.nr_migrations; 0 where /proc does not say)."""
+    n = 0
+    for sched in Path("/proc/self/task").glob("*/sched"):
+        try:
+            n += next(int(line.split(":")[1]) for line in sched.read_text().splitlines()
+                      if line.startswith("se.nr_migrations"))
+        except (OSError, StopIteration):   # a thread that ended meanwhile
+            pass
+    return n
+
+
 def plain_processes(manifest: Path, work: Path, n: int) -> float:
     """Wall time of the drives split among ``n`` plain processes (one text thread each) that
     start together once all have imported and run a first drive."""
@@ -144,6 +157,7 @@ def main() -> None:
     span = sim.Profile(sim.SCENARIOS["city"](), 0.005).total_s
     cases = {"loop": [], 1: [], 2: [], "unpinned": [], "threads": [], "one_core": [], "solo": [], "pair": [],
              "compute_1": [], "compute_2": []}
+    moves: dict = {k: [] for k in (1, 2, "unpinned", "threads", "one_core")}   # workers' moves between cores a drive
     # the cases alternate, round after round: a shared machine's slow minutes then slow all alike
     for _round in range(rounds):
         t = time.perf_counter()
@@ -155,9 +169,12 @@ def main() -> None:
                                         "threads": (1, 2, None, True), "one_core": (1, 1, 1, True)}.items():
             with dask_client(None, w, threads=th, text_threads=text, pin=pin) as client:
                 run_batch(drives[:2], work / f"warm{key}", client, force=True)   # imports on the workers
+                before = client.run(migrations)
                 t = time.perf_counter()
                 table = run_batch(drives, work / f"dask{key}", client, force=True)
                 cases[key].append(time.perf_counter() - t)
+                after = client.run(migrations)
+                moves[key].append(sum(after[w] - before[w] for w in after) / len(drives))
                 assert (table.status == "ok").all()
         cases["solo"].append(plain_processes(manifest, work, 1))
         cases["pair"].append(plain_processes(manifest, work, 2))
@@ -170,6 +187,7 @@ def main() -> None:
           + ", ".join(f"{x:.2f}" for x in cases["loop"]))
     for w, x in times.items():
         print(f"dask, {w} worker(s): {x:.2f} s; rounds: " + ", ".join(f"{y:.2f}" for y in cases[w]))
+    print("workers' moves between cores a drive (medians): " + ", ".join(f"{k}: {statistics.median(v):.0f}" for k, v in moves.items()))
     unpinned = med["unpinned"]
     print(f"dask, 2 workers left to the kernel (--no-pin): {unpinned:.2f} s: {times[1] / unpinned:.2f}x one worker; "
           "rounds: " + ", ".join(f"{a / b:.2f}" for a, b in zip(cases[1], cases["unpinned"])))
@@ -191,6 +209,7 @@ def main() -> None:
         import json
         json_out.write_text(json.dumps({"drives": len(drives), "loop_s": loop, "dask_1_s": times[1], "dask_2_s": times[2],
                                         "dask_2_unpinned_s": unpinned,
+                                        "moves_a_drive": {str(k): statistics.median(v) for k, v in moves.items()},
                                         "threads_2_s": threads, "dask_1_one_core_s": one_core, "plain_1_s": solo,
                                         "plain_2_s": pair, "compute_1_s": c1,
                                         "compute_2_s": c2, "rounds": rounds}) + "\n")

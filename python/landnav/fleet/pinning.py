@@ -24,10 +24,11 @@ def worker_cores(workers: int, cores: list[int]) -> list[list[int]] | None:
 
 class PinToCores(WorkerPlugin):
     """A Dask worker plugin holding local worker ``name`` (0, 1, ... in a LocalCluster) to its
-    run of cores, all its threads; a worker the nanny restarts gets the same run. Two workers
-    left to the kernel on this project's 2-core virtual machine ran 1.65-1.73x one worker a
-    round, pinned 1.85-1.94x (2026-12-17): unpinned, the kernel moves the workers between the
-    cores when the main process wakes, and their caches go cold."""
+    run of cores, all its threads; a worker the nanny restarts gets the same run. On this
+    project's 2-core virtual machine two pinned workers ran 5-8 % faster than two left to the
+    kernel (medians of alternating rounds, 2026-12-17, benches/bench_batch.py). The kernel moved
+    the unpinned workers only about twice a drive, so why the gain is so large is not known:
+    perhaps how the hypervisor runs two virtual cores that stay busy."""
 
     name = "landnav-pin-to-cores"
     idempotent = True
