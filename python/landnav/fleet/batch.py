@@ -243,12 +243,11 @@ def run_batch(drives: list[Drive], out_dir: str | Path, client=None, force: bool
                 if on_done:
                     on_done(rows[-1])
         else:
-            names, futures = {}, []
-            for d in todo:
-                f = client.submit(run_drive, d.__dict__, str(out), key=f"drive-{d.name}-{time.time_ns()}",
-                                  pure=False, retries=1)
-                names[f.key] = d.name
-                futures.append(f)
+            # one graph of all the drives: one message to the scheduler, not one a drive
+            stamp = time.time_ns()
+            futures = client.map(run_drive, [d.__dict__ for d in todo], [str(out)] * len(todo),
+                                 key=[f"drive-{d.name}-{stamp}" for d in todo], pure=False, retries=1)
+            names = {f.key: d.name for f, d in zip(futures, todo)}
             for fut in as_completed(futures):
                 try:
                     row = fut.result()
