@@ -17,7 +17,8 @@ memory, scaled better).
 
 One worker alone on two cores parses and writes text on both (LANDNAV_THREADS = cores /
 workers), which two workers cannot add to; a fifth case holds one worker to one text thread,
-each of the two workers' share, for the speed-up on equal resources a worker.
+each of the two workers' share, for the speed-up on equal resources a worker. Last, one batch
+on two workers under Dask's task stream says where the two workers' time goes.
 """
 
 import os
@@ -100,6 +101,26 @@ def migrations() -> int:
         except (OSError, StopIteration):   # a thread that ended meanwhile
             pass
     return n
+
+
+def task_stream(drives, work: Path) -> dict:
+    """One batch on two pinned workers under Dask's task stream: when the first drive started
+    after the batch began, each worker's share of the batch's wall time spent in drives, and the
+    time from the last drive's end to the batch's (gathering the rows, writing the summary)."""
+    from distributed import get_task_stream
+    with dask_client(None, 2) as client:
+        run_batch(drives[:2], work / "warm_stream", client, force=True)
+        with get_task_stream(client) as ts:
+            t0 = time.time()
+            run_batch(drives, work / "stream", client, force=True)
+            t1 = time.time()
+    spans = [(r["worker"], x["start"], x["stop"]) for r in ts.data for x in r["startstops"] if x["action"] == "compute"]
+    busy: dict = {}
+    for w, a, b in spans:
+        busy[w] = busy.get(w, 0.0) + b - a
+    return {"first_start_s": min(a for _, a, _ in spans) - t0, "after_last_s": t1 - max(b for _, _, b in spans),
+            "busy_fraction": sorted(v / (t1 - t0) for v in busy.values()), "wall_s": t1 - t0,
+            "drives_a_worker": sorted(sum(1 for w2, _, _ in spans if w2 == w) for w in busy)}
 
 
 def plain_processes(manifest: Path, work: Path, n: int) -> float:
@@ -205,6 +226,11 @@ def main() -> None:
           f"{one_core / times[2]:.2f}x; rounds: " + ", ".join(f"{a / b:.2f}" for a, b in zip(cases["one_core"], cases[2])))
     print(f"Dask overhead over the loop on 1 worker: "
           f"{100 * (times[1] - loop) / loop:.1f} % ({(times[1] - loop) / len(drives) * 1000:.0f} ms a drive)")
+    ts = task_stream(drives, work)
+    print(f"task stream of one batch on 2 pinned workers ({ts['wall_s']:.2f} s): the first drive started after "
+          f"{1000 * ts['first_start_s']:.0f} ms; drives a worker {ts['drives_a_worker']}; each worker in drives "
+          + " and ".join(f"{100 * f:.1f} %" for f in ts["busy_fraction"]) + " of the time; "
+          f"{1000 * ts['after_last_s']:.0f} ms from the last drive's end to the batch's")
     if json_out:
         import json
         json_out.write_text(json.dumps({"drives": len(drives), "loop_s": loop, "dask_1_s": times[1], "dask_2_s": times[2],
@@ -212,7 +238,7 @@ def main() -> None:
                                         "moves_a_drive": {str(k): statistics.median(v) for k, v in moves.items()},
                                         "threads_2_s": threads, "dask_1_one_core_s": one_core, "plain_1_s": solo,
                                         "plain_2_s": pair, "compute_1_s": c1,
-                                        "compute_2_s": c2, "rounds": rounds}) + "\n")
+                                        "compute_2_s": c2, "rounds": rounds, "task_stream": ts}) + "\n")
 
 
 if __name__ == "__main__":
