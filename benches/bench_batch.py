@@ -22,6 +22,7 @@ on two workers under Dask's task stream says where the two workers' time goes.
 """
 
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -105,22 +106,26 @@ def migrations() -> int:
 
 def task_stream(drives, work: Path) -> dict:
     """One batch on two pinned workers under Dask's task stream: when the first drive started
-    after the batch began, each worker's share of the batch's wall time spent in drives, and the
-    time from the last drive's end to the batch's (gathering the rows, writing the summary)."""
+    after the batch began, each worker's share of the batch's wall time spent in drives, the
+    time from the last drive's end to the batch's (gathering the rows, writing the summary), a
+    drive's median time, and the CPU time of this process (Dask's scheduler, client, nannies)."""
     from distributed import get_task_stream
     with dask_client(None, 2) as client:
         run_batch(drives[:2], work / "warm_stream", client, force=True)
         with get_task_stream(client) as ts:
-            t0 = time.time()
+            r0, t0 = resource.getrusage(resource.RUSAGE_SELF), time.time()
             run_batch(drives, work / "stream", client, force=True)
-            t1 = time.time()
+            t1, r1 = time.time(), resource.getrusage(resource.RUSAGE_SELF)
     spans = [(r["worker"], x["start"], x["stop"]) for r in ts.data for x in r["startstops"] if x["action"] == "compute"]
     busy: dict = {}
     for w, a, b in spans:
         busy[w] = busy.get(w, 0.0) + b - a
     return {"first_start_s": min(a for _, a, _ in spans) - t0, "after_last_s": t1 - max(b for _, _, b in spans),
             "busy_fraction": sorted(v / (t1 - t0) for v in busy.values()), "wall_s": t1 - t0,
-            "drives_a_worker": sorted(sum(1 for w2, _, _ in spans if w2 == w) for w in busy)}
+            "drives_a_worker": sorted(sum(1 for w2, _, _ in spans if w2 == w) for w in busy),
+            "drive_s": statistics.median(b - a for _, a, b in spans),
+            # the scheduler, the client and the nannies all run in this process
+            "main_cpu_s": r1.ru_utime + r1.ru_stime - r0.ru_utime - r0.ru_stime}
 
 
 def plain_processes(manifest: Path, work: Path, n: int) -> float:
@@ -178,12 +183,14 @@ def main() -> None:
     span = sim.Profile(sim.SCENARIOS["city"](), 0.005).total_s
     cases = {"loop": [], 1: [], 2: [], "unpinned": [], "threads": [], "one_core": [], "solo": [], "pair": [],
              "compute_1": [], "compute_2": []}
+    loop_drive: list = []   # a drive's median time in the loop, one process alone on the machine
     moves: dict = {k: [] for k in (1, 2, "unpinned", "threads", "one_core")}   # workers' moves between cores a drive
     # the cases alternate, round after round: a shared machine's slow minutes then slow all alike
     for _round in range(rounds):
         t = time.perf_counter()
-        run_batch(drives, work / "loop", None, force=True)
+        loop_table = run_batch(drives, work / "loop", None, force=True)
         cases["loop"].append(time.perf_counter() - t)
+        loop_drive.append(float(loop_table.wall_s.median()))
         # (workers, threads a worker, text threads a worker (None: the cores shared out), workers
         # pinned to cores of their own, as landnav batch does by default)
         for key, (w, th, text, pin) in {1: (1, 1, None, True), 2: (2, 1, None, True), "unpinned": (2, 1, None, False),
@@ -230,7 +237,9 @@ def main() -> None:
     print(f"task stream of one batch on 2 pinned workers ({ts['wall_s']:.2f} s): the first drive started after "
           f"{1000 * ts['first_start_s']:.0f} ms; drives a worker {ts['drives_a_worker']}; each worker in drives "
           + " and ".join(f"{100 * f:.1f} %" for f in ts["busy_fraction"]) + " of the time; "
-          f"{1000 * ts['after_last_s']:.0f} ms from the last drive's end to the batch's")
+          f"{1000 * ts['after_last_s']:.0f} ms from the last drive's end to the batch's; a drive {ts['drive_s']:.3f} s "
+          f"(in the loop alone {statistics.median(loop_drive):.3f} s); the main process (scheduler, client, nannies) "
+          f"used {ts['main_cpu_s']:.2f} s of CPU")
     if json_out:
         import json
         json_out.write_text(json.dumps({"drives": len(drives), "loop_s": loop, "dask_1_s": times[1], "dask_2_s": times[2],
@@ -238,7 +247,8 @@ def main() -> None:
                                         "moves_a_drive": {str(k): statistics.median(v) for k, v in moves.items()},
                                         "threads_2_s": threads, "dask_1_one_core_s": one_core, "plain_1_s": solo,
                                         "plain_2_s": pair, "compute_1_s": c1,
-                                        "compute_2_s": c2, "rounds": rounds, "task_stream": ts}) + "\n")
+                                        "compute_2_s": c2, "rounds": rounds, "task_stream": ts,
+                                        "loop_drive_s": statistics.median(loop_drive)}) + "\n")
 
 
 if __name__ == "__main__":
