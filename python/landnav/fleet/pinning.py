@@ -27,7 +27,7 @@ class PinToCores(WorkerPlugin):
     run of cores, all its threads; a worker the nanny restarts gets the same run. On this
     project's 2-core virtual machine two pinned workers ran 3-8 % faster than two left to the
     kernel in its calm runs (medians of alternating rounds, 2026-12-17, benches/bench_batch.py),
-    and slower in a run where other work took a core (``--no-pin``). The kernel moved
+    and as often slower as faster in runs where other work shared the cores (``--no-pin``). The kernel moved
     the unpinned workers only about twice a drive, so the moves themselves do not explain it;
     perhaps the wake-ups between a worker's threads, which then stay on one core (waking a
     thread on another virtual core goes through the hypervisor)."""
