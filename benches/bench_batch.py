@@ -90,6 +90,11 @@ print(s, flush=True)
 """
 COMPUTE_STEPS = 12_000_000
 
+# the Dask cases: workers, threads a worker, text threads a worker (None: the cores shared out),
+# workers pinned to cores of their own (as landnav batch does by default)
+CLUSTERS = {1: (1, 1, None, True), 2: (2, 1, None, True), "unpinned": (2, 1, None, False),
+            "threads": (1, 2, None, True), "one_core": (1, 1, 1, True)}
+
 
 def migrations() -> int:
     """The moves between cores of all of this process's threads so far (Linux's
@@ -181,28 +186,24 @@ def main() -> None:
         make_fleet(work)
     drives = read_manifest(manifest)
     span = sim.Profile(sim.SCENARIOS["city"](), 0.005).total_s
-    cases = {"loop": [], 1: [], 2: [], "unpinned": [], "threads": [], "one_core": [], "solo": [], "pair": [],
-             "compute_1": [], "compute_2": []}
+    cases: dict = {k: [] for k in ("loop", *CLUSTERS, "solo", "pair", "compute_1", "compute_2")}
     loop_drive: list = []   # a drive's median time in the loop, one process alone on the machine
-    moves: dict = {k: [] for k in (1, 2, "unpinned", "threads", "one_core")}   # workers' moves between cores a drive
+    moves: dict = {k: [] for k in CLUSTERS}   # the workers' moves between cores a drive
     # the cases alternate, round after round: a shared machine's slow minutes then slow all alike
     for _round in range(rounds):
         t = time.perf_counter()
         loop_table = run_batch(drives, work / "loop", None, force=True)
         cases["loop"].append(time.perf_counter() - t)
         loop_drive.append(float(loop_table.wall_s.median()))
-        # (workers, threads a worker, text threads a worker (None: the cores shared out), workers
-        # pinned to cores of their own, as landnav batch does by default)
-        for key, (w, th, text, pin) in {1: (1, 1, None, True), 2: (2, 1, None, True), "unpinned": (2, 1, None, False),
-                                        "threads": (1, 2, None, True), "one_core": (1, 1, 1, True)}.items():
-            with dask_client(None, w, threads=th, text_threads=text, pin=pin) as client:
+        for key, (workers, th, text, pin) in CLUSTERS.items():
+            with dask_client(None, workers, threads=th, text_threads=text, pin=pin) as client:
                 run_batch(drives[:2], work / f"warm{key}", client, force=True)   # imports on the workers
                 before = client.run(migrations)
                 t = time.perf_counter()
                 table = run_batch(drives, work / f"dask{key}", client, force=True)
                 cases[key].append(time.perf_counter() - t)
                 after = client.run(migrations)
-                moves[key].append(sum(after[w] - before[w] for w in after) / len(drives))
+                moves[key].append(sum(after[a] - before[a] for a in after) / len(drives))
                 assert (table.status == "ok").all()
         cases["solo"].append(plain_processes(manifest, work, 1))
         cases["pair"].append(plain_processes(manifest, work, 2))

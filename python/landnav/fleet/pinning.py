@@ -47,12 +47,10 @@ class PinToCores(WorkerPlugin):
                 pass
 
 
-def pin_workers(client: Client, workers: int) -> list[list[int]] | None:
-    """Pin the ``workers`` local workers of ``client`` (worker_cores of this process's cores);
-    the runs of cores given, or None when nothing was pinned."""
+def pin_workers(client: Client, workers: int) -> None:
+    """Pin the ``workers`` local workers of ``client`` (worker_cores of this process's cores)."""
     if not hasattr(os, "sched_getaffinity"):
-        return None
-    runs = worker_cores(workers, sorted(os.sched_getaffinity(0)))
+        return
+    runs = worker_cores(workers, list(os.sched_getaffinity(0)))
     if runs:
         client.register_plugin(PinToCores(runs))
-    return runs
