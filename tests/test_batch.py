@@ -12,7 +12,8 @@ import pandas as pd
 import pytest
 
 from landnav import InputError, sim
-from landnav.fleet.batch import dask_client, read_manifest, run_batch, run_drive
+from landnav._core import usable_cores
+from landnav.fleet.batch import dask_client, read_manifest, run_batch, run_drive, shared_text_threads
 from landnav.fleet.pinning import worker_cores
 from landnav.demo import demo_config_text
 
@@ -91,7 +92,7 @@ def test_rerun_after_a_killed_batch_finishes_the_missing_drives_only(fleet, tmp_
         # and their periodic work is quiet: no sampling profiler, memory checked every second
         quiet = c.run(lambda: (dask.config.get("distributed.worker.profile.enabled"),
                                dask.config.get("distributed.worker.memory.monitor-interval")))
-    assert all(e == {"LANDNAV_THREADS": str(max(1, (os.cpu_count() or 1) // 2)), "MALLOC_TRIM_THRESHOLD_": str(512 << 20)}
+    assert all(e == {"LANDNAV_THREADS": str(max(1, usable_cores() // 2)), "MALLOC_TRIM_THRESHOLD_": str(512 << 20)}
                for e in env.values()), env
     assert set(quiet.values()) == {(False, "1s")}, quiet
     skipped = set(table.drive[table.status == "skipped (done)"])
@@ -117,6 +118,24 @@ def _cores_by_worker_name(c) -> dict:
     tasks = {a: c.submit(lambda: sorted(os.sched_getaffinity(0)), workers=[a], pure=False, allow_other_workers=False).result()
              for a in names}
     return {names[a]: (threads[a], tasks[a]) for a in names}
+
+
+@pytest.mark.skipif(not hasattr(os, "sched_getaffinity") or len(os.sched_getaffinity(0)) < 2,
+                    reason="needs Linux and two cores this process may use")
+def test_text_threads_count_the_cores_this_process_may_use():
+    # under taskset (or a container's cpuset) the machine has more cores than the process may
+    # use: the core's text threads and a cluster's share-out count the usable ones
+    cores = os.sched_getaffinity(0)
+    assert usable_cores() == len(cores) and shared_text_threads(1) == len(cores)
+    assert shared_text_threads(2) == max(1, len(cores) // 2) and shared_text_threads(1, threads=len(cores) + 1) == 1
+    os.sched_setaffinity(0, {min(cores)})
+    try:
+        assert usable_cores() == 1 and shared_text_threads(1) == 1 and shared_text_threads(2) == 1
+        with dask_client(None, 1) as c:      # the worker is started under the same affinity
+            env = c.run(lambda: (os.environ.get("LANDNAV_THREADS"), len(os.sched_getaffinity(0))))
+    finally:
+        os.sched_setaffinity(0, cores)
+    assert list(env.values()) == [("1", 1)], env
 
 
 def test_worker_cores_cut_the_cores_into_disjoint_runs():

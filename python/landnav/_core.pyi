@@ -106,6 +106,10 @@ def poses_at(t: F64, epoch_t: F64, posterior: F64, smoothed: F64,
     interval of each and the weight in it (landnav_core::poses); nominal: (m, 10), time then
     the 9 states."""
 
+def usable_cores() -> int:
+    """The cores this process may use: its CPU affinity and cgroup quota (Rust's
+    available_parallelism), what the text threads count."""
+
 # the engine's layouts (see landnav.processing.states)
 N_STATES: int
 STATE_BLOCKS: list[tuple[str, int]]

@@ -29,14 +29,20 @@ pub struct Table {
     pub lines: Vec<u64>,
 }
 
-/// How many threads the table work uses: the machine's cores, at most 8, one for small tables;
+/// The cores this process may use: its CPU affinity (`taskset`, a container's cpuset) and, on
+/// Linux, its cgroup's CPU quota (`docker --cpus`), not the machine's count.
+pub fn usable_cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// How many threads the table work uses: the usable cores, at most 8, one for small tables;
 /// `LANDNAV_THREADS` caps it (a batch of worker processes sharing the cores sets it, or each
 /// worker's threads would contend for the same cores).
 fn threads(bytes: usize) -> usize {
     if bytes < 1 << 20 {
         return 1;
     }
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get().min(8));
+    let cores = usable_cores().min(8);
     match std::env::var("LANDNAV_THREADS")
         .ok()
         .and_then(|v| v.parse::<usize>().ok())

@@ -9,6 +9,13 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 
+/// The cores this process may use (its affinity and cgroup quota): what the core's text
+/// threads count, and what a local cluster shares among its workers.
+#[pyfunction]
+pub fn usable_cores() -> usize {
+    text::usable_cores()
+}
+
 /// The rows of `arrays` (each (n, k_i) float64, C-contiguous, the same n) side by side as
 /// text, one format per column: ("f", n) is `%.nf`, ("e", n) is `%.ne`, ("r", 0) the shortest
 /// round-trip digits; columns separated by a space, lines ended by `\n`. The arrays are read

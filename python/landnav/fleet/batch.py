@@ -177,6 +177,14 @@ QUIET_CLUSTER = {"distributed.admin.tick.interval": "1s", "distributed.worker.me
                  "distributed.admin.system-monitor.interval": "2s", "distributed.worker.profile.enabled": False}
 
 
+def shared_text_threads(workers: int, threads: int = 1) -> int:
+    """The core's text threads for each of ``workers`` local workers of ``threads`` task
+    threads: the cores this process may use (its affinity and cgroup quota, as the core itself
+    counts them; under ``taskset`` or in a container, not the machine's) shared among them."""
+    from landnav._core import usable_cores
+    return max(1, usable_cores() // max(workers * threads, 1))
+
+
 @contextmanager
 def dask_client(scheduler: str | None, workers: int, threads: int = 1, timeout_s: float = 10.0,
                 text_threads: int | None = None, pin: bool = True):
@@ -208,7 +216,7 @@ def dask_client(scheduler: str | None, workers: int, threads: int = 1, timeout_s
     # and the core's text threads share the cores among the workers (two workers of two text
     # threads each on two cores contend)
     if text_threads is None:
-        text_threads = max(1, (os.cpu_count() or 1) // max(workers * threads, 1))
+        text_threads = shared_text_threads(workers, threads)
     with dask.config.set({**QUIET_CLUSTER, "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": KEEP_FREED_BYTES,
                           "distributed.nanny.pre-spawn-environ.MALLOC_MMAP_THRESHOLD_": HEAP_BELOW_BYTES,
                           "distributed.nanny.pre-spawn-environ.LANDNAV_THREADS": text_threads}), \
