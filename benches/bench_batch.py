@@ -109,6 +109,27 @@ def migrations() -> int:
     return n
 
 
+def thread_cpu() -> dict:
+    """CPU seconds of this process's threads so far, by Python thread name (Linux /proc)."""
+    import threading
+    tick = os.sysconf("SC_CLK_TCK")
+    out = {}
+    for t in threading.enumerate():
+        try:
+            fields = Path(f"/proc/self/task/{t.native_id}/stat").read_text().rsplit(")", 1)[1].split()
+        except OSError:   # a thread that ended meanwhile
+            continue
+        out[t.name] = (int(fields[11]) + int(fields[12])) / tick   # utime + stime
+    return out
+
+
+def other_cpu(before: dict, after: dict) -> float:
+    """CPU seconds of the threads other than a worker's task threads (its event loop: messages,
+    heartbeats, sizing and serialising results) between two thread_cpu() of each worker."""
+    return sum(c - before[w].get(name, 0.0) for w in after for name, c in after[w].items()
+               if "Dask-Default-Threads" not in name)
+
+
 def task_stream(drives, work: Path) -> dict:
     """One batch on two pinned workers under Dask's task stream: when the first drive started
     after the batch began, each worker's share of the batch's wall time spent in drives, the
@@ -118,17 +139,22 @@ def task_stream(drives, work: Path) -> dict:
     with dask_client(None, 2) as client:
         run_batch(drives[:2], work / "warm_stream", client, force=True)
         with get_task_stream(client) as ts:
-            r0, t0 = resource.getrusage(resource.RUSAGE_SELF), time.time()
+            w0, r0, t0 = client.run(thread_cpu), resource.getrusage(resource.RUSAGE_SELF), time.time()
             run_batch(drives, work / "stream", client, force=True)
-            t1, r1 = time.time(), resource.getrusage(resource.RUSAGE_SELF)
+            t1, r1, w1 = time.time(), resource.getrusage(resource.RUSAGE_SELF), client.run(thread_cpu)
     spans = [(r["worker"], x["start"], x["stop"]) for r in ts.data for x in r["startstops"] if x["action"] == "compute"]
     busy: dict = {}
+    last: dict = {}
     for w, a, b in spans:
         busy[w] = busy.get(w, 0.0) + b - a
+        last[w] = max(last.get(w, b), b)
     return {"first_start_s": min(a for _, a, _ in spans) - t0, "after_last_s": t1 - max(b for _, _, b in spans),
             "busy_fraction": sorted(v / (t1 - t0) for v in busy.values()), "wall_s": t1 - t0,
             "drives_a_worker": sorted(sum(1 for w2, _, _ in spans if w2 == w) for w in busy),
             "drive_s": statistics.median(b - a for _, a, b in spans),
+            # one worker idle while the other runs its last drive
+            "end_spread_s": max(last.values()) - min(last.values()),
+            "workers_other_cpu_s": other_cpu(w0, w1),
             # the scheduler, the client and the nannies all run in this process
             "main_cpu_s": r1.ru_utime + r1.ru_stime - r0.ru_utime - r0.ru_stime}
 
@@ -239,8 +265,9 @@ def main() -> None:
           f"{1000 * ts['first_start_s']:.0f} ms; drives a worker {ts['drives_a_worker']}; each worker in drives "
           + " and ".join(f"{100 * f:.1f} %" for f in ts["busy_fraction"]) + " of the time; "
           f"{1000 * ts['after_last_s']:.0f} ms from the last drive's end to the batch's; a drive {ts['drive_s']:.3f} s "
-          f"(in the loop alone {statistics.median(loop_drive):.3f} s); the main process (scheduler, client, nannies) "
-          f"used {ts['main_cpu_s']:.2f} s of CPU")
+          f"(in the loop alone {statistics.median(loop_drive):.3f} s); one worker idle for the last "
+          f"{1000 * ts['end_spread_s']:.0f} ms while the other ran its last drive; the main process (scheduler, client, "
+          f"nannies) used {ts['main_cpu_s']:.2f} s of CPU, the workers' event loops {ts['workers_other_cpu_s']:.2f} s")
     if json_out:
         import json
         json_out.write_text(json.dumps({"drives": len(drives), "loop_s": loop, "dask_1_s": times[1], "dask_2_s": times[2],

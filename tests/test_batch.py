@@ -13,7 +13,8 @@ import pytest
 
 from landnav import InputError, sim
 from landnav._core import usable_cores
-from landnav.fleet.batch import dask_client, read_manifest, run_batch, run_drive, shared_text_threads
+from landnav.fleet.batch import (WORKER_MEMORY_BYTES, dask_client, default_workers, local_workers, read_manifest,
+                                 run_batch, run_drive, shared_text_threads)
 from landnav.fleet.pinning import worker_cores
 from landnav.demo import demo_config_text
 
@@ -131,7 +132,8 @@ def test_text_threads_count_the_cores_this_process_may_use():
     os.sched_setaffinity(0, {min(cores)})
     try:
         assert usable_cores() == 1 and shared_text_threads(1) == 1 and shared_text_threads(2) == 1
-        with dask_client(None, 1) as c:      # the worker is started under the same affinity
+        assert default_workers() == 1
+        with dask_client(None) as c:      # one worker by default, started under the same affinity
             env = c.run(lambda: (os.environ.get("LANDNAV_THREADS"), len(os.sched_getaffinity(0))))
     finally:
         os.sched_setaffinity(0, cores)
@@ -201,3 +203,17 @@ def test_batch_command_line(fleet, tmp_path):
     assert r.exit_code == 2 and "cannot reach the Dask scheduler" in " ".join(r.output.split())
     r = CliRunner().invoke(app, ["batch", str(tmp_path / "none.toml"), "--out", str(tmp_path / "o")])
     assert r.exit_code == 2 and "manifest not found" in r.output
+    # no worker: an error at once (a cluster of none had waited for a worker forever)
+    for opt in (["--workers", "0"], ["--threads", "0"]):
+        r = CliRunner().invoke(app, ["batch", str(fleet / "fleet.toml"), "--out", str(tmp_path / "o"), *opt])
+        assert r.exit_code == 2 and "a local cluster needs at least one worker and one thread" in " ".join(r.output.split())
+
+
+def test_default_workers_one_a_core_as_far_as_the_memory_goes():
+    gib = 1 << 30
+    assert WORKER_MEMORY_BYTES == 2 * gib
+    assert local_workers(8, 64 * gib) == 8 and local_workers(8, 8 * gib) == 4 and local_workers(8, 3 * gib) == 1
+    assert local_workers(8, 64 * gib, threads=2) == 4 and local_workers(8, 64 * gib, threads=3) == 2
+    assert local_workers(1, 64 * gib) == 1 and local_workers(8, gib) == 1 and local_workers(2, 0) == 1
+    from distributed.system import MEMORY_LIMIT
+    assert default_workers() == local_workers(usable_cores(), MEMORY_LIMIT)

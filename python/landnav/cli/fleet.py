@@ -117,6 +117,7 @@ def demo(
     console.print(f"open {(out / 'report.html').resolve()} in a browser to see the drive")
 
 
+WORKERS_HELP = "worker processes of the local cluster; default: one a core this process may use, at most one per 2 GiB of memory"
 PIN_HELP = "hold each local worker to cores of its own (Linux); --no-pin on a machine shared with other work"
 
 
@@ -125,7 +126,7 @@ def batch(
     manifest: Annotated[Path, typer.Argument(help="TOML or CSV list of drives (imu, gnss, config, optional odometer, truth, overrides)")],
     out: Annotated[Path, typer.Option(help="output folder: <drive>/ as landnav process writes it, summary.parquet")],
     scheduler: Annotated[Optional[str], typer.Option(help="Dask scheduler address, e.g. tcp://host:8786; default: a local cluster")] = None,
-    workers: Annotated[int, typer.Option(help="worker processes of the local cluster")] = 2,
+    workers: Annotated[Optional[int], typer.Option(help=WORKERS_HELP)] = None,
     threads: Annotated[int, typer.Option(help="threads per worker of the local cluster")] = 1,
     force: Annotated[bool, typer.Option(help="redo drives already done")] = False,
     pin: Annotated[bool, typer.Option(help=PIN_HELP)] = True,
@@ -159,7 +160,7 @@ def study(
     seeds: Annotated[int, typer.Option(help="seeds per grade (simulated drives)")] = 100,
     scenario: Annotated[str, typer.Option(help="static, straight, survey, city or long")] = "city",
     scheduler: Annotated[Optional[str], typer.Option(help="Dask scheduler address; default: a local cluster")] = None,
-    workers: Annotated[int, typer.Option(help="worker processes of the local cluster")] = 2,
+    workers: Annotated[Optional[int], typer.Option(help=WORKERS_HELP)] = None,
     pin: Annotated[bool, typer.Option(help=PIN_HELP)] = True,
 ) -> None:
     """Monte-Carlo outage study: distribution of the maximum horizontal error per outage (m),

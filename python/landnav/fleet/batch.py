@@ -177,6 +177,29 @@ QUIET_CLUSTER = {"distributed.admin.tick.interval": "1s", "distributed.worker.me
                  "distributed.admin.system-monitor.interval": "2s", "distributed.worker.profile.enabled": False}
 
 
+# The memory a local worker is given at least: a drive run whole needs up to about 0.65 GiB (a
+# 3 h drive at 200 Hz peaked at 0.64 GiB, scripts/long_drive_times.py; from about 2.5 h on,
+# [processing] stream_above_mb, drives stream in 0.4 GiB), and Dask's nanny pauses a worker at
+# 80 % of its share of the memory and restarts it at 95 %.
+WORKER_MEMORY_BYTES = 2 << 30
+
+
+def local_workers(cores: int, memory_bytes: int, threads: int = 1) -> int:
+    """Local workers of ``threads`` task threads for ``cores`` usable cores and ``memory_bytes``
+    of memory: one a core's share, as far as the memory gives each WORKER_MEMORY_BYTES, and
+    at least one."""
+    return max(1, min(cores // max(threads, 1), memory_bytes // WORKER_MEMORY_BYTES))
+
+
+def default_workers(threads: int = 1) -> int:
+    """local_workers of the cores this process may use and the memory Dask gives a local
+    cluster (the machine's, or the cgroup's limit)."""
+    from distributed.system import MEMORY_LIMIT
+
+    from landnav._core import usable_cores
+    return local_workers(usable_cores(), MEMORY_LIMIT, threads)
+
+
 def shared_text_threads(workers: int, threads: int = 1) -> int:
     """The core's text threads for each of ``workers`` local workers of ``threads`` task
     threads: the cores this process may use (its affinity and cgroup quota, as the core itself
@@ -186,11 +209,12 @@ def shared_text_threads(workers: int, threads: int = 1) -> int:
 
 
 @contextmanager
-def dask_client(scheduler: str | None, workers: int, threads: int = 1, timeout_s: float = 10.0,
+def dask_client(scheduler: str | None, workers: int | None = None, threads: int = 1, timeout_s: float = 10.0,
                 text_threads: int | None = None, pin: bool = True):
     """A Dask client: to ``scheduler`` (``tcp://host:8786``) when given, else an embedded
-    LocalCluster of ``workers`` processes on loopback. An unreachable scheduler is an error
-    within ``timeout_s``. ``text_threads``: the core's text threads in each worker (default:
+    LocalCluster of ``workers`` processes on loopback (default: default_workers, one a core).
+    An unreachable scheduler is an error within ``timeout_s``; fewer than one worker or thread
+    is an error (a cluster without workers never runs a task). ``text_threads``: the core's text threads in each worker (default:
     the cores shared among the workers' threads). ``pin``: each local worker held to its own
     cores (landnav.fleet.pinning; Linux), a gain where the batch has the machine to itself."""
     import dask
@@ -209,6 +233,11 @@ def dask_client(scheduler: str | None, workers: int, threads: int = 1, timeout_s
         finally:
             client.close()
         return
+    if workers is None:
+        workers = default_workers(threads)
+    if workers < 1 or threads < 1:
+        raise InputError(f"a local cluster needs at least one worker and one thread a worker (got {workers} "
+                         f"worker(s) of {threads} thread(s))")
     # Dask's nanny starts workers with MALLOC_TRIM_THRESHOLD_=65536: glibc then hands freed
     # memory back at once and, the threshold being set, stops raising its mmap threshold, so
     # every drive faults its arrays in afresh (60 000 page faults a 10-minute drive, twice the
