@@ -1,6 +1,7 @@
 """Batches of drives on a local Dask cluster (two worker processes on loopback)."""
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -193,6 +194,35 @@ def test_study_is_reproducible_from_its_seeds(client, tmp_path):
     pd.testing.assert_frame_equal(a, b)
     rows = pd.read_parquet(tmp_path / "a" / "study.parquet")
     assert len(rows) == 2 * 3 and (rows.forward_max_m > 0).all()
+
+
+def test_study_inputs_are_checked_before_anything_runs(tmp_path):
+    from typer.testing import CliRunner
+
+    from landnav.cli import app
+    from landnav.fleet.study import check_study
+    check_study(["tactical"], [10.0, 880.0], 1, "city")       # the city drive is 1186 s, the first outage at 300 s
+    bad = [(([], [10.0], 1, "city"), "no IMU grade given"),
+           ((["nope"], [10.0], 1, "city"), "unknown grade 'nope'"),
+           ((["tactical"], [10.0], 1, "nope"), "unknown scenario 'nope'"),
+           ((["tactical"], [10.0], 0, "city"), "seeds: 0; at least 1"),
+           ((["tactical"], [], 1, "city"), "no outage length given"),
+           ((["tactical"], [10.0, 0.0], 1, "city"), "outage length 0 s; it must be a positive"),
+           ((["tactical"], [-5.0], 1, "city"), "outage length -5 s"),
+           ((["tactical"], [float("nan")], 1, "city"), "outage length nan s"),
+           # no outage of it would fit: its rows had been left out of the study without a word
+           ((["tactical"], [10.0, 886.0], 1, "city"), "an outage of 886 s does not fit in the 'city' drive (1186 s;"),
+           ((["tactical"], [10.0], 1, "straight"), "an outage of 10 s does not fit in the 'straight' drive (278 s;")]
+    for args, message in bad:
+        with pytest.raises(InputError, match=re.escape(message)):
+            check_study(*args)
+    # the command line says so at once, before a cluster starts (these had crashed with a KeyError)
+    for opt, message in ((["--seeds", "0"], "seeds: 0"), (["--grades", ","], "no IMU grade given"),
+                         (["--outage-lengths", "-5"], "outage length -5 s")):
+        t = time.time()
+        r = CliRunner().invoke(app, ["study", "--out", str(tmp_path / "s"), *opt])
+        assert r.exit_code == 2 and message in " ".join(r.output.split()), r.output
+        assert time.time() - t < 5 and not (tmp_path / "s").exists()
 
 
 def test_batch_command_line(fleet, tmp_path):

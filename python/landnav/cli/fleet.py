@@ -167,17 +167,12 @@ def study(
     median, 68 % and 95 %, per grade and outage length (one outage every 300 s of each drive)."""
     from landnav.fleet.batch import dask_client
     from landnav.plotting.analysis import plot_study
-    from landnav.sim import GRADES, SCENARIOS
-    from landnav.fleet.study import run_study
+    from landnav.fleet.study import check_study, run_study
 
     try:
         gl = [g.strip() for g in grades.split(",") if g.strip()]
-        for g in gl:
-            if g not in GRADES:
-                raise InputError(f"unknown grade {g!r}; choose from {', '.join(GRADES)}")
-        if scenario not in SCENARIOS:
-            raise InputError(f"unknown scenario {scenario!r}; choose from {', '.join(SCENARIOS)}")
         lengths = floats(outage_lengths, None, "--outage-lengths")
+        check_study(gl, lengths, seeds, scenario)     # before a cluster starts
         with dask_client(scheduler, workers, pin=pin) as client, progress() as p:
             task = p.add_task(f"{len(gl) * seeds} simulated drives", total=len(gl) * seeds)
             summ = run_study(gl, lengths, seeds, scenario, out, client, on_done=lambda: p.advance(task))

@@ -61,9 +61,41 @@ def summarise(rows: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(out)
 
 
+def check_study(grades, lengths_s, seeds: int, scenario: str) -> None:
+    """The study's inputs, before anything runs: known grades and scenario, at least one seed,
+    and outages that each fit at least once in the scenario's drive (the first starts
+    OUTAGE_FIRST_S into it). An InputError names what is wrong; nothing is dropped silently."""
+    import math
+
+    from landnav import sim
+    from landnav.errors import InputError
+
+    if not grades:
+        raise InputError("no IMU grade given")
+    for g in grades:
+        if g not in sim.GRADES:
+            raise InputError(f"unknown grade {g!r}; choose from {', '.join(sim.GRADES)}")
+    if scenario not in sim.SCENARIOS:
+        raise InputError(f"unknown scenario {scenario!r}; choose from {', '.join(sim.SCENARIOS)}")
+    if seeds < 1:
+        raise InputError(f"seeds: {seeds}; at least 1")
+    if not lengths_s:
+        raise InputError("no outage length given")
+    span_s = sim.Profile(sim.SCENARIOS[scenario](), 0.005).total_s
+    for length in lengths_s:
+        if not (math.isfinite(length) and length > 0):
+            raise InputError(f"outage length {length:g} s; it must be a positive number of seconds")
+        if OUTAGE_FIRST_S + length >= span_s:
+            raise InputError(f"an outage of {length:g} s does not fit in the {scenario!r} drive ({span_s:.0f} s; "
+                             f"the first outage starts {OUTAGE_FIRST_S:.0f} s into it)")
+
+
 def run_study(grades, lengths_s, seeds: int, scenario: str, out: str | Path, client=None, on_done=None) -> pd.DataFrame:
+    """Every (grade, seed) of the study on ``client`` (or here, one after the other), the rows in
+    study.parquet and their summary (summarise) in study_summary.parquet and .csv, returned."""
     from distributed import as_completed
 
+    check_study(grades, lengths_s, seeds, scenario)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     cases = [(g, s) for g in grades for s in range(1, seeds + 1)]
