@@ -118,10 +118,7 @@ pub fn parse_sep(raw: &[u8], widths: &[usize], sep: Sep) -> Option<Table> {
     let parts = pieces_for(n, raw.len());
     for k in 1..parts {
         let at = (raw.len() * k / parts).max(*cuts.last().unwrap());
-        let end = raw[at..]
-            .iter()
-            .position(|&b| b == b'\n')
-            .map_or(raw.len(), |i| at + i + 1);
+        let end = memchr::memchr(b'\n', &raw[at..]).map_or(raw.len(), |i| at + i + 1);
         cuts.push(end);
     }
     cuts.push(raw.len());
@@ -130,9 +127,7 @@ pub fn parse_sep(raw: &[u8], widths: &[usize], sep: Sep) -> Option<Table> {
     // Each piece writes its rows into its own slot of one table sized for a row per line (no
     // per-thread tables merged by copying, which cost more than the second thread saved); the
     // slots are closed up afterwards over the comment and blank lines' rows.
-    let newlines = on_threads(pieces.clone(), n, |p| {
-        p.iter().filter(|&&b| b == b'\n').count()
-    });
+    let newlines = on_threads(pieces.clone(), n, |p| memchr::memchr_iter(b'\n', p).count());
     let slot_rows: Vec<usize> = newlines.iter().map(|c| c + 1).collect();
     let total: usize = slot_rows.iter().sum();
     let mut values = vec![0.0; total * width];
@@ -168,10 +163,26 @@ pub fn parse_sep(raw: &[u8], widths: &[usize], sep: Sep) -> Option<Table> {
     })
 }
 
+/// The lines of `raw` as `raw.split(|&b| b == b'\n')` cuts them (an empty last one after a
+/// final newline), the newlines found by memchr's vectorised search: the split byte by byte
+/// took 60 ms of a 117 MB file (an hour at 200 Hz), memchr 13 ms.
+fn lines(raw: &[u8]) -> impl Iterator<Item = &[u8]> {
+    let mut start = 0;
+    memchr::memchr_iter(b'\n', raw)
+        .map(Some)
+        .chain(std::iter::once(None))
+        .map(move |newline| {
+            let end = newline.unwrap_or(raw.len());
+            let line = &raw[start..end];
+            start = end + 1;
+            line
+        })
+}
+
 /// The width of the first data line, if it is one of `widths`.
 fn first_width(raw: &[u8], widths: &[usize], sep: Sep) -> Option<usize> {
     let mut buf = Vec::new();
-    for line in raw.split(|&b| b == b'\n') {
+    for line in lines(raw) {
         scan(line, sep, &mut buf)?;
         if !buf.is_empty() {
             return widths.contains(&buf.len()).then_some(buf.len());
@@ -232,7 +243,7 @@ fn each_row(
     mut emit: impl FnMut(&[f64], u64),
 ) -> Option<()> {
     let mut row = Vec::with_capacity(2 * width);
-    for (k, line) in raw.split(|&b| b == b'\n').enumerate() {
+    for (k, line) in lines(raw).enumerate() {
         row.clear();
         scan(line, sep, &mut row)?;
         if row.is_empty() {
@@ -445,6 +456,49 @@ mod tests {
             "345600.005000000 1.2500000000000001e-05 0.12 -0.000e+00\n\
              2.500000000 nan -inf 1.000e+300\n"
         );
+    }
+
+    #[test]
+    fn lines_are_cut_as_split_cuts_them() {
+        let mut cases: Vec<Vec<u8>> = [
+            &b""[..],
+            b"\n",
+            b"a",
+            b"a\n",
+            b"a\nb",
+            b"\n\n",
+            b"a\r\nb\n\n c",
+        ]
+        .iter()
+        .map(|c| c.to_vec())
+        .collect();
+        // and bytes at random, a newline one in four (a fixed linear congruential sequence)
+        let mut x = 12345u64;
+        for len in [1usize, 31, 32, 33, 64, 1000, 5000] {
+            cases.push(
+                (0..len)
+                    .map(|_| {
+                        x = x
+                            .wrapping_mul(6364136223846793005)
+                            .wrapping_add(1442695040888963407);
+                        if (x >> 33) % 4 == 0 {
+                            b'\n'
+                        } else {
+                            b'a' + (x >> 40) as u8 % 26
+                        }
+                    })
+                    .collect(),
+            );
+        }
+        for c in &cases {
+            let expected: Vec<&[u8]> = c.split(|&b| b == b'\n').collect();
+            assert_eq!(
+                lines(c).collect::<Vec<_>>(),
+                expected,
+                "{:?}",
+                String::from_utf8_lossy(c)
+            );
+        }
     }
 
     #[test]
