@@ -164,8 +164,8 @@ pub fn parse_sep(raw: &[u8], widths: &[usize], sep: Sep) -> Option<Table> {
 }
 
 /// The lines of `raw` as `raw.split(|&b| b == b'\n')` cuts them (an empty last one after a
-/// final newline), the newlines found by memchr's vectorised search: the split byte by byte
-/// took 60 ms of a 117 MB file (an hour at 200 Hz), memchr 13 ms.
+/// final newline), the newlines found by memchr's vectorised search: byte by byte, finding
+/// them was a large part of a parse's time (benches/: the hour's IMU read 0.245 -> 0.178 s).
 fn lines(raw: &[u8]) -> impl Iterator<Item = &[u8]> {
     let mut start = 0;
     memchr::memchr_iter(b'\n', raw)
