@@ -214,9 +214,10 @@ def dask_client(scheduler: str | None, workers: int | None = None, threads: int 
     """A Dask client: to ``scheduler`` (``tcp://host:8786``) when given, else an embedded
     LocalCluster of ``workers`` processes on loopback (default: default_workers, one a core).
     An unreachable scheduler is an error within ``timeout_s``; fewer than one worker or thread
-    is an error (a cluster without workers never runs a task). ``text_threads``: the core's text threads in each worker (default:
-    the cores shared among the workers' threads). ``pin``: each local worker held to its own
-    cores (landnav.fleet.pinning; Linux), a gain where the batch has the machine to itself."""
+    is an error (a cluster without workers never runs a task). ``text_threads``: the core's
+    text threads in each worker (default: the cores shared among the workers' threads).
+    ``pin``: each local worker held to its own cores (landnav.fleet.pinning; Linux), a gain
+    where the batch has the machine to itself."""
     import dask
     from distributed import Client, LocalCluster
 
