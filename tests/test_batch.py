@@ -130,15 +130,24 @@ def test_text_threads_count_the_cores_this_process_may_use():
     cores = os.sched_getaffinity(0)
     assert usable_cores() == len(cores) and shared_text_threads(1) == len(cores)
     assert shared_text_threads(2) == max(1, len(cores) // 2) and shared_text_threads(1, threads=len(cores) + 1) == 1
-    os.sched_setaffinity(0, {min(cores)})
-    try:
-        assert usable_cores() == 1 and shared_text_threads(1) == 1 and shared_text_threads(2) == 1
-        assert default_workers() == 1
-        with dask_client(None) as c:      # one worker by default, started under the same affinity
-            env = c.run(lambda: (os.environ.get("LANDNAV_THREADS"), len(os.sched_getaffinity(0))))
-    finally:
-        os.sched_setaffinity(0, cores)
-    assert list(env.values()) == [("1", 1)], env
+    # a process held to one core (its own, so that no thread of this one keeps the affinity)
+    r = subprocess.run([sys.executable, "-c", _ONE_CORE], capture_output=True, text=True, timeout=120,
+                       preexec_fn=lambda: os.sched_setaffinity(0, {min(cores)}))
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["1", "1", "1", "1", "1", "1"], r.stdout
+
+
+_ONE_CORE = """
+import os
+from landnav._core import usable_cores
+from landnav.fleet.batch import dask_client, default_workers, shared_text_threads
+if __name__ == "__main__":
+    print(usable_cores(), shared_text_threads(1), shared_text_threads(2), default_workers())
+    with dask_client(None) as c:      # one worker by default, started under the same affinity
+        env = c.run(lambda: (os.environ.get("LANDNAV_THREADS"), len(os.sched_getaffinity(0))))
+    assert len(env) == 1, env
+    print(*next(iter(env.values())))
+"""
 
 
 def test_worker_cores_cut_the_cores_into_disjoint_runs():
