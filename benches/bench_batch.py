@@ -211,7 +211,7 @@ def main() -> None:
     if not manifest.exists():
         make_fleet(work)
     drives = read_manifest(manifest)
-    span = sim.Profile(sim.SCENARIOS["city"](), 0.005).total_s
+    span = sim.scenario_span_s("city")
     cases: dict = {k: [] for k in ("loop", *CLUSTERS, "solo", "pair", "compute_1", "compute_2")}
     loop_drive: list = []   # a drive's median time in the loop, one process alone on the machine
     moves: dict = {k: [] for k in CLUSTERS}   # the workers' moves between cores a drive

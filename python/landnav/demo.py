@@ -77,8 +77,7 @@ def run_demo(out: Path, scenario: str = "city", seed: int = 1, step: Callable[[s
     grade = sim.GRADES[DEMO_GRADE]
     step(f"simulating the {scenario} drive ({DEMO_GRADE})")
     s = sim.simulate(scenario, grade, seed, gnss_std_ned_m=(0.5, 0.5, 1.0), lever_arm_b_m=DEMO_LEVER_M,
-                     outages_s=[w for w in DEMO_OUTAGES_S if w[1] < sim.Profile(
-                         sim.SCENARIOS[scenario](), 0.005).total_s])
+                     outages_s=[w for w in DEMO_OUTAGES_S if w[1] < sim.scenario_span_s(scenario)])
     sim.write(s, out / "data")
     (out / "config.toml").write_text(demo_config_text(grade, s.info["week"]))
     step("filtering and smoothing")

@@ -81,7 +81,7 @@ def check_study(grades, lengths_s, seeds: int, scenario: str) -> None:
         raise InputError(f"seeds: {seeds}; at least 1")
     if not lengths_s:
         raise InputError("no outage length given")
-    span_s = sim.Profile(sim.SCENARIOS[scenario](), 0.005).total_s
+    span_s = sim.scenario_span_s(scenario)   # as run_case simulates it (200 Hz)
     for length in lengths_s:
         if not (math.isfinite(length) and length > 0):
             raise InputError(f"outage length {length:g} s; it must be a positive number of seconds")

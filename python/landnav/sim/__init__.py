@@ -28,7 +28,7 @@ from landnav.sim.scenarios import SCENARIOS
 from landnav.sim.sensors import GRADES, Grade, SensorRealisation, apply_errors, grade as get_grade
 from landnav.sim.truth import true_increments, true_trajectory
 
-__all__ = ["simulate", "static_imu", "write", "Simulation", "GRADES", "SCENARIOS", "Grade", "Profile", "Segment"]
+__all__ = ["simulate", "scenario_span_s", "static_imu", "write", "Simulation", "GRADES", "SCENARIOS", "Grade", "Profile", "Segment"]
 
 DEFAULT_START = (45.0, 10.0, 100.0)   # lat (deg), lon (deg), ellipsoidal height (m)
 DEFAULT_WEEK = 2345
@@ -43,6 +43,12 @@ class Simulation:
     imu_errors: ImuErrors
     sensors: SensorRealisation
     info: dict = field(default_factory=dict)
+
+
+def scenario_span_s(scenario: str, rate_hz: float = 200.0) -> float:
+    """The length of a named scenario's drive (s), as simulate lays it out at ``rate_hz``
+    (each segment a whole number of IMU intervals), without simulating it."""
+    return Profile(SCENARIOS[scenario](), 1.0 / rate_hz).total_s
 
 
 def simulate(scenario: str | Sequence[Segment] = "city", grade: str | Grade = "rga300ca", seed: int = 1, *,
