@@ -17,8 +17,10 @@ memory, scaled better).
 
 One worker alone on two cores parses and writes text on both (LANDNAV_THREADS = cores /
 workers), which two workers cannot add to; a fifth case holds one worker to one text thread,
-each of the two workers' share, for the speed-up on equal resources a worker. Last, one batch
-on two workers under Dask's task stream says where the two workers' time goes.
+each of the two workers' share, for the speed-up on equal resources a worker. Then one batch
+on two workers under Dask's task stream says where the two workers' time goes. Last, a fleet of
+unequal drives (twelve of the ten-minute ones and one of 45 minutes listed last) on two workers,
+started longest first as `landnav batch` starts them and in the listed order.
 """
 
 import os
@@ -159,6 +161,47 @@ def task_stream(drives, work: Path) -> dict:
             "main_cpu_s": r1.ru_utime + r1.ru_stime - r0.ru_utime - r0.ru_stime}
 
 
+MIXED_SHORT = 12           # ten-minute drives of the fleet
+MIXED_LONG_S = 2400.0      # and one drive of about 45 minutes (two rounds of sim's long drive), listed last
+
+
+def make_mixed_fleet(work: Path, manifest: Path) -> Path:
+    """A fleet of unequal drives: MIXED_SHORT of the fleet's drives, and one of about four times
+    their length listed last."""
+    d = work / "dlong"
+    if not (d / "imu.txt").exists():
+        s = sim.simulate(sim.SCENARIOS["long"](MIXED_LONG_S), "mems-automotive", 300, lever_arm_b_m=(0.0, 0.0, -1.0))
+        sim.write(s, d)
+    lines = ['config = "config.toml"']
+    for drive in read_manifest(manifest)[:MIXED_SHORT] + [None]:
+        name = drive.name if drive else "dlong"
+        lines += ["[[drive]]", f'name = "{name}"', f'imu = "{name}/imu.txt"', f'gnss = "{name}/gnss.txt"']
+    mixed = work / "mixed.toml"
+    mixed.write_text("\n".join(lines) + "\n")
+    return mixed
+
+
+def mixed_lengths(work: Path, manifest: Path, rounds: int) -> dict:
+    """The unequal fleet on two pinned workers, started longest first (as landnav batch does)
+    and in the listed order, alternating; and the bound no order beats: the longer of the
+    longest drive and half the drives' total time (the drives' own times on the workers, the
+    median over the rounds)."""
+    drives = read_manifest(make_mixed_fleet(work, manifest))
+    times: dict = {"longest_first": [], "listed": []}
+    bounds = []
+    with dask_client(None, 2) as client:
+        run_batch(drives[:2], work / "mixed_warm", client, force=True)
+        for _round in range(rounds):
+            for key in times:
+                t = time.perf_counter()
+                table = run_batch(drives, work / f"mixed_{key}", client, force=True, listed_order=key == "listed")
+                times[key].append(time.perf_counter() - t)
+                bounds.append(max(float(table.wall_s.max()), float(table.wall_s.sum()) / 2))
+    return {"drives": len(drives), "long_span_s": float(table.span_s.max()), "short_span_s": float(table.span_s.min()),
+            "bound_s": statistics.median(bounds),
+            **{f"{k}_s": statistics.median(v) for k, v in times.items()}, "rounds": {k: v for k, v in times.items()}}
+
+
 def plain_processes(manifest: Path, work: Path, n: int) -> float:
     """Wall time of the drives split among ``n`` plain processes (one text thread each) that
     start together once all have imported and run a first drive."""
@@ -268,6 +311,11 @@ def main() -> None:
           f"(in the loop alone {statistics.median(loop_drive):.3f} s); one worker idle for the last "
           f"{1000 * ts['end_spread_s']:.0f} ms while the other ran its last drive; the main process (scheduler, client, "
           f"nannies) used {ts['main_cpu_s']:.2f} s of CPU, the workers' event loops {ts['workers_other_cpu_s']:.2f} s")
+    mix = mixed_lengths(work, manifest, rounds)
+    print(f"unequal drives ({mix['drives'] - 1} of {mix['short_span_s']:.0f} s and one of {mix['long_span_s']:.0f} s listed "
+          f"last) on 2 pinned workers: longest first {mix['longest_first_s']:.2f} s, in the listed order "
+          f"{mix['listed_s']:.2f} s; no order can beat {mix['bound_s']:.2f} s (the drives' own times); rounds: "
+          + ", ".join(f"{a:.2f}/{b:.2f}" for a, b in zip(mix["rounds"]["longest_first"], mix["rounds"]["listed"])))
     if json_out:
         import json
         json_out.write_text(json.dumps({"drives": len(drives), "loop_s": loop, "dask_1_s": times[1], "dask_2_s": times[2],
@@ -275,7 +323,7 @@ def main() -> None:
                                         "moves_a_drive": {str(k): statistics.median(v) for k, v in moves.items()},
                                         "threads_2_s": threads, "dask_1_one_core_s": one_core, "plain_1_s": solo,
                                         "plain_2_s": pair, "compute_1_s": c1,
-                                        "compute_2_s": c2, "rounds": rounds, "task_stream": ts,
+                                        "compute_2_s": c2, "rounds": rounds, "task_stream": ts, "mixed": mix,
                                         "loop_drive_s": statistics.median(loop_drive)}) + "\n")
 
 

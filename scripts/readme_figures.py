@@ -413,6 +413,13 @@ def run_benchmarks() -> None:
         {"what": "Without Dask, the machine's own ceiling: the drives in 1 plain process / split between 2 started "
                  "together (one text thread each).",
          "figure": f"{bb['plain_1_s']:.3g} s / {bb['plain_2_s']:.3g} s: {bb['plain_1_s'] / bb['plain_2_s']:.2f}x"}]
+    if "mixed" in bb:
+        m = bb["mixed"]
+        items.append({"what": f"Unequal drives on 2 workers: {m['drives'] - 1} of {m['short_span_s'] / 60:.0f} minutes and one of "
+                              f"{m['long_span_s'] / 60:.0f} listed last, started longest first (as `landnav batch` does) / "
+                              "in the listed order (`--listed-order`).",
+                      "figure": f"{m['longest_first_s']:.3g} s / {m['listed_s']:.3g} s; no order can beat "
+                                f"{m['bound_s']:.3g} s (the drives' own times)"})
     items.append({"what": "The cores alone: a pure computation (integer additions, no memory, no landnav) in 1 process / "
                           "split between 2.",
                   "figure": f"{bb['compute_1_s']:.3g} s / {bb['compute_2_s']:.3g} s: "

@@ -14,8 +14,8 @@ import pytest
 
 from landnav import InputError, sim
 from landnav._core import usable_cores
-from landnav.fleet.batch import (WORKER_MEMORY_BYTES, dask_client, default_workers, local_workers, read_manifest,
-                                 run_batch, run_drive, shared_text_threads)
+from landnav.fleet.batch import (WORKER_MEMORY_BYTES, Drive, dask_client, default_workers, drive_bytes, local_workers,
+                                 longest_first, read_manifest, run_batch, run_drive, shared_text_threads)
 from landnav.fleet.pinning import worker_cores
 from landnav.demo import demo_config_text
 
@@ -256,3 +256,28 @@ def test_default_workers_one_a_core_as_far_as_the_memory_goes():
     assert local_workers(1, 64 * gib) == 1 and local_workers(8, gib) == 1 and local_workers(2, 0) == 1
     from distributed.system import MEMORY_LIMIT
     assert default_workers() == local_workers(usable_cores(), MEMORY_LIMIT)
+
+
+def test_a_cluster_starts_the_longest_drive_first(fleet, tmp_path):
+    # a 20-minute drive listed after three 5-minute ones: on one worker, the drives end in the
+    # order they started. "long" is named in letters only: with keys "drive-<name>-<stamp>" it
+    # had a task group of its own, which Dask sent to the worker ahead of the others' queue
+    long_dir = tmp_path / "long"
+    sim.write(sim.simulate("city", "tactical", 7, rate_hz=100.0, lever_arm_b_m=(0.0, 0.0, -1.0)), long_dir)
+    drives = read_manifest(fleet / "fleet.toml")[:3]
+    long = Drive("long", str(long_dir / "imu.txt"), str(long_dir / "gnss.txt"), drives[0].config)
+    drives.append(long)
+    assert drive_bytes(long) > 3 * max(drive_bytes(d) for d in drives[:3])
+    first = [d.name for d in longest_first(drives)]
+    assert first[0] == "long" and sorted(first[1:]) == ["drive0", "drive1", "drive2"]
+    ends: dict = {}
+    with dask_client(None, 1) as c:
+        for listed in (False, True):
+            ends[listed] = []
+            table = run_batch(drives, tmp_path / f"o{listed}", c, on_done=lambda row: ends[listed].append(row["drive"]),
+                              listed_order=listed)
+            assert list(table.drive) == ["drive0", "drive1", "drive2", "long"] and (table.status == "ok").all()
+    assert ends == {False: first, True: ["drive0", "drive1", "drive2", "long"]}
+    # equal sizes keep the listed order
+    same = [Drive(f"s{i}", drives[0].imu, drives[0].gnss, drives[0].config) for i in range(4)]
+    assert longest_first(same) == same

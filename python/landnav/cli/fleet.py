@@ -130,6 +130,8 @@ def batch(
     threads: Annotated[int, typer.Option(help="threads per worker of the local cluster")] = 1,
     force: Annotated[bool, typer.Option(help="redo drives already done")] = False,
     pin: Annotated[bool, typer.Option(help=PIN_HELP)] = True,
+    listed_order: Annotated[bool, typer.Option(help="start the drives in the manifest's order; default: the largest "
+                                               "input files first, so that a long drive does not start last")] = False,
 ) -> None:
     """Process many drives on Dask, one task per drive; failing drives are recorded, done drives skipped."""
     from landnav.fleet.batch import check_overrides, dask_client, read_manifest, run_batch
@@ -139,7 +141,7 @@ def batch(
         check_overrides(drives, str(manifest))
         with dask_client(scheduler, workers, threads, pin=pin) as client, progress() as p:
             task = p.add_task(f"{len(drives)} drives", total=len(drives))
-            done = run_batch(drives, out, client, force, on_done=lambda row: p.advance(task))
+            done = run_batch(drives, out, client, force, on_done=lambda row: p.advance(task), listed_order=listed_order)
     except InputError as e:
         fail(e)
     rows = [(r["drive"], r["status"], f"{r.get('span_s', float('nan')):.0f}", str(r.get("updates_used", "")),

@@ -257,9 +257,26 @@ def dask_client(scheduler: str | None, workers: int | None = None, threads: int 
         yield client
 
 
+def drive_bytes(d: Drive) -> int:
+    """The size of a drive's input files: the measure of its length that longest_first uses
+    (a drive's time grows with its epochs, and its files with them). A file gone since the
+    manifest was read counts 0: its drive then fails in its task, with its own row."""
+    return sum(os.stat(p).st_size if os.path.exists(p) else 0 for p in (d.imu, d.gnss, d.odometer) if p)
+
+
+def longest_first(drives: list[Drive]) -> list[Drive]:
+    """The drives by drive_bytes, largest first; equal sizes keep their order. A long drive
+    that starts last keeps one worker busy while the others have nothing left to do. Started
+    longest first, m workers end within 4/3 - 1/(3m) of the best split's time (Graham, 1969);
+    in any order, within 2 - 1/m (Graham, 1966): the last drive can add its whole time."""
+    return sorted(drives, key=drive_bytes, reverse=True)
+
+
 def run_batch(drives: list[Drive], out_dir: str | Path, client=None, force: bool = False,
-              on_done: Callable[[dict], None] | None = None) -> pd.DataFrame:
-    """Run the drives (skipping those done unless ``force``) and write ``summary.parquet``."""
+              on_done: Callable[[dict], None] | None = None, listed_order: bool = False) -> pd.DataFrame:
+    """Run the drives (skipping those done unless ``force``) and write ``summary.parquet``
+    (rows in the listed order). On a cluster the drives start longest first (longest_first),
+    unless ``listed_order``: Dask starts the tasks of one group in the order they are given."""
     from distributed import as_completed
 
     out = Path(out_dir)
@@ -281,10 +298,16 @@ def run_batch(drives: list[Drive], out_dir: str | Path, client=None, force: bool
                 if on_done:
                     on_done(rows[-1])
         else:
-            # one graph of all the drives: one message to the scheduler, not one a drive
-            stamp = time.time_ns()
+            if not listed_order:
+                todo = longest_first(todo)
+            # one graph of all the drives: one message to the scheduler, not one a drive. Keys
+            # (batch, drive name) put all the drives in one task group: Dask names a key's group
+            # from its leading words, so "drive-monday-<stamp>" had made a group of its own of
+            # each drive named in letters only, sent to a worker at once, ahead of the queue
+            # and its order (drives named d01, d02... shared the group "drive")
+            batch = f"landnav-drive-{time.time_ns()}"
             futures = client.map(run_drive, [d.__dict__ for d in todo], [str(out)] * len(todo),
-                                 key=[f"drive-{d.name}-{stamp}" for d in todo], pure=False, retries=1)
+                                 key=[(batch, d.name) for d in todo], pure=False, retries=1)
             names = {f.key: d.name for f, d in zip(futures, todo)}
             for fut in as_completed(futures):
                 try:
