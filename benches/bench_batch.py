@@ -19,7 +19,7 @@ One worker alone on two cores parses and writes text on both (LANDNAV_THREADS = 
 workers), which two workers cannot add to; a fifth case holds one worker to one text thread,
 each of the two workers' share, for the speed-up on equal resources a worker. Then one batch
 on two workers under Dask's task stream says where the two workers' time goes. Last, a fleet of
-unequal drives (twelve of the ten-minute ones and one of 45 minutes listed last) on two workers,
+unequal drives (twelve of the ten-minute ones and one of 44 minutes listed last) on two workers,
 started longest first as `landnav batch` starts them and in the listed order.
 """
 
@@ -162,7 +162,7 @@ def task_stream(drives, work: Path) -> dict:
 
 
 MIXED_SHORT = 12           # ten-minute drives of the fleet
-MIXED_LONG_S = 2400.0      # and one drive of about 45 minutes (two rounds of sim's long drive), listed last
+MIXED_LONG_S = 2400.0      # and one drive of about 44 minutes (two rounds of sim's long drive), listed last
 
 
 def make_mixed_fleet(work: Path, manifest: Path) -> Path:
