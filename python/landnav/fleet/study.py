@@ -106,7 +106,9 @@ def run_study(grades, lengths_s, seeds: int, scenario: str, out: str | Path, cli
             if on_done:
                 on_done()
     else:
-        futs = [client.submit(run_case, g, s, scenario, list(lengths_s), pure=False, retries=1) for g, s in cases]
+        # one graph of all the cases, as a batch sends its drives: one message to the scheduler
+        futs = client.map(run_case, [g for g, _ in cases], [s for _, s in cases], scenario=scenario,
+                          lengths_s=list(lengths_s), pure=False, retries=1)
         for f in as_completed(futs):
             rows += f.result()
             if on_done:
