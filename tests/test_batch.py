@@ -281,3 +281,16 @@ def test_a_cluster_starts_the_longest_drive_first(fleet, tmp_path):
     # equal sizes keep the listed order
     same = [Drive(f"s{i}", drives[0].imu, drives[0].gnss, drives[0].config) for i in range(4)]
     assert longest_first(same) == same
+
+
+def test_a_drive_whose_file_is_gone_is_a_failed_row(fleet, client, tmp_path):
+    # removed after the manifest was read: sizing the drives for their order does not stop the
+    # batch; the drive's own task fails and names the file
+    drives = read_manifest(fleet / "fleet.toml")[:2]
+    gone = tmp_path / "gone_imu.txt"
+    gone.write_bytes(Path(drives[1].imu).read_bytes())
+    drives[1].imu = str(gone)
+    gone.unlink()
+    assert drive_bytes(drives[1]) == Path(drives[1].gnss).stat().st_size
+    table = run_batch(drives, tmp_path / "o", client)
+    assert list(table.status) == ["ok", "failed"] and "gone_imu.txt" in table.error[1]
