@@ -60,6 +60,15 @@ def test_gnss_ins_forward_and_smoother_one_hour(benchmark, hour_drive):
     assert len(sol.smoothed) > 17000
 
 
+def test_standstill_detector_one_hour(benchmark, hour_drive):
+    """The standstill detector over 1 h of 200 Hz IMU with 1 Hz GNSS, the default settings (the
+    core's windows over the IMU, then the GNSS speed)."""
+    from landnav.processing.standstill import detect_stationary
+    still = benchmark.pedantic(detect_stationary, args=(hour_drive.imu, hour_drive.gnss, 1.0, 0.15, np.radians(0.5), 0.3),
+                               rounds=5, iterations=1, warmup_rounds=1)
+    assert 0 < still.sum() < len(still)
+
+
 def test_allan_deviation_six_hours_six_axes(benchmark):
     """Overlapping Allan deviation of 6 h of 200 Hz data (4.3 M samples x 6 axes), all octave taus."""
     from landnav import characterize

@@ -106,6 +106,14 @@ def poses_at(t: F64, epoch_t: F64, posterior: F64, smoothed: F64,
     interval of each and the weight in it (landnav_core::poses); nominal: (m, 10), time then
     the 9 states."""
 
+def still_mask(dtheta_b: F64, dv_b: F64, dt: F64, w: int, accel_std_max: float,
+               gyro_max: float) -> npt.NDArray[np.bool_]:
+    """The IMU half of the standstill detector (landnav_core::standstill::still_mask)."""
+
+def fix_veto(t: F64, fix_t: F64, moving: npt.NDArray[np.bool_], tol: float) -> npt.NDArray[np.bool_]:
+    """Per time of t: its nearest fix (the earlier of two as near) within tol and moving
+    (landnav_core::standstill::fix_veto)."""
+
 def usable_cores() -> int:
     """The cores this process may use: its CPU affinity and cgroup quota (Rust's
     available_parallelism), what the text threads count."""

@@ -1,22 +1,15 @@
-//! The IMU half of the standstill detector: over a centred window of `w` samples (shrinking
-//! at the ends) no specific-force axis may vary by more than `accel_std_max` and the mean
-//! angular rate must stay below `gyro_max`; a sample is still only where every window holding
-//! it is quiet (an erosion by the same window).
+//! The standstill detector's two halves. The IMU half (`still_mask`): over a centred window
+//! of `w` samples (shrinking at the ends) no specific-force axis may vary by more than
+//! `accel_std_max` and the mean angular rate must stay below `gyro_max`; a sample is still only
+//! where every window holding it is quiet (an erosion by the same window). The GNSS half
+//! (`fix_veto`): the nearest fix, when near enough, vetoes where it moves.
 //!
 //! The window sums are differences of running sums, as `numpy.cumsum` forms them (one
 //! sequential addition per sample), so the mask is the one the earlier numpy code gave, bit for
-//! bit; here it takes one running sum at a time instead of nine arrays of the drive's length.
-
-/// Running sums of `x(i)` for `i < n`, starting with 0 (length `n + 1`), into `c`.
-fn running_sum(n: usize, x: impl Fn(usize) -> f64, c: &mut Vec<f64>) {
-    c.clear();
-    c.push(0.0);
-    let mut acc = 0.0;
-    for i in 0..n {
-        acc += x(i);
-        c.push(acc);
-    }
-}
+//! bit. All nine running sums (per axis: the specific force, its square, the rate) advance
+//! together in one pass over the drive, and only the last `w + 1` of them are kept: the window
+//! needs no older ones. (Before, the sums were formed one at a time, each a pass over the drive
+//! and an array of its length: five passes per axis.)
 
 /// The window `[lo, hi)` around sample `i` of `n`.
 fn window(i: usize, n: usize, w: usize) -> (usize, usize) {
@@ -34,41 +27,40 @@ pub fn still_mask(
     gyro_max: f64,
 ) -> Vec<bool> {
     let n = dt.len();
-    let mut c1 = Vec::with_capacity(n + 1);
-    let mut c2 = Vec::with_capacity(n + 1);
-    let mut f_std = vec![0.0_f64; n];
-    let mut rate_sq = vec![0.0_f64; n];
-    for k in 0..3 {
-        // the spread of the specific force on axis k: sqrt(max(E[f^2] - E[f]^2, 0))
-        running_sum(n, |i| dv_b[3 * i + k] / dt[i], &mut c1);
-        running_sum(
-            n,
-            |i| {
-                let f = dv_b[3 * i + k] / dt[i];
-                f * f
-            },
-            &mut c2,
-        );
-        for (i, s) in f_std.iter_mut().enumerate() {
-            let (lo, hi) = window(i, n, w);
-            let cnt = (hi - lo) as f64;
-            let mean = (c1[hi] - c1[lo]) / cnt;
-            let var = ((c2[hi] - c2[lo]) / cnt - mean * mean).max(0.0);
-            *s = s.max(var.sqrt());
-        }
-        // the mean angular rate on axis k, its square summed over the axes in order
-        running_sum(n, |i| dtheta_b[3 * i + k] / dt[i], &mut c1);
-        for (i, r) in rate_sq.iter_mut().enumerate() {
-            let (lo, hi) = window(i, n, w);
-            let mean = (c1[hi] - c1[lo]) / (hi - lo) as f64;
-            *r += mean * mean;
-        }
-    }
-    // quiet samples counted over each window: exact in integers
+    // the running sums up to sample j (exclusive) at ring[j % (w + 1)]: per axis k, of f_k at
+    // 3k, of f_k^2 at 3k + 1 and of the rate at 3k + 2
+    let mut ring = vec![[0.0_f64; 9]; w + 1];
+    let mut acc = [0.0_f64; 9];
+    let mut summed = 0; // the samples in acc
+                        // quiet samples counted up to each sample: exact in integers
     let mut quiet = Vec::with_capacity(n + 1);
     quiet.push(0_usize);
     for i in 0..n {
-        let q = f_std[i] < accel_std_max && rate_sq[i].sqrt() < gyro_max;
+        let (lo, hi) = window(i, n, w);
+        while summed < hi {
+            let j = summed;
+            for k in 0..3 {
+                let f = dv_b[3 * j + k] / dt[j];
+                acc[3 * k] += f;
+                acc[3 * k + 1] += f * f;
+                acc[3 * k + 2] += dtheta_b[3 * j + k] / dt[j];
+            }
+            summed += 1;
+            ring[summed % (w + 1)] = acc;
+        }
+        let (a, b) = (&ring[lo % (w + 1)], &ring[hi % (w + 1)]);
+        let cnt = (hi - lo) as f64;
+        // the largest spread of the specific force over the axes: sqrt(max(E[f^2] - E[f]^2, 0));
+        // the mean angular rate's square summed over the axes in order
+        let (mut f_std, mut rate_sq) = (0.0_f64, 0.0_f64);
+        for k in 0..3 {
+            let mean = (b[3 * k] - a[3 * k]) / cnt;
+            let var = ((b[3 * k + 1] - a[3 * k + 1]) / cnt - mean * mean).max(0.0);
+            f_std = f_std.max(var.sqrt());
+            let rate = (b[3 * k + 2] - a[3 * k + 2]) / cnt;
+            rate_sq += rate * rate;
+        }
+        let q = f_std < accel_std_max && rate_sq.sqrt() < gyro_max;
         quiet.push(quiet[i] + q as usize);
     }
     let need = 1.0 - 0.5 / w as f64;
@@ -76,6 +68,34 @@ pub fn still_mask(
         .map(|i| {
             let (lo, hi) = window(i, n, w);
             (quiet[hi] - quiet[lo]) as f64 / (hi - lo) as f64 > need
+        })
+        .collect()
+}
+
+/// The GNSS half: per IMU time of `t`, whether the fix of `fix_t` nearest to it (of two equally
+/// near, the earlier) is within `tol` of it and `moving`. The fix is found as
+/// `numpy.searchsorted` would find it, clipped to `1..m - 1`, and then compared with the one
+/// before: the same choice as the numpy code this replaces, but walking both time lines at once
+/// instead of a binary search and five arrays a sample. `fix_t` ascending, at least two fixes.
+pub fn fix_veto(t: &[f64], fix_t: &[f64], moving: &[bool], tol: f64) -> Vec<bool> {
+    let m = fix_t.len();
+    let mut i = 0; // the fixes before x: fix_t[..i] < x <= fix_t[i..]
+    t.iter()
+        .map(|&x| {
+            // IMU times ascend, so i only moves on; the walk back keeps it right for any order
+            while i > 0 && fix_t[i - 1] >= x {
+                i -= 1;
+            }
+            while i < m && fix_t[i] < x {
+                i += 1;
+            }
+            let j = i.clamp(1, m - 1);
+            let near = if (fix_t[j] - x).abs() < (fix_t[j - 1] - x).abs() {
+                j
+            } else {
+                j - 1
+            };
+            (fix_t[near] - x).abs() <= tol && moving[near]
         })
         .collect()
 }
@@ -120,6 +140,26 @@ mod tests {
             "motion and its edges"
         );
         assert!(m[400 + w..].iter().all(|&s| s), "rest after the motion");
+    }
+
+    #[test]
+    fn a_fix_vetoes_the_samples_nearest_to_it_within_the_tolerance() {
+        let fix_t = [1.0, 2.0, 3.0, 10.0];
+        let moving = [false, true, false, true];
+        let t = [0.0, 1.4, 1.5, 1.6, 2.5, 2.6, 6.5, 6.6, 8.4, 8.6, 12.0];
+        // 1.5, 2.5 and 6.5 are as near to either fix: the earlier; 6.6 is nearer 10 but 3.4
+        // from it, beyond the tolerance; past the last fix the last one counts
+        let want = [
+            false, false, false, true, true, false, false, false, true, true, true,
+        ];
+        assert_eq!(fix_veto(&t, &fix_t, &moving, 3.4 - 1e-9), want);
+        // in any order, the same per time
+        let rev: Vec<f64> = t.iter().rev().copied().collect();
+        let got: Vec<bool> = fix_veto(&rev, &fix_t, &moving, 3.4 - 1e-9)
+            .into_iter()
+            .rev()
+            .collect();
+        assert_eq!(got, want);
     }
 
     #[test]

@@ -47,6 +47,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(attitude::rotvec_from_quat, m)?)?;
     m.add_function(wrap_pyfunction!(poses::poses_at, m)?)?;
     m.add_function(wrap_pyfunction!(standstill::still_mask, m)?)?;
+    m.add_function(wrap_pyfunction!(standstill::fix_veto, m)?)?;
     m.add_function(wrap_pyfunction!(text::format_table, m)?)?;
     m.add_function(wrap_pyfunction!(text::usable_cores, m)?)?;
     m.add_function(wrap_pyfunction!(text::parse_table, m)?)?;

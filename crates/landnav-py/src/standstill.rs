@@ -29,3 +29,26 @@ pub fn still_mask<'py>(
         py.detach(|| landnav_core::standstill::still_mask(th, dv, dt, w, accel_std_max, gyro_max));
     Ok(PyArray1::from_vec(py, m))
 }
+
+/// The GNSS half of the standstill detector (`landnav_core::standstill::fix_veto`): per time of
+/// `t`, whether its nearest fix of `fix_t` (ascending, two or more) is within `tol` and `moving`.
+#[pyfunction]
+pub fn fix_veto<'py>(
+    py: Python<'py>,
+    t: PyReadonlyArray1<'py, f64>,
+    fix_t: PyReadonlyArray1<'py, f64>,
+    moving: PyReadonlyArray1<'py, bool>,
+    tol: f64,
+) -> PyResult<Bound<'py, PyArray1<bool>>> {
+    let (t, fix_t) = (vector(&t, "t")?, vector(&fix_t, "fix_t")?);
+    let moving = moving
+        .as_slice()
+        .map_err(|_| PyValueError::new_err("moving: array must be contiguous"))?;
+    if fix_t.len() < 2 || moving.len() != fix_t.len() {
+        return Err(PyValueError::new_err(
+            "fix_veto: fewer than two fixes, or moving and fix_t differ in length",
+        ));
+    }
+    let v = py.detach(|| landnav_core::standstill::fix_veto(t, fix_t, moving, tol));
+    Ok(PyArray1::from_vec(py, v))
+}

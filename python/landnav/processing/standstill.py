@@ -47,12 +47,12 @@ def detect_stationary(imu: ImuIncrements, gnss: GnssPositions | None, window_s: 
     still = _core.still_mask(np.ascontiguousarray(imu.dtheta_b), np.ascontiguousarray(imu.dv_b), dt, w,
                              accel_std_max, gyro_max_rad_s)
     if gnss is not None and len(gnss) > 1:
+        # the nearest fix within one fix interval vetoes where it moves (a NaN speed, across
+        # an outage, counts as moving); the core walks the IMU and GNSS times together
         speed, _c = gnss_speed(gnss)
-        i = np.clip(np.searchsorted(gnss.time_s, imu.time_s), 1, len(gnss) - 1)
-        near_t = np.where(np.abs(gnss.time_s[i] - imu.time_s) < np.abs(gnss.time_s[i - 1] - imu.time_s), i, i - 1)
-        close = np.abs(gnss.time_s[near_t] - imu.time_s) <= 1.5 * np.median(np.diff(gnss.time_s))
-        s = speed[near_t]
-        still &= ~(close & ~(s < np.maximum(gnss_speed_max, _still_speed_noise(gnss)[near_t])))
+        moving = ~(speed < np.maximum(gnss_speed_max, _still_speed_noise(gnss)))
+        tol = 1.5 * np.median(np.diff(gnss.time_s))
+        still &= ~_core.fix_veto(np.ascontiguousarray(imu.time_s), np.ascontiguousarray(gnss.time_s), moving, tol)
     return drop_run_starts(still, imu.time_s, delay_s)
 
 
