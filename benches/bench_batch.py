@@ -48,18 +48,25 @@ from landnav.sim.scenarios import _CITY_TURNS, _city_block  # noqa: E402
 from landnav.sim.motion import stand  # noqa: E402
 
 
+def write_manifest(path: Path, names: list[str]) -> Path:
+    """A manifest of the drives ``names``, each in the folder of its name beside it (imu.txt,
+    gnss.txt), with the folder's config.toml."""
+    lines = ['config = "config.toml"']
+    for name in names:
+        lines += ["[[drive]]", f'name = "{name}"', f'imu = "{name}/imu.txt"', f'gnss = "{name}/gnss.txt"']
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
 def make_fleet(d: Path, n: int = 16) -> Path:
     segs = [stand(60.0)]
     for i, a in enumerate(_CITY_TURNS[:4]):
         segs += _city_block(a, i)
     (d / "config.toml").write_text(demo_config_text(sim.GRADES["mems-automotive"]))
-    lines = ['config = "config.toml"']
     for i in range(n):
         s = sim.simulate(segs, "mems-automotive", 200 + i, lever_arm_b_m=(0.0, 0.0, -1.0))
         sim.write(s, d / f"d{i:02d}")
-        lines += ["[[drive]]", f'name = "d{i:02d}"', f'imu = "d{i:02d}/imu.txt"', f'gnss = "d{i:02d}/gnss.txt"']
-    (d / "fleet.toml").write_text("\n".join(lines) + "\n")
-    return d / "fleet.toml"
+    return write_manifest(d / "fleet.toml", [f"d{i:02d}" for i in range(n)])
 
 
 _PART = """
@@ -172,13 +179,7 @@ def make_mixed_fleet(work: Path, manifest: Path) -> Path:
     if not (d / "imu.txt").exists():
         s = sim.simulate(sim.SCENARIOS["long"](MIXED_LONG_S), "mems-automotive", 300, lever_arm_b_m=(0.0, 0.0, -1.0))
         sim.write(s, d)
-    lines = ['config = "config.toml"']
-    for drive in read_manifest(manifest)[:MIXED_SHORT] + [None]:
-        name = drive.name if drive else "dlong"
-        lines += ["[[drive]]", f'name = "{name}"', f'imu = "{name}/imu.txt"', f'gnss = "{name}/gnss.txt"']
-    mixed = work / "mixed.toml"
-    mixed.write_text("\n".join(lines) + "\n")
-    return mixed
+    return write_manifest(work / "mixed.toml", [d.name for d in read_manifest(manifest)[:MIXED_SHORT]] + ["dlong"])
 
 
 def mixed_lengths(work: Path, manifest: Path, rounds: int) -> dict:

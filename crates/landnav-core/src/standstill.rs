@@ -32,7 +32,8 @@ pub fn still_mask(
     let mut ring = vec![[0.0_f64; 9]; w + 1];
     let mut acc = [0.0_f64; 9];
     let mut summed = 0; // the samples in acc
-                        // quiet samples counted up to each sample: exact in integers
+
+    // quiet samples counted up to each sample: exact in integers
     let mut quiet = Vec::with_capacity(n + 1);
     quiet.push(0_usize);
     for i in 0..n {

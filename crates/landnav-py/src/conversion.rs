@@ -31,7 +31,11 @@ pub fn c_order<'a>(a: &'a PyReadonlyArray2<'_, f64>, what: &str) -> PyResult<&'a
     a.as_slice().map_err(|_| refuse())
 }
 
-pub fn vector<'a>(a: &'a PyReadonlyArray1<'_, f64>, what: &str) -> PyResult<&'a [f64]> {
+/// A contiguous 1-D array (float64, bool...) as a slice, or a ValueError naming `what`.
+pub fn vector<'a, T: numpy::Element>(
+    a: &'a PyReadonlyArray1<'_, T>,
+    what: &str,
+) -> PyResult<&'a [T]> {
     a.as_slice()
         .map_err(|_| PyValueError::new_err(format!("{what}: array must be contiguous")))
 }

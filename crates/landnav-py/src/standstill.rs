@@ -40,10 +40,11 @@ pub fn fix_veto<'py>(
     moving: PyReadonlyArray1<'py, bool>,
     tol: f64,
 ) -> PyResult<Bound<'py, PyArray1<bool>>> {
-    let (t, fix_t) = (vector(&t, "t")?, vector(&fix_t, "fix_t")?);
-    let moving = moving
-        .as_slice()
-        .map_err(|_| PyValueError::new_err("moving: array must be contiguous"))?;
+    let (t, fix_t, moving) = (
+        vector(&t, "t")?,
+        vector(&fix_t, "fix_t")?,
+        vector(&moving, "moving")?,
+    );
     if fix_t.len() < 2 || moving.len() != fix_t.len() {
         return Err(PyValueError::new_err(
             "fix_veto: fewer than two fixes, or moving and fix_t differ in length",

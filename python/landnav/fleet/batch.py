@@ -261,7 +261,12 @@ def drive_bytes(d: Drive) -> int:
     """The size of a drive's input files: the measure of its length that longest_first uses
     (a drive's time grows with its epochs, and its files with them). A file gone since the
     manifest was read counts 0: its drive then fails in its task, with its own row."""
-    return sum(os.stat(p).st_size if os.path.exists(p) else 0 for p in (d.imu, d.gnss, d.odometer) if p)
+    def size(p: str) -> int:
+        try:
+            return os.stat(p).st_size
+        except OSError:
+            return 0
+    return sum(size(p) for p in (d.imu, d.gnss, d.odometer) if p)
 
 
 def longest_first(drives: list[Drive]) -> list[Drive]:
@@ -308,12 +313,11 @@ def run_batch(drives: list[Drive], out_dir: str | Path, client=None, force: bool
             batch = f"landnav-drive-{time.time_ns()}"
             futures = client.map(run_drive, [d.__dict__ for d in todo], [str(out)] * len(todo),
                                  key=[(batch, d.name) for d in todo], pure=False, retries=1)
-            names = {f.key: d.name for f, d in zip(futures, todo)}
             for fut in as_completed(futures):
                 try:
                     row = fut.result()
                 except Exception as e:   # the worker died twice: still a row
-                    row = {"drive": names[fut.key], "status": "failed", "error": f"worker lost: {e}"}
+                    row = {"drive": fut.key[1], "status": "failed", "error": f"worker lost: {e}"}
                 rows.append(row)
                 if on_done:
                     on_done(row)
