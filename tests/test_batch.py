@@ -274,13 +274,48 @@ def test_a_cluster_starts_the_longest_drive_first(fleet, tmp_path):
     with dask_client(None, 1) as c:
         for listed in (False, True):
             ends[listed] = []
-            table = run_batch(drives, tmp_path / f"o{listed}", c, on_done=lambda row: ends[listed].append(row["drive"]),
+            table = run_batch(drives, tmp_path / f"o{listed}", c, on_end=ends[listed].append,
                               listed_order=listed)
             assert list(table.drive) == ["drive0", "drive1", "drive2", "long"] and (table.status == "ok").all()
     assert ends == {False: first, True: ["drive0", "drive1", "drive2", "long"]}
     # equal sizes keep the listed order
     same = [Drive(f"s{i}", drives[0].imu, drives[0].gnss, drives[0].config) for i in range(4)]
     assert longest_first(same) == same
+
+
+class _DieOn:
+    """A worker plugin that ends its worker's process while the drive ``name`` runs on it."""
+
+    def __init__(self, name):
+        self.name = name
+
+    def setup(self, worker):
+        self.worker = worker
+
+    def transition(self, key, start, finish, **kwargs):
+        if finish == "executing" and isinstance(key, tuple) and key[1] == self.name:
+            # 50 ms on: the worker's batched stream (every 2 ms) has told the scheduler that the
+            # drive before ended, so only this one dies with it
+            import threading
+            threading.Timer(0.05, os._exit, (3,)).start()
+
+
+def test_a_drive_whose_worker_dies_is_a_failed_row_and_the_others_run(fleet, tmp_path):
+    import cloudpickle
+    from distributed.diagnostics.plugin import WorkerPlugin
+    cloudpickle.register_pickle_by_value(sys.modules[__name__])   # the plugin, to the workers
+    # the last of three on one worker: Dask marks the tasks on a worker that dies as suspect (a
+    # drive waiting its turn there too), and with allowed-failures 0 (default 3) a suspect task
+    # is lost at once. The two drives before it had ended: their rows, held on the worker until
+    # the batch's one gather, die with it, and Dask runs them again on the worker's successor
+    drives = read_manifest(fleet / "fleet.toml")[:3]
+    ended: list = []
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}), dask_client(None, 1) as c:
+        c.register_plugin(type("DieOn", (_DieOn, WorkerPlugin), {})(drives[2].name))
+        table = run_batch(drives, tmp_path / "o", c, on_end=ended.append, listed_order=True)
+    assert list(table.status) == ["ok", "ok", "failed"] and sorted(ended) == sorted(d.name for d in drives)
+    assert table.error[2].startswith("worker lost: KilledWorker") and drives[2].name in table.error[2]
+    assert not (tmp_path / "o" / drives[2].name / "done.json").exists()
 
 
 def test_a_drive_whose_file_is_gone_is_a_failed_row(fleet, client, tmp_path):

@@ -141,7 +141,7 @@ def batch(
         check_overrides(drives, str(manifest))
         with dask_client(scheduler, workers, threads, pin=pin) as client, progress() as p:
             task = p.add_task(f"{len(drives)} drives", total=len(drives))
-            done = run_batch(drives, out, client, force, on_done=lambda row: p.advance(task), listed_order=listed_order)
+            done = run_batch(drives, out, client, force, on_end=lambda name: p.advance(task), listed_order=listed_order)
     except InputError as e:
         fail(e)
     rows = [(r["drive"], r["status"], f"{r.get('span_s', float('nan')):.0f}", str(r.get("updates_used", "")),

@@ -278,11 +278,13 @@ def longest_first(drives: list[Drive]) -> list[Drive]:
 
 
 def run_batch(drives: list[Drive], out_dir: str | Path, client=None, force: bool = False,
-              on_done: Callable[[dict], None] | None = None, listed_order: bool = False) -> pd.DataFrame:
+              on_end: Callable[[str], None] | None = None, listed_order: bool = False) -> pd.DataFrame:
     """Run the drives (skipping those done unless ``force``) and write ``summary.parquet``
-    (rows in the listed order). On a cluster the drives start longest first (longest_first),
-    unless ``listed_order``: Dask starts the tasks of one group in the order they are given."""
-    from distributed import as_completed
+    (rows in the listed order). ``on_end(name)`` is called as each drive ends (the skipped
+    ones first). On a cluster the drives start longest first (longest_first), unless
+    ``listed_order``: Dask starts the tasks of one group in the order they are given; their
+    rows are fetched in one gather when all have ended (landnav.fleet.collect)."""
+    from landnav.fleet.collect import collect, error_of
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -292,16 +294,16 @@ def run_batch(drives: list[Drive], out_dir: str | Path, client=None, force: bool
         done = out / d.name / DONE
         if done.exists() and not force:
             rows.append(json.loads(done.read_text()) | {"status": "skipped (done)"})
-            if on_done:
-                on_done(rows[-1])
+            if on_end:
+                on_end(d.name)
         else:
             todo.append(d)
     if todo:
         if client is None:
             for d in todo:
                 rows.append(run_drive(d.__dict__, str(out)))
-                if on_done:
-                    on_done(rows[-1])
+                if on_end:
+                    on_end(d.name)
         else:
             if not listed_order:
                 todo = longest_first(todo)
@@ -313,14 +315,10 @@ def run_batch(drives: list[Drive], out_dir: str | Path, client=None, force: bool
             batch = f"landnav-drive-{time.time_ns()}"
             futures = client.map(run_drive, [d.__dict__ for d in todo], [str(out)] * len(todo),
                                  key=[(batch, d.name) for d in todo], pure=False, retries=1)
-            for fut in as_completed(futures):
-                try:
-                    row = fut.result()
-                except Exception as e:   # the worker died twice: still a row
-                    row = {"drive": fut.key[1], "status": "failed", "error": f"worker lost: {e}"}
-                rows.append(row)
-                if on_done:
-                    on_done(row)
+            ran, lost = collect(client, futures, on_end and (lambda fut: on_end(fut.key[1])))
+            rows += ran
+            # a drive whose worker died (Dask's allowed failures over) is still a row
+            rows += [{"drive": f.key[1], "status": "failed", "error": f"worker lost: {error_of(f)}"} for f in lost]
     order = {d.name: i for i, d in enumerate(drives)}
     table = pd.DataFrame(rows).sort_values("drive", key=lambda c: c.map(order)).reset_index(drop=True)
     tmp = out / ".summary.parquet.tmp"

@@ -1,0 +1,38 @@
+"""The results of a cluster's futures, fetched in one gather once all have ended.
+
+Each ``future.result()`` is a round trip of its own: the client asks the scheduler where the
+result is and fetches it from its worker. Over a 16-drive batch on two workers that was 2.4 ms
+of the main process's CPU and 1.4 ms of a worker's a drive (benches/bench_batch.py's machine,
+2026-12-18), on the cores the drives run on; one gather at the end fetches all of a worker's
+results in one message.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+
+def collect(client, futures: list, on_end: Callable | None = None) -> tuple[list, list]:
+    """Wait for ``futures``, calling ``on_end(future)`` as each ends (finished, failed or its
+    worker lost), then fetch the results of those that finished in one gather. Returns (their
+    results, in the order of ``futures``; the futures that did not finish). The tasks' results
+    must not be None: None is where Dask's gather leaves a future that failed."""
+    from distributed import as_completed
+
+    for fut in as_completed(futures):
+        if on_end:
+            on_end(fut)
+    # the gather waits for all of them again: a worker that dies takes the results it holds,
+    # and Dask runs those tasks again ("finished" for a while, then pending once more)
+    got = client.gather(dict(enumerate(futures)), errors="skip")
+    return [got[i] for i in range(len(futures)) if got[i] is not None], \
+        [f for i, f in enumerate(futures) if got[i] is None]
+
+
+def error_of(fut) -> str:
+    """What ended a future that did not finish (its exception, or its status)."""
+    try:
+        e = fut.exception()
+    except Exception as raised:   # a cancelled future raises instead of returning its error
+        e = raised
+    return f"{type(e).__name__}: {e}" if e is not None else fut.status
