@@ -1,5 +1,5 @@
 """The core's text tables (landnav_core::text) against Python's own formatting and parsing: every
-%.Nf and %.Ne digit as Python's % writes it, the shortest format reading back bit for bit,
+%.Nf, %.Ne and %.Ng digit as Python's % writes it, a CSV's labels and empty NaNs, the shortest format reading back bit for bit,
 the parsed values and line numbers those of float() line by line."""
 
 import os
@@ -17,10 +17,32 @@ finite = st.floats(allow_nan=False, allow_infinity=False)
 
 
 @settings(max_examples=300, deadline=None)
-@given(st.lists(finite, min_size=1, max_size=50), st.sampled_from(["%.9f", "%.16e", "%.6f", "%.12f", "%.0f", "%.3e"]))
+@given(st.lists(finite, min_size=1, max_size=50), st.sampled_from(["%.9f", "%.16e", "%.6f", "%.12f", "%.0f", "%.3e",
+                                                                       "%.12g", "%.1g", "%.3g", "%.17g"]))
 def test_format_equals_pythons_percent(values, fmt):
     got = _core.format_table([np.array(values)[:, None]], [(fmt[-1], int(fmt[2:-1]))]).decode()
     assert got == "".join((fmt + "\n") % v for v in values)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.integers(-10**14, 10**14), st.integers(0, 8), st.integers(-4, 4))
+def test_general_rounds_exact_ties_as_python(a, j, shift):
+    # (10 a + 5) 10^j is an exact tie at %.Ng for N the digits of a (half to even, as C);
+    # times a power of two it stays exact and the tie moves; its neighbours are no ties
+    v = float((10 * a + 5) * 10**j) * 2.0**shift
+    values = [v, np.nextafter(v, -np.inf), np.nextafter(v, np.inf)]
+    for digits in range(1, 18):
+        got = _core.format_table([np.array(values)[:, None]], [("g", digits)]).decode()
+        assert got == "".join(f"%.{digits}g\n" % x for x in values)
+
+
+def test_labels_separator_and_empty_nan():
+    rows = np.array([[1.0, 0.25, np.nan], [0.0, -3.0, 1e-7]])
+    got = _core.format_table([rows], [("l", 0), ("g", 12), ("g", 12)], sep=",", nan="", labels=["no", "yes"])
+    assert got == b"yes,0.25,\nno,-3,1e-07\n"
+    for bad in (2.0, -1.0, 0.5, np.nan):
+        with pytest.raises(ValueError, match=r"column 0, row 1: .* not the index of one of the 2 labels"):
+            _core.format_table([np.array([[0.0], [bad]])], [("l", 0)], labels=["no", "yes"])
 
 
 @settings(max_examples=300, deadline=None)

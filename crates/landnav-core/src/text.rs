@@ -5,8 +5,8 @@
 //! Parsing is strict and all-or-nothing: `None` for anything but a clean table (a token that
 //! is not a number, a non-finite value, a row of another width, no data), and the caller's
 //! slow path then names the line. Formatting writes exactly what C's `printf` (and Python's
-//! `%`) writes for `%.Nf` and `%.Ne`: Rust's float formatting rounds the exact binary value
-//! half to even as they do; only the exponent is written C's way (`e-05`, not `e-5`).
+//! `%`) writes for `%.Nf`, `%.Ne` and `%.Ng`: Rust's float formatting rounds the exact binary
+//! value half to even as they do; only the exponent is written C's way (`e-05`, not `e-5`).
 
 use crate::columns::Column;
 use std::fmt::Write;
@@ -15,11 +15,52 @@ use std::fmt::Write;
 /// fewest significant digits that read back to the same double (the `zmij` crate, the same
 /// digits as `ryu` at 0.7x its time here: plain below 1e16 and from 1e-5, e-notation beyond,
 /// `2.5e-7`, `1e+16`): bit-exact round trips at a seventh of `%.16e`'s cost.
+/// `General(n)` is printf's `%.ng`; `Label` writes the layout's label whose index the value
+/// is (a CSV's names and flags, from small integer codes).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Spec {
     Fixed(usize),
     Exp(usize),
+    General(usize),
     Shortest,
+    Label,
+}
+
+/// What goes between the columns, what a NaN is written as, and the labels of `Spec::Label`
+/// columns: KF-GINS text is `' '`, `"nan"` and none (`Layout::TEXT`); a CSV of pandas's kind
+/// is `','` and `""`.
+#[derive(Clone, Copy)]
+pub struct Layout<'a> {
+    pub sep: char,
+    pub nan: &'a str,
+    pub labels: &'a [String],
+}
+
+impl Layout<'_> {
+    pub const TEXT: Layout<'static> = Layout {
+        sep: ' ',
+        nan: "nan",
+        labels: &[],
+    };
+
+    /// The first value of a `Label` column among `columns` that is not the index of a label
+    /// (its column and row), or `None` when all are: what a caller checks before formatting.
+    pub fn bad_label(&self, columns: &[Column], specs: &[Spec]) -> Option<(usize, usize)> {
+        let n = self.labels.len() as f64;
+        columns
+            .iter()
+            .zip(specs)
+            .enumerate()
+            .filter(|(_, (_, s))| **s == Spec::Label)
+            .find_map(|(c, (col, _))| {
+                (0..col.len())
+                    .find(|&r| {
+                        let v = col.get(r);
+                        !(v >= 0.0 && v < n && v.fract() == 0.0)
+                    })
+                    .map(|r| (c, r))
+            })
+    }
 }
 
 /// A parsed table: row-major values, the width, and the 1-based file line of each row.
@@ -310,9 +351,13 @@ fn scan_delimited(line: &[u8], d: u8, values: &mut Vec<f64>) -> Option<()> {
     }
 }
 
-fn push_value(out: &mut String, x: f64, spec: Spec) {
+fn push_value(out: &mut String, x: f64, spec: Spec, layout: &Layout) {
+    if spec == Spec::Label {
+        out.push_str(&layout.labels[x as usize]); // checked by Layout::bad_label
+        return;
+    }
     if x.is_nan() {
-        out.push_str("nan");
+        out.push_str(layout.nan);
         return;
     }
     if x.is_infinite() {
@@ -330,10 +375,110 @@ fn push_value(out: &mut String, x: f64, spec: Spec) {
             let _ = write!(out, "{x:.p$e}");
             c_exponent(out, start);
         }
+        Spec::General(p) => push_general(out, x, p.max(1)),
         Spec::Shortest => {
             let mut b = zmij::Buffer::new();
             out.push_str(b.format_finite(x));
         }
+        Spec::Label => unreachable!("written above"),
+    }
+}
+
+/// `%.pg` of a finite `x`: its `p` significant digits, rounded once, in fixed notation when
+/// their exponent X is in -4..p, else in e-notation; trailing zeros of the fraction and a bare
+/// point dropped (C's rule, and Python's).
+fn push_general(out: &mut String, x: f64, p: usize) {
+    let mut b = itoa::Buffer::new();
+    if let Some((r, exp)) = general_fast(x.abs(), p) {
+        place_general(out, x.is_sign_negative(), b.format(r), exp, p);
+        return;
+    }
+    // the exact digits from `%.{p-1}e`; fixed notation from the same digits is what
+    // `%.{p-1-X}f` writes: both round at the same place, and where the rounding carried into a
+    // new leading digit (9.99..95 to 10) the coarser place rounds to the same power of ten
+    let e = format!("{:.prec$e}", x.abs(), prec = p - 1);
+    let (m, exp) = e.split_once('e').expect("an exponent");
+    let digits: String = m.chars().filter(char::is_ascii_digit).collect();
+    place_general(
+        out,
+        x.is_sign_negative(),
+        &digits,
+        exp.parse().expect("an integer"),
+        p,
+    );
+}
+
+/// The `p` significant digits of `a` > 0 as an integer and their exponent, by one scaling
+/// with an exact power of ten (one rounding error, at most `s 2^-53`) where the scaled value
+/// is provably farther than that from a rounding boundary; `None` near one (or for zero, or
+/// exponents a power table of 10^22 does not reach), where the exact formatter decides.
+fn general_fast(a: f64, p: usize) -> Option<(u64, i32)> {
+    const P10: [f64; 23] = [
+        1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+        1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+    ];
+    if !(1..=15).contains(&p) || a == 0.0 {
+        return None;
+    }
+    let scaled = |k: i32| -> Option<f64> {
+        let t = *P10.get(k.unsigned_abs() as usize)?;
+        Some(if k >= 0 { a * t } else { a / t })
+    };
+    let mut exp = a.log10().floor() as i32;
+    let mut s = scaled(p as i32 - 1 - exp)?;
+    // log10 may be one off beside a power of ten
+    if s < P10[p - 1] {
+        exp -= 1;
+        s = scaled(p as i32 - 1 - exp)?;
+    } else if s >= P10[p] {
+        exp += 1;
+        s = scaled(p as i32 - 1 - exp)?;
+    }
+    let r = s.round();
+    if ((s - r).abs() - 0.5).abs() <= s * f64::EPSILON * 2.0 || r < P10[p - 1] {
+        return None;
+    }
+    // a carry into a new digit (9.99..96 to 10.0..0) is the next power of ten
+    Some(if r >= P10[p] {
+        (r as u64 / 10, exp + 1)
+    } else {
+        (r as u64, exp)
+    })
+}
+
+/// `digits` (p of them, the first not 0 unless all are) with exponent `exp`, as `%.pg` places
+/// them.
+fn place_general(out: &mut String, negative: bool, digits: &str, exp: i32, p: usize) {
+    if negative {
+        out.push('-');
+    }
+    let digits = if digits.bytes().all(|d| d == b'0') {
+        "0"
+    } else {
+        digits
+    };
+    let frac_end = |d: &str| d.trim_end_matches('0').len();
+    if exp < -4 || exp >= p as i32 {
+        out.push_str(&digits[..1]);
+        let rest = &digits[1..frac_end(digits).max(1)];
+        if !rest.is_empty() {
+            out.push('.');
+            out.push_str(rest);
+        }
+        let _ = write!(out, "e{}{:02}", if exp < 0 { '-' } else { '+' }, exp.abs());
+    } else if exp >= 0 {
+        let int = (exp as usize + 1).min(digits.len());
+        out.push_str(&digits[..int]);
+        out.extend(std::iter::repeat_n('0', exp as usize + 1 - int));
+        let frac = &digits[int..frac_end(digits).max(int)];
+        if !frac.is_empty() {
+            out.push('.');
+            out.push_str(frac);
+        }
+    } else {
+        out.push_str("0.");
+        out.extend(std::iter::repeat_n('0', (-exp - 1) as usize));
+        out.push_str(&digits[..frac_end(digits)]);
     }
 }
 
@@ -393,38 +538,44 @@ fn c_exponent(out: &mut String, start: usize) {
 pub fn format(values: &[f64], specs: &[Spec]) -> String {
     let w = specs.len();
     let cols: Vec<Column> = (0..w).filter_map(|c| Column::new(values, w, c)).collect();
-    format_pieces(&cols, specs).concat()
+    format_pieces(&cols, specs, &Layout::TEXT).concat()
 }
 
 /// The table of `columns` (one spec each, of equal length) as text in consecutive pieces, one
 /// per thread: a caller that copies them into its own buffer (a Python bytes object) saves the
 /// join's copy of the whole text.
-pub fn format_pieces(columns: &[Column], specs: &[Spec]) -> Vec<String> {
+pub fn format_pieces(columns: &[Column], specs: &[Spec], layout: &Layout) -> Vec<String> {
     let rows = columns.first().map_or(0, |c| c.len());
     assert!(
         columns.len() == specs.len() && columns.iter().all(|c| c.len() == rows),
         "one spec per column, the columns of one length"
     );
+    assert!(
+        layout.bad_label(columns, specs).is_none(),
+        "each Label value the index of a label"
+    );
     let n = threads(rows * columns.len() * 8);
     if n == 1 {
-        return vec![format_rows(columns, specs, 0, rows)];
+        return vec![format_rows(columns, specs, layout, 0, rows)];
     }
     let per = rows.div_ceil(pieces_for(n, rows * columns.len() * 8));
     let ranges: Vec<(usize, usize)> = (0..rows.div_ceil(per))
         .map(|k| (k * per, ((k + 1) * per).min(rows)))
         .collect();
-    on_threads(ranges, n, |(a, b)| format_rows(columns, specs, a, b))
+    on_threads(ranges, n, |(a, b)| {
+        format_rows(columns, specs, layout, a, b)
+    })
 }
 
 /// Rows `a..b` of the table.
-fn format_rows(columns: &[Column], specs: &[Spec], a: usize, b: usize) -> String {
+fn format_rows(columns: &[Column], specs: &[Spec], layout: &Layout, a: usize, b: usize) -> String {
     let mut out = String::with_capacity((b - a) * specs.len() * 20);
     for r in a..b {
         for (c, (col, &spec)) in columns.iter().zip(specs).enumerate() {
             if c > 0 {
-                out.push(' ');
+                out.push(layout.sep);
             }
-            push_value(&mut out, col.get(r), spec);
+            push_value(&mut out, col.get(r), spec, layout);
         }
         out.push('\n');
     }
@@ -456,6 +607,66 @@ mod tests {
             "345600.005000000 1.2500000000000001e-05 0.12 -0.000e+00\n\
              2.500000000 nan -inf 1.000e+300\n"
         );
+    }
+
+    #[test]
+    fn general_and_labels_as_python_writes_them() {
+        // the expected text is Python's f"{v:.12g}" (C's %.12g): ties to even (1234567890125),
+        // carries into a new digit (9.9999999999995), the edges of fixed notation (1e-4, 1e-5,
+        // 12 and 13 integer digits), subnormals and the largest double
+        let vals = [
+            0.0,
+            -0.0,
+            1.0,
+            0.1,
+            0.0001,
+            1e-05,
+            -0.000123456789012345,
+            123456789012.0,
+            1234567890123.0,
+            9.9999999999995,
+            99999999999.95,
+            1e-300,
+            5e-324,
+            f64::MAX,
+            345601.2,
+            -2.5,
+            1234567890125.0,
+            0.5,
+            1e+16,
+            3.0,
+        ];
+        let s = format(&vals, &[Spec::General(12); 20]);
+        assert_eq!(
+            s,
+            "0 -0 1 0.1 0.0001 1e-05 -0.000123456789012 123456789012 1.23456789012e+12 10 \
+             99999999999.9 1e-300 4.94065645841e-324 1.79769313486e+308 345601.2 -2.5 \
+             1.23456789012e+12 0.5 1e+16 3\n"
+        );
+        let s = format(
+            &[2.5, 0.000125, 1234.5, 99950.0, 0.00999951],
+            &[Spec::General(3); 5],
+        );
+        assert_eq!(s, "2.5 0.000125 1.23e+03 1e+05 0.01\n");
+        // a CSV: labels by index, NaN empty
+        let labels = ["gnss".to_string(), "nhc".to_string()];
+        let csv = Layout {
+            sep: ',',
+            nan: "",
+            labels: &labels,
+        };
+        let flat = [1.0, 0.5, f64::NAN, 0.0, 2.0, 1.0];
+        let cols: Vec<Column> = (0..3).filter_map(|c| Column::new(&flat, 3, c)).collect();
+        let specs = [Spec::Label, Spec::General(12), Spec::General(12)];
+        assert_eq!(
+            format_pieces(&cols, &specs, &csv).concat(),
+            "nhc,0.5,\ngnss,2,1\n"
+        );
+        for bad in [2.0, -1.0, 0.5, f64::NAN] {
+            let flat = [0.0, bad];
+            let col = [Column::new(&flat, 1, 0).unwrap()];
+            assert_eq!(csv.bad_label(&col, &[Spec::Label]), Some((0, 1)), "{bad}");
+        }
     }
 
     #[test]
@@ -553,7 +764,10 @@ mod tests {
         let specs = [Spec::Fixed(6), Spec::Exp(12), Spec::Fixed(3)];
         let s = format(&vals, &specs);
         let cols: Vec<Column> = (0..3).map(|c| Column::new(&vals, 3, c).unwrap()).collect();
-        assert_eq!(s, format_rows(&cols, &specs, 0, vals.len() / 3));
+        assert_eq!(
+            s,
+            format_rows(&cols, &specs, &Layout::TEXT, 0, vals.len() / 3)
+        );
         // the same table held column by column, one contiguous column after the other
         let by_column: Vec<f64> = (0..3)
             .flat_map(|c| vals.iter().skip(c).step_by(3).copied())
@@ -562,7 +776,7 @@ mod tests {
             .chunks_exact(vals.len() / 3)
             .map(|c| Column::new(c, 1, 0).unwrap())
             .collect();
-        assert_eq!(format_pieces(&cols, &specs).concat(), s);
+        assert_eq!(format_pieces(&cols, &specs, &Layout::TEXT).concat(), s);
         let mut text = String::from("# head\n");
         for (k, line) in s.lines().enumerate() {
             text.push_str(line);

@@ -1,6 +1,6 @@
 use crate::conversion::{c_order, to_rows};
 use landnav_core::columns::Column;
-use landnav_core::text::{self, Spec};
+use landnav_core::text::{self, Layout, Spec};
 use numpy::{
     PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
 };
@@ -17,23 +17,30 @@ pub fn usable_cores() -> usize {
 }
 
 /// The rows of `arrays` (each (n, k_i) float64, C-contiguous, the same n) side by side as
-/// text, one format per column: ("f", n) is `%.nf`, ("e", n) is `%.ne`, ("r", 0) the shortest
-/// round-trip digits; columns separated by a space, lines ended by `\n`. The arrays are read
-/// in place: no table is assembled first.
+/// text, one format per column: ("f", n) is `%.nf`, ("e", n) is `%.ne`, ("g", n) is `%.ng`,
+/// ("r", 0) the shortest round-trip digits, ("l", 0) the label of `labels` whose index the
+/// value is; columns separated by `sep`, NaN written as `nan`, lines ended by `\n`. The arrays
+/// are read in place: no table is assembled first.
 #[pyfunction]
+#[pyo3(signature = (arrays, specs, sep=' ', nan="nan", labels=Vec::new()))]
 pub fn format_table<'py>(
     py: Python<'py>,
     arrays: Vec<PyReadonlyArray2<'py, f64>>,
     specs: Vec<(String, usize)>,
+    sep: char,
+    nan: &str,
+    labels: Vec<String>,
 ) -> PyResult<Bound<'py, PyBytes>> {
     let specs: Vec<Spec> = specs
         .iter()
         .map(|(k, p)| match k.as_str() {
             "f" => Ok(Spec::Fixed(*p)),
             "e" => Ok(Spec::Exp(*p)),
+            "g" => Ok(Spec::General(*p)),
             "r" => Ok(Spec::Shortest),
+            "l" => Ok(Spec::Label),
             other => Err(PyValueError::new_err(format!(
-                "format kind {other:?}: \"f\", \"e\" or \"r\""
+                "format kind {other:?}: \"f\", \"e\", \"g\", \"r\" or \"l\""
             ))),
         })
         .collect::<PyResult<_>>()?;
@@ -59,7 +66,19 @@ pub fn format_table<'py>(
     if rows == 0 {
         return Ok(PyBytes::new(py, b""));
     }
-    let pieces = py.detach(|| text::format_pieces(&columns, &specs));
+    let layout = Layout {
+        sep,
+        nan,
+        labels: &labels,
+    };
+    if let Some((c, r)) = layout.bad_label(&columns, &specs) {
+        return Err(PyValueError::new_err(format!(
+            "column {c}, row {r}: {} is not the index of one of the {} labels",
+            columns[c].get(r),
+            labels.len()
+        )));
+    }
+    let pieces = py.detach(|| text::format_pieces(&columns, &specs, &layout));
     let len = pieces.iter().map(String::len).sum();
     // the pieces copied once, straight into the bytes object
     PyBytes::new_with(py, len, |buf| {

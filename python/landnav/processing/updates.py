@@ -83,30 +83,23 @@ class Updates:
     def write_csv(self, path: Path, block: int = 65536) -> None:
         """``updates.csv`` with each kind's innovation unit, ``block`` rows at a time (a day's
         updates as one string would be 100 MB), all or nothing. Floats as ``%.12g``, NaN
-        empty, booleans True/False: what pandas writes, without importing it."""
+        empty, booleans True/False: what pandas writes, without importing it. Formatted in
+        the core, the names and flags as labels of small codes (in Python, at 1.1 us a
+        number, it took a tenth of a 10-minute drive's time at 200 Hz)."""
+        from landnav import _core
+        names, code = np.unique(self.kind, return_inverse=True)
+        k = len(names)
+        labels = [*map(str, names), *(INNOVATION_UNITS[str(n)] for n in names), "False", "True"]
+        specs = [("g", 12), ("l", 0), ("f", 0), *[("g", 12)] * (len(FLOATS) - 1), ("l", 0), ("l", 0), ("l", 0)]
         tmp = path.with_name(f".{path.name}.tmp")
-        units = np.array([INNOVATION_UNITS[k] for k in UPDATE_KINDS])
-        codes = {k: i for i, k in enumerate(UPDATE_KINDS)}
         try:
-            with open(tmp, "w", encoding="utf-8", newline="") as f:
-                f.write(",".join(COLUMNS + ("innovation_unit",)) + "\n")
+            with open(tmp, "wb") as f:
+                f.write((",".join(COLUMNS + ("innovation_unit",)) + "\n").encode())
                 for a in range(0, len(self), block):
-                    u = self[a:a + block]
-                    cols = [_floats(u.time_s), u.kind.tolist(), [str(d) for d in u.dim.tolist()],
-                            *(_floats(getattr(u, c)) for c in FLOATS[1:]), _bools(u.accepted), _bools(u.forced),
-                            units[[codes[k] for k in u.kind.tolist()]].tolist()]
-                    f.writelines(",".join(row) + "\n" for row in zip(*cols))
+                    u, c = self[a:a + block], code[a:a + block]
+                    rows = np.column_stack([u.time_s, c, u.dim, *(getattr(u, f) for f in FLOATS[1:]),
+                                            u.accepted + 2 * k, u.forced + 2 * k, c + k]).astype(np.float64, copy=False)
+                    f.write(_core.format_table([rows], specs, sep=",", nan="", labels=labels))
             tmp.replace(path)
         finally:
             tmp.unlink(missing_ok=True)
-
-
-def _floats(x: np.ndarray) -> list[str]:
-    out = [f"{v:.12g}" for v in x.tolist()]
-    for i in np.flatnonzero(np.isnan(x)).tolist():
-        out[i] = ""
-    return out
-
-
-def _bools(x: np.ndarray) -> list[str]:
-    return ["True" if v else "False" for v in x.tolist()]
