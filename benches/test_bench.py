@@ -109,6 +109,15 @@ def hour_results(hour_drive, tmp_path_factory):
     return read_results(out), out
 
 
+def test_write_updates_csv_one_hour(benchmark, hour_results, tmp_path_factory):
+    """Writing the hour's updates.csv (every GNSS, NHC, ZUPT and ZARU update: time, kind, innovations, NIS, flags, unit; %.12g, formatted in the core)."""
+    res, _ = hour_results
+    out = tmp_path_factory.mktemp("updates") / "updates.csv"
+    benchmark.pedantic(res.updates.write_csv, args=(out,), rounds=7, iterations=1, warmup_rounds=1)
+    benchmark.extra_info["rows"] = len(res.updates)
+    assert out.stat().st_size > 0
+
+
 def test_export_all_formats_one_hour(benchmark, hour_results, tmp_path_factory):
     """GeoJSON, KML, GPX, Parquet and CSV of the smoothed hour."""
     from landnav.output.export import FORMATS, export
