@@ -1,10 +1,9 @@
 """The results of a cluster's futures, fetched in one gather once all have ended.
 
 Each ``future.result()`` is a round trip of its own: the client asks the scheduler where the
-result is and fetches it from its worker. Over a 16-drive batch on two workers that was 2.4 ms
-of the main process's CPU and 1.4 ms of a worker's a drive (benches/bench_batch.py's machine,
-2026-12-18), on the cores the drives run on; one gather at the end fetches all of a worker's
-results in one message.
+result is and fetches it from its worker, on the cores the drives run on. One gather at the end
+fetches all of a worker's results in one message (benches/bench_batch.py's task stream: the
+main process's and the workers' event loops' CPU in a batch, README "Dask's overhead").
 """
 
 from __future__ import annotations
