@@ -8,9 +8,11 @@ import sys
 import time
 from pathlib import Path
 
+import cloudpickle
 import dask
 import pandas as pd
 import pytest
+from distributed.diagnostics.plugin import WorkerPlugin
 
 from landnav import InputError, sim
 from landnav._core import usable_cores
@@ -283,14 +285,11 @@ def test_a_cluster_starts_the_longest_drive_first(fleet, tmp_path):
     assert longest_first(same) == same
 
 
-class _DieOn:
+class _DieOn(WorkerPlugin):
     """A worker plugin that ends its worker's process while the drive ``name`` runs on it."""
 
     def __init__(self, name):
         self.name = name
-
-    def setup(self, worker):
-        self.worker = worker
 
     def transition(self, key, start, finish, **kwargs):
         if finish == "executing" and isinstance(key, tuple) and key[1] == self.name:
@@ -301,18 +300,19 @@ class _DieOn:
 
 
 def test_a_drive_whose_worker_dies_is_a_failed_row_and_the_others_run(fleet, tmp_path):
-    import cloudpickle
-    from distributed.diagnostics.plugin import WorkerPlugin
-    cloudpickle.register_pickle_by_value(sys.modules[__name__])   # the plugin, to the workers
     # the last of three on one worker: Dask marks the tasks on a worker that dies as suspect (a
     # drive waiting its turn there too), and with allowed-failures 0 (default 3) a suspect task
     # is lost at once. The two drives before it had ended: their rows, held on the worker until
     # the batch's one gather, die with it, and Dask runs them again on the worker's successor
     drives = read_manifest(fleet / "fleet.toml")[:3]
     ended: list = []
-    with dask.config.set({"distributed.scheduler.allowed-failures": 0}), dask_client(None, 1) as c:
-        c.register_plugin(type("DieOn", (_DieOn, WorkerPlugin), {})(drives[2].name))
-        table = run_batch(drives, tmp_path / "o", c, on_end=ended.append, listed_order=True)
+    cloudpickle.register_pickle_by_value(sys.modules[__name__])   # the plugin's class, to the workers
+    try:
+        with dask.config.set({"distributed.scheduler.allowed-failures": 0}), dask_client(None, 1) as c:
+            c.register_plugin(_DieOn(drives[2].name))
+            table = run_batch(drives, tmp_path / "o", c, on_end=ended.append, listed_order=True)
+    finally:
+        cloudpickle.unregister_pickle_by_value(sys.modules[__name__])
     assert list(table.status) == ["ok", "ok", "failed"] and sorted(ended) == sorted(d.name for d in drives)
     assert table.error[2].startswith("worker lost: KilledWorker") and drives[2].name in table.error[2]
     assert not (tmp_path / "o" / drives[2].name / "done.json").exists()
