@@ -17,14 +17,17 @@ import time
 from pathlib import Path
 
 HOOK = """
-import pathlib, runpy, sys, time
+import runpy, sys, time
 t0 = float(sys.argv.pop(1))
-orig = pathlib.Path.read_bytes
-def first(self):
-    print(f"FIRST_READ {time.time() - t0:.4f}", file=sys.stderr, flush=True)
-    pathlib.Path.read_bytes = orig
-    return orig(self)
-pathlib.Path.read_bytes = first
+inputs = sys.argv.pop(1)
+seen = []
+def first_open(event, args):
+    # every way of reading a file (open, Path.read_bytes, a mapping of an opened file) opens it
+    # first: the first open of a file of the run's input folder is the first read
+    if event == "open" and not seen and isinstance(args[0], str) and args[0].startswith(inputs):
+        seen.append(1)
+        print(f"FIRST_READ {time.time() - t0:.4f} {args[0]}", file=sys.stderr, flush=True)
+sys.addaudithook(first_open)
 sys.argv = ["landnav"] + sys.argv[1:]
 runpy.run_module("landnav", run_name="__main__")
 """
@@ -46,7 +49,7 @@ def main() -> int:
         env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
         subprocess.run([sys.executable, "-m", "landnav", "--help"], capture_output=True, check=True, env=env)
         for _ in range(a.runs):
-            r = subprocess.run([sys.executable, "-c", HOOK, repr(time.time()), "process", "--config", str(cfg), "--out",
+            r = subprocess.run([sys.executable, "-c", HOOK, repr(time.time()), d, "process", "--config", str(cfg), "--out",
                                 str(Path(d) / "out")], capture_output=True, text=True, check=True, env=env)
             reach.append(float(next(x.split()[1] for x in r.stderr.splitlines() if x.startswith("FIRST_READ"))))
             t = time.perf_counter()
