@@ -44,8 +44,8 @@ impl Layout<'_> {
     };
 
     /// The first value of a `Label` column among `columns` that is not the index of a label
-    /// (its column and row), or `None` when all are: what a caller checks before formatting.
-    pub fn bad_label(&self, columns: &[Column], specs: &[Spec]) -> Option<(usize, usize)> {
+    /// (its column and row), or `None` when all are.
+    fn bad_label(&self, columns: &[Column], specs: &[Spec]) -> Option<(usize, usize)> {
         let n = self.labels.len() as f64;
         columns
             .iter()
@@ -353,7 +353,7 @@ fn scan_delimited(line: &[u8], d: u8, values: &mut Vec<f64>) -> Option<()> {
 
 fn push_value(out: &mut String, x: f64, spec: Spec, layout: &Layout) {
     if spec == Spec::Label {
-        out.push_str(&layout.labels[x as usize]); // checked by Layout::bad_label
+        out.push_str(&layout.labels[x as usize]); // checked by format_pieces
         return;
     }
     if x.is_nan() {
@@ -538,33 +538,39 @@ fn c_exponent(out: &mut String, start: usize) {
 pub fn format(values: &[f64], specs: &[Spec]) -> String {
     let w = specs.len();
     let cols: Vec<Column> = (0..w).filter_map(|c| Column::new(values, w, c)).collect();
-    format_pieces(&cols, specs, &Layout::TEXT).concat()
+    format_pieces(&cols, specs, &Layout::TEXT)
+        .expect("no Label column: a text table has no labels")
+        .concat()
 }
 
 /// The table of `columns` (one spec each, of equal length) as text in consecutive pieces, one
 /// per thread: a caller that copies them into its own buffer (a Python bytes object) saves the
-/// join's copy of the whole text.
-pub fn format_pieces(columns: &[Column], specs: &[Spec], layout: &Layout) -> Vec<String> {
+/// join's copy of the whole text. `Err((column, row))`: the first value of a `Label` column
+/// that is not the index of one of the layout's labels (nothing written).
+pub fn format_pieces(
+    columns: &[Column],
+    specs: &[Spec],
+    layout: &Layout,
+) -> Result<Vec<String>, (usize, usize)> {
     let rows = columns.first().map_or(0, |c| c.len());
     assert!(
         columns.len() == specs.len() && columns.iter().all(|c| c.len() == rows),
         "one spec per column, the columns of one length"
     );
-    assert!(
-        layout.bad_label(columns, specs).is_none(),
-        "each Label value the index of a label"
-    );
+    if let Some(bad) = layout.bad_label(columns, specs) {
+        return Err(bad);
+    }
     let n = threads(rows * columns.len() * 8);
     if n == 1 {
-        return vec![format_rows(columns, specs, layout, 0, rows)];
+        return Ok(vec![format_rows(columns, specs, layout, 0, rows)]);
     }
     let per = rows.div_ceil(pieces_for(n, rows * columns.len() * 8));
     let ranges: Vec<(usize, usize)> = (0..rows.div_ceil(per))
         .map(|k| (k * per, ((k + 1) * per).min(rows)))
         .collect();
-    on_threads(ranges, n, |(a, b)| {
+    Ok(on_threads(ranges, n, |(a, b)| {
         format_rows(columns, specs, layout, a, b)
-    })
+    }))
 }
 
 /// Rows `a..b` of the table.
@@ -659,13 +665,17 @@ mod tests {
         let cols: Vec<Column> = (0..3).filter_map(|c| Column::new(&flat, 3, c)).collect();
         let specs = [Spec::Label, Spec::General(12), Spec::General(12)];
         assert_eq!(
-            format_pieces(&cols, &specs, &csv).concat(),
+            format_pieces(&cols, &specs, &csv).unwrap().concat(),
             "nhc,0.5,\ngnss,2,1\n"
         );
         for bad in [2.0, -1.0, 0.5, f64::NAN] {
             let flat = [0.0, bad];
             let col = [Column::new(&flat, 1, 0).unwrap()];
-            assert_eq!(csv.bad_label(&col, &[Spec::Label]), Some((0, 1)), "{bad}");
+            assert_eq!(
+                format_pieces(&col, &[Spec::Label], &csv),
+                Err((0, 1)),
+                "{bad}"
+            );
         }
     }
 
@@ -776,7 +786,12 @@ mod tests {
             .chunks_exact(vals.len() / 3)
             .map(|c| Column::new(c, 1, 0).unwrap())
             .collect();
-        assert_eq!(format_pieces(&cols, &specs, &Layout::TEXT).concat(), s);
+        assert_eq!(
+            format_pieces(&cols, &specs, &Layout::TEXT)
+                .unwrap()
+                .concat(),
+            s
+        );
         let mut text = String::from("# head\n");
         for (k, line) in s.lines().enumerate() {
             text.push_str(line);

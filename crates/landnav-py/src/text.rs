@@ -71,14 +71,15 @@ pub fn format_table<'py>(
         nan,
         labels: &labels,
     };
-    if let Some((c, r)) = layout.bad_label(&columns, &specs) {
-        return Err(PyValueError::new_err(format!(
-            "column {c}, row {r}: {} is not the index of one of the {} labels",
-            columns[c].get(r),
-            labels.len()
-        )));
-    }
-    let pieces = py.detach(|| text::format_pieces(&columns, &specs, &layout));
+    let pieces = py
+        .detach(|| text::format_pieces(&columns, &specs, &layout))
+        .map_err(|(c, r)| {
+            PyValueError::new_err(format!(
+                "column {c}, row {r}: {} is not the index of one of the {} labels",
+                columns[c].get(r),
+                labels.len()
+            ))
+        })?;
     let len = pieces.iter().map(String::len).sum();
     // the pieces copied once, straight into the bytes object
     PyBytes::new_with(py, len, |buf| {
