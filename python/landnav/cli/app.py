@@ -1,13 +1,17 @@
 """The ``landnav`` application and what every command shares: the console (errors on stderr,
 one line each, never wrapped), option parsing, progress bars and the one way to fail."""
 
-from typing import NoReturn
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, NoReturn
 
 import typer
 from rich.console import Console
 from rich.markup import escape
-from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
-from rich.table import Table
+
+if TYPE_CHECKING:   # imported where used: a command that shows no bar or table does not load them
+    from rich.progress import Progress
+    from rich.table import Table
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="landnav: land-vehicle INS/GNSS post-processing. SI units inside; "
@@ -50,6 +54,8 @@ def spans(text: str | None, option: str) -> list[tuple[float, float]] | None:
 
 
 def progress() -> Progress:
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
     # no bar where nobody watches (a log file, a pipe, CI): it would leave a blank line. Two
     # refreshes a second: rich's default of 10 took 1.9 % of a core (0.4 % at 2), CPU that a
     # batch's workers and a long run's engine share the cores with; the clock shows seconds
@@ -69,6 +75,8 @@ def list_files(paths: dict) -> None:
 
 
 def table(title: str, columns, rows, justify: str = "right") -> Table:
+    from rich.table import Table
+
     t = Table(title=title)
     for c in columns:
         t.add_column(c, justify=justify)  # type: ignore[arg-type]
