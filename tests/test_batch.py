@@ -152,6 +152,37 @@ if __name__ == "__main__":
 """
 
 
+def _text_threads() -> str | None:
+    return os.environ.get("LANDNAV_THREADS")
+
+
+def test_each_local_cluster_gives_its_workers_its_own_environment(monkeypatch):
+    """Dask's nanny lets the spawning process's environment override its configuration and
+    copies its variables into that environment for good: a process's first cluster had set
+    the text threads of every later one (the benchmark's two-worker clusters ran on two text
+    threads each). Each cluster now gives its own, and leaves the environment as it found it."""
+    monkeypatch.delenv("LANDNAV_THREADS", raising=False)
+
+    def environ():   # less Dask's marker for its children's process titles, set on purpose
+        return {k: v for k, v in os.environ.items() if k != "__DASK_PARENT_PID"}
+
+    before = environ()
+    seen = []
+    for text in (3, 1):
+        with dask_client(None, 1, text_threads=text, pin=False) as c:
+            seen.append(set(c.run(_text_threads).values()))
+            assert environ() == before    # also while the cluster lives
+    assert seen == [{"3"}, {"1"}]
+    assert environ() == before
+    # two at once, each with its own
+    with dask_client(None, 1, text_threads=3, pin=False) as a, dask_client(None, 1, text_threads=1, pin=False) as b:
+        assert set(a.run(_text_threads).values()) == {"3"} and set(b.run(_text_threads).values()) == {"1"}
+    assert environ() == before
+    # LANDNAV_THREADS in this process's environment caps the share, as it caps the core's threads
+    monkeypatch.setenv("LANDNAV_THREADS", "1")
+    assert shared_text_threads(1) == 1
+
+
 def test_worker_cores_cut_the_cores_into_disjoint_runs():
     assert worker_cores(2, [0, 1]) == [[0], [1]]
     assert worker_cores(3, list(range(8))) == [[0, 1, 2], [3, 4, 5], [6, 7]]

@@ -203,9 +203,49 @@ def default_workers(threads: int = 1) -> int:
 def shared_text_threads(workers: int, threads: int = 1) -> int:
     """The core's text threads for each of ``workers`` local workers of ``threads`` task
     threads: the cores this process may use (its affinity and cgroup quota, as the core itself
-    counts them; under ``taskset`` or in a container, not the machine's) shared among them."""
+    counts them; under ``taskset`` or in a container, not the machine's) shared among them, at
+    most the LANDNAV_THREADS of this process's environment (the cap the core itself obeys)."""
     from landnav._core import usable_cores
-    return max(1, usable_cores() // max(workers * threads, 1))
+    share = max(1, usable_cores() // max(workers * threads, 1))
+    cap = os.environ.get("LANDNAV_THREADS", "")
+    return min(share, int(cap)) if cap.isdigit() and int(cap) >= 1 else share
+
+
+@contextmanager
+def local_cluster(workers: int, threads: int, env: dict[str, str]):
+    """A LocalCluster on loopback whose workers get ``env``, this process's environment left as
+    it was. Dask's nanny gives a worker what its ``pre-spawn-environ`` configuration says
+    unless the spawning process's environment names the variable (that value wins), and it
+    copies its variables into that environment for good when it starts a worker. So a
+    process's first local cluster had set the text threads of every later one: the
+    benchmark's two-worker clusters ran two text threads each on two cores after its
+    one-worker cluster, and its worker "on one text thread" two. ``env`` is in this process's
+    environment only while the workers start (and again for a nanny restarting a worker)."""
+    import dask
+    from distributed import LocalCluster
+
+    # the nanny adds PYTHONHASHSEED to its variables when the configuration leaves it unset
+    keys = set(env) | set(dask.config.get("distributed.nanny.pre-spawn-environ")) | {"PYTHONHASHSEED"}
+    before = {k: os.environ.get(k) for k in keys}
+
+    def restore() -> None:
+        for k, v in before.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+    os.environ.update(env)
+    try:
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=threads, processes=True, host="127.0.0.1",
+                               dashboard_address=":0")
+    finally:
+        restore()
+    try:
+        with cluster:
+            yield cluster
+    finally:
+        restore()   # a worker restarted meanwhile: its nanny copied its variables in again
 
 
 @contextmanager
@@ -215,11 +255,11 @@ def dask_client(scheduler: str | None, workers: int | None = None, threads: int 
     LocalCluster of ``workers`` processes on loopback (default: default_workers, one a core).
     An unreachable scheduler is an error within ``timeout_s``; fewer than one worker or thread
     is an error (a cluster without workers never runs a task). ``text_threads``: the core's
-    text threads in each worker (default: the cores shared among the workers' threads).
+    text threads in each worker (default: shared_text_threads).
     ``pin``: each local worker held to its own cores (landnav.fleet.pinning; Linux), a gain
     where the batch has the machine to itself."""
     import dask
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     from landnav.fleet.pinning import pin_workers
 
@@ -247,11 +287,9 @@ def dask_client(scheduler: str | None, workers: int | None = None, threads: int 
     # threads each on two cores contend)
     if text_threads is None:
         text_threads = shared_text_threads(workers, threads)
-    with dask.config.set({**QUIET_CLUSTER, "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": KEEP_FREED_BYTES,
-                          "distributed.nanny.pre-spawn-environ.MALLOC_MMAP_THRESHOLD_": HEAP_BELOW_BYTES,
-                          "distributed.nanny.pre-spawn-environ.LANDNAV_THREADS": text_threads}), \
-            LocalCluster(n_workers=workers, threads_per_worker=threads, processes=True, host="127.0.0.1",
-                         dashboard_address=":0") as cluster, Client(cluster) as client:
+    env = {"MALLOC_TRIM_THRESHOLD_": str(KEEP_FREED_BYTES), "MALLOC_MMAP_THRESHOLD_": str(HEAP_BELOW_BYTES),
+           "LANDNAV_THREADS": str(text_threads)}
+    with dask.config.set(QUIET_CLUSTER), local_cluster(workers, threads, env) as cluster, Client(cluster) as client:
         if pin:
             pin_workers(client, workers)
         yield client
