@@ -1,6 +1,6 @@
 """Scaling of `landnav batch`: 16 simulated 10-minute drives (mems-automotive, 200 Hz, 1 Hz
-GNSS) in a plain loop, and on a local Dask cluster of 1 and 2 worker processes (pinned to a
-core each, as `landnav batch` starts them, and left to the kernel).
+GNSS) in a plain loop, and on a local Dask cluster of 1 and 2 worker processes (placed by the
+kernel, as `landnav batch` starts them, and pinned to a core each, as `--pin` starts them).
 
 Run: python3 benches/bench_batch.py [WORKDIR] [--rounds 3] [--json OUT]. The cases alternate
 round after round and the medians are reported; cluster start-up is outside the timings; with
@@ -100,9 +100,9 @@ print(s, flush=True)
 COMPUTE_STEPS = 12_000_000
 
 # the Dask cases: workers, threads a worker, text threads a worker (None: the cores shared out),
-# workers pinned to cores of their own (as landnav batch does by default)
-CLUSTERS = {1: (1, 1, None, True), 2: (2, 1, None, True), "unpinned": (2, 1, None, False),
-            "threads": (1, 2, None, True), "one_core": (1, 1, 1, True)}
+# workers pinned to cores of their own (landnav batch --pin; a lone worker is never pinned)
+CLUSTERS = {1: (1, 1, None, False), 2: (2, 1, None, False), "pinned": (2, 1, None, True),
+            "threads": (1, 2, None, False), "one_core": (1, 1, 1, False)}
 
 
 def migrations() -> int:
@@ -140,7 +140,7 @@ def other_cpu(before: dict, after: dict) -> float:
 
 
 def task_stream(drives, work: Path) -> dict:
-    """One batch on two pinned workers under Dask's task stream: when the first drive started
+    """One batch on two workers under Dask's task stream: when the first drive started
     after the batch began, each worker's share of the batch's wall time spent in drives, the
     time from the last drive's end to the batch's (gathering the rows, writing the summary), a
     drive's median time, and the CPU time of this process (Dask's scheduler, client, nannies)."""
@@ -183,7 +183,7 @@ def make_mixed_fleet(work: Path, manifest: Path) -> Path:
 
 
 def mixed_lengths(work: Path, manifest: Path, rounds: int) -> dict:
-    """The unequal fleet on two pinned workers, started longest first (as landnav batch does)
+    """The unequal fleet on two workers, started longest first (as landnav batch does)
     and in the listed order, alternating; and the bound no order beats: the longer of the
     longest drive and half the drives' total time (the drives' own times on the workers, the
     median over the rounds)."""
@@ -287,9 +287,9 @@ def main() -> None:
     for w, x in times.items():
         print(f"dask, {w} worker(s): {x:.2f} s; rounds: " + ", ".join(f"{y:.2f}" for y in cases[w]))
     print("workers' moves between cores a drive (medians): " + ", ".join(f"{k}: {statistics.median(v):.0f}" for k, v in moves.items()))
-    unpinned = med["unpinned"]
-    print(f"dask, 2 workers left to the kernel (--no-pin): {unpinned:.2f} s: {times[1] / unpinned:.2f}x one worker; "
-          "rounds: " + ", ".join(f"{a / b:.2f}" for a, b in zip(cases[1], cases["unpinned"])))
+    pinned = med["pinned"]
+    print(f"dask, 2 workers pinned to a core each (--pin): {pinned:.2f} s: {times[1] / pinned:.2f}x one worker; "
+          "rounds: " + ", ".join(f"{a / b:.2f}" for a, b in zip(cases[1], cases["pinned"])))
     print(f"dask, 1 worker with 2 threads: {threads:.2f} s (the engine releases the GIL; reading and writing text do not)")
     solo, pair = med["solo"], med["pair"]
     print(f"plain processes, one text thread each: 1 process {solo:.2f} s, 2 processes {pair:.2f} s: the machine's "
@@ -305,7 +305,7 @@ def main() -> None:
     print(f"Dask overhead over the loop on 1 worker: "
           f"{100 * (times[1] - loop) / loop:.1f} % ({(times[1] - loop) / len(drives) * 1000:.0f} ms a drive)")
     ts = task_stream(drives, work)
-    print(f"task stream of one batch on 2 pinned workers ({ts['wall_s']:.2f} s): the first drive started after "
+    print(f"task stream of one batch on 2 workers ({ts['wall_s']:.2f} s): the first drive started after "
           f"{1000 * ts['first_start_s']:.0f} ms; drives a worker {ts['drives_a_worker']}; each worker in drives "
           + " and ".join(f"{100 * f:.1f} %" for f in ts["busy_fraction"]) + " of the time; "
           f"{1000 * ts['after_last_s']:.0f} ms from the last drive's end to the batch's; a drive {ts['drive_s']:.3f} s "
@@ -314,13 +314,13 @@ def main() -> None:
           f"nannies) used {ts['main_cpu_s']:.2f} s of CPU, the workers' event loops {ts['workers_other_cpu_s']:.2f} s")
     mix = mixed_lengths(work, manifest, rounds)
     print(f"unequal drives ({mix['drives'] - 1} of {mix['short_span_s']:.0f} s and one of {mix['long_span_s']:.0f} s listed "
-          f"last) on 2 pinned workers: longest first {mix['longest_first_s']:.2f} s, in the listed order "
+          f"last) on 2 workers: longest first {mix['longest_first_s']:.2f} s, in the listed order "
           f"{mix['listed_s']:.2f} s; no order can beat {mix['bound_s']:.2f} s (the drives' own times); rounds: "
           + ", ".join(f"{a:.2f}/{b:.2f}" for a, b in zip(mix["rounds"]["longest_first"], mix["rounds"]["listed"])))
     if json_out:
         import json
         json_out.write_text(json.dumps({"drives": len(drives), "loop_s": loop, "dask_1_s": times[1], "dask_2_s": times[2],
-                                        "dask_2_unpinned_s": unpinned,
+                                        "dask_2_pinned_s": pinned,
                                         "moves_a_drive": {str(k): statistics.median(v) for k, v in moves.items()},
                                         "threads_2_s": threads, "dask_1_one_core_s": one_core, "plain_1_s": solo,
                                         "plain_2_s": pair, "compute_1_s": c1,

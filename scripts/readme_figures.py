@@ -404,8 +404,8 @@ def run_benchmarks() -> None:
         {"what": "The same on a LocalCluster, 1 worker / 2 workers.",
          "figure": f"{bb['dask_1_s']:.3g} s / {bb['dask_2_s']:.3g} s: speed-up {bb['dask_1_s'] / bb['dask_2_s']:.2f}x; "
                    f"Dask's overhead on 1 worker {100 * (bb['dask_1_s'] - bb['loop_s']) / bb['loop_s']:.0f} %"},
-        {"what": "The same, 2 workers left to the kernel (`--no-pin`; the rows above hold each worker to a core).",
-         "figure": f"{bb['dask_2_unpinned_s']:.3g} s: speed-up {bb['dask_1_s'] / bb['dask_2_unpinned_s']:.2f}x"},
+        {"what": "The same, 2 workers pinned to a core each (`--pin`; the rows above leave them to the kernel).",
+         "figure": f"{bb['dask_2_pinned_s']:.3g} s: speed-up {bb['dask_1_s'] / bb['dask_2_pinned_s']:.2f}x"},
         {"what": "The same on 1 worker with 2 threads.",
          "figure": f"{bb['threads_2_s']:.3g} s: {bb['dask_1_s'] / bb['threads_2_s']:.2f}x over 1 thread"},
         {"what": "The same on 1 worker held to one text thread (each of 2 workers' share of the cores).",

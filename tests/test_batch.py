@@ -193,15 +193,16 @@ def test_worker_cores_cut_the_cores_into_disjoint_runs():
 
 
 @pytest.mark.skipif(not hasattr(os, "sched_getaffinity"), reason="core affinity is Linux only")
-def test_local_workers_hold_cores_of_their_own_also_after_a_restart(client):
+def test_pinned_local_workers_hold_cores_of_their_own_also_after_a_restart(client):
     cores = sorted(os.sched_getaffinity(0))
     runs = worker_cores(2, cores) or [cores, cores]      # one core: nothing pinned
-    for _ in ("started", "restarted"):
-        got = _cores_by_worker_name(client)
-        assert got == {i: ([runs[i]], runs[i]) for i in (0, 1)}, got
-        client.restart()
-    with dask_client(None, 2, pin=False) as c:
-        assert _cores_by_worker_name(c) == {i: ([cores], cores) for i in (0, 1)}
+    with dask_client(None, 2, pin=True) as c:
+        for _ in ("started", "restarted"):
+            got = _cores_by_worker_name(c)
+            assert got == {i: ([runs[i]], runs[i]) for i in (0, 1)}, got
+            c.restart()
+    # by default the kernel places them
+    assert _cores_by_worker_name(client) == {i: ([cores], cores) for i in (0, 1)}
 
 
 def test_manifest_errors(fleet, tmp_path):

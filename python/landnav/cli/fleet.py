@@ -118,7 +118,7 @@ def demo(
 
 
 WORKERS_HELP = "worker processes of the local cluster; default: one a core this process may use, at most one per 2 GiB of memory"
-PIN_HELP = "hold each local worker to cores of its own (Linux); --no-pin on a machine shared with other work"
+PIN_HELP = "hold each local worker to cores of its own (Linux); off by default: pinned workers ran slower than the kernel's placement"
 
 
 @app.command()
@@ -129,7 +129,7 @@ def batch(
     workers: Annotated[Optional[int], typer.Option(help=WORKERS_HELP)] = None,
     threads: Annotated[int, typer.Option(help="threads per worker of the local cluster")] = 1,
     force: Annotated[bool, typer.Option(help="redo drives already done")] = False,
-    pin: Annotated[bool, typer.Option(help=PIN_HELP)] = True,
+    pin: Annotated[bool, typer.Option(help=PIN_HELP)] = False,
     listed_order: Annotated[bool, typer.Option(help="start the drives in the manifest's order; default: the largest "
                                                "input files first, so that a long drive does not start last")] = False,
 ) -> None:
@@ -163,7 +163,7 @@ def study(
     scenario: Annotated[str, typer.Option(help="static, straight, survey, city or long")] = "city",
     scheduler: Annotated[Optional[str], typer.Option(help="Dask scheduler address; default: a local cluster")] = None,
     workers: Annotated[Optional[int], typer.Option(help=WORKERS_HELP)] = None,
-    pin: Annotated[bool, typer.Option(help=PIN_HELP)] = True,
+    pin: Annotated[bool, typer.Option(help=PIN_HELP)] = False,
 ) -> None:
     """Monte-Carlo outage study: distribution of the maximum horizontal error per outage (m),
     median, 68 % and 95 %, per grade and outage length (one outage every 300 s of each drive)."""

@@ -250,14 +250,14 @@ def local_cluster(workers: int, threads: int, env: dict[str, str]):
 
 @contextmanager
 def dask_client(scheduler: str | None, workers: int | None = None, threads: int = 1, timeout_s: float = 10.0,
-                text_threads: int | None = None, pin: bool = True):
+                text_threads: int | None = None, pin: bool = False):
     """A Dask client: to ``scheduler`` (``tcp://host:8786``) when given, else an embedded
     LocalCluster of ``workers`` processes on loopback (default: default_workers, one a core).
     An unreachable scheduler is an error within ``timeout_s``; fewer than one worker or thread
     is an error (a cluster without workers never runs a task). ``text_threads``: the core's
     text threads in each worker (default: shared_text_threads).
-    ``pin``: each local worker held to its own cores (landnav.fleet.pinning; Linux), a gain
-    where the batch has the machine to itself."""
+    ``pin``: each local worker held to its own cores (landnav.fleet.pinning; Linux; measured
+    slower than the kernel's placement, so off by default)."""
     import dask
     from distributed import Client
 

@@ -1,6 +1,8 @@
-"""Local Dask workers held to cores of their own: what ``landnav batch`` and ``landnav study``
-do with the LocalCluster they start (not with a scheduler they are given, whose machines they do
-not know). Linux only; elsewhere the kernel places the workers."""
+"""Local Dask workers held to cores of their own: what ``landnav batch --pin`` and ``landnav
+study --pin`` do with the LocalCluster they start (not with a scheduler they are given, whose
+machines they do not know). Linux only; elsewhere the kernel places the workers. Off by default
+since 2026-12-18: with each worker on its own text thread, two pinned workers were no faster
+than two left to the kernel (README, "Dask's overhead and scaling")."""
 
 from __future__ import annotations
 
@@ -25,12 +27,13 @@ def worker_cores(workers: int, cores: list[int]) -> list[list[int]] | None:
 class PinToCores(WorkerPlugin):
     """A Dask worker plugin holding local worker ``name`` (0, 1, ... in a LocalCluster) to its
     run of cores, all its threads; a worker the nanny restarts gets the same run. On this
-    project's 2-core virtual machine two pinned workers ran 3-8 % faster than two left to the
-    kernel in its calm runs (medians of alternating rounds, 2026-12-17, benches/bench_batch.py),
-    and as often slower as faster in runs where other work shared the cores (``--no-pin``). The kernel moved
-    the unpinned workers only about twice a drive, so the moves themselves do not explain it;
-    perhaps the wake-ups between a worker's threads, which then stay on one core (waking a
-    thread on another virtual core goes through the hypervisor)."""
+    project's 2-core virtual machine two pinned workers had run 3-8 % faster than two left to
+    the kernel (2026-12-17), but each of them then ran two text threads on its one core (a
+    process's first cluster set every later one's, fleet/batch.py's local_cluster); on one
+    text thread each, the kernel's placement was as fast or faster (2026-12-18: 1.5-8 % in three
+    benchmark runs; batches alternated on clusters alive at once favoured whichever cluster was
+    started last, by 6-14 %, and tied once). A pinned worker cannot move away from a core that
+    other work keeps busy, so pinning is asked for (``--pin``), not the default."""
 
     name = "landnav-pin-to-cores"
     idempotent = True
