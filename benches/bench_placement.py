@@ -15,8 +15,8 @@ each) shares the cores with the running one; it costs the two-worker batches mor
 one-worker batch, which leaves a core free, so the speed-ups read low rather than high.
 """
 
+import argparse
 import statistics
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -36,13 +36,12 @@ def quartiles(xs: list[float]) -> str:
 
 
 def main() -> None:
-    args = sys.argv[1:]
-    rounds = 15
-    if "--rounds" in args:
-        k = args.index("--rounds")
-        rounds = int(args[k + 1])
-        del args[k:k + 2]
-    work = Path(args[0]) if args else Path(tempfile.mkdtemp())
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("workdir", nargs="?", type=Path, default=None)
+    ap.add_argument("--rounds", type=int, default=15)
+    a = ap.parse_args()
+    rounds = a.rounds
+    work = a.workdir or Path(tempfile.mkdtemp())
     work.mkdir(parents=True, exist_ok=True)
     if not (work / "fleet.toml").exists():
         make_fleet(work)
