@@ -118,7 +118,7 @@ def demo(
 
 
 WORKERS_HELP = "worker processes of the local cluster; default: one a core this process may use, at most one per 2 GiB of memory"
-PIN_HELP = "hold each local worker to cores of its own (Linux); off by default: pinned workers ran slower than the kernel's placement"
+PIN_HELP = "hold each local worker to cores of its own (Linux); off by default: pinned workers were no faster than the kernel's placement and cannot leave a core other work keeps busy"
 
 
 @app.command()

@@ -256,8 +256,8 @@ def dask_client(scheduler: str | None, workers: int | None = None, threads: int 
     An unreachable scheduler is an error within ``timeout_s``; fewer than one worker or thread
     is an error (a cluster without workers never runs a task). ``text_threads``: the core's
     text threads in each worker (default: shared_text_threads).
-    ``pin``: each local worker held to its own cores (landnav.fleet.pinning; Linux; measured
-    slower than the kernel's placement, so off by default)."""
+    ``pin``: each local worker held to its own cores (landnav.fleet.pinning; Linux; off by
+    default: measured no faster than the kernel's placement)."""
     import dask
     from distributed import Client
 
