@@ -181,6 +181,9 @@ def test_each_local_cluster_gives_its_workers_its_own_environment(monkeypatch):
     # LANDNAV_THREADS in this process's environment caps the share, as it caps the core's threads
     monkeypatch.setenv("LANDNAV_THREADS", "1")
     assert shared_text_threads(1) == 1
+    for no_cap in ("0", "two", ""):     # what the core takes for no cap, the share takes too
+        monkeypatch.setenv("LANDNAV_THREADS", no_cap)
+        assert shared_text_threads(1) == usable_cores()
 
 
 def test_worker_cores_cut_the_cores_into_disjoint_runs():

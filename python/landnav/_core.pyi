@@ -118,6 +118,9 @@ def usable_cores() -> int:
     """The cores this process may use: its CPU affinity and cgroup quota (Rust's
     available_parallelism), what the text threads count."""
 
+def text_thread_cap() -> int | None:
+    """LANDNAV_THREADS as the core reads it (the cap on its text threads), or None."""
+
 # the engine's layouts (see landnav.processing.states)
 N_STATES: int
 STATE_BLOCKS: list[tuple[str, int]]

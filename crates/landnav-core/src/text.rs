@@ -84,13 +84,15 @@ fn threads(bytes: usize) -> usize {
         return 1;
     }
     let cores = usable_cores().min(8);
-    match std::env::var("LANDNAV_THREADS")
+    thread_cap().map_or(cores, |cap| cores.min(cap))
+}
+
+/// `LANDNAV_THREADS` as a cap on the text threads: a whole number of at least 1, else none.
+pub fn thread_cap() -> Option<usize> {
+    std::env::var("LANDNAV_THREADS")
         .ok()
         .and_then(|v| v.parse::<usize>().ok())
-    {
-        Some(cap) if cap >= 1 => cores.min(cap),
-        _ => cores,
-    }
+        .filter(|&cap| cap >= 1)
 }
 
 /// Into how many pieces `n` threads cut `bytes` of work: four a thread (of 256 kB at least),

@@ -50,6 +50,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(standstill::fix_veto, m)?)?;
     m.add_function(wrap_pyfunction!(text::format_table, m)?)?;
     m.add_function(wrap_pyfunction!(text::usable_cores, m)?)?;
+    m.add_function(wrap_pyfunction!(text::text_thread_cap, m)?)?;
     m.add_function(wrap_pyfunction!(text::parse_table, m)?)?;
     m.add_function(wrap_pyfunction!(text::ubx_frames, m)?)?;
     m.add_function(wrap_pyfunction!(text::esf_meas, m)?)?;

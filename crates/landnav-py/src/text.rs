@@ -16,6 +16,13 @@ pub fn usable_cores() -> usize {
     text::usable_cores()
 }
 
+/// `LANDNAV_THREADS` as the core reads it, the cap on its text threads; None when unset or
+/// not a whole number of at least 1.
+#[pyfunction]
+pub fn text_thread_cap() -> Option<usize> {
+    text::thread_cap()
+}
+
 /// The rows of `arrays` (each (n, k_i) float64, C-contiguous, the same n) side by side as
 /// text, one format per column: ("f", n) is `%.nf`, ("e", n) is `%.ne`, ("g", n) is `%.ng`,
 /// ("r", 0) the shortest round-trip digits, ("l", 0) the label of `labels` whose index the

@@ -205,10 +205,10 @@ def shared_text_threads(workers: int, threads: int = 1) -> int:
     threads: the cores this process may use (its affinity and cgroup quota, as the core itself
     counts them; under ``taskset`` or in a container, not the machine's) shared among them, at
     most the LANDNAV_THREADS of this process's environment (the cap the core itself obeys)."""
-    from landnav._core import usable_cores
+    from landnav._core import text_thread_cap, usable_cores
     share = max(1, usable_cores() // max(workers * threads, 1))
-    cap = os.environ.get("LANDNAV_THREADS", "")
-    return min(share, int(cap)) if cap.isdigit() and int(cap) >= 1 else share
+    cap = text_thread_cap()
+    return share if cap is None else min(share, cap)
 
 
 @contextmanager
