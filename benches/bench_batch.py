@@ -269,6 +269,10 @@ def main() -> None:
             with dask_client(None, workers, threads=th, text_threads=text, pin=pin) as client:
                 run_batch(drives[:2], work / f"warm{key}", client, force=True)   # imports on the workers
                 before = client.run(migrations)
+                # the timed batch starts on an idle client, as the one batch of `landnav batch`
+                # does: a client sends its messages at most every 10 ms, so a batch mapped right
+                # after the warm-up's last message waited out the rest (bench_dask_costs.py)
+                time.sleep(0.05)
                 t = time.perf_counter()
                 table = run_batch(drives, work / f"dask{key}", client, force=True)
                 cases[key].append(time.perf_counter() - t)

@@ -10,14 +10,17 @@ from pathlib import Path
 
 import cloudpickle
 import dask
+import numpy as np
 import pandas as pd
 import pytest
 from distributed.diagnostics.plugin import WorkerPlugin
+from distributed.protocol import dumps, to_serialize
 
 from landnav import InputError, sim
 from landnav._core import usable_cores
 from landnav.fleet.batch import (WORKER_MEMORY_BYTES, Drive, dask_client, default_workers, drive_bytes, local_workers,
                                  longest_first, read_manifest, run_batch, run_drive, shared_text_threads)
+from landnav.fleet.collect import collect, packed
 from landnav.fleet.pinning import worker_cores
 from landnav.demo import demo_config_text
 
@@ -184,6 +187,18 @@ def test_each_local_cluster_gives_its_workers_its_own_environment(monkeypatch):
     for no_cap in ("0", "two", ""):     # what the core takes for no cap, the share takes too
         monkeypatch.setenv("LANDNAV_THREADS", no_cap)
         assert shared_text_threads(1) == usable_cores()
+
+
+def test_results_come_back_whole_and_unchanged(client):
+    row = {"drive": "d", "status": "ok", "error": "", "updates_used": 3, "span_s": 0.1, "wall_s": np.float64(1.5),
+           **{f"v{i}": i / 7 for i in range(9)}}
+    got, lost = collect(client, client.map(packed, [dict] * 2, [row, row], pure=False))
+    assert lost == [] and got == [row, row]
+    assert [type(v) for v in got[0].values()] == [type(v) for v in row.values()]
+    # why the rows go packed: Dask sends a dict that a worker holds value by value, a frame each;
+    # packed, one frame in all
+    frames = [len(dumps({"data": to_serialize(x)})) for x in (row, packed(dict, row))]
+    assert frames[0] - frames[1] == len(row) - 1, frames
 
 
 def test_worker_cores_cut_the_cores_into_disjoint_runs():

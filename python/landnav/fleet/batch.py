@@ -322,7 +322,7 @@ def run_batch(drives: list[Drive], out_dir: str | Path, client=None, force: bool
     ones first). On a cluster the drives start longest first (longest_first), unless
     ``listed_order``: Dask starts the tasks of one group in the order they are given; their
     rows are fetched in one gather when all have ended (landnav.fleet.collect)."""
-    from landnav.fleet.collect import collect, error_of
+    from landnav.fleet.collect import collect, error_of, packed
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -351,8 +351,9 @@ def run_batch(drives: list[Drive], out_dir: str | Path, client=None, force: bool
             # each drive named in letters only, sent to a worker at once, ahead of the queue
             # and its order (drives named d01, d02... shared the group "drive")
             batch = f"landnav-drive-{time.time_ns()}"
-            futures = client.map(run_drive, [d.__dict__ for d in todo], [str(out)] * len(todo),
-                                 key=[(batch, d.name) for d in todo], pure=False, retries=1)
+            futures = client.map(packed, [run_drive] * len(todo), [d.__dict__ for d in todo],
+                                 [str(out)] * len(todo), key=[(batch, d.name) for d in todo], pure=False,
+                                 retries=1)
             ran, lost = collect(client, futures, on_end and (lambda fut: on_end(fut.key[1])))
             rows += ran
             # a drive whose worker died (Dask's allowed failures over) is still a row

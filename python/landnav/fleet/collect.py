@@ -4,28 +4,40 @@ Each ``future.result()`` is a round trip of its own: the client asks the schedul
 result is and fetches it from its worker, on the cores the drives run on. One gather at the end
 fetches all of a worker's results in one message (benches/bench_batch.py's task stream: the
 main process's and the workers' event loops' CPU in a batch, README "Dask's overhead").
+
+The tasks return their results pickled (``packed``): Dask sends a dict or list that a worker
+holds value by value, each with a header and a frame of its own (a drive's row of 15 values, 15
+frames), and that cost the worker's CPU and the gather's wait at the batch's end
+(benches/bench_dask_costs.py).
 """
 
 from __future__ import annotations
 
+import pickle
 from collections.abc import Callable
 
 
+def packed(fn: Callable, *args, **kwargs) -> bytes:
+    """``fn(*args, **kwargs)`` pickled: a task's result that Dask sends whole (see above)."""
+    return pickle.dumps(fn(*args, **kwargs), protocol=pickle.HIGHEST_PROTOCOL)
+
+
 def collect(client, futures: list, on_end: Callable | None = None) -> tuple[list, list]:
-    """Wait for ``futures``, calling ``on_end(future)`` as each ends (finished, failed or its
-    worker lost), then fetch the results of those that finished in one gather. Returns (their
-    results, in the order of ``futures``; the futures that did not finish). The tasks' results
-    must not be None: None is where Dask's gather leaves a future that failed."""
+    """Wait for ``futures`` (tasks of ``packed``), calling ``on_end(future)`` as each ends
+    (finished, failed or its worker lost), then fetch the results of those that finished in one
+    gather. Returns (their results unpickled, in the order of ``futures``; the futures that did
+    not finish)."""
     from distributed import as_completed
 
     for fut in as_completed(futures):
         if on_end:
             on_end(fut)
     # the gather waits for all of them again: a worker that dies takes the results it holds,
-    # and Dask runs those tasks again ("finished" for a while, then pending once more)
+    # and Dask runs those tasks again ("finished" for a while, then pending once more). A
+    # failed future is left out of the dict (errors="skip"); a packed result is never None
     got = client.gather(dict(enumerate(futures)), errors="skip")
-    return [got[i] for i in range(len(futures)) if got[i] is not None], \
-        [f for i, f in enumerate(futures) if got[i] is None]
+    return [pickle.loads(got[i]) for i in range(len(futures)) if got.get(i) is not None], \
+        [f for i, f in enumerate(futures) if got.get(i) is None]
 
 
 def error_of(fut) -> str:

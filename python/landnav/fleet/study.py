@@ -93,7 +93,7 @@ def check_study(grades, lengths_s, seeds: int, scenario: str) -> None:
 def run_study(grades, lengths_s, seeds: int, scenario: str, out: str | Path, client=None, on_done=None) -> pd.DataFrame:
     """Every (grade, seed) of the study on ``client`` (or here, one after the other), the rows in
     study.parquet and their summary (summarise) in study_summary.parquet and .csv, returned."""
-    from landnav.fleet.collect import collect
+    from landnav.fleet.collect import collect, packed
 
     check_study(grades, lengths_s, seeds, scenario)
     out = Path(out)
@@ -107,8 +107,8 @@ def run_study(grades, lengths_s, seeds: int, scenario: str, out: str | Path, cli
                 on_done()
     else:
         # one graph of all the cases, as a batch sends its drives: one message to the scheduler
-        futs = client.map(run_case, [g for g, _ in cases], [s for _, s in cases], scenario=scenario,
-                          lengths_s=list(lengths_s), pure=False, retries=1)
+        futs = client.map(packed, [run_case] * len(cases), [g for g, _ in cases], [s for _, s in cases],
+                          scenario=scenario, lengths_s=list(lengths_s), pure=False, retries=1)
         done, lost = collect(client, futs, on_done and (lambda _: on_done()))
         if lost:
             lost[0].result()   # raises what ended the case
