@@ -1,6 +1,9 @@
 """The landnav command end to end, and its errors."""
 
 import json
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -150,3 +153,18 @@ def test_process_reports_bad_input(simdir, tmp_path):
                             str(simdir / "gnss.txt"), "--out", str(tmp_path / "o")])
     assert r.exit_code == 2 and "more than 1 % apart" in " ".join(r.output.split())
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("value", ["two", "0", "-1", " 3", "1.5"])
+def test_an_unusable_thread_cap_is_an_error_before_any_work(value):
+    r = subprocess.run([sys.executable, "-m", "landnav", "--help"], capture_output=True, text=True,
+                       env=os.environ | {"LANDNAV_THREADS": value})
+    assert r.returncode == 2 and r.stdout == ""
+    assert f"LANDNAV_THREADS={value!r}: expected a whole number of text threads, at least 1" in r.stderr, r.stderr
+
+
+@pytest.mark.parametrize("value", ["3", ""])   # empty is unset, as in a shell
+def test_a_usable_thread_cap_runs(value):
+    r = subprocess.run([sys.executable, "-m", "landnav", "--help"], capture_output=True, text=True,
+                       env=os.environ | {"LANDNAV_THREADS": value})
+    assert r.returncode == 0 and "Usage" in r.stdout, r.stderr
