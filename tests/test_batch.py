@@ -6,6 +6,7 @@ import signal
 import subprocess
 import sys
 import time
+import warnings
 from pathlib import Path
 
 import cloudpickle
@@ -16,10 +17,15 @@ import pytest
 from distributed.diagnostics.plugin import WorkerPlugin
 from distributed.protocol import dumps, to_serialize
 
+from typer.testing import CliRunner
+
 from landnav import InputError, sim
+from landnav.cli import app
+from landnav.errors import DataWarning
 from landnav._core import usable_cores
-from landnav.fleet.batch import (WORKER_MEMORY_BYTES, Drive, dask_client, default_workers, drive_bytes, local_workers,
-                                 longest_first, read_manifest, run_batch, run_drive, shared_text_threads)
+from landnav.fleet.batch import (WORKER_MEMORY_BYTES, dask_client, default_workers, drive_bytes, local_workers,
+                                 longest_first, run_batch, run_drive, shared_text_threads)
+from landnav.fleet.manifest import Drive, read_manifest
 from landnav.fleet.collect import collect, packed
 from landnav.fleet.pinning import worker_cores
 from landnav.demo import demo_config_text
@@ -235,9 +241,77 @@ def test_manifest_errors(fleet, tmp_path):
     csvm = tmp_path / "m.csv"
     csvm.write_text("name,imu,gnss,config,nhc.std_ms\n"
                     f"d,{fleet}/drive0/imu.txt,{fleet}/drive0/gnss.txt,{fleet}/config.toml,0.05\n")
-    from landnav.fleet.batch import check_overrides
+    from landnav.fleet.manifest import check_overrides
     with pytest.raises(InputError, match="unknown key nhc.std_ms; did you mean 'std_m_s'"):
         check_overrides(read_manifest(csvm), str(csvm))
+
+    # a drive is text files or a recorded drive and its format, never neither, both or half
+    imu, gnss = fleet / "drive0" / "imu.txt", fleet / "drive0" / "gnss.txt"
+    for body, msg in [
+        (f'drive = "{fleet}"\nformat = "nsr"\nimu = "{imu}"\ngnss = "{gnss}"', "either imu and gnss files or a recorded"),
+        ('format = "nsr"', "format 'nsr' but no recorded drive"),
+        (f'drive = "{fleet}"', "no format for the recorded drive; the formats are nsr, comma2k19, wid"),
+        (f'drive = "{fleet}"\nformat = "gopro"', "format 'gopro' for the recorded drive"),
+        ('drive = "gone"\nformat = "nsr"', "recorded drive .*gone not found"),
+        (f'imu = "{imu}"\ngnss = "{gnss}"', "no config file")]:
+        m.write_text(f'[[drive]]\nname = "a"\n{body}\n')
+        with pytest.raises(InputError, match=f"drive 'a': {msg}"):
+            read_manifest(m)
+    m.write_text('format = "comma2k19"\n[[drive]]\nname = "a"\ndrive = "%s"\n' % fleet)
+    assert [(d.fmt, d.drive, d.config) for d in read_manifest(m)] == [("comma2k19", str(fleet), "")]
+    csvm.write_text(f"name,imu,gnss,config,odometr\nd,{imu},{gnss},{fleet}/config.toml,o.txt\n")
+    with pytest.raises(InputError, match=r"unknown columns \['odometr'\]"):
+        read_manifest(csvm)
+
+
+def test_recorded_drives_of_other_recorders_run_as_landnav_process_runs_each(shared_data, client, tmp_path):
+    """A manifest of real drives named by their format (an NSR phone folder and a comma2k19
+    segment, neither written by landnav): each drive's results are what `landnav process
+    --format` writes for it, byte for byte."""
+    m = tmp_path / "fleet.toml"
+    m.write_text(f'format = "nsr"\n[[drive]]\nname = "phone"\ndrive = "{shared_data / "nsr-phone-drives" / "20201104_093418"}"\n'
+                 f'[[drive]]\nname = "comma"\nformat = "comma2k19"\ndrive = "{shared_data / "comma2k19-seg"}"\n')
+    drives = read_manifest(m)
+    assert [(d.name, d.fmt, d.config) for d in drives] == [("phone", "nsr", ""), ("comma", "comma2k19", "")]
+    # a recorded drive's length for longest_first: all the files of its folder
+    assert drive_bytes(drives[1]) == sum(f.stat().st_size for f in Path(drives[1].drive).rglob("*") if f.is_file())
+    table = run_batch(drives, tmp_path / "batch", client)
+    assert (table.status == "ok").all(), table.error.tolist()
+    assert (table.span_s > 50).all() and (table.distance_m > 100).all()
+    for d, row in zip(drives, table.to_dict("records")):
+        alone = tmp_path / "alone" / d.name
+        with warnings.catch_warnings(record=True) as caught:   # the readers' counted damage
+            warnings.simplefilter("always", DataWarning)
+            r = CliRunner().invoke(app, ["process", "--format", d.fmt, "--drive", d.drive, "--out", str(alone)])
+        assert r.exit_code == 0, r.output
+        for f in ("forward.nav", "smoothed.nav", "std.txt", "updates.csv"):
+            assert (tmp_path / "batch" / d.name / f).read_bytes() == (alone / f).read_bytes(), (d.name, f)
+        # the row keeps the warnings that landnav process gives for the drive
+        said = [str(w.message) for w in caught if issubclass(w.category, DataWarning)]
+        assert row["warnings"] == len(said) and row["warning_text"] == " | ".join(said)
+    # the phone's GNSS file holds placeholders for two of its accuracy columns; comma's u-blox none
+    assert table.warnings.tolist() == [2, 0] and "Vert Acc hold the one value 100" in table.warning_text[0]
+
+
+def test_each_thread_records_its_own_data_warnings():
+    from concurrent.futures import ThreadPoolExecutor
+    from threading import Barrier
+
+    from landnav.errors import recorded_data_warnings, warn_data
+    both = Barrier(2)
+
+    def drive(i):
+        with recorded_data_warnings() as seen:
+            for k in range(3):
+                both.wait()   # the two threads warn in turn, interleaved
+                warn_data(f"drive {i} problem {k}")
+        return seen
+
+    # the filters are one state for the process: set here, not in the threads
+    with warnings.catch_warnings(), ThreadPoolExecutor(2) as ex:
+        warnings.simplefilter("ignore", DataWarning)
+        logs = list(ex.map(drive, (0, 1)))
+    assert logs == [[f"drive {i} problem {k}" for k in range(3)] for i in (0, 1)]
 
 
 def test_unreachable_scheduler_fails_fast():

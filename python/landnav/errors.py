@@ -7,8 +7,10 @@ many places were affected and where the first ones are.
 
 from __future__ import annotations
 
+import threading
 import warnings
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 
 
@@ -35,10 +37,35 @@ def warn_counted(what: str, places: Sequence[str], source: str | Path | None = N
     """Warn once about ``len(places)`` occurrences of ``what``, listing the first few."""
     shown = ", ".join(places[:5]) + (", ..." if len(places) > 5 else "")
     prefix = f"{source}: " if source is not None else ""
-    warnings.warn(f"{prefix}{len(places)} {what}: {shown}", DataWarning, stacklevel=3)
+    _warn(f"{prefix}{len(places)} {what}: {shown}")
 
 
 def warn_data(message: str, source: str | Path | None = None) -> None:
     """One recoverable problem of the input, said once (a placeholder column, a rescaled clock)."""
     prefix = f"{source}: " if source is not None else ""
-    warnings.warn(prefix + message, DataWarning, stacklevel=3)
+    _warn(prefix + message)
+
+
+_thread = threading.local()
+
+
+@contextmanager
+def recorded_data_warnings() -> Iterator[list[str]]:
+    """The messages of the DataWarnings that this thread gives in the block, in order (a batch's
+    drive keeps them in its summary row). They are warned as well; a thread of its own, so that
+    the drives of one worker's threads keep theirs apart (``warnings.catch_warnings`` is one
+    state for the whole process)."""
+    before = getattr(_thread, "log", None)
+    log: list[str] = []
+    _thread.log = log
+    try:
+        yield log
+    finally:
+        _thread.log = before
+
+
+def _warn(text: str) -> None:
+    log = getattr(_thread, "log", None)
+    if log is not None:
+        log.append(text)
+    warnings.warn(text, DataWarning, stacklevel=4)   # where warn_counted / warn_data was called

@@ -123,7 +123,7 @@ PIN_HELP = "hold each local worker to cores of its own (Linux); off by default: 
 
 @app.command()
 def batch(
-    manifest: Annotated[Path, typer.Argument(help="TOML or CSV list of drives (imu, gnss, config, optional odometer, truth, overrides)")],
+    manifest: Annotated[Path, typer.Argument(help="TOML or CSV list of drives: imu, gnss, config (KF-GINS text) or drive, format (a recorded drive, as process --format reads it); optional odometer, truth, overrides")],
     out: Annotated[Path, typer.Option(help="output folder: <drive>/ as landnav process writes it, summary.parquet")],
     scheduler: Annotated[Optional[str], typer.Option(help="Dask scheduler address, e.g. tcp://host:8786; default: a local cluster")] = None,
     workers: Annotated[Optional[int], typer.Option(help=WORKERS_HELP)] = None,
@@ -134,7 +134,8 @@ def batch(
                                                "input files first, so that a long drive does not start last")] = False,
 ) -> None:
     """Process many drives on Dask, one task per drive; failing drives are recorded, done drives skipped."""
-    from landnav.fleet.batch import check_overrides, dask_client, read_manifest, run_batch
+    from landnav.fleet.batch import dask_client, run_batch
+    from landnav.fleet.manifest import check_overrides, read_manifest
 
     try:
         drives = read_manifest(manifest)
@@ -144,14 +145,20 @@ def batch(
             done = run_batch(drives, out, client, force, on_end=lambda name: p.advance(task), listed_order=listed_order)
     except InputError as e:
         fail(e)
+    records = done.to_dict("records")
     rows = [(r["drive"], r["status"], f"{r.get('span_s', float('nan')):.0f}", str(r.get("updates_used", "")),
-             str(r.get("updates_rejected", "")), f"{r.get('wall_s', float('nan')):.2f}", str(r.get("error", ""))[:60])
-            for r in done.to_dict("records")]
+             str(r.get("updates_rejected", "")), str(r.get("warnings", "")), f"{r.get('wall_s', float('nan')):.2f}",
+             str(r.get("error", ""))[:60]) for r in records]
     stdout.print(table(f"batch: {len(done)} drives -> {out}/summary.parquet",
-                       ("drive", "status", "span (s)", "updates used", "rejected", "wall (s)", "error"), rows, "left"))
+                       ("drive", "status", "span (s)", "updates used", "rejected", "warnings", "wall (s)", "error"),
+                       rows, "left"))
     failed = sum(r[1] == "failed" for r in rows)
     if failed:
         console.print(f"[yellow]{failed} drive(s) failed; see summary.parquet[/]")
+    warned = sum(bool(r.get("warnings")) for r in records)   # NaN (a skipped drive done before) counts too
+    if warned:
+        console.print(f"[yellow]{warned} drive(s) with recoverable damage in their input, counted and repaired or "
+                      "left out as landnav process does; the messages are in summary.parquet (warning_text)[/]")
 
 
 @app.command()

@@ -10,127 +10,53 @@ process run drives in parallel too.
 
 from __future__ import annotations
 
-import csv
 import json
 import os
 import time
-import tomllib
 import traceback
 from collections.abc import Callable
 from contextlib import contextmanager
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from landnav.errors import InputError
+from landnav.errors import InputError, recorded_data_warnings
+from landnav.fleet.manifest import Drive
 from landnav.io.table import atomic_write_text
 from landnav.memory import HEAP_BELOW_BYTES, KEEP_FREED_BYTES
 
 DONE = "done.json"
 
 
-@dataclass
-class Drive:
-    name: str
-    imu: str
-    gnss: str
-    config: str
-    odometer: str = ""
-    truth: str = ""
-    overrides: dict = field(default_factory=dict)
-
-
-def _resolve(base: Path, p: str) -> str:
-    return str((base / p).resolve()) if p else ""
-
-
-def read_manifest(path: str | Path) -> list[Drive]:
-    """A TOML (``config = ...`` and ``[[drive]]`` tables) or CSV manifest (columns name, imu,
-    gnss, config, odometer, truth, and ``section.key`` override columns). Paths are relative to
-    the manifest. Missing files and duplicate names are errors naming the drive."""
-    path = Path(path)
-    base = path.parent
-    if not path.exists():
-        raise InputError("manifest not found", source=path)
-    rows: list[dict] = []
-    if path.suffix.lower() == ".toml":
-        try:
-            doc = tomllib.loads(path.read_text())
-        except tomllib.TOMLDecodeError as e:
-            raise InputError(f"not valid TOML: {e}", source=path) from None
-        unknown = set(doc) - {"config", "drive"}
-        if unknown:
-            raise InputError(f"unknown top-level keys {sorted(unknown)}; expected 'config' and [[drive]] tables", source=path)
-        for d in doc.get("drive", []):
-            bad = set(d) - {"name", "imu", "gnss", "config", "odometer", "truth", "overrides"}
-            if bad:
-                raise InputError(f"drive {d.get('name', '?')!r}: unknown keys {sorted(bad)}", source=path)
-            rows.append({"config": doc.get("config", ""), **d})
-    elif path.suffix.lower() == ".csv":
-        with path.open(newline="") as f:
-            for r in csv.DictReader(f):
-                ov: dict = {}
-                for k, v in list(r.items()):
-                    if k and "." in k and v not in (None, ""):
-                        sec, key = k.split(".", 1)
-                        ov.setdefault(sec, {})[key] = _csv_value(v)
-                rows.append({k: v for k, v in r.items() if k and "." not in k} | {"overrides": ov})
-    else:
-        raise InputError("manifest must be .toml or .csv", source=path)
-    if not rows:
-        raise InputError("the manifest lists no drives", source=path)
-    drives, seen = [], set()
-    for r in rows:
-        name = str(r.get("name") or "").strip()
-        if not name:
-            raise InputError("a drive without a name", source=path)
-        if name in seen:
-            raise InputError(f"duplicate drive name {name!r}", source=path)
-        seen.add(name)
-        for key in ("imu", "gnss", "config"):
-            if not r.get(key):
-                raise InputError(f"drive {name!r}: no {key} file", source=path)
-        d = Drive(name, _resolve(base, r["imu"]), _resolve(base, r["gnss"]), _resolve(base, r["config"]),
-                  _resolve(base, r.get("odometer") or ""), _resolve(base, r.get("truth") or ""),
-                  r.get("overrides") or {})
-        for key in ("imu", "gnss", "config", "odometer", "truth"):
-            p = getattr(d, key)
-            if p and not Path(p).exists():
-                raise InputError(f"drive {name!r}: {key} file {p} not found", source=path)
-        drives.append(d)
-    return drives
-
-
-def _csv_value(v: str):
-    for conv in (int, float):
-        try:
-            return conv(v)
-        except ValueError:
-            pass
-    return {"true": True, "false": False}.get(v.lower(), v)
-
-
-def check_overrides(drives: list[Drive], manifest: str) -> None:
-    """Every drive's configuration and overrides load (unknown keys named) before any task runs."""
-    from landnav import config as cfgmod
-    for d in drives:
-        cfgmod.with_overrides(cfgmod.load(d.config), d.overrides, f"{manifest}, drive {d.name!r}")
-
-
 def run_drive(drive: dict, out_dir: str) -> dict:
-    """One drive, start to finish; always returns its summary row (status ok or failed)."""
-    from landnav.io import read_nav
-    from landnav.output.results import write_run
-    from landnav.processing.pipeline import ThesisSolution, load, run
-
+    """One drive, start to finish; always returns its summary row (status ok or failed, and the
+    DataWarnings of its run: their count and messages)."""
     d = Drive(**drive)
     out = Path(out_dir) / d.name
     t0 = time.perf_counter()
     row: dict = {"drive": d.name, "status": "ok", "error": ""}
+    with recorded_data_warnings() as seen:
+        _run_drive(d, out, row)
+    # the input's recoverable damage, counted by the readers and the run (a batch of many drives
+    # says which had some; landnav process prints them)
+    row |= {"warnings": len(seen), "warning_text": " | ".join(seen)}
+    row["wall_s"] = time.perf_counter() - t0
+    if row["status"] == "ok":
+        out.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(out / DONE, json.dumps(row, indent=1) + "\n")
+    return row
+
+
+def _run_drive(d: Drive, out: Path, row: dict) -> None:
+    """run_drive's work: the drive's results written and its figures (or its error) in ``row``."""
+    from landnav.io import read_nav
+    from landnav.output.results import write_run
+    from landnav.processing.pipeline import ThesisSolution, load, run
+
     try:
-        cfg, inputs = load(d.config, d.imu, d.gnss, d.odometer or None, overrides=d.overrides)
+        cfg, inputs = load(d.config or None, d.imu or None, d.gnss or None, d.odometer or None,
+                           overrides=d.overrides, drive=d.drive or None, fmt=d.fmt or None)
         sol = run(inputs, cfg)
         write_run(sol, out, {"drive": d.name})
         if isinstance(sol, ThesisSolution):
@@ -142,11 +68,6 @@ def run_drive(drive: dict, out_dir: str) -> dict:
         row |= {"status": "failed", "error": f"{type(e).__name__}: {e}"}
         if not isinstance(e, (InputError, ValueError, OSError)):
             row["error"] += " | " + traceback.format_exc(limit=3).replace("\n", " ")
-    row["wall_s"] = time.perf_counter() - t0
-    if row["status"] == "ok":
-        out.mkdir(parents=True, exist_ok=True)
-        atomic_write_text(out / DONE, json.dumps(row, indent=1) + "\n")
-    return row
 
 
 def _summary_row(sol, truth) -> dict:
@@ -301,10 +222,12 @@ def drive_bytes(d: Drive) -> int:
     manifest was read counts 0: its drive then fails in its task, with its own row."""
     def size(p: str) -> int:
         try:
+            if os.path.isdir(p):   # a recorded drive's folder: all its files
+                return sum(os.path.getsize(os.path.join(r, f)) for r, _, fs in os.walk(p) for f in fs)
             return os.stat(p).st_size
         except OSError:
             return 0
-    return sum(size(p) for p in (d.imu, d.gnss, d.odometer) if p)
+    return sum(size(p) for p in (d.imu, d.gnss, d.odometer, d.drive) if p)
 
 
 def longest_first(drives: list[Drive]) -> list[Drive]:
