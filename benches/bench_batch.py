@@ -42,7 +42,8 @@ from landnav.startup import prepare_process
 prepare_process()
 
 from landnav import sim  # noqa: E402,I001
-from landnav.fleet.batch import dask_client, read_manifest, run_batch  # noqa: E402
+from landnav.fleet.batch import dask_client, run_batch  # noqa: E402
+from landnav.fleet.manifest import read_manifest  # noqa: E402
 from landnav.demo import demo_config_text  # noqa: E402
 from landnav.sim.scenarios import _CITY_TURNS, _city_block  # noqa: E402
 from landnav.sim.motion import stand  # noqa: E402
@@ -73,7 +74,8 @@ _PART = """
 import sys, time
 from landnav.startup import prepare_process
 prepare_process()
-from landnav.fleet.batch import read_manifest, run_batch
+from landnav.fleet.batch import run_batch
+from landnav.fleet.manifest import read_manifest
 manifest, out, part, n = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
 drives = read_manifest(manifest)[part::n]
 run_batch(drives[:1], out + "/warm", None, force=True)

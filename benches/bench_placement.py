@@ -25,7 +25,8 @@ from landnav.startup import prepare_process
 
 prepare_process()
 
-from landnav.fleet.batch import dask_client, read_manifest, run_batch  # noqa: E402
+from landnav.fleet.batch import dask_client, run_batch  # noqa: E402
+from landnav.fleet.manifest import read_manifest  # noqa: E402
 
 from bench_batch import make_fleet  # noqa: E402
 
