@@ -52,9 +52,9 @@ _thread = threading.local()
 @contextmanager
 def recorded_data_warnings() -> Iterator[list[str]]:
     """The messages of the DataWarnings that this thread gives in the block, in order (a batch's
-    drive keeps them in its summary row). They are warned as well; a thread of its own, so that
-    the drives of one worker's threads keep theirs apart (``warnings.catch_warnings`` is one
-    state for the whole process)."""
+    drive keeps them in its summary row). They are warned as well. The record is kept per
+    thread, so that drives on one worker's threads keep theirs apart (``warnings.catch_warnings``
+    is one state for the whole process)."""
     before = getattr(_thread, "log", None)
     log: list[str] = []
     _thread.log = log
