@@ -54,16 +54,12 @@ def batch(client, procs, how: str, r: int) -> tuple[float, float, float, float]:
     c0, t0 = cpu(procs), time.perf_counter()
     if how == "packed":
         futs = client.map(packed, [row] * N, drives, ["/out"] * N, key=keys, pure=False)
-        for _ in distributed.as_completed(futs):
-            pass
-        t1 = time.perf_counter()
-        got, _ = collect(client, futs)
     else:
         futs = client.map(row, drives, ["/out"] * N, key=keys, pure=False)
-        for _ in distributed.as_completed(futs):
-            pass
-        t1 = time.perf_counter()
-        got = client.gather(futs)
+    for _ in distributed.as_completed(futs):
+        pass
+    t1 = time.perf_counter()
+    got = collect(client, futs)[0] if how == "packed" else client.gather(futs)
     t2, c1 = time.perf_counter(), cpu(procs)
     assert got == [dict(ROW, drive=d["name"]) for d in drives]
     return t2 - t0, t2 - t1, c1[0] - c0[0], sum(c1[1:]) - sum(c0[1:])

@@ -262,6 +262,9 @@ def test_manifest_errors(fleet, tmp_path):
     csvm.write_text(f"name,imu,gnss,config,odometr\nd,{imu},{gnss},{fleet}/config.toml,o.txt\n")
     with pytest.raises(InputError, match=r"unknown columns \['odometr'\]"):
         read_manifest(csvm)
+    csvm.write_text(f"name,imu,gnss,config,overrides\nd,{imu},{gnss},{fleet}/config.toml,x\n")   # section.key columns
+    with pytest.raises(InputError, match=r"unknown columns \['overrides'\]"):
+        read_manifest(csvm)
 
 
 def test_recorded_drives_of_other_recorders_run_as_landnav_process_runs_each(shared_data, client, tmp_path):

@@ -155,7 +155,8 @@ def batch(
     failed = sum(r[1] == "failed" for r in rows)
     if failed:
         console.print(f"[yellow]{failed} drive(s) failed; see summary.parquet[/]")
-    warned = sum(bool(r.get("warnings")) for r in records)   # NaN (a skipped drive done before) counts too
+    # a drive skipped as done by a landnav without the column has NaN: not known to have any
+    warned = sum(r.get("warnings", 0) > 0 for r in records)
     if warned:
         console.print(f"[yellow]{warned} drive(s) with recoverable damage in their input, counted and repaired or "
                       "left out as landnav process does; the messages are in summary.parquet (warning_text)[/]")

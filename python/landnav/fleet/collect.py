@@ -6,7 +6,7 @@ fetches all of a worker's results in one message (benches/bench_batch.py's task 
 main process's and the workers' event loops' CPU in a batch, README "Dask's overhead").
 
 The tasks return their results pickled (``packed``): Dask sends a dict or list that a worker
-holds value by value, each with a header and a frame of its own (a drive's row of 15 values, 15
+holds value by value, each with a header and a frame of its own (a drive's row of 14 values, 14
 frames), and that cost the worker's CPU and the gather's wait at the batch's end
 (benches/bench_dask_costs.py).
 """

@@ -67,10 +67,12 @@ def read_manifest(path: str | Path) -> list[Drive]:
     elif path.suffix.lower() == ".csv":
         with path.open(newline="") as f:
             reader = csv.DictReader(f)
-            bad = [c for c in reader.fieldnames or [] if c and "." not in c and c not in DRIVE_KEYS]
+            # overrides come as section.key columns: a column "overrides" would be dropped below
+            columns = [k for k in DRIVE_KEYS if k != "overrides"]
+            bad = [c for c in reader.fieldnames or [] if c and "." not in c and c not in columns]
             if bad:
-                raise InputError(f"unknown columns {bad}; expected {', '.join(DRIVE_KEYS[:-2])}, drive, format "
-                                 "and section.key overrides", source=path)
+                raise InputError(f"unknown columns {bad}; expected {', '.join(columns)} and section.key overrides",
+                                 source=path)
             for r in reader:
                 ov: dict = {}
                 for k, v in list(r.items()):
