@@ -183,3 +183,30 @@ def test_write_config_per_axis_in_kfgins_layout_with_floors(tmp_path):
     r = CliRunner().invoke(app, ["characterize", str(tmp_path / "static.txt"), "--out", str(tmp_path / "d"),
                                  "--write-config", str(tmp_path / "n2.yaml")])
     assert r.exit_code == 2 and "bias instability on axis" in r.output and "--grade" in r.output
+
+
+def test_a_white_noise_log_does_not_invent_a_correlation_time(tmp_path):
+    """White noise and constant biases, no bias instability: the Gauss-Markov fit finds 0.1-12 s
+    on some seeds (a ripple of the Allan estimate; it was written as corrtime 0.001 h). The
+    support test rejects it on every seed, and --write-config writes the datasheet's (1 h) with
+    the note; a log with a resolved bias keeps its fit (the test can fail both ways)."""
+    from typer.testing import CliRunner
+    from landnav.cli import app
+    white = sim.Grade("white", "white noise, constant biases", gyro_bias_dph=20.0, arw_dpsh=0.3, accel_bias_mg=1.0,
+                      vrw_mpsph=0.1)
+    for seed in range(1, 9):
+        a = ch.allan(sim.static_imu(white, 1800.0, seed, rate_hz=100.0)[0])
+        assert not any(ch.fit_gauss_markov(a, s)["supported"] for s in ("gyro", "accel")), seed
+    imu, _ = sim.static_imu(white, 1800.0, 1, rate_hz=100.0)     # seed 1 fitted 0.13 s before
+    write_imu(tmp_path / "white.txt", imu)
+    r = CliRunner().invoke(app, ["characterize", str(tmp_path / "white.txt"), "--out", str(tmp_path / "c"),
+                                 "--grade", "mems-automotive", "--write-config", str(tmp_path / "noise.yaml")])
+    assert r.exit_code == 0, r.output
+    import yaml
+    text = (tmp_path / "noise.yaml").read_text()
+    assert yaml.safe_load(text)["imunoise"]["corrtime"] >= 0.1
+    assert "does not support the fitted correlation time" in text and "mems-automotive datasheet" in text
+    strong = sim.Grade("gm", "a resolved bias", gyro_bias_dph=20.0, gyro_instability_dph=30.0, gyro_corr_time_s=60.0,
+                       arw_dpsh=0.3, accel_bias_mg=1.0, vrw_mpsph=0.1)
+    g = ch.fit_gauss_markov(ch.allan(sim.static_imu(strong, 1800.0, 1, rate_hz=100.0)[0]), "gyro")
+    assert g["supported"] and 20.0 < g["gm_corr_time_s"] < 180.0

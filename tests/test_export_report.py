@@ -46,11 +46,17 @@ def test_every_export_reads_back_with_independent_readers(results):
     xy = np.array(line.coords)
     np.testing.assert_allclose(xy[:, 0], lon, atol=1e-9)
     np.testing.assert_allclose(xy[:, 1], lat, atol=1e-9)
-    pts = doc["features"][1:]
+    pts = [f for f in doc["features"][1:] if f["geometry"]["type"] == "Point"]
     assert len(pts) == len(lat)
     assert {"time_utc", "sow_s", "std_horizontal_m", "kind"} <= set(pts[0]["properties"])
     kinds = {p["properties"]["kind"] for p in pts}
     assert "gnss" in kinds and kinds <= {"gnss", "constrained", "free"}
+    # each GNSS gap of the run is a line of its own, over the epochs that bridge it
+    gaps = [f for f in doc["features"][1:] if f["properties"].get("kind") == "gnss_gap"]
+    assert len(gaps) == len(res.gaps()) >= 1
+    for f, g in zip(gaps, res.gaps()):
+        assert f["geometry"]["type"] == "LineString" and f["properties"]["start_s"] == pytest.approx(g["start_s"])
+        assert "GNSS gap" in f["properties"]["name"]
     assert pts[0]["properties"]["time_utc"].endswith("Z")
     # GPX by gpxpy
     import gpxpy
@@ -64,8 +70,12 @@ def test_every_export_reads_back_with_independent_readers(results):
     root = ET.parse(paths["kml"]).getroot()
     assert root.tag == "{http://www.opengis.net/kml/2.2}kml"
     doc_el = root.find("k:Document", ns)
-    lines = doc_el.findall(".//k:Placemark/k:LineString/k:coordinates", ns)
+    folders = {f.find("k:name", ns).text: f for f in doc_el.findall("k:Folder", ns)}
+    lines = folders["track by horizontal std"].findall(".//k:Placemark/k:LineString/k:coordinates", ns)
     assert lines
+    gap_names = [n.text for n in folders[next(k for k in folders if k.startswith("GNSS gaps"))].findall(
+        ".//k:Placemark/k:name", ns)]
+    assert len(gap_names) == len(res.gaps()) and all(n.startswith("GNSS gap") for n in gap_names)
     coords: list = []
     for el in lines:
         seg = [tuple(map(float, c.split(","))) for c in el.text.split()]

@@ -78,9 +78,12 @@ def test_city_drive_processes_without_divergence(city):
     pos = s["updates"]["gnss_position"]
     assert pos["rejected"] < 0.01 * (pos["accepted"] + pos["rejected"])
     assert not sol.updates.forced.any()
-    assert s["start_s"] - inputs.gnss.time_s[0] < 0.05
-    assert sol.meta["gnss_lag_estimate"]["lag_s"] == pytest.approx(0.30, abs=0.03)
-    assert sol.meta["gnss_lag_estimate"]["correlation"] > 0.95
+    assert s["start_s"] - (inputs.gnss.time_s[0] - sol.meta["gnss_lag_s"]) < 0.05
+    # each channel's lag on its own: the positions are stamped early, the filtered course late
+    lag = sol.meta["gnss_lag_estimate"]
+    assert lag["lag_s"] == pytest.approx(-0.12, abs=0.03) and lag["stamped"] == "early"
+    assert lag["velocity"]["lag_s"] == pytest.approx(0.30, abs=0.03) and lag["velocity"]["stamped"] == "late"
+    assert lag["correlation"] > 0.95 and lag["velocity"]["correlation"] > 0.95
     # halves of the drive agree on the mounting within 2 deg (issue 8)
     m = sol.meta["mounting"]
     assert np.max(np.abs(np.subtract(*m["halves_deg"]))) < 2.0

@@ -572,8 +572,10 @@ fn smoothed_row(
         rpy.y,
         rpy.z,
     ];
+    // a correction that is not finite (a prior that lost its positive definiteness) is no
+    // smoothed state: NaN, which the caller replaces by the forward epoch and says so
     if !st.iter().all(|x| x.is_finite()) {
-        st = *state;
+        st = [f64::NAN; 9];
     }
     let mut er = *errs;
     for i in 0..12 {

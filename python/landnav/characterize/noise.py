@@ -127,7 +127,8 @@ def fit_gauss_markov(a: Allan, sensor: str, axis: int | None = None) -> dict:
     random walk, ``AVAR = N^2 / tau + AVAR_GM(tau; sigma, tau_c) + K^2 tau / 3``, by
     non-negative least squares at each correlation time of a log grid, keeping the best. This,
     not the flat-floor coefficient B, is what the filter's ``gyro_bias_std`` and ``corr_time``
-    mean. ``at_grid_edge``: the best correlation time is an end of the grid (not resolved)."""
+    mean. ``at_grid_edge``: the best correlation time is an end of the grid (not resolved);
+    ``supported``: the log shows the term (see below), else it is no bias to configure."""
     from landnav.sim.sensors import gm_avar
     first = 0 if sensor == "gyro" else 3
     cols = slice(first, first + 3) if axis is None else slice(first + axis, first + axis + 1)
@@ -143,8 +144,23 @@ def fit_gauss_markov(a: Allan, sensor: str, axis: int | None = None) -> dict:
         if best is None or res < best[0]:
             best = (res, tc, coef)
     _res, tc, (n2, s2, k2) = best
+    # Supported only where the log shows it: at the Gauss-Markov term's own peak (tau = 1.89
+    # tc) it must lift the Allan variance above the white noise and rate random walk by more
+    # than SUPPORT_SIGMA of that variance's own std, sqrt(2 / edf). Otherwise the fit has
+    # found a ripple of the estimate (a white-noise log gave 0.1-12 s), not a bias.
+    peak = 1.89 * tc
+    edf = np.interp(peak, tau, a.edf) * (3 if axis is None else 1)
+    rest = n2 / peak + k2 * peak / 3
+    lift = s2 * float(gm_avar(np.array([peak]), 1.0, tc)[0]) / rest if rest > 0 else math.inf
+    supported = bool(s2 > 0 and tau[0] <= peak <= tau[-1] and lift > SUPPORT_SIGMA * math.sqrt(2.0 / edf))
     return {"random_walk": math.sqrt(n2), "gm_sigma": math.sqrt(s2), "gm_corr_time_s": float(tc),
-            "rate_random_walk": math.sqrt(k2), "at_grid_edge": bool(tc in (grid[0], grid[-1]))}
+            "rate_random_walk": math.sqrt(k2), "at_grid_edge": bool(tc in (grid[0], grid[-1])),
+            "peak_lift": float(lift), "supported": supported}
+
+
+# how many of its own std the Gauss-Markov term must lift the Allan variance at its peak: 80
+# correlation times are tried, so 3 sigma would pass by chance about once in ten logs
+SUPPORT_SIGMA = 4.0
 
 
 def in_filter_units(terms: pd.DataFrame) -> pd.DataFrame:
@@ -194,12 +210,13 @@ def noise_config(a: Allan, terms: pd.DataFrame, scale_std_ppm: float = 1000.0, f
         triad = fit_gauss_markov(a, sensor)
         for k, x in enumerate("xyz"):
             gm = fit_gauss_markov(a, sensor, k)
-            # a correlation time at the grid's end is white noise fitted as a bias, not one; one
-            # axis has a third of the triad's degrees of freedom: the triad's fit where it alone resolves
-            if gm["at_grid_edge"] and not triad["at_grid_edge"]:
+            # a fit the log does not support (fit_gauss_markov) is white noise or a ripple, not a
+            # bias; one axis has a third of the triad's degrees of freedom: the triad's fit
+            # where it alone resolves
+            if not gm["supported"] and triad["supported"]:
                 gm = triad
                 notes.append(f"{key} {x}: the axis alone does not resolve its bias; the {sensor} triad's fit")
-            fitted = 0.0 if gm["at_grid_edge"] else gm["gm_sigma"] / unit
+            fitted = gm["gm_sigma"] / unit if gm["supported"] else 0.0
             floor = floors.get(key)
             if floor is None and not fitted > 0:
                 raise InputError(f"the log shows no {sensor} bias instability on axis {x}, and a static log cannot "
@@ -214,9 +231,11 @@ def noise_config(a: Allan, terms: pd.DataFrame, scale_std_ppm: float = 1000.0, f
     block["accel_scale_std_ppm"] = [scale_std_ppm] * 3
     gg = fit_gauss_markov(a, "gyro")
     tc_h = gg["gm_corr_time_s"] / 3600.0
-    if gg["at_grid_edge"] or not gg["gm_sigma"] > 0:
+    if not gg["supported"]:
         tc_h = floors.get("corr_time_h", 1.0)
-        notes.append(f"corr_time_h: the log does not resolve a correlation time; {tc_h:g} h from "
+        notes.append(f"corr_time_h: the log does not support the fitted correlation time "
+                     f"({gg['gm_corr_time_s']:.3g} s: its term lifts the Allan variance by {100 * gg['peak_lift']:.2g} % "
+                     f"at its peak, within the estimate's noise, or peaks beyond the log); {tc_h:g} h from "
                      f"{floor_source if 'corr_time_h' in floors else 'the default'}")
     block["corr_time_h"] = float(np.clip(tc_h, 1e-3, 100.0))
     return block

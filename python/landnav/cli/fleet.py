@@ -79,6 +79,12 @@ def score(
                  f"{s['smoothed_mean_of_max_m']:.2f}", f"{s['interpolation_mean_of_max_m']:.2f}"))
     stdout.print(table(f"withheld {withhold}: max horizontal error at the withheld fixes (m)",
                        ("window", "start (s of week)", "fixes", "forward", "smoothed", "interpolation"), rows))
+    c = s["consistency"]
+    stdout.print(table("consistency at the withheld fixes: z = error / sqrt(std_solution^2 + std_fix^2), north and "
+                       "east (honest: RMS near 1; 68 / 95 / 99.7 % within 1 / 2 / 3)",
+                       ("pass", "z values", "RMS(z)", "within 1", "within 2", "within 3"),
+                       [(k, str(v["z_samples"]), f"{v['rms_z']:.2f}",
+                         *(f"{100 * v[f'z_within_{j}']:.0f} %" for j in (1, 2, 3))) for k, v in c.items()]))
     console.print(f"results in {out}/")
 
 

@@ -48,7 +48,8 @@ def characterize(
             elif grade:
                 g = GRADES[grade]
                 floors = {"gyro_bias_std_deg_h": max(g.gyro_bias_dph, g.gyro_instability_dph),
-                          "accel_bias_std_mgal": max(g.accel_bias_mg, g.accel_instability_mg) * MG / MGAL}
+                          "accel_bias_std_mgal": max(g.accel_bias_mg, g.accel_instability_mg) * MG / MGAL,
+                          "corr_time_h": g.gyro_corr_time_s / 3600.0}
                 source = f"the {grade} datasheet"
             notes: list[str] = []
             block = ch.noise_config(a, terms, floors=floors, floor_source=source, notes=notes) if write_config else None

@@ -53,6 +53,12 @@ class Config:
         """The engine's settings (SI), without the chi-square gates (see integrate.py)."""
         v = self.values
         n, z = v["imu_noise"], v["zupt"]
+        # A constraint's error (a wheel's slip, the body's sway, a stop's creep) is correlated
+        # over about filter.constraint_interval_s: fed at every covariance epoch as independent
+        # measurements, the constraints would add information in proportion to the rate. Each
+        # epoch's variance is widened by interval / epoch (never narrowed), so the information
+        # per second, and the std, are the same at 5, 10 or 20 Hz.
+        widen = math.sqrt(max(1.0, v["filter"]["constraint_interval_s"] * v["filter"]["covariance_rate_hz"]))
         return {
             "cov_dt_s": 1.0 / v["filter"]["covariance_rate_hz"],
             "arw": axes(n["arw_deg_sqrt_h"], DEG_PER_SQRT_H), "vrw": axes(n["vrw_m_s_sqrt_h"], M_S_PER_SQRT_H),
@@ -63,11 +69,13 @@ class Config:
             "gnss_lever_b": list(v["gnss"]["lever_arm_frd_m"]), "use_gnss_velocity": v["gnss"]["use_velocity"],
             "mounting_rpy_rad": [a * DEG for a in v["vehicle"]["mounting_rpy_deg"]],
             "vehicle_lever_b": list(v["vehicle"]["reference_point_frd_m"]),
-            "use_nhc": v["nhc"]["enabled"], "nhc_std": v["nhc"]["std_m_s"],
-            "nhc_vertical_std": v["nhc"].get("vertical_std_m_s") or v["nhc"]["std_m_s"],
-            "use_zupt": z["enabled"], "zupt_std": z["std_m_s"],
-            # a ZARU compares the mean rate over one covariance interval: the gyro's white noise is in it
-            "zaru_std": [math.hypot(z["zaru_std_deg_s"] * DEG, a * DEG_PER_SQRT_H * math.sqrt(v["filter"]["covariance_rate_hz"]))
+            "use_nhc": v["nhc"]["enabled"], "nhc_std": v["nhc"]["std_m_s"] * widen,
+            "nhc_vertical_std": (v["nhc"].get("vertical_std_m_s") or v["nhc"]["std_m_s"]) * widen,
+            "use_zupt": z["enabled"], "zupt_std": z["std_m_s"] * widen,
+            # a ZARU compares the mean rate over one covariance interval: the gyro's white noise
+            # is in it (independent from interval to interval: not widened)
+            "zaru_std": [math.hypot(z["zaru_std_deg_s"] * DEG * widen,
+                                    a * DEG_PER_SQRT_H * math.sqrt(v["filter"]["covariance_rate_hz"]))
                          for a in n["arw_deg_sqrt_h"]],
             "zupt_speed_max": z["speed_max_m_s"],
             "odometer_scale": v["odometer"]["scale_factor"], "odometer_std": v["odometer"]["std_m_s"],

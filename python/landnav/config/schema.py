@@ -98,11 +98,16 @@ SCHEMA: dict[str, dict[str, Key]] = {
     "gnss": {
         "lever_arm_frd_m": _v([0.0, 0.0, 0.0], -50.0, 50.0, "m"),
         "use_velocity": Key(bool, True),
+        # the fixes' errors are correlated over this long (processing/gnss_noise.py); 0: white
+        "error_correlation_s": Key(float, 0.0, 0.0, 3600.0, "s"),
     },
     "vehicle": {
         "mounting_rpy_deg": Key(VEC3, [0.0, 0.0, 0.0], -180.0, 180.0, "deg, or \"auto\": estimated (processing/mounting.py)",
                                 choices=("auto",)),
         "reference_point_frd_m": _v([0.0, 0.0, 0.0], -50.0, 50.0, "m"),
+        # how well a given mounting is known: its pitch and yaw std are carried into the
+        # solution's std (processing/consider.py); "auto" uses its estimate's std instead
+        "mounting_std_deg": _v([0.0, 0.0, 0.0], 0.0, 90.0, "deg"),
     },
     "nhc": {"enabled": Key(bool, True), "std_m_s": Key(float, 0.1, 1e-4, 10.0, "m/s"),
             "vertical_std_m_s": Key(float, None, 1e-4, 1e4, "m/s; default std_m_s")},
@@ -178,6 +183,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
     "odometer": {"scale_factor": Key(float, 0.0, -0.5, 0.5, "ratio"), "std_m_s": Key(float, 0.1, 1e-4, 10.0, "m/s")},
     "filter": {
         "covariance_rate_hz": Key(float, 5.0, 0.1, 1000.0, "Hz"),
+        # the vehicle constraints (NHC, ZUPT, ZARU) count as one independent measurement per
+        # this interval, whatever the covariance rate (Config.settings)
+        "constraint_interval_s": Key(float, 0.2, 1e-3, 60.0, "s"),
         "gate_probability": Key(float, 0.9999, 0.5, 1.0, "probability; 1 disables gating"),
         "divergence_sigma": Key(float, 100.0, 3.0, 1e6, "sigma"),
         "divergence_s": Key(float, 10.0, 0.1, 1e5, "s"),

@@ -6,7 +6,13 @@ solution moved to the antenna by the lever arm), and by the distance at the wind
 (``*_end_m``) and at the fix nearest its centre (``*_centre_m``). Linear interpolation of the fixes across each
 window is scored too: the floor any INS must beat. A window that holds no fix, has no fix
 after it, or lies before the solution starts is listed unscored (NaN) and counted apart; the
-means are over the scored windows."""
+means are over the scored windows.
+
+Consistency, beside accuracy: at every withheld fix and per horizontal axis (north, east),
+``z = error / sqrt(std_solution^2 + std_fix^2)`` with the pass's own position std and the fix's
+std as the run was given it. An honest std gives RMS(z) near 1 and |z| within 1, 2 and 3 for
+about 68, 95 and 99.7 % of the fixes; RMS(z) of 3 says the std is 3x too small, of 0.3 that it
+is 3x too large, and either misleads whoever decides from it which stretches to drive again."""
 
 from __future__ import annotations
 
@@ -28,8 +34,20 @@ from landnav.sim.gnss import antenna_positions
 from landnav.types import GnssPositions
 
 MOVING_SPEED_M_S = 1.0   # the vehicle "first moves" at the first fix faster than this
-NOT_SCORED = {f"{k}_{w}_m": np.nan for k in ("forward", "smoothed") for w in ("max", "end", "centre")} | \
-    {"interpolation_max_m": np.nan}
+PASSES = ("forward", "smoothed")
+NOT_SCORED = {f"{k}_{w}_m": np.nan for k in PASSES for w in ("max", "end", "centre")} | \
+    {f"{k}_rms_z": np.nan for k in PASSES} | {"interpolation_max_m": np.nan}
+
+
+def consistency(z: np.ndarray) -> dict:
+    """RMS of the normalised errors ``z`` and the shares of |z| within 1, 2 and 3 (NaN where
+    there are none)."""
+    z = np.asarray(z, dtype=float).ravel()
+    if not len(z):
+        return {"rms_z": np.nan, "z_within_1": np.nan, "z_within_2": np.nan, "z_within_3": np.nan, "z_samples": 0}
+    a = np.abs(z)
+    return {"rms_z": float(np.sqrt(np.mean(z * z))), **{f"z_within_{k}": float(np.mean(a <= k)) for k in (1, 2, 3)},
+            "z_samples": int(len(z))}
 
 
 def parse_spec(text: str) -> tuple[float, float, float]:
@@ -68,7 +86,7 @@ def score_windows(gnss: GnssPositions, length_s: float, first_s: float, every_s:
 class Score:
     table: pd.DataFrame     # per window: fixes withheld, max horizontal error of forward, smoothed, interpolation
     solution: Solution      # the run without the withheld fixes
-    points: pd.DataFrame | None = None   # per withheld fix and pass: window, s into the window, error (m)
+    points: pd.DataFrame | None = None   # per withheld fix and pass: window, s into the window, error (m), z N/E
 
     def growth(self) -> pd.DataFrame:
         """The error against time into the window (whole seconds) over the scored windows: mean
@@ -79,17 +97,32 @@ class Score:
         g = p.assign(second=np.floor(p.into_s).astype(int)).groupby(["pass", "second"])
         return g.error_m.agg(["mean", "max"]).join(g.window.nunique().rename("windows")).reset_index()
 
+    def consistency(self) -> dict[str, dict]:
+        """Per pass, :func:`consistency` of the z of every withheld fix of the scored windows,
+        both horizontal axes pooled."""
+        p = self.points
+        out = {}
+        for k in PASSES:
+            z = np.empty(0) if p is None or not len(p) else p.loc[p["pass"] == k, ["z_north", "z_east"]].to_numpy()
+            out[k] = consistency(z)
+        return out
+
     def summary(self) -> dict:
         t = self.table
         return {"windows": len(t), "scored_windows": int(t.forward_max_m.notna().sum()),
                 "withheld_fixes": int(t.fixes.sum()),
                 **{f"{k}_mean_of_max_m": float(t[f"{k}_max_m"].mean()) for k in ("forward", "smoothed", "interpolation")},
-                **{f"{k}_worst_m": float(t[f"{k}_max_m"].max()) for k in ("forward", "smoothed", "interpolation")}}
+                **{f"{k}_worst_m": float(t[f"{k}_max_m"].max()) for k in ("forward", "smoothed", "interpolation")},
+                "consistency": self.consistency()}
+
+
+def _ne_m(lat, lon, h, ref_lat, ref_lon, ref_h) -> np.ndarray:
+    n, e, _d = pymap3d.geodetic2ned(lat, lon, h, ref_lat, ref_lon, ref_h, deg=False)
+    return np.stack([np.asarray(n, dtype=float), np.asarray(e, dtype=float)], -1)
 
 
 def _horizontal_m(lat, lon, h, ref_lat, ref_lon, ref_h) -> np.ndarray:
-    n, e, _d = pymap3d.geodetic2ned(lat, lon, h, ref_lat, ref_lon, ref_h, deg=False)
-    return np.hypot(n, e)
+    return np.hypot(*_ne_m(lat, lon, h, ref_lat, ref_lon, ref_h).T)
 
 
 def score(inputs: RunInputs, cfg: Config, spec: str) -> Score:
@@ -118,12 +151,19 @@ def score(inputs: RunInputs, cfg: Config, spec: str) -> Score:
             rows.append(row | NOT_SCORED)
             continue
         centre = int(np.argmin(np.abs(t - 0.5 * (a + b))))
-        for name, tr in (("forward", sol.forward), ("smoothed", sol.smoothed)):
+        fix_std = gnss.std_ned_m[m, :2]
+        for name, tr, sd in (("forward", sol.forward, sol.forward_std), ("smoothed", sol.smoothed, sol.smoothed_std)):
             p = interpolate(tr, t)
             lat, lon, h = antenna_positions(p.lat_rad, p.lon_rad, p.height_m, p.rpy_rad, lever)
-            e = _horizontal_m(lat, lon, h, gnss.lat_rad[m], gnss.lon_rad[m], gnss.height_m[m])
-            row |= {f"{name}_max_m": float(e.max()), f"{name}_end_m": float(e[-1]), f"{name}_centre_m": float(e[centre])}
-            points.append(pd.DataFrame({"window": i, "pass": name, "into_s": t - a, "error_m": e}))
+            ne = _ne_m(lat, lon, h, gnss.lat_rad[m], gnss.lon_rad[m], gnss.height_m[m])
+            e = np.hypot(ne[:, 0], ne[:, 1])
+            # the lever arm's share of the antenna's std (attitude std x lever) is left out:
+            # under 1 mm for a metre of lever and 0.05 deg
+            z = ne / np.hypot(sd.at(t).pos_ned_m[:, :2], fix_std)
+            row |= {f"{name}_max_m": float(e.max()), f"{name}_end_m": float(e[-1]), f"{name}_centre_m": float(e[centre]),
+                    f"{name}_rms_z": float(np.sqrt(np.mean(z * z)))}
+            points.append(pd.DataFrame({"window": i, "pass": name, "into_s": t - a, "error_m": e,
+                                        "z_north": z[:, 0], "z_east": z[:, 1]}))
         before, after = before[-1], after[0]
         w = (t - t_fix[before]) / (t_fix[after] - t_fix[before])
         lerp = [x[before] + (x[after] - x[before]) * w for x in (gnss.lat_rad, gnss.lon_rad, gnss.height_m)]

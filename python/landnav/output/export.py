@@ -1,8 +1,11 @@
 """Map-ready outputs of a results folder: GeoJSON, KML, GPX, Parquet and CSV.
 
 Every epoch carries its time (GPS seconds of week, and ISO 8601 UTC when the GPS week is
-known), its horizontal and vertical std and its solution kind: "gnss" (GNSS-aided),
-"constrained" (vehicle constraints only) or "free" (free-inertial, e.g. in an outage).
+known), its horizontal and vertical std and its solution kind: "gnss" (an accepted fix
+within 1.5 fix intervals), "constrained" (vehicle constraints only), "free" (free-inertial)
+or, of the smoothed pass, "forward_fallback" (the smoother gave no finite state: the forward
+one). The GNSS gaps (no accepted fix within 1.5 fix intervals, whatever bridged them) are
+features of their own in the GeoJSON and a folder in the KML.
 Coordinates are written with 10 decimals of a degree (0.01 mm) and round-trip to 1e-9 deg."""
 
 from __future__ import annotations
@@ -26,7 +29,7 @@ STD_CLASSES_M = ((0.1, "ff00c000", "< 0.1 m"), (0.3, "ff00ffc0", "0.1-0.3 m"), (
 UNITS = {"gps_week": "week", "sow_s": "s", "lat_deg": "deg", "lon_deg": "deg", "height_m": "m (ellipsoidal, WGS84)",
          "v_north_m_s": "m/s", "v_east_m_s": "m/s", "v_down_m_s": "m/s", "roll_deg": "deg", "pitch_deg": "deg",
          "yaw_deg": "deg", "std_north_m": "m", "std_east_m": "m", "std_down_m": "m", "std_horizontal_m": "m",
-         "std_yaw_deg": "deg", "kind": "gnss | constrained | free", "time_utc": "ISO 8601 UTC"}
+         "std_yaw_deg": "deg", "kind": "gnss | constrained | free | forward_fallback", "time_utc": "ISO 8601 UTC"}
 
 
 def epochs_table(res: Results, solution: str = "smoothed", leap_s: int = LEAP_SECONDS) -> pd.DataFrame:
@@ -41,12 +44,31 @@ def epochs_table(res: Results, solution: str = "smoothed", leap_s: int = LEAP_SE
         "roll_deg": tr.rpy_rad[:, 0] / DEG, "pitch_deg": tr.rpy_rad[:, 1] / DEG, "yaw_deg": tr.rpy_rad[:, 2] / DEG,
         "std_north_m": sd.pos_ned_m[:, 0], "std_east_m": sd.pos_ned_m[:, 1], "std_down_m": sd.pos_ned_m[:, 2],
         "std_horizontal_m": np.hypot(sd.pos_ned_m[:, 0], sd.pos_ned_m[:, 1]),
-        "std_yaw_deg": sd.att_rpy_rad[:, 2] / DEG, "kind": res.kinds(tr.time_s),
+        "std_yaw_deg": sd.att_rpy_rad[:, 2] / DEG, "kind": res.kinds(tr.time_s, solution),
     }
     df = pd.DataFrame(d)
     if week is not None:
         df.insert(0, "time_utc", utc_iso(week, tr.time_s, leap_s))
+    df.attrs["gaps"] = res.gaps()
     return df
+
+
+def _gap_rows(df: pd.DataFrame) -> list[tuple[dict, slice]]:
+    """Each GNSS gap of the run and the rows of ``df`` that bridge it (the fixes either side
+    included, so that the gap's line joins the track)."""
+    t = df.sow_s.to_numpy()
+    out = []
+    for g in df.attrs.get("gaps", []):
+        a = max(int(np.searchsorted(t, g["start_s"], side="right")) - 1, 0)
+        b = min(int(np.searchsorted(t, g["end_s"], side="left")) + 1, len(t))
+        if b - a >= 2:
+            out.append((g, slice(a, b)))
+    return out
+
+
+def _gap_name(g: dict) -> str:
+    how = "bridged by the vehicle constraints" if g.get("constrained_share", 0.0) >= 0.5 else "free-inertial"
+    return f"GNSS gap {g['start_s']:.1f}-{g['end_s']:.1f} s ({g['length_s']:.1f} s, {how})"
 
 
 def _coords(df: pd.DataFrame) -> list[list[float]]:
@@ -63,6 +85,9 @@ def write_geojson(df: pd.DataFrame, path: Path, name: str) -> Path:
     feats += [{"type": "Feature", "geometry": {"type": "Point", "coordinates": c},
                "properties": {k: (v.item() if hasattr(v, "item") else v) for k, v in r.items()}}
               for c, r in zip(coords, records)]
+    feats += [{"type": "Feature", "geometry": {"type": "LineString", "coordinates": coords[rows]},
+               "properties": {"name": _gap_name(g), "kind": "gnss_gap", **{k: float(v) for k, v in g.items()}}}
+              for g, rows in _gap_rows(df)]
     atomic_write_text(path, json.dumps({"type": "FeatureCollection", "features": feats}, separators=(",", ":")))
     return path
 
@@ -87,6 +112,14 @@ def write_kml(df: pd.DataFrame, path: Path, name: str) -> Path:
                 ls.style.linestyle.color = STD_CLASSES_M[cls[start]][1]
                 ls.style.linestyle.width = 4
             start = k
+    gaps = _gap_rows(df)
+    if gaps:
+        gf = kml.newfolder(name="GNSS gaps (no accepted fix within 1.5 fix intervals)")
+        for g, rows in gaps:
+            ls = gf.newlinestring(name=_gap_name(g), coords=coords[rows])
+            ls.altitudemode = simplekml.AltitudeMode.absolute
+            ls.style.linestyle.color = "ffff00ff"     # magenta over the std colours
+            ls.style.linestyle.width = 7
     free = df.kind.to_numpy() == "free"
     if free.any():
         out = kml.newfolder(name="free-inertial (no GNSS)")

@@ -107,9 +107,30 @@ def write_report(res: Results, path: str | Path, truth_path: str | Path | None =
         parts.append(f"<h3>Errors against the truth ({html.escape(str(truth_path))})</h3>")
         parts.append(_table(rs.error_stats(errors)))
     parts.append("<h2>Updates</h2>" + _table(rs.update_stats(res)))
-    parts.append("<h2>GNSS outages</h2>")
-    parts.append(_table(outage_tab) if outage_tab is not None else "<p>None: every gap between accepted "
-                 "fixes is under three fix intervals.</p>")
+    parts.append("<h2>GNSS gaps</h2>")
+    gaps = res.gaps()
+    if gaps:
+        g = pd.DataFrame(gaps).rename(columns={"start_s": "start (s)", "end_s": "end (s)", "length_s": "length (s)",
+                                               "path_m": "forward path (m)", "constrained_share": "constrained share"})
+        parts.append("<p>Spans with no accepted fix within 1.5 fix intervals: a gap, whatever bridged it.</p>"
+                     + _table(g, 2))
+    parts.append(_table(outage_tab) if outage_tab is not None else "<p>None: every epoch has an accepted fix "
+                 "within 1.5 fix intervals.</p>")
+    fb = s.get("smoothed_fallback") or {}
+    if fb.get("epochs"):
+        parts.append(f"<p><b>{fb['epochs']} smoothed epochs</b> had no finite smoothed state and are the forward "
+                     "solution (kind forward_fallback): " + html.escape(", ".join(f"{a:.1f}-{b:.1f} s" for a, b in
+                                                                                 fb.get("spans_s", [])[:10])) + "</p>")
+    sc = s.get("score")
+    if sc:
+        parts.append("<h2>Withholding score</h2><p>Fixes withheld in windows; the largest horizontal distance of each "
+                     "pass from them per window, and consistency: z = error / sqrt(std_solution^2 + std_fix^2) per "
+                     "axis (honest: RMS near 1, 68 / 95 / 99.7 % within 1 / 2 / 3).</p>")
+        rows = [{"pass": k, "mean of window max (m)": sc.get(f"{k}_mean_of_max_m"), "worst (m)": sc.get(f"{k}_worst_m"),
+                 **({"RMS(z)": c["rms_z"], "within 1": c["z_within_1"], "within 2": c["z_within_2"],
+                     "within 3": c["z_within_3"]} if (c := (sc.get("consistency") or {}).get(k)) else {})}
+                for k in ("forward", "smoothed", "interpolation")]
+        parts.append(_table(pd.DataFrame(rows), 2))
     parts.append("<h2>Figures</h2>")
     captions = {"track": "Track in local east/north, coloured by horizontal std; GNSS outages ringed in red",
                 "errors": "Position, velocity and attitude errors against the truth with +-3 sigma; outages shaded",

@@ -122,9 +122,20 @@ class Results(Passes):
         same = len(sd.time_s) == len(tr.time_s) and np.array_equal(sd.time_s, tr.time_s)
         return tr, sd if same else sd.at(tr.time_s)
 
-    def kinds(self, time_s: np.ndarray) -> np.ndarray:
-        """Per epoch: "gnss", "constrained" or "free" (see Solution.kind_of_epochs)."""
-        return kinds_at(time_s, self.updates)
+    def kinds(self, time_s: np.ndarray, solution: str = "forward") -> np.ndarray:
+        """Per epoch: "gnss", "constrained" or "free" (see Solution.kind_of_epochs); of the
+        smoothed pass also "forward_fallback" where the smoother gave the forward state."""
+        spans = (self.summary.get("smoothed_fallback") or {}).get("spans_s") if solution == "smoothed" else None
+        return kinds_at(time_s, self.updates, fallback=spans)
+
+    def gaps(self) -> list[dict]:
+        """The GNSS gaps of the run (Solution.gaps), as summary.json keeps them; an older
+        folder's from its updates."""
+        if "gnss_gaps" in self.summary:
+            return list(self.summary["gnss_gaps"])
+        from landnav.processing.integrate import gnss_gaps
+        t = self.forward.time_s
+        return [{"start_s": a, "end_s": b, "length_s": b - a} for a, b in gnss_gaps(self.updates, t[0], t[-1])]
 
 
 def read_results(folder: str | Path) -> Results:

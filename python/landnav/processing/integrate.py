@@ -20,9 +20,42 @@ from landnav.types import GnssPositions, ImuErrors, ImuIncrements, Inclinometer,
 from landnav.units import DEG, DEG_PER_H, DEG_PER_SQRT_H
 
 
-def kinds_at(t: np.ndarray, updates: Updates, aided_within_s: float = 1.5) -> np.ndarray:
-    """Per epoch at ``t``: "gnss" (an accepted fix within ``aided_within_s``), "constrained"
-    (only vehicle constraints, odometer or inclinometer accepted there) or "free"."""
+AIDED_WITHIN_INTERVALS = 1.5    # an epoch is GNSS-aided within this many fix intervals of an accepted fix
+
+
+def fix_interval_s(updates: Updates) -> float:
+    """The receiver's fix interval: the median spacing of the GNSS position updates, accepted
+    or not (1 s where there are fewer than two)."""
+    t = np.sort(np.asarray(updates.time_s[updates.kind == "gnss_position"], dtype=float))
+    return float(np.median(np.diff(t))) if len(t) > 1 else 1.0
+
+
+def gnss_gaps(updates: Updates, start_s: float, end_s: float) -> list[tuple[float, float]]:
+    """Spans with no accepted GNSS position within 1.5 fix intervals: between accepted fixes
+    further apart than 3 intervals (1.5 either side), and before the first or after the last
+    (the processed span ``start_s``..``end_s``). A withheld or rejected fix is no fix."""
+    t = np.sort(np.asarray(updates.time_s[(updates.kind == "gnss_position") & updates.accepted], dtype=float))
+    if not len(t):
+        return [(float(start_s), float(end_s))]
+    reach = AIDED_WITHIN_INTERVALS * fix_interval_s(updates)
+    out = []
+    if t[0] - start_s > reach:
+        out.append((float(start_s), float(t[0])))
+    d = np.diff(t)
+    out += [(float(t[i]), float(t[i + 1])) for i in np.flatnonzero(d > 2 * reach)]
+    if end_s - t[-1] > reach:
+        out.append((float(t[-1]), float(end_s)))
+    return out
+
+
+def kinds_at(t: np.ndarray, updates: Updates, aided_within_s: float | None = None,
+             fallback: list | None = None) -> np.ndarray:
+    """Per epoch at ``t``: "gnss" (an accepted fix within ``aided_within_s``, default 1.5 fix
+    intervals), "constrained" (only vehicle constraints, odometer or inclinometer accepted
+    there), "free", or "forward_fallback" inside a ``fallback`` span (smoothed epochs given
+    the forward state)."""
+    if aided_within_s is None:
+        aided_within_s = AIDED_WITHIN_INTERVALS * fix_interval_s(updates)
     u = updates[updates.accepted]
     t = np.asarray(t, dtype=float)
 
@@ -36,7 +69,10 @@ def kinds_at(t: np.ndarray, updates: Updates, aided_within_s: float = 1.5) -> np
     is_gnss = np.isin(u.kind, ["gnss_position", "gnss_velocity"])
     gnss = near(u.time_s[is_gnss], aided_within_s)
     cons = near(u.time_s[~is_gnss], 1e-4)    # at this very epoch (times as files keep them)
-    return np.where(gnss, "gnss", np.where(cons, "constrained", "free"))
+    kind = np.where(gnss, "gnss", np.where(cons, "constrained", "free")).astype(object)
+    for a, b in fallback or ():
+        kind[(t >= a - 1e-9) & (t <= b + 1e-9)] = "forward_fallback"
+    return kind.astype(str)
 
 
 @dataclass
@@ -51,15 +87,43 @@ class Solution(Passes):
     nominal: np.ndarray | None = None           # (m, 10): time and nav states at IMU/fix times (poses.py)
     alignment: dict = field(default_factory=dict)   # how the initial state was found
     meta: dict = field(default_factory=dict)   # what the run was given (landnav.processing.pipeline)
+    smoothed_fallback: np.ndarray = field(default_factory=lambda: np.empty(0))   # epochs given the forward state
 
-    def kind_of_epochs(self, aided_within_s: float = 1.5) -> np.ndarray:
-        """Per forward epoch: "gnss" (an accepted fix within ``aided_within_s``), "constrained"
-        (only vehicle constraints or odometer accepted there) or "free" (free-inertial)."""
+    def kind_of_epochs(self, aided_within_s: float | None = None) -> np.ndarray:
+        """Per forward epoch: "gnss" (an accepted fix within ``aided_within_s``, default 1.5
+        fix intervals), "constrained" (only vehicle constraints or odometer accepted there) or
+        "free" (free-inertial)."""
         return kinds_at(self.forward.time_s, self.updates, aided_within_s)
 
     def solution_kinds(self) -> dict:
         k = self.kind_of_epochs()
         return {name: float(np.mean(k == name)) for name in ("gnss", "constrained", "free")}
+
+    def fallback_spans(self) -> list[tuple[float, float]]:
+        """The smoothed epochs given the forward state, as spans of consecutive epochs."""
+        from landnav.processing.standstill import runs_of
+        t = self.forward.time_s
+        bad = np.isin(t, self.smoothed_fallback)
+        return [(float(t[a]), float(t[b - 1])) for a, b in runs_of(bad)]
+
+    def gaps(self) -> list[dict]:
+        """The GNSS gaps (:func:`gnss_gaps`) with what bridged each: the share of its epochs
+        that had a vehicle constraint or odometer, and the distance the forward pass covered."""
+        import pymap3d
+        p = self.forward
+        t = p.time_s
+        kind = self.kind_of_epochs()
+        out = []
+        for a, b in gnss_gaps(self.updates, float(t[0]), float(t[-1])):
+            m = (t > a) & (t < b)
+            path = 0.0
+            if m.sum() > 1:
+                n, e, _ = pymap3d.geodetic2ned(p.lat_rad[m], p.lon_rad[m], p.height_m[m], p.lat_rad[m][0],
+                                               p.lon_rad[m][0], p.height_m[m][0], deg=False)
+                path = float(np.hypot(np.diff(n), np.diff(e)).sum())
+            out.append({"start_s": a, "end_s": b, "length_s": b - a, "path_m": path,
+                        "constrained_share": float(np.mean(kind[m] == "constrained")) if m.any() else 0.0})
+        return out
 
     def summary(self) -> dict:
         u = self.updates
@@ -69,6 +133,8 @@ class Solution(Passes):
         return {"start_s": float(t[0]), "end_s": float(t[-1]), "span_s": float(t[-1] - t[0]), "epochs": int(len(t)),
                 "output_rate_hz": float((len(t) - 1) / max(t[-1] - t[0], 1e-9)), "updates": per,
                 "solution_kinds": self.solution_kinds(),
+                "gnss_gaps": self.gaps(),
+                "smoothed_fallback": {"epochs": int(len(self.smoothed_fallback)), "spans_s": self.fallback_spans()},
                 "stationary_fraction": self.stationary_fraction, "engine_timing_s": self.timing_s,
                 "gnss_fixes_outside_span": {"before_start": self.gnss_outside[0], "after_end": self.gnss_outside[1]},
                 "initial_state": {"time_s": self.initial.time_s, "lat_deg": self.initial.lat_rad / DEG,
@@ -231,12 +297,28 @@ def engine_arguments(cfg: Config, init: NavState, std0: np.ndarray, gnss: GnssPo
     return settings, init_d, aid
 
 
+def smoothed_fallbacks(forward: np.ndarray, smoothed: np.ndarray) -> np.ndarray:
+    """Where the smoother gave no finite state (the engine's NaN rows): those rows of
+    ``smoothed`` become the forward epoch's (state, stds and IMU errors), in place; returns
+    the mask. They are the forward solution, and said so: their own solution kind
+    ("forward_fallback"), counted in the summary and warned about."""
+    bad = ~np.isfinite(smoothed[:, ROW["state"]]).all(axis=1)
+    if bad.any():
+        smoothed[bad] = forward[bad]
+        from landnav.errors import warn_counted
+        warn_counted("smoothed epochs without a finite smoothed state, given the forward solution (kind "
+                     "\"forward_fallback\")", [f"{t:.3f} s" for t in forward[bad, ROW["time_s"].start]],
+                     source="the RTS smoother")
+    return bad
+
+
 def solution_of(out: dict, init: NavState, stationary_fraction: float, alignment: dict, week: int | None) -> Solution:
     """The engine's output (``_core.integrate``'s dict) as a :class:`Solution`."""
+    fallback = smoothed_fallbacks(out["forward"], out["smoothed"])
     fwd, fstd, ferr = _trajectory(out["forward"], week, "forward")
     smo, sstd, serr = _trajectory(out["smoothed"], week, "smoothed")
     updates = Updates.from_engine(out["updates"])
     # fixes before an automatic start are expected (they found the start): counted, not warned
     before, after = out["gnss_outside"]
     return Solution(fwd, smo, fstd, sstd, ferr, serr, updates, init, stationary_fraction, dict(out["timing"]),
-                    (int(before), int(after)), out["nominal"], alignment)
+                    (int(before), int(after)), out["nominal"], alignment, smoothed_fallback=fwd.time_s[fallback])

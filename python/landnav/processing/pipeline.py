@@ -119,11 +119,14 @@ def run(inputs: RunInputs, cfg: Config, withhold: Windows | None = None,
     windows = [(float(a), float(b)) for a, b in (withhold or [])]
     meta = inputs.describe() | {"configuration_values": cfg.values}
     if inputs.gyroview is None and cfg.get("processing", "mechanization") != "thesis":
-        inputs = prepared(inputs, cfg, meta)
+        inputs = prepared(inputs, cfg, meta, windows)
     gnss = withhold_fixes(inputs.gnss, windows) if windows else inputs.gnss
     if windows:
         meta["withheld_windows_s"] = windows
         meta["withheld_fixes"] = len(inputs.gnss) - len(gnss)
+    if inputs.gyroview is None:
+        from landnav.processing.gnss_noise import decorrelated
+        gnss = decorrelated(gnss, cfg.get("gnss", "error_correlation_s"))
     if cfg.get("processing", "mechanization") == "thesis":
         return _thesis(inputs, cfg, meta)
     if inputs.gyroview is not None:
@@ -141,8 +144,38 @@ def run(inputs: RunInputs, cfg: Config, withhold: Windows | None = None,
                                    scratch_dir=scratch_dir, progress=progress, meta=meta)
         else:
             sol = process(inputs.imu, gnss, cfg, inputs.odometer, week=inputs.week, nominal=nominal)
+            _consider_mounting(sol, inputs, gnss, cfg, meta)
     sol.meta = meta
     return sol
+
+
+# the mounting's axes whose uncertainty reaches the solution: NHC and the odometer act along
+# the vehicle's axes, which the pitch and yaw turn; the roll mixes lateral and vertical
+# velocity only, a second-order term on a road (v_down is small)
+CONSIDERED_AXES = {1: "pitch", 2: "yaw"}
+
+
+def _consider_mounting(sol: Solution, inputs: RunInputs, gnss: GnssPositions, cfg: Config, meta: dict[str, Any]) -> None:
+    """Widen ``sol``'s stds by the mounting's uncertainty (processing/consider.py): one run
+    with each of its pitch and yaw moved by its std. Not for a configured mounting of std 0."""
+    from landnav.processing.consider import widened
+    m = meta.get("mounting") or {}
+    std = m.get("std_deg") if m.get("from", "").startswith("estimated") else cfg.get("vehicle", "mounting_std_deg")
+    uses = cfg.get("nhc", "enabled") or inputs.odometer is not None
+    axes = {k: float(std[k]) for k in CONSIDERED_AXES if std is not None and float(std[k]) > 0} if uses else {}
+    if not axes:
+        return
+    rpy = list(cfg.get("vehicle", "mounting_rpy_deg"))
+    moved = []
+    for k, s in axes.items():
+        r = list(rpy)
+        r[k] += s
+        c = with_overrides(cfg, {"vehicle": {"mounting_rpy_deg": r}}, f"mounting {CONSIDERED_AXES[k]} + std")
+        moved.append(process(inputs.imu, gnss, c, inputs.odometer, week=inputs.week))
+    sol.forward_std = widened(sol.forward_std, sol.forward, [x.forward for x in moved])
+    sol.smoothed_std = widened(sol.smoothed_std, sol.smoothed, [x.smoothed for x in moved])
+    meta["consider"] = {"mounting_std_deg": {CONSIDERED_AXES[k]: s for k, s in axes.items()},
+                        "rule": "std widened by the runs with each angle moved by its std (processing/consider.py)"}
 
 
 def _mounting(inputs: RunInputs, gnss: GnssPositions, cfg: Config, meta: dict[str, Any]) -> Config:
@@ -164,14 +197,14 @@ def _mounting(inputs: RunInputs, gnss: GnssPositions, cfg: Config, meta: dict[st
                           "estimated mounting")
 
 
-def prepared(inputs: RunInputs, cfg: Config, meta: dict[str, Any]) -> RunInputs:
+def prepared(inputs: RunInputs, cfg: Config, meta: dict[str, Any], withheld: Windows | None = None) -> RunInputs:
     """A six-axis run's inputs with IMU glitches repaired (processing/spikes.py) and the GNSS
     stamps' lag taken out (processing/timing.py), both said in ``meta``. The lag is found
-    on all fixes, before any are withheld."""
+    on the fixes that remain: none stamped in or near a ``withheld`` window is seen."""
     from dataclasses import replace
 
     from landnav.processing.spikes import repair_spikes
-    from landnav.processing.timing import gnss_lag, shift_gnss
+    from landnav.processing.timing import lag_estimates, shift_gnss
     from landnav.units import DEG
     i = cfg.values["input"]
     spike = (i["spike_gyro_deg_s"] * DEG, i["spike_accel_m_s2"], i["spike_max_samples"])
@@ -186,13 +219,14 @@ def prepared(inputs: RunInputs, cfg: Config, meta: dict[str, Any]) -> RunInputs:
         meta["imu_glitches"] = spikes
     lag = cfg.get("time", "gnss_lag_s")
     if cfg.get("time", "estimate_gnss_lag"):
-        found = gnss_lag(imu, inputs.gnss)
+        found = lag_estimates(imu, inputs.gnss, exclude=withheld)
         if inputs.imu_stream is not None:
             found["from"] = "the head of a streamed drive (processing/stream.py)"
         meta["gnss_lag_estimate"] = found
         lag = found["lag_s"] if found["lag_s"] is not None else lag
     meta["gnss_lag_s"] = lag
-    gnss = shift_gnss(inputs.gnss, lag) if lag else inputs.gnss
+    v_lag = ((meta.get("gnss_lag_estimate") or {}).get("velocity") or {}).get("lag_s")
+    gnss = shift_gnss(inputs.gnss, lag, v_lag) if lag or v_lag else inputs.gnss
     return replace(inputs, imu=imu, gnss=gnss)
 
 

@@ -9,10 +9,10 @@ from landnav import _core
 from landnav.types import GnssPositions, ImuIncrements
 
 
-def gnss_speed(gnss: GnssPositions) -> tuple[np.ndarray, np.ndarray]:
-    """Horizontal speed and course (rad) from central differences of the fixes, with the
-    velocity column when the file has one."""
-    if gnss.v_n is not None:
+def gnss_speed(gnss: GnssPositions, channel: str = "velocity") -> tuple[np.ndarray, np.ndarray]:
+    """Horizontal speed and course (rad) from the velocity column when the file has one and
+    ``channel`` is "velocity", else from central differences of the positions."""
+    if gnss.v_n is not None and channel == "velocity":
         v = gnss.v_n
         return np.hypot(v[:, 0], v[:, 1]), np.arctan2(v[:, 1], v[:, 0])
     if len(gnss) < 2:
