@@ -11,7 +11,9 @@ sample. The cost of a drive is scale-free, so that drives of different size weig
         + sum over both passes of log(RMS(z))^2
 
 (accuracy, and a std that is neither too small nor too large: RMS(z) 2 or 0.5 cost as much as
-an error 1.6 times larger). The value the preset ships is the one chosen on all the drives.
+an error 1.6 times larger). A value is chosen by the worst cost over the drives it is chosen
+on (a value that helps one drive and hurts another is not chosen); the value the preset ships
+is the one chosen on all the drives.
 
     python scripts/loo_presets.py wid            # the WID car trials
     python scripts/loo_presets.py nsr            # the three phone drives
@@ -62,24 +64,26 @@ def main() -> int:
     ap.add_argument("family", choices=sorted(FAMILIES))
     ap.add_argument("--out", type=Path, default=None, help="JSON of every grid point's scores")
     a = ap.parse_args()
-    from landnav.config import with_overrides
     from landnav.fleet.score import score
     from landnav.processing.pipeline import load
     fam = FAMILIES[a.family]
     keys = list(fam["grid"])
     grid = list(itertools.product(*fam["grid"].values()))
-    drives = {n: load(None, fmt=a.family, drive=DATA / p) for n, p in fam["drives"].items()}
     table: dict = {}
     for g in grid:
-        for n, (cfg, inputs) in drives.items():
+        for n, p in fam["drives"].items():
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                s = score(inputs, with_overrides(cfg, overrides(keys, g), "grid"), fam["withhold"]).summary()
+                # read again each time: the reader applies the [drive] keys (the fixes' std)
+                cfg, inputs = load(None, fmt=a.family, drive=DATA / p, overrides=overrides(keys, g))
+                s = score(inputs, cfg, fam["withhold"]).summary()
             table[(g, n)] = s | {"cost": cost(s)}
-    names = list(drives)
+    names = list(fam["drives"])
 
     def best(on: list[str]):
-        return min(grid, key=lambda g: sum(table[(g, n)]["cost"] for n in on) / len(on))
+        # the worst of the drives chosen on, not their mean: a value that helps one drive and
+        # hurts another is not chosen
+        return min(grid, key=lambda g: max(table[(g, n)]["cost"] for n in on))
     print(f"| left out | chosen on the others ({', '.join(keys)}) | forward (m) | smoothed (m) | interpolation (m) "
           "| RMS(z) forward / smoothed | within 2 forward / smoothed |")
     print("|---|---|---|---|---|---|---|")

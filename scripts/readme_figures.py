@@ -69,7 +69,7 @@ def matched(grade, **sections):
 import real_drive_figures as real  # noqa: E402  (scripts/ is on the path of a script)
 
 for _name, _f in (("real-phone", real.phone), ("real-wid", real.wid), ("real-comma", real.comma),
-                  ("lowspeed", real.lowspeed), ("mounting", real.mounting)):
+                  ("lowspeed", real.lowspeed), ("mounting", real.mounting), ("honesty", real.honesty)):
     section(_name)(lambda f=_f: f(md_table))
 
 

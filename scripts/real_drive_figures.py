@@ -272,3 +272,25 @@ def mounting(md_table) -> str:
         rows.append([", ".join(f"{a:g}" for a in true), ", ".join(f"{a:.2f}" for a in m["rpy_deg"]),
                      ", ".join(f"{a:.2f}" for a in err), ", ".join(f"{a:.2f}" for a in m["std_deg"])])
     return md_table(["true roll, pitch, yaw (deg)", "estimated", "error", "stated std"], rows)
+
+
+HONESTY_DRIVES = (("wid", "wid-car-dev/trial02", "20:20:50"), ("wid", "wid-car-dev/trial09", "20:20:50"),
+                  ("wid", "wid-car-dev/trial10", "20:20:50"), ("nsr", "nsr-phone-drives/20201104_091730", "10:20:60"),
+                  ("nsr", "nsr-phone-drives/20201104_093418", "10:20:60"),
+                  ("nsr", "nsr-phone-drives/20201121_152755_city", "10:20:60"))
+
+
+def honesty(md_table) -> str:
+    """Accuracy and consistency of the presets' withholding scores on every drive."""
+    shared = _need()
+    rows = []
+    for fmt, path, spec in HONESTY_DRIVES:
+        cfg, inp = _load(fmt, shared / path)
+        s = _score(inp, cfg, spec).summary()
+        c = s["consistency"]
+        rows.append((f"{fmt} {Path(path).name}", spec, f"{s['forward_mean_of_max_m']:.2f} / {s['smoothed_mean_of_max_m']:.3f}",
+                     f"{s['interpolation_mean_of_max_m']:.2f}", f"{c['forward']['rms_z']:.2f} / {c['smoothed']['rms_z']:.2f}",
+                     f"{100 * c['forward']['z_within_2']:.0f} / {100 * c['smoothed']['z_within_2']:.0f} %",
+                     str(c["forward"]["z_samples"])))
+    return md_table(("drive", "windows", "forward / smoothed (m)", "interpolation (m)", "RMS(z)", "z within +-2",
+                     "z values"), rows)
