@@ -288,9 +288,10 @@ def honesty(md_table) -> str:
         cfg, inp = _load(fmt, shared / path)
         s = _score(inp, cfg, spec).summary()
         c = s["consistency"]
-        rows.append((f"{fmt} {Path(path).name}", spec, f"{s['forward_mean_of_max_m']:.2f} / {s['smoothed_mean_of_max_m']:.3f}",
+        rows.append((f"{fmt} {Path(path).name}", spec, str(s["scored_windows"]),
+                     f"{s['forward_mean_of_max_m']:.2f} / {s['smoothed_mean_of_max_m']:.3f}",
                      f"{s['interpolation_mean_of_max_m']:.2f}", f"{c['forward']['rms_z']:.2f} / {c['smoothed']['rms_z']:.2f}",
-                     f"{100 * c['forward']['z_within_2']:.0f} / {100 * c['smoothed']['z_within_2']:.0f} %",
-                     str(c["forward"]["z_samples"])))
-    return md_table(("drive", "windows", "forward / smoothed (m)", "interpolation (m)", "RMS(z)", "z within +-2",
-                     "z values"), rows)
+                     "{:.2f}-{:.2f}".format(*c["forward"]["rms_z_band_95"]),
+                     f"{100 * c['forward']['z_within_2']:.0f} / {100 * c['smoothed']['z_within_2']:.0f} %"))
+    return md_table(("drive", "windows", "scored", "forward / smoothed (m)", "interpolation (m)", "RMS(z)",
+                     "honest RMS(z), 95 %", "z within +-2"), rows)

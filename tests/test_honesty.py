@@ -29,6 +29,9 @@ def test_consistency_of_standard_normal_samples(rng):
     assert k_lo <= c["z_within_2"] <= k_hi
     assert consistency(2 * z)["rms_z"] > hi and consistency(2 * z)["z_within_2"] < k_lo
     assert np.isnan(consistency(np.empty(0))["rms_z"])
+    # the band of an honest RMS(z) for n independent samples; one window is two (one per axis)
+    np.testing.assert_allclose(consistency(z)["rms_z_band_95"], [np.sqrt(stats.chi2.ppf(q, n) / n) for q in (0.025, 0.975)])
+    np.testing.assert_allclose(consistency(z[:200], 2)["rms_z_band_95"], [0.159, 1.921], atol=1e-3)
 
 
 def test_gnss_decorrelation_gives_the_same_information_per_second():
@@ -63,7 +66,9 @@ def test_constraint_std_does_not_depend_on_the_covariance_rate(shared_data):
     forward position and yaw std at the window's end at 5, 10 and 20 Hz agree within 2 %
     (discretisation alone); fed as independent measurements at every epoch (the old rule:
     a constraint interval below the epoch's) the 20 Hz position std was 10 % below the 5 Hz one."""
-    cfg, inp = wid(shared_data, vehicle={"mounting_rpy_deg": [-1.3, 1.1, -2.0]})
+    # the mounting and the lag given: no consider runs, the filter's own std alone
+    cfg, inp = wid(shared_data, vehicle={"mounting_rpy_deg": [-1.3, 1.1, -2.0]},
+                   time={"estimate_gnss_lag": False, "gnss_lag_s": -0.10})
     a = inp.gnss.time_s[0] + 30.0
     win = [(a, a + 20.0)]
 
@@ -86,7 +91,7 @@ def test_mounting_uncertainty_widens_the_std_where_nhc_bridges(shared_data):
     withheld window, where NHC alone holds the heading, the forward position std grows beyond
     the filter's own, by the deviation of the run with the yaw moved by its std; where fixes
     are used the widening is small against the window's."""
-    cfg, inp = wid(shared_data)
+    cfg, inp = wid(shared_data, time={"estimate_gnss_lag": False, "gnss_lag_s": -0.10})   # the mounting alone
     a = inp.gnss.time_s[0] + 30.0
     win = [(a, a + 20.0)]
     with warnings.catch_warnings():
@@ -94,6 +99,7 @@ def test_mounting_uncertainty_widens_the_std_where_nhc_bridges(shared_data):
         sol = run(inp, cfg, withhold=win)
     m = sol.meta["mounting"]
     assert set(sol.meta["consider"]["mounting_std_deg"]) == {"pitch", "yaw"}
+    assert "gnss_lag_std_s" not in sol.meta["consider"]
     from landnav.config import with_overrides
     given = with_overrides(cfg, {"vehicle": {"mounting_rpy_deg": [round(x, 4) for x in m["rpy_deg"]]}}, "test")
     with warnings.catch_warnings():
@@ -170,3 +176,24 @@ def test_city_gap_shows_as_a_gap(shared_data, tmp_path):
     assert name in (tmp_path / "track.kml").read_text()
     write_report(res, tmp_path / "report.html")
     assert f"{g['start_s']:.2f}" in (tmp_path / "report.html").read_text()
+
+
+def test_the_lag_uncertainty_is_carried_into_the_std(shared_data):
+    """The fixes' lag is estimated with a std (a jackknife over blocks of fixes); where the
+    smoothed track follows the fixes, a lag off by dt puts it v dt along the track, so the std
+    the lag adds (the consider run's) is about the speed times the lag's std."""
+    cfg, inp = wid(shared_data, vehicle={"mounting_rpy_deg": [-1.3, 1.1, -2.0]})
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DataWarning)
+        sol = run(inp, cfg)
+        lag = sol.meta["gnss_lag_estimate"]
+        given = run(inp, wid(shared_data, vehicle={"mounting_rpy_deg": [-1.3, 1.1, -2.0]},
+                             time={"estimate_gnss_lag": False, "gnss_lag_s": lag["lag_s"]})[0])
+    assert 0.001 < lag["std_s"] < 0.2 and sol.meta["consider"]["gnss_lag_std_s"] == lag["std_s"]
+    assert "consider" not in given.meta
+    h = lambda s: np.hypot(s.pos_ned_m[:, 0], s.pos_ned_m[:, 1])   # noqa: E731
+    added = np.sqrt(np.maximum(h(sol.smoothed_std) ** 2 - h(given.smoothed_std) ** 2, 0.0))
+    speed = np.hypot(sol.smoothed.v_n[:, 0], sol.smoothed.v_n[:, 1])
+    fast = speed > 3.0
+    ratio = np.median(added[fast] / (speed[fast] * lag["std_s"]))
+    assert 0.8 < ratio < 1.2, ratio     # measured 0.999 (10-90 %: 0.95-1.02)

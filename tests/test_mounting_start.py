@@ -87,3 +87,27 @@ def test_start_at_first_fix_at_low_speed(speed, sigma):
         err = np.degrees(np.angle(np.exp(1j * (sol.initial.rpy_rad[2] - truth.rpy_rad[0, 2]))))
         assert abs(err) < 3 * a["heading_std_deg"]
         assert a["heading_std_deg"] < (0.5 if sigma < 0.1 else 2.0)
+
+
+def test_heading_after_the_start_chord_is_consistent():
+    """The start's heading comes from the first chords of fixes, which the filter then uses as
+    updates too. Counted twice, the heading one second after the chord would be overconfident:
+    over 12 simulated slow starts its RMS(z) lies in the chi-square band of an honest std
+    (sqrt(chi2(12) / 12) at 0.1 % and 99.9 %), measured 1.04 over 24 starts (README)."""
+    from scipy.stats import chi2
+    z = []
+    for speed in (0.5, 2.0, 5.0):
+        for sigma in (0.02, 0.5):
+            for seed in (1, 2):
+                segs = [stand(10.0), accelerate(4.0, speed * 3.6), cruise(30.0), turn(15.0, 60.0), cruise(30.0)]
+                s = sim.simulate(segs, GRADE, seed, rate_hz=100.0, gnss_rate_hz=5.0 if sigma < 0.1 else 1.0,
+                                 gnss_std_ned_m=(sigma, sigma, 2 * sigma), lever_arm_b_m=(0.0, 0.0, 0.0))
+                sol = run(RunInputs(s.imu, s.gnss), cfg())
+                k = int(np.searchsorted(sol.forward.time_s, sol.alignment["chord_end_s"] + 1.0))
+                truth = interpolate(s.truth, sol.forward.time_s[k:k + 1])
+                err = np.angle(np.exp(1j * (sol.forward.rpy_rad[k, 2] - truth.rpy_rad[0, 2])))
+                z.append(err / sol.forward_std.att_rpy_rad[k, 2])
+    n = len(z)
+    rms = float(np.sqrt(np.mean(np.square(z))))
+    lo, hi = (float(np.sqrt(chi2.ppf(q, n) / n)) for q in (0.001, 0.999))
+    assert lo < rms < hi, (rms, lo, hi)

@@ -44,7 +44,10 @@ def drive(tmp_path_factory):
     cfg = config_for_grade(g, LEVER)
     (d / "c.toml").write_text('[input]\nimu = "data/imu.txt"\ngnss = "data/gnss.txt"\ngps_week = 2345\n'
                               f'[processing]\nstream_chunk_s = {CHUNK_S}\n'
-                              + toml_section(cfg, "imu_noise") + toml_section(cfg, "gnss"))
+                              + toml_section(cfg, "imu_noise") + toml_section(cfg, "gnss")
+                              # the simulated unit's mounting, known (not given it would be
+                              # estimated: over the stream's head only, so not bit for bit)
+                              + toml_section(cfg, "vehicle"))
     return d, s
 
 

@@ -50,6 +50,9 @@ corr_time_h = 1.0
 [gnss]
 lever_arm_frd_m = [{DEMO_LEVER_M[0]}, {DEMO_LEVER_M[1]}, {DEMO_LEVER_M[2]}]
 
+[vehicle]
+mounting_rpy_deg = [0.0, 0.0, 0.0]   # the simulated unit sits square in the vehicle (not given: estimated)
+
 [nhc]
 enabled = true
 std_m_s = 0.1

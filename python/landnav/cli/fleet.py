@@ -82,8 +82,9 @@ def score(
     c = s["consistency"]
     stdout.print(table("consistency at the withheld fixes: z = error / sqrt(std_solution^2 + std_fix^2), north and "
                        "east (honest: RMS near 1; 68 / 95 / 99.7 % within 1 / 2 / 3)",
-                       ("pass", "z values", "RMS(z)", "within 1", "within 2", "within 3"),
+                       ("pass", "z values", "RMS(z)", "honest 95 % band", "within 1", "within 2", "within 3"),
                        [(k, str(v["z_samples"]), f"{v['rms_z']:.2f}",
+                         "{:.2f}-{:.2f}".format(*v["rms_z_band_95"]),
                          *(f"{100 * v[f'z_within_{j}']:.0f} %" for j in (1, 2, 3))) for k, v in c.items()]))
     console.print(f"results in {out}/")
 

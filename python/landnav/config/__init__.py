@@ -41,6 +41,12 @@ class Config:
     source: str = "<defaults>"
     dialect: str = "landnav"
     base_dir: Path = field(default_factory=Path.cwd)
+    # the (section, key) pairs a file, an override or a caller gave: the rest are the schema's
+    # defaults (a default mounting is nobody's measurement: processing/pipeline.py)
+    given: frozenset = frozenset()
+
+    def is_given(self, section: str, key: str) -> bool:
+        return (section, key) in self.given
 
     def get(self, section: str, key: str):
         return self.values[section][key]
@@ -187,7 +193,9 @@ def _finish(raw: dict[str, dict], path, text, dialect: str, shown_names: dict) -
             raise InputError(f"initial roll {r} / pitch {p} deg: roll within +-180, pitch within +-90 deg",
                              source=path, line=_line_of(text, shown_names.get(("init", "attitude_rpy_deg"), "attitude_rpy_deg")))
     base = Path(path).parent if path is not None else Path.cwd()
-    return Config(values, str(path) if path is not None else "<defaults>", dialect, base)
+    given = frozenset((s, k) for s, keys in raw.items() if isinstance(keys, dict) for k, v in keys.items()
+                      if v is not None)
+    return Config(values, str(path) if path is not None else "<defaults>", dialect, base, given)
 
 
 def load_toml(path: str | Path) -> Config:
@@ -286,6 +294,7 @@ def with_overrides(cfg: Config, overrides: dict, where: str) -> Config:
     out = _finish({s: {k: v for k, v in d.items() if v is not None} for s, d in raw.items()}, None, "",
                   cfg.dialect, {})
     out.source, out.base_dir = f"{cfg.source} + overrides of {where}", cfg.base_dir
+    out.given = cfg.given | {(s, k) for s, keys in overrides.items() for k in keys}
     return out
 
 
@@ -345,4 +354,6 @@ def config_for_grade(grade, lever_arm_frd_m=(0.0, 0.0, -1.0), model: str = "cons
                       corr_time_h=g.gyro_corr_time_s / 3600.0)
     elif model != "conservative":
         raise ValueError(f"model {model!r}: conservative or matched")
-    return defaults(imu_noise=noise, init=init, gnss={"lever_arm_frd_m": list(lever_arm_frd_m)})
+    # the simulated unit is aligned with the vehicle: a known mounting, not the unsafe default
+    return defaults(imu_noise=noise, init=init, gnss={"lever_arm_frd_m": list(lever_arm_frd_m)},
+                    vehicle={"mounting_rpy_deg": [0.0, 0.0, 0.0]})

@@ -39,15 +39,22 @@ NOT_SCORED = {f"{k}_{w}_m": np.nan for k in PASSES for w in ("max", "end", "cent
     {f"{k}_rms_z": np.nan for k in PASSES} | {"interpolation_max_m": np.nan}
 
 
-def consistency(z: np.ndarray) -> dict:
+def consistency(z: np.ndarray, independent: int | None = None) -> dict:
     """RMS of the normalised errors ``z`` and the shares of |z| within 1, 2 and 3 (NaN where
-    there are none)."""
+    there are none), with the 95 % band of RMS(z) for an honest std: sqrt(chi2(n) / n) for
+    ``independent`` samples n (default: every z). The z of one window are one sample per axis,
+    not one per fix (its errors are one drift seen at every fix), so a score's band is that of
+    2 x its windows: with one window an honest RMS(z) is anywhere in 0.16-1.92."""
+    from scipy.stats import chi2
     z = np.asarray(z, dtype=float).ravel()
     if not len(z):
-        return {"rms_z": np.nan, "z_within_1": np.nan, "z_within_2": np.nan, "z_within_3": np.nan, "z_samples": 0}
+        return {"rms_z": np.nan, "z_within_1": np.nan, "z_within_2": np.nan, "z_within_3": np.nan, "z_samples": 0,
+                "independent": 0, "rms_z_band_95": [np.nan, np.nan]}
+    n = len(z) if independent is None else max(int(independent), 1)
     a = np.abs(z)
     return {"rms_z": float(np.sqrt(np.mean(z * z))), **{f"z_within_{k}": float(np.mean(a <= k)) for k in (1, 2, 3)},
-            "z_samples": int(len(z))}
+            "z_samples": int(len(z)), "independent": n,
+            "rms_z_band_95": [float(np.sqrt(chi2.ppf(q, n) / n)) for q in (0.025, 0.975)]}
 
 
 def parse_spec(text: str) -> tuple[float, float, float]:
@@ -104,7 +111,8 @@ class Score:
         out = {}
         for k in PASSES:
             z = np.empty(0) if p is None or not len(p) else p.loc[p["pass"] == k, ["z_north", "z_east"]].to_numpy()
-            out[k] = consistency(z)
+            windows = 0 if p is None or not len(p) else p.loc[p["pass"] == k, "window"].nunique()
+            out[k] = consistency(z, 2 * windows)
         return out
 
     def summary(self) -> dict:

@@ -127,7 +127,8 @@ def write_report(res: Results, path: str | Path, truth_path: str | Path | None =
                      "pass from them per window, and consistency: z = error / sqrt(std_solution^2 + std_fix^2) per "
                      "axis (honest: RMS near 1, 68 / 95 / 99.7 % within 1 / 2 / 3).</p>")
         rows = [{"pass": k, "mean of window max (m)": sc.get(f"{k}_mean_of_max_m"), "worst (m)": sc.get(f"{k}_worst_m"),
-                 **({"RMS(z)": c["rms_z"], "within 1": c["z_within_1"], "within 2": c["z_within_2"],
+                 **({"RMS(z)": c["rms_z"], "honest RMS(z), 95 %": "{:.2f}-{:.2f}".format(*c.get("rms_z_band_95", [np.nan] * 2)),
+                     "within 1": c["z_within_1"], "within 2": c["z_within_2"],
                      "within 3": c["z_within_3"]} if (c := (sc.get("consistency") or {}).get(k)) else {})}
                 for k in ("forward", "smoothed", "interpolation")]
         parts.append(_table(pd.DataFrame(rows), 2))

@@ -118,6 +118,7 @@ def run(inputs: RunInputs, cfg: Config, withhold: Windows | None = None,
                          "grows with the drive) or use the covariance epochs", source=inputs.imu.source)
     windows = [(float(a), float(b)) for a, b in (withhold or [])]
     meta = inputs.describe() | {"configuration_values": cfg.values}
+    stamped = inputs.gnss          # as the reader gave them, before the lag is taken out
     if inputs.gyroview is None and cfg.get("processing", "mechanization") != "thesis":
         inputs = prepared(inputs, cfg, meta, windows)
     gnss = withhold_fixes(inputs.gnss, windows) if windows else inputs.gnss
@@ -125,8 +126,7 @@ def run(inputs: RunInputs, cfg: Config, withhold: Windows | None = None,
         meta["withheld_windows_s"] = windows
         meta["withheld_fixes"] = len(inputs.gnss) - len(gnss)
     if inputs.gyroview is None:
-        from landnav.processing.gnss_noise import decorrelated
-        gnss = decorrelated(gnss, cfg.get("gnss", "error_correlation_s"))
+        gnss = _noise_model(gnss, cfg)
     if cfg.get("processing", "mechanization") == "thesis":
         return _thesis(inputs, cfg, meta)
     if inputs.gyroview is not None:
@@ -142,11 +142,19 @@ def run(inputs: RunInputs, cfg: Config, withhold: Windows | None = None,
             from landnav.processing.stream import process_streamed
             sol = process_streamed(inputs.imu_stream, inputs.imu, gnss, cfg, inputs.odometer, inputs.week,
                                    scratch_dir=scratch_dir, progress=progress, meta=meta)
+            if any(_considered(inputs, cfg, meta)):
+                meta["consider"] = {"not applied": "a streamed drive: each considered value would need its own "
+                                                   "passes over the stream; the std is the filter's own"}
         else:
             sol = process(inputs.imu, gnss, cfg, inputs.odometer, week=inputs.week, nominal=nominal)
-            _consider_mounting(sol, inputs, gnss, cfg, meta)
+            _consider(sol, inputs, gnss, cfg, meta, stamped, windows)
     sol.meta = meta
     return sol
+
+
+def _noise_model(gnss: GnssPositions, cfg: Config) -> GnssPositions:
+    from landnav.processing.gnss_noise import decorrelated
+    return decorrelated(gnss, cfg.get("gnss", "error_correlation_s"))
 
 
 # the mounting's axes whose uncertainty reaches the solution: NHC and the odometer act along
@@ -155,36 +163,78 @@ def run(inputs: RunInputs, cfg: Config, withhold: Windows | None = None,
 CONSIDERED_AXES = {1: "pitch", 2: "yaw"}
 
 
-def _consider_mounting(sol: Solution, inputs: RunInputs, gnss: GnssPositions, cfg: Config, meta: dict[str, Any]) -> None:
-    """Widen ``sol``'s stds by the mounting's uncertainty (processing/consider.py): one run
-    with each of its pitch and yaw moved by its std. Not for a configured mounting of std 0."""
-    from landnav.processing.consider import widened
+def _considered(inputs: RunInputs, cfg: Config, meta: dict[str, Any]) -> tuple[dict[int, float], dict]:
+    """What the run took as exact but only estimated: the mounting's axes with their std (where
+    NHC or the odometer use the mounting) and the lag estimate (empty if none or exact)."""
     m = meta.get("mounting") or {}
     std = m.get("std_deg") if m.get("from", "").startswith("estimated") else cfg.get("vehicle", "mounting_std_deg")
     uses = cfg.get("nhc", "enabled") or inputs.odometer is not None
     axes = {k: float(std[k]) for k in CONSIDERED_AXES if std is not None and float(std[k]) > 0} if uses else {}
-    if not axes:
-        return
+    lag = meta.get("gnss_lag_estimate") or {}
+    return axes, lag if lag.get("lag_s") is not None and (lag.get("std_s") or 0) > 0 else {}
+
+
+def _consider(sol: Solution, inputs: RunInputs, gnss: GnssPositions, cfg: Config, meta: dict[str, Any],
+              stamped: GnssPositions, windows: Windows) -> None:
+    """Widen ``sol``'s stds by what the run took as exact but only estimated
+    (processing/consider.py): one run with each of the mounting's pitch and yaw moved by its
+    std (where NHC or the odometer use it), and one with the fixes' lag moved by its std. A
+    configured mounting of std 0 and a configured lag are exact."""
+    from landnav.processing.consider import widened
+    from landnav.processing.timing import shift_gnss
+    axes, lag = _considered(inputs, cfg, meta)
+    moved, said = [], {}
     rpy = list(cfg.get("vehicle", "mounting_rpy_deg"))
-    moved = []
     for k, s in axes.items():
         r = list(rpy)
         r[k] += s
         c = with_overrides(cfg, {"vehicle": {"mounting_rpy_deg": r}}, f"mounting {CONSIDERED_AXES[k]} + std")
         moved.append(process(inputs.imu, gnss, c, inputs.odometer, week=inputs.week))
+    if axes:
+        said["mounting_std_deg"] = {CONSIDERED_AXES[k]: s for k, s in axes.items()}
+    if lag:
+        v_lag = (lag.get("velocity") or {}).get("lag_s")
+        # the positions' lag moved; the velocity channel keeps its own estimate
+        g = shift_gnss(stamped, lag["lag_s"] + lag["std_s"], v_lag)
+        g = _noise_model(withhold_fixes(g, windows) if windows else g, cfg)
+        moved.append(process(inputs.imu, g, cfg, inputs.odometer, week=inputs.week))
+        said["gnss_lag_std_s"] = lag["std_s"]
+    if not moved:
+        return
     sol.forward_std = widened(sol.forward_std, sol.forward, [x.forward for x in moved])
     sol.smoothed_std = widened(sol.smoothed_std, sol.smoothed, [x.smoothed for x in moved])
-    meta["consider"] = {"mounting_std_deg": {CONSIDERED_AXES[k]: s for k, s in axes.items()},
-                        "rule": "std widened by the runs with each angle moved by its std (processing/consider.py)"}
+    meta["consider"] = said | {"rule": "std widened by the runs with each value moved by its std "
+                                       "(processing/consider.py)"}
 
 
 def _mounting(inputs: RunInputs, gnss: GnssPositions, cfg: Config, meta: dict[str, Any]) -> Config:
     """``cfg`` with the mounting it gives, or with the one estimated from a first pass
     without the non-holonomic constraint when it says "auto" (processing/mounting.py)."""
     given = cfg.get("vehicle", "mounting_rpy_deg")
-    if given != "auto":
+    implicit = (not cfg.is_given("vehicle", "mounting_rpy_deg")
+                and (cfg.get("nhc", "enabled") or inputs.odometer is not None))
+    if given != "auto" and not implicit:
         meta["mounting"] = {"rpy_deg": given, "from": "configuration"}
         return cfg
+    if implicit:
+        # NHC with a mounting nobody measured degraded real drives up to 3x (README, Real
+        # drives): a mounting that is not given is estimated wherever a constraint needs it
+        try:
+            out = _estimated_mounting(inputs, gnss, cfg, meta)
+        except InputError as e:
+            from landnav.errors import warn_data
+            warn_data(f"vehicle.mounting_rpy_deg is not given and NHC or the odometer needs it, but it could not be "
+                      f"estimated ({e}): the unit is taken as aligned with the vehicle [0, 0, 0]; give the mounting",
+                      source=cfg.source)
+            meta["mounting"] = {"rpy_deg": [0.0, 0.0, 0.0], "from": "not given, not estimable: taken as zero (warned)"}
+            return cfg
+        meta["mounting"]["from"] += " (not given, and NHC or the odometer needs it)"
+        return out
+    return _estimated_mounting(inputs, gnss, cfg, meta)
+
+
+def _estimated_mounting(inputs: RunInputs, gnss: GnssPositions, cfg: Config, meta: dict[str, Any]) -> Config:
+    """``cfg`` with the mounting estimated from a first pass without NHC (processing/mounting.py)."""
     from landnav.processing.mounting import coarse_mounting, estimate_mounting
     coarse = [float(a) for a in np.degrees(coarse_mounting(inputs.imu, gnss))]
     first = process(inputs.imu, gnss, with_overrides(cfg, {"vehicle": {"mounting_rpy_deg": coarse},

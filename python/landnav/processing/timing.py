@@ -56,21 +56,39 @@ def gnss_lag(imu: ImuIncrements, gnss: GnssPositions, speed_min_m_s: float = 3.0
         return {"lag_s": None, "correlation": None, "fixes": int(ok.sum()), "channel": channel,
                 "why": "too few turning fixes"}
     r = rate[ok]
-    # the fix at t shows what the IMU saw at t - lag
-    c = np.array([np.corrcoef(r, np.interp(t[ok] - lag, imu.time_s, w_d))[0, 1] for lag in lags])
+    # the fix at t shows what the IMU saw at t - lag: the yaw rate at every lag, once
+    seen = np.stack([np.interp(t[ok] - lag, imu.time_s, w_d) for lag in lags])
+    best, c_best, i = _best_lag(r, seen, lags)
+    # the lag's std: a jackknife over blocks of consecutive fixes (the rate errors are
+    # correlated over a second or so: single fixes would understate it)
+    blocks = np.array_split(np.arange(len(r)), JACKKNIFE_BLOCKS)
+    jk = np.array([_best_lag(np.delete(r, b), np.delete(seen, b, axis=1), lags)[0] for b in blocks])
+    std = float(np.sqrt((len(jk) - 1) / len(jk) * np.sum((jk - jk.mean()) ** 2)))
+    out = {"lag_s": best, "std_s": std, "correlation": c_best, "fixes": int(ok.sum()), "channel": channel,
+           "stamped": "late" if best >= 0 else "early"}
+    if c_best < MIN_CORRELATION or not 0 < i < len(lags) - 1:
+        out |= {"lag_s": None, "std_s": None, "stamped": None,
+                "why": f"correlation {c_best:.2f} below {MIN_CORRELATION} or at the end of the search"}
+    return out
+
+
+JACKKNIFE_BLOCKS = 10
+
+
+def _best_lag(r: np.ndarray, seen: np.ndarray, lags: np.ndarray) -> tuple[float, float, int]:
+    """The lag of the largest correlation of ``r`` with the rows of ``seen`` (refined by a
+    parabola through its neighbours), that correlation and its index."""
+    rc = r - r.mean()
+    sc = seen - seen.mean(axis=1, keepdims=True)
+    c = (sc @ rc) / np.sqrt(np.sum(sc * sc, axis=1) * (rc @ rc))
     i = int(np.argmax(c))
     best = float(lags[i])
     if 0 < i < len(lags) - 1:
         a, b, e = c[i - 1], c[i], c[i + 1]
         den = a - 2 * b + e
         if den < 0:
-            best += 0.01 * 0.5 * (a - e) / den
-    out = {"lag_s": best, "correlation": float(c[i]), "fixes": int(ok.sum()), "channel": channel,
-           "stamped": "late" if best >= 0 else "early"}
-    if c[i] < MIN_CORRELATION or not 0 < i < len(lags) - 1:
-        out |= {"lag_s": None, "stamped": None,
-                "why": f"correlation {c[i]:.2f} below {MIN_CORRELATION} or at the end of the search"}
-    return out
+            best += (lags[1] - lags[0]) * 0.5 * (a - e) / den
+    return best, float(c[i]), i
 
 
 def lag_estimates(imu: ImuIncrements, gnss: GnssPositions, exclude: list[tuple[float, float]] | None = None) -> dict:
