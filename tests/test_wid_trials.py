@@ -48,20 +48,32 @@ def scores(shared_data):
 
 @pytest.mark.parametrize("name", ["trial02", "trial09", "trial10"])
 def test_wid_scores(scores, name):
-    """Measured 2026-12-17 (README, Real drives): smoothed 0.17 / 0.09 / 0.08 m, forward 1.35 /
-    0.28 / 1.08 m against 5.25 / 1.23 / 1.23 m without constraints; interpolation 9.1 / 2.4 / 5.2 m. The
-    bounds: every pass far below the interpolation floor, the constrained forward run better than
-    the free one, the smoothed one at most 0.2 m (the issue's 0.10 m is met on trial09 and
-    trial10: see the README for trial02), and the output from the first fix on."""
+    """Every pass far below the interpolation floor, the constrained forward run better than
+    the free one (GNSS positions only), the output from the first fix on, and a std honest to
+    its statistic: RMS(z) inside the 99.9 % chi-square band of 2 x the scored windows (the
+    z of one window are one drift: one sample per axis)."""
+    from scipy.stats import chi2
     own, free = scores[name]
     s = own.summary()
     assert s["scored_windows"] >= 1
     assert s["forward_mean_of_max_m"] < free["forward_mean_of_max_m"]
-    assert s["smoothed_mean_of_max_m"] < 0.2
     assert s["smoothed_mean_of_max_m"] < s["interpolation_mean_of_max_m"] / 10
+    n = 2 * s["scored_windows"]
+    lo, hi = (float(np.sqrt(chi2.ppf(q, n) / n)) for q in (0.0005, 0.9995))
+    for p in ("forward", "smoothed"):
+        assert lo < s["consistency"][p]["rms_z"] < hi, (p, s["consistency"][p])
     sol = own.solution
     assert sol.forward.time_s[0] < 0.5            # from the first fix (the trial starts at 0 s)
     assert sol.meta["mounting"]["from"].startswith("estimated")
+
+
+def test_wid_averages_meet_the_issue_bars(scores):
+    """The bars the issue set for the wid preset, on the dev trials (in sample: the preset's
+    values were chosen on them, scripts/loo_presets.py; the README gives the out-of-sample
+    scores, which do not meet them): forward average <= 1.2 m, smoothed average <= 0.15 m."""
+    s = [scores[n][0].summary() for n in ("trial02", "trial09", "trial10")]
+    assert np.mean([x["forward_mean_of_max_m"] for x in s]) <= 1.2
+    assert np.mean([x["smoothed_mean_of_max_m"] for x in s]) <= 0.15
 
 
 def test_wid_mounting_is_one_unit(scores):

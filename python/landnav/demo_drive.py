@@ -54,11 +54,23 @@ def run_drive_demo(out: Path, step: Callable[[str], None] | None = None) -> Demo
             ["GNSS fixes used / rejected", f"{u['gnss_position']['accepted']} / {u['gnss_position']['rejected']}"],
             ["GNSS-aided epochs", f"{100 * k['gnss']:.1f} %"],
             ["mounting roll, pitch, yaw (deg)", ", ".join(f"{a:.1f} +- {e:.1f}" for a, e in zip(m["rpy_deg"], m["std_deg"]))],
-            ["fixes' lag behind the IMU (s)", f"{sol.meta['gnss_lag_s']:.3f}"]]
+            ["fixes' stamps against the IMU (s)", _lag_text(sol.meta)]]
     sm = sc.summary()
     rows += [[f"withheld {WITHHOLD}: mean of window max, {p} (m)", f"{sm[f'{p}_mean_of_max_m']:.2f}"]
              for p in ("forward", "smoothed", "interpolation")]
+    c = sm["consistency"]
+    rows.append([f"withheld {WITHHOLD}: RMS(z) forward / smoothed (honest: "
+                 + "{:.2f}-{:.2f})".format(*c["forward"]["rms_z_band_95"]),
+                 f"{c['forward']['rms_z']:.2f} / {c['smoothed']['rms_z']:.2f}"])
     md = "\n".join(["| " + " | ".join(header) + " |", "|---|---|"] + ["| " + " | ".join(r) + " |" for r in rows]) + "\n"
     (out / "summary.md").write_text(md)
     return DemoResult("The bundled phone drive (100 s, Heilbronn, no truth: scored by withholding its own fixes)",
                       header, rows, md)
+
+
+def _lag_text(meta: dict) -> str:
+    """The positions' lag as found (late or early), and the velocity channel's beside it."""
+    lag = meta.get("gnss_lag_s") or 0.0
+    out = f"{abs(lag):.3f} {'late' if lag >= 0 else 'early'}"
+    v = ((meta.get("gnss_lag_estimate") or {}).get("velocity") or {}).get("lag_s")
+    return out + ("" if v is None else f" (velocity {abs(v):.3f} {'late' if v >= 0 else 'early'})")
