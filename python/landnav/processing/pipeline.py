@@ -163,7 +163,7 @@ def _noise_model(gnss: GnssPositions, cfg: Config) -> GnssPositions:
 CONSIDERED_AXES = {1: "pitch", 2: "yaw"}
 
 
-def _considered(inputs: RunInputs, cfg: Config, meta: dict[str, Any]) -> tuple[dict[int, float], dict]:
+def _considered(inputs: RunInputs, cfg: Config, meta: dict[str, Any]) -> tuple[dict[int, float], dict[str, Any]]:
     """What the run took as exact but only estimated: the mounting's axes with their std (where
     NHC or the odometer use the mounting) and the lag estimate (empty if none or exact)."""
     m = meta.get("mounting") or {}
