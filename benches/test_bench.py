@@ -264,12 +264,12 @@ def _drive(fmt: str, path: Path):
 
 
 def test_city_phone_drive(benchmark):
-    """The 26 min city phone drive (79 000 IMU records at 50 Hz): read, pair, link the clocks, find the lag, estimate the mounting (its own pass), forward EKF + RTS."""
+    """The 26 min city phone drive (79 000 IMU records at 50 Hz): read, pair, link the clocks, find the lag, estimate the mounting (its own pass), forward EKF + RTS, and the std's consider runs (the mounting's pitch and yaw, the lag: three more passes)."""
     _drive("nsr", SHARED / "nsr-phone-drives" / "20201121_152755_city")
     benchmark.pedantic(_drive, args=("nsr", SHARED / "nsr-phone-drives" / "20201121_152755_city"), rounds=3)
 
 
 def test_wid_trial(benchmark):
-    """A WID trial (trial02, 134 s at 100 Hz): read, find the time scale and the lag, estimate the mounting, forward EKF + RTS."""
+    """A WID trial (trial02, 134 s at 100 Hz): read, find the time scale and the lag, estimate the mounting, forward EKF + RTS, and the std's consider runs (three more passes)."""
     _drive("wid", SHARED / "wid-car-dev" / "trial02")
     benchmark.pedantic(_drive, args=("wid", SHARED / "wid-car-dev" / "trial02"), rounds=5)
