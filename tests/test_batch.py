@@ -88,8 +88,18 @@ def test_a_broken_drive_is_reported_and_the_rest_finish(fleet, client, tmp_path)
 
 
 def test_rerun_after_a_killed_batch_finishes_the_missing_drives_only(fleet, tmp_path):
+    # the fleet's drives three times over under their own names: after the second drive is done
+    # the kill has seconds, not a tenth of one, before the last would be (with 8 drives a loaded
+    # machine once let all of them finish first)
+    n = 3 * N_DRIVES
+    lines = [f'config = "{fleet / "config.toml"}"']
+    for k in range(n):
+        i = k % N_DRIVES
+        lines += ["[[drive]]", f'name = "run{k}"', f'imu = "{fleet}/drive{i}/imu.txt"', f'gnss = "{fleet}/drive{i}/gnss.txt"']
+    manifest = tmp_path / "killed.toml"
+    manifest.write_text("\n".join(lines) + "\n")
     out = tmp_path / "killed"
-    cmd = [sys.executable, "-m", "landnav", "batch", str(fleet / "fleet.toml"), "--out", str(out), "--workers", "2"]
+    cmd = [sys.executable, "-m", "landnav", "batch", str(manifest), "--out", str(out), "--workers", "2"]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     deadline = time.time() + 120
     while time.time() < deadline and len(list(out.glob("*/done.json"))) < 2:
@@ -97,9 +107,9 @@ def test_rerun_after_a_killed_batch_finishes_the_missing_drives_only(fleet, tmp_
     os.killpg(proc.pid, signal.SIGKILL)   # the batch and its workers, mid-way
     proc.wait()
     done_before = {p.parent.name for p in out.glob("*/done.json")}
-    assert 2 <= len(done_before) < N_DRIVES
+    assert 2 <= len(done_before) < n
     with dask_client(None, 2) as c:
-        table = run_batch(read_manifest(fleet / "fleet.toml"), out, c)
+        table = run_batch(read_manifest(manifest), out, c)
         # the workers share the cores: their text threads are capped, their freed memory kept
         env = c.run(lambda: {k: os.environ.get(k) for k in ("LANDNAV_THREADS", "MALLOC_TRIM_THRESHOLD_")})
         # and their periodic work is quiet: no sampling profiler, memory checked every second
