@@ -3,9 +3,8 @@ choice was not made on.
 
 For every value of a small grid (the noise and constraint values a preset tunes), every drive
 of the preset's family in ``../shared/data`` is scored by withholding its own fixes
-(``landnav score``). For each drive the grid value is chosen on the *other* drives (the lowest
-mean cost there) and the left-out drive's scores with that value are reported: out of
-sample. The cost of a drive is scale-free, so that drives of different size weigh alike:
+(``landnav score``). For each drive the grid value is chosen on the *other* drives and the
+left-out drive's scores with that value are reported: out of sample. The cost of a drive is scale-free, so that drives of different size weigh alike:
 
     log(forward mean of window max) + log(smoothed mean of window max)
         + sum over both passes of log(RMS(z))^2
@@ -17,7 +16,7 @@ is the one chosen on all the drives.
 
     python scripts/loo_presets.py wid            # the WID car trials
     python scripts/loo_presets.py nsr            # the three phone drives
-    python scripts/loo_presets.py wid --grid small
+    python scripts/loo_presets.py wid --out scores.json   # and every grid point's scores
 """
 
 from __future__ import annotations

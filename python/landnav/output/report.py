@@ -108,14 +108,16 @@ def write_report(res: Results, path: str | Path, truth_path: str | Path | None =
         parts.append(_table(rs.error_stats(errors)))
     parts.append("<h2>Updates</h2>" + _table(rs.update_stats(res)))
     parts.append("<h2>GNSS gaps</h2>")
-    gaps = res.gaps()
-    if gaps:
-        g = pd.DataFrame(gaps).rename(columns={"start_s": "start (s)", "end_s": "end (s)", "length_s": "length (s)",
-                                               "path_m": "forward path (m)", "constrained_share": "constrained share"})
+    if outage_tab is not None:
+        # one row a gap: what bridged it (summary.json's gnss_gaps) and each pass's std (and
+        # errors) there (outage_table, over the same spans in the same order)
+        g = pd.DataFrame(res.gaps()).rename(columns={"start_s": "start (s)", "end_s": "end (s)", "length_s": "length (s)",
+                                                     "path_m": "forward path (m)", "constrained_share": "constrained share"})
+        g = pd.concat([g, outage_tab.drop(columns=["outage", "start_s", "length_s"]).reset_index(drop=True)], axis=1)
         parts.append("<p>Spans with no accepted fix within 1.5 fix intervals: a gap, whatever bridged it.</p>"
                      + _table(g, 2))
-    parts.append(_table(outage_tab) if outage_tab is not None else "<p>None: every epoch has an accepted fix "
-                 "within 1.5 fix intervals.</p>")
+    else:
+        parts.append("<p>None: every epoch has an accepted fix within 1.5 fix intervals.</p>")
     fb = s.get("smoothed_fallback") or {}
     if fb.get("epochs"):
         parts.append(f"<p><b>{fb['epochs']} smoothed epochs</b> had no finite smoothed state and are the forward "

@@ -13,25 +13,10 @@ from landnav.output.results import Results
 POSITION_KINDS = ("gnss_position",)
 
 
-def gnss_outages(res: Results, min_gap_s: float | None = None) -> list[tuple[float, float]]:
+def gnss_outages(res: Results) -> list[tuple[float, float]]:
     """Spans without an accepted GNSS position: the run's GNSS gaps (no accepted fix within 1.5
-    fix intervals: processing.integrate.gnss_gaps), or with ``min_gap_s`` the spans between
-    accepted fixes further apart than that, and before the first or after the last fix."""
-    if min_gap_s is None:
-        return [(float(g["start_s"]), float(g["end_s"])) for g in res.gaps()]
-    u = res.updates
-    t = np.sort(u.time_s[(u.kind == "gnss_position") & u.accepted])
-    tr = res.forward.time_s
-    if not len(t):
-        return [(float(tr[0]), float(tr[-1]))]
-    out = []
-    if t[0] - tr[0] > min_gap_s:
-        out.append((float(tr[0]), float(t[0])))
-    d = np.diff(t)
-    out += [(float(t[i]), float(t[i + 1])) for i in np.flatnonzero(d > min_gap_s)]
-    if tr[-1] - t[-1] > min_gap_s:
-        out.append((float(t[-1]), float(tr[-1])))
-    return out
+    fix intervals: processing.integrate.gnss_gaps)."""
+    return [(float(g["start_s"]), float(g["end_s"])) for g in res.gaps()]
 
 
 def std_stats(res: Results) -> pd.DataFrame:

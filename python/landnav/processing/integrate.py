@@ -87,7 +87,7 @@ class Solution(Passes):
     nominal: np.ndarray | None = None           # (m, 10): time and nav states at IMU/fix times (poses.py)
     alignment: dict = field(default_factory=dict)   # how the initial state was found
     meta: dict = field(default_factory=dict)   # what the run was given (landnav.processing.pipeline)
-    smoothed_fallback: np.ndarray = field(default_factory=lambda: np.empty(0))   # epochs given the forward state
+    smoothed_fallback: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))   # per epoch: given the forward state
 
     def kind_of_epochs(self, aided_within_s: float | None = None) -> np.ndarray:
         """Per forward epoch: "gnss" (an accepted fix within ``aided_within_s``, default 1.5
@@ -95,24 +95,24 @@ class Solution(Passes):
         "free" (free-inertial)."""
         return kinds_at(self.forward.time_s, self.updates, aided_within_s)
 
-    def solution_kinds(self) -> dict:
-        k = self.kind_of_epochs()
+    def solution_kinds(self, kind: np.ndarray | None = None) -> dict:
+        k = self.kind_of_epochs() if kind is None else kind
         return {name: float(np.mean(k == name)) for name in ("gnss", "constrained", "free")}
 
     def fallback_spans(self) -> list[tuple[float, float]]:
         """The smoothed epochs given the forward state, as spans of consecutive epochs."""
         from landnav.processing.standstill import runs_of
         t = self.forward.time_s
-        bad = np.isin(t, self.smoothed_fallback)
-        return [(float(t[a]), float(t[b - 1])) for a, b in runs_of(bad)]
+        return [(float(t[a]), float(t[b - 1])) for a, b in runs_of(self.smoothed_fallback)]
 
-    def gaps(self) -> list[dict]:
+    def gaps(self, kind: np.ndarray | None = None) -> list[dict]:
         """The GNSS gaps (:func:`gnss_gaps`) with what bridged each: the share of its epochs
-        that had a vehicle constraint or odometer, and the distance the forward pass covered."""
+        that had a vehicle constraint or odometer (``kind``: the epochs' kinds, if known), and
+        the distance the forward pass covered."""
         import pymap3d
         p = self.forward
         t = p.time_s
-        kind = self.kind_of_epochs()
+        kind = self.kind_of_epochs() if kind is None else kind
         out = []
         for a, b in gnss_gaps(self.updates, float(t[0]), float(t[-1])):
             m = (t > a) & (t < b)
@@ -130,11 +130,12 @@ class Solution(Passes):
         per = {k: {"accepted": int(((u.kind == k) & u.accepted).sum()), "rejected": int(((u.kind == k) & ~u.accepted).sum())}
                for k in UPDATE_KINDS if (u.kind == k).any()}
         t = self.forward.time_s
+        kind = self.kind_of_epochs()
         return {"start_s": float(t[0]), "end_s": float(t[-1]), "span_s": float(t[-1] - t[0]), "epochs": int(len(t)),
                 "output_rate_hz": float((len(t) - 1) / max(t[-1] - t[0], 1e-9)), "updates": per,
-                "solution_kinds": self.solution_kinds(),
-                "gnss_gaps": self.gaps(),
-                "smoothed_fallback": {"epochs": int(len(self.smoothed_fallback)), "spans_s": self.fallback_spans()},
+                "solution_kinds": self.solution_kinds(kind),
+                "gnss_gaps": self.gaps(kind),
+                "smoothed_fallback": {"epochs": int(self.smoothed_fallback.sum()), "spans_s": self.fallback_spans()},
                 "stationary_fraction": self.stationary_fraction, "engine_timing_s": self.timing_s,
                 "gnss_fixes_outside_span": {"before_start": self.gnss_outside[0], "after_end": self.gnss_outside[1]},
                 "initial_state": {"time_s": self.initial.time_s, "lat_deg": self.initial.lat_rad / DEG,
@@ -321,4 +322,4 @@ def solution_of(out: dict, init: NavState, stationary_fraction: float, alignment
     # fixes before an automatic start are expected (they found the start): counted, not warned
     before, after = out["gnss_outside"]
     return Solution(fwd, smo, fstd, sstd, ferr, serr, updates, init, stationary_fraction, dict(out["timing"]),
-                    (int(before), int(after)), out["nominal"], alignment, smoothed_fallback=fwd.time_s[fallback])
+                    (int(before), int(after)), out["nominal"], alignment, smoothed_fallback=fallback)

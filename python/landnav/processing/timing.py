@@ -12,7 +12,7 @@ too little (correlation below 0.8) no lag is estimated and none applied, and tha
 The lag is measured on the channel it corrects: the course of the positions (central
 differences of the fixes), since the shift moves the positions. A receiver that also gives a
 velocity filters it on its own (a phone's course lags its positions): that channel's lag is
-found too and reported beside it, with the difference, not applied. A negative lag (fixes
+found too, applied to the velocities alone (``shift_gnss``) and reported with the difference. A negative lag (fixes
 stamped early) is applied and said as such. A score's withheld fixes are never seen: the
 estimate takes the fixes that remain (``exclude``).
 """
