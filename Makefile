@@ -14,11 +14,13 @@ bench: ## speed benchmarks (Python API and Rust core)
 	python3 -m pytest benches --benchmark-only
 	cargo run --release -p landnav-core --example throughput
 
-lint: ## formatting, clippy, ruff and mypy
+lint: ## formatting, clippy, ruff, mypy and the import layers
 	cargo fmt --check
 	cargo clippy --all-targets -- -D warnings
 	ruff check python tests scripts benches
 	mypy
+	lint-imports --no-cache
+	lint-imports --no-cache --config .ci/layers-minimal.toml
 
 demo: ## run the demo into landnav-demo/
 	landnav demo

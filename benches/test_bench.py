@@ -79,7 +79,7 @@ def test_allan_deviation_six_hours_six_axes(benchmark):
 
 def test_thesis_pipeline_one_hour_132hz(benchmark):
     """Bias removal, low-pass, db4 wavelet and thesis mechanization over 1 h at 132 Hz (475 200 samples)."""
-    from landnav.thesis import mechanization as thesis
+    from landnav.processing import dead_reckoning as thesis
     from landnav.io.gyroview import GyroviewLog
     from landnav.processing.preprocess import lowpass_butter, wavelet_denoise
     n = 475_200

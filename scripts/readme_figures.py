@@ -215,7 +215,7 @@ THESIS_SEEDS = (1, 2, 3, 4, 5, 6, 7, 8)
 @section("thesis-static")
 def thesis_static() -> str:
     """Table 3: static drift, mean of 8 seeds (docs/thesis/static_drift.csv/png)."""
-    from landnav.plotting.thesis import plot_static_drift
+    from landnav.thesis.plots import plot_static_drift
     from landnav.thesis import experiments as te
     from landnav.thesis.logs import static_log
     runs = pd.concat([te.static_drift(static_log(s)) for s in THESIS_SEEDS])
@@ -233,7 +233,7 @@ def thesis_static() -> str:
 @section("thesis-turntable")
 def thesis_turntable() -> str:
     """Table 6: the turntable with a 2 % scale factor and 0.05 deg/s bias (docs/thesis/turntable.*)."""
-    from landnav.plotting.thesis import plot_turntable
+    from landnav.thesis.plots import plot_turntable
     from landnav.thesis import experiments as te
     from landnav.thesis.logs import TURNTABLE_ANGLES_DEG, turntable_log
     tt, fit = te.turntable(turntable_log(1, 0.02, 0.05), TURNTABLE_ANGLES_DEG)
@@ -257,7 +257,7 @@ def thesis_turntable() -> str:
 def thesis_straight() -> str:
     """Table 8: straight runs, thesis and full mode, 8 seeds (docs/thesis/straight_*); +- the
     seeds' std of the absolute error."""
-    from landnav.plotting.thesis import plot_straight
+    from landnav.thesis.plots import plot_straight
     from landnav.thesis import experiments as te
     from landnav.thesis.logs import MOUNTING_DEG, SURVEY_KW, survey
     tables, yaws = [], []

@@ -100,8 +100,6 @@ def phone(md_table) -> str:
 
 def _city_gap(cfg, inp, sol) -> str:
     import pymap3d
-
-    from landnav.evaluate import interpolate
     from landnav.fleet.score import _horizontal_m
     from landnav.plotting.analysis import plot_track_gap
     g = inp.gnss
@@ -110,7 +108,7 @@ def _city_gap(cfg, inp, sol) -> str:
     i = int(np.searchsorted(t, t_acc0 + 1100.0))
     err = {}
     for name, tr in (("forward", sol.forward), ("smoothed", sol.smoothed)):
-        p = interpolate(tr, t[i:i + 1])
+        p = tr.at(t[i:i + 1])
         err[name] = float(_horizontal_m(p.lat_rad, p.lon_rad, p.height_m, g.lat_rad[i:i + 1], g.lon_rad[i:i + 1],
                                         g.height_m[i:i + 1])[0])
     ref = (g.lat_rad[i - 1], g.lon_rad[i - 1], g.height_m[i - 1])
@@ -131,7 +129,7 @@ def _city_gap(cfg, inp, sol) -> str:
     cfg_v, inp_v = _load("nsr", SHARED / "nsr-phone-drives" / "20201121_152755_city",
                          {"nhc": {"vertical_std_m_s": cfg.get("nhc", "std_m_s")}})
     sol_v = _run(inp_v, cfg_v)
-    p = interpolate(sol_v.forward, t[i:i + 1])
+    p = sol_v.forward.at(t[i:i + 1])
     with_row = float(_horizontal_m(p.lat_rad, p.lon_rad, p.height_m, g.lat_rad[i:i + 1], g.lon_rad[i:i + 1],
                                    g.height_m[i:i + 1])[0])
     return (f"City drive, the real gap: {t[i] - t[i - 1]:.1f} s without fixes over "
@@ -148,7 +146,6 @@ WID_FREE = {"nhc": {"enabled": False}, "zupt": {"enabled": False}, "vehicle": {"
 def wid(md_table) -> str:
     """The WID trials, 20:20:50 withholding: constraint-free, NHC with a zero mounting, landnav's own."""
     d = _need()
-    from landnav.evaluate import interpolate
     rows, heads = [], []
     for trial in ("trial02", "trial09", "trial10"):
         path = d / "wid-car-dev" / trial
@@ -169,7 +166,7 @@ def wid(md_table) -> str:
         cfg, inp = _load("wid", path)
         best = _run(inp, cfg).smoothed
         for r in res["own"].table.dropna().itertuples():
-            f, b = interpolate(own.forward, np.array([r.start_s])), interpolate(best, np.array([r.start_s]))
+            f, b = own.forward.at(np.array([r.start_s])), best.at(np.array([r.start_s]))
             k = int(np.argmin(np.abs(own.forward_std.time_s - r.start_s)))
             dpsi = np.degrees(np.angle(np.exp(1j * (f.rpy_rad[0, 2] - b.rpy_rad[0, 2]))))
             heads.append(f"{trial} window {r.window}: {dpsi:+.2f} deg (std {np.degrees(own.forward_std.att_rpy_rad[k, 2]):.2f})")
@@ -223,7 +220,6 @@ def lowspeed(md_table) -> str:
     60 deg turn): heading error at the start against its stated std, seeds 1-3."""
     from landnav import sim
     from landnav.config import config_for_grade, with_overrides
-    from landnav.evaluate import interpolate
     from landnav.io.formats import RunInputs
     from landnav.processing.pipeline import run
     from landnav.sim.motion import accelerate, cruise, stand, turn
@@ -238,7 +234,7 @@ def lowspeed(md_table) -> str:
                 s = sim.simulate(segs, "mems-automotive", seed, rate_hz=100.0, gnss_rate_hz=rate,
                                  gnss_std_ned_m=(sigma, sigma, 2 * sigma), lever_arm_b_m=(0.0, 0.0, 0.0))
                 sol = run(RunInputs(s.imu, s.gnss), cfg)
-                truth = interpolate(s.truth, np.array([sol.initial.time_s]))
+                truth = s.truth.at(np.array([sol.initial.time_s]))
                 errs.append(abs(np.degrees(np.angle(np.exp(1j * (sol.initial.rpy_rad[2] - truth.rpy_rad[0, 2]))))))
                 a = sol.alignment
                 stds.append(a["heading_std_deg"])

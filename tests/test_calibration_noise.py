@@ -134,14 +134,12 @@ def test_straight_run_dgps_distance_under_datasheet_noise():
     error matches the spread (the errors over their standard errors have a std of 1, within
     1.5x)."""
     import pymap3d
-
-    from landnav.evaluate import interpolate
     from landnav.sim.gyroview import gyroview_log
     err, se = [], []
     for s in SEEDS:
         d = sim.simulate("straight", "rga300ca", s, rate_hz=132.0, gnss_std_ned_m=(0.5, 0.5, 1.0))
         for r in te.straight_runs(gyroview_log(d, zero_time=False, seed=s), d.gnss).itertuples():
-            p = interpolate(d.truth, np.array([r.start_s, r.end_s]))
+            p = d.truth.at(np.array([r.start_s, r.end_s]))
             n, e, _ = pymap3d.geodetic2ned(p.lat_rad[1], p.lon_rad[1], p.height_m[1], p.lat_rad[0], p.lon_rad[0],
                                            p.height_m[0], deg=False)
             err.append(r.gps_distance_m - math.hypot(n, e))

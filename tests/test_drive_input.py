@@ -91,10 +91,15 @@ def test_bad_accuracies_and_held_fixes_are_counted(drive):
 
 
 def test_placeholder_columns_are_said_and_replaced(drive):
-    """The 2020-11-04 phone writes Vert Acc 100 and Speed Acc 20 in every row (SOURCE.md)."""
+    """The 2020-11-04 phone writes Vert Acc 100 and Speed Acc 20 in every row (SOURCE.md): the
+    reader reports them as not given, the noise model gives the [drive] defaults, and says so."""
     (cfg, inp), _ = warned("all 99 rows of Vert Acc hold the one value 100", read, drive)
-    assert inp.notes["placeholders"]["Vert Acc"] == {"in_file": 100.0, "used": cfg.get("drive", "gnss_std_ned_m")[2]}
+    assert inp.notes["placeholders"]["Vert Acc"] == {"in_file": 100.0}
     assert np.all(inp.gnss.std_ned_m[:, 2] == cfg.get("drive", "gnss_std_ned_m")[2])
+    assert "drive.gnss_std_ned_m" in inp.notes["gnss_noise"]["position_std"]
+    # Speed Acc not given: the speed std is the floor, and no fix's velocity std is below it
+    assert np.all(inp.gnss.v_std_ned[:, :2] >= cfg.get("drive", "gnss_speed_std_m_s"))
+    assert inp.gnss.complete
 
 
 def test_glitch_is_repaired_and_reported_a_long_run_refused(drive):

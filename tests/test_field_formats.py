@@ -56,7 +56,7 @@ def test_ubx_log_processes_as_the_native_files(tmp_path, drive):
     q = quantized(drive.imu)
     np.testing.assert_allclose(log.imu.dtheta_b, q.dtheta_b, atol=1e-15)
     np.testing.assert_allclose(log.imu.dv_b, q.dv_b, atol=1e-15)
-    cfg = _cfg(tmp_path, '\n[ubx]\naxes = "forward,right,down"\n')
+    cfg = _cfg(tmp_path, '\n[imu_columns]\naxes = "forward,right,down"\n')
     run = read_run(cfg, tmp_path / "drive.ubx", tmp_path / "drive.ubx")
     assert run.week == WEEK
     sol = process(run.imu, run.gnss, cfg)
@@ -314,3 +314,15 @@ def test_numeric_csv_read_by_the_core_names_its_lines(tmp_path):
     imu, _week = read_imu_columns(tmp_path / "imu.csv", m)
     np.testing.assert_array_equal(imu.lines, np.arange(2, 8))
     np.testing.assert_allclose(imu.dtheta_b[1:, 0], 0.1 * 0.01)
+
+
+def test_ubx_axes_is_the_one_axes_key(tmp_path):
+    """The sensor's axes have one key for every format: a configuration that still gives
+    ubx.axes has it taken as imu_columns.axes, with a warning; giving both, differently, is an
+    error naming both."""
+    from landnav.errors import DataWarning, InputError
+    with pytest.warns(DataWarning, match="ubx.axes is imu_columns.axes now"):
+        cfg = _cfg(tmp_path, '\n[ubx]\naxes = "right,forward,up"\n')
+    assert cfg.get("imu_columns", "axes") == "right,forward,up"
+    with pytest.raises(InputError, match="give it once"):
+        _cfg(tmp_path, '\n[ubx]\naxes = "right,forward,up"\n[imu_columns]\naxes = "forward,right,down"\n')

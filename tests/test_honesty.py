@@ -66,9 +66,12 @@ def test_constraint_std_does_not_depend_on_the_covariance_rate(shared_data):
     forward position and yaw std at the window's end at 5, 10 and 20 Hz agree within 2 %
     (discretisation alone); fed as independent measurements at every epoch (the old rule:
     a constraint interval below the epoch's) the 20 Hz position std was 10 % below the 5 Hz one."""
-    # the mounting and the lag given: no consider runs, the filter's own std alone
+    # the mounting and the lag given: no consider runs, the filter's own std alone; a small
+    # VRW, so that NHC carries much of what the filter knows in the window (with the preset's
+    # VRW of 1 the old rule's 20 Hz std is only 3 % smaller)
     cfg, inp = wid(shared_data, vehicle={"mounting_rpy_deg": [-1.3, 1.1, -2.0]},
-                   time={"estimate_gnss_lag": False, "gnss_lag_s": -0.10})
+                   time={"estimate_gnss_lag": False, "gnss_lag_s": -0.10},
+                   imu_noise={"arw_deg_sqrt_h": 1.0, "vrw_m_s_sqrt_h": 0.1})
     a = inp.gnss.time_s[0] + 30.0
     win = [(a, a + 20.0)]
 
@@ -197,3 +200,22 @@ def test_the_lag_uncertainty_is_carried_into_the_std(shared_data):
     fast = speed > 3.0
     ratio = np.median(added[fast] / (speed[fast] * lag["std_s"]))
     assert 0.8 < ratio < 1.2, ratio     # measured 0.999 (10-90 %: 0.95-1.02)
+
+
+def test_a_configured_lag_carries_its_std(shared_data):
+    """A configured lag (``time.gnss_lag_s``, estimation off or failed) with
+    ``time.gnss_lag_std_s`` widens the std as an estimated one does: about the speed times
+    that std where the track follows the fixes; with std 0 it is exact (no consider run)."""
+    mount = {"mounting_rpy_deg": [-1.3, 1.1, -2.0]}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DataWarning)
+        exact = run(*reversed(wid(shared_data, vehicle=mount, time={"estimate_gnss_lag": False, "gnss_lag_s": -0.1})))
+        known = run(*reversed(wid(shared_data, vehicle=mount, time={"estimate_gnss_lag": False, "gnss_lag_s": -0.1,
+                                                                     "gnss_lag_std_s": 0.05})))
+    assert "consider" not in exact.meta and known.meta["consider"]["gnss_lag_std_s"] == 0.05
+    np.testing.assert_array_equal(known.smoothed.lat_rad, exact.smoothed.lat_rad)   # the track is the same
+    h = lambda s: np.hypot(s.pos_ned_m[:, 0], s.pos_ned_m[:, 1])   # noqa: E731
+    added = np.sqrt(np.maximum(h(known.smoothed_std) ** 2 - h(exact.smoothed_std) ** 2, 0.0))
+    speed = np.hypot(known.smoothed.v_n[:, 0], known.smoothed.v_n[:, 1])
+    fast = speed > 3.0
+    assert 0.8 < np.median(added[fast] / (speed[fast] * 0.05)) < 1.2

@@ -7,7 +7,7 @@ import pytest
 
 from landnav import InputError, sim
 from landnav.config import with_overrides
-from landnav.evaluate import compare, interpolate
+from landnav.evaluate import compare
 from landnav.processing.integrate import process
 from landnav.fleet.outage import study, windows_every
 from landnav.io.formats import RunInputs
@@ -74,7 +74,7 @@ def test_gnss_outliers_are_rejected_and_do_not_move_the_solution():
     for t in t_out:
         k = np.searchsorted(b.forward.time_s, t)
         if k < len(b.forward) and b.forward.time_s[k] == t:
-            d = compare(b.forward, interpolate(a.forward, b.forward.time_s[k:k + 1]))
+            d = compare(b.forward, a.forward.at(b.forward.time_s[k:k + 1]))
             assert (np.abs(d.pos_ned_m[0]) < 3 * b.forward_std.pos_ned_m[k]).all()
 
 
@@ -93,7 +93,7 @@ def test_constraints_and_smoothing_shrink_outage_errors():
 def test_auto_initialisation_finds_heading_and_level():
     s = sim.simulate("city", TACTICAL, 2, gnss_std_ned_m=(0.02, 0.02, 0.02), lever_arm_b_m=LEVER, heading_deg=-120.0)
     sol = process(s.imu, s.gnss, matched_config(TACTICAL))
-    ref = interpolate(s.truth, np.array([sol.initial.time_s]))
+    ref = s.truth.at(np.array([sol.initial.time_s]))
     d = (sol.initial.rpy_rad - ref.rpy_rad[0] + np.pi) % (2 * np.pi) - np.pi
     assert np.degrees(np.abs(d[:2])).max() < 0.1 and np.degrees(abs(d[2])) < 1.0
 

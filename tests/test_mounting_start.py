@@ -7,7 +7,6 @@ import pytest
 
 from landnav import _core, sim
 from landnav.config import config_for_grade, with_overrides
-from landnav.evaluate import interpolate
 from landnav.io.formats import RunInputs
 from landnav.processing.pipeline import run
 from landnav.sim.motion import accelerate, cruise, stand, turn
@@ -55,7 +54,7 @@ def test_nhc_with_the_wrong_mounting_hurts(city):
     errs = {}
     for name, mount in (("zero", [0.0, 0.0, 0.0]), ("auto", "auto")):
         sol = run(RunInputs(imu, gnss), cfg(vehicle={"mounting_rpy_deg": mount}))
-        e = [np.max(np.hypot(*(_ned(interpolate(sol.forward, city.truth.time_s[m]), city.truth, m)[:2]))) for m in
+        e = [np.max(np.hypot(*(_ned(sol.forward.at(city.truth.time_s[m]), city.truth, m)[:2]))) for m in
              (((city.truth.time_s >= a) & (city.truth.time_s < b)) for a, b in wins)]
         errs[name] = float(np.mean(e))
     assert errs["auto"] < 0.5 * errs["zero"]
@@ -83,7 +82,7 @@ def test_start_at_first_fix_at_low_speed(speed, sigma):
         assert sol.forward.time_s[0] == pytest.approx(first, abs=0.02)
         a = sol.alignment
         assert a["heading_from"] == "track" and a["at_rest"]
-        truth = interpolate(s.truth, np.array([sol.initial.time_s]))
+        truth = s.truth.at(np.array([sol.initial.time_s]))
         err = np.degrees(np.angle(np.exp(1j * (sol.initial.rpy_rad[2] - truth.rpy_rad[0, 2]))))
         assert abs(err) < 3 * a["heading_std_deg"]
         assert a["heading_std_deg"] < (0.5 if sigma < 0.1 else 2.0)
@@ -104,7 +103,7 @@ def test_heading_after_the_start_chord_is_consistent():
                                  gnss_std_ned_m=(sigma, sigma, 2 * sigma), lever_arm_b_m=(0.0, 0.0, 0.0))
                 sol = run(RunInputs(s.imu, s.gnss), cfg())
                 k = int(np.searchsorted(sol.forward.time_s, sol.alignment["chord_end_s"] + 1.0))
-                truth = interpolate(s.truth, sol.forward.time_s[k:k + 1])
+                truth = s.truth.at(sol.forward.time_s[k:k + 1])
                 err = np.angle(np.exp(1j * (sol.forward.rpy_rad[k, 2] - truth.rpy_rad[0, 2])))
                 z.append(err / sol.forward_std.att_rpy_rad[k, 2])
     n = len(z)

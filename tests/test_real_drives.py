@@ -93,7 +93,6 @@ def test_city_outage_bridged(city):
     """The real 53 s outage (SOURCE.md: 1067.8 -> 1120.8 s after the first acc sample): the
     smoothed track at the first fix after it is within the fix's own uncertainty, the forward
     one within 10 % of the 685 m it crossed."""
-    from landnav.evaluate import interpolate
     from landnav.fleet.score import _horizontal_m
     inputs, sol = city
     g = inputs.gnss
@@ -104,7 +103,7 @@ def test_city_outage_bridged(city):
     assert t[i - 1] - t_acc0 == pytest.approx(1067.8, abs=0.5)
     errs = {}
     for name, tr in (("forward", sol.forward), ("smoothed", sol.smoothed)):
-        p = interpolate(tr, t[i:i + 1])
+        p = tr.at(t[i:i + 1])
         errs[name] = float(_horizontal_m(p.lat_rad, p.lon_rad, p.height_m, g.lat_rad[i:i + 1], g.lon_rad[i:i + 1],
                                          g.height_m[i:i + 1])[0])
     sigma = float(np.hypot(*g.std_ned_m[i, :2]))

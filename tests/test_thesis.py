@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from landnav import DataWarning, InputError
-from landnav.thesis import mechanization as thesis
+from landnav.processing import dead_reckoning as thesis
 from landnav.io.dgps import gps_seconds_of_week, read_nmea, read_trimble_csv
 from landnav.io.gyroview import GyroviewLog, read_gyroview, read_gyroview_blocks, write_gyroview
 from landnav.processing.preprocess import lowpass_butter, lowpass_fir, remove_bias, wavelet_denoise

@@ -87,7 +87,7 @@ def test_delay_leaves_a_rest_to_rest_distance_a_gain_scales_it():
     """Why a gain, not a delay: a causal FIR's delay moves the whole run in time and a
     rest-to-rest distance stays; the filter's DC gain multiplies it."""
     from landnav import sim
-    from landnav.thesis import mechanization as thesis
+    from landnav.processing import dead_reckoning as thesis
     from landnav.processing.preprocess import fir_taps, lowpass_fir
     from landnav.sim.gyroview import gyroview_log
     from landnav.sim.motion import accelerate, cruise, decelerate, stand
@@ -110,7 +110,7 @@ def test_delay_leaves_a_rest_to_rest_distance_a_gain_scales_it():
 
 
 def test_inclinometer_waits_for_the_unit_to_settle():
-    from landnav.thesis.reduced import inclinometer
+    from landnav.processing.reduced_set import inclinometer
     _s, log = _survey(1)
     still = np.zeros(len(log), dtype=bool)
     still[1000:3000] = True
@@ -124,7 +124,7 @@ def test_inclinometer_waits_for_the_unit_to_settle():
 def test_reduced_start_needs_a_standstill_with_fixes():
     from landnav.io.gyroview import GyroviewLog
     from landnav.processing.pipeline import withhold_fixes
-    from landnav.thesis.reduced import process_log
+    from landnav.processing.reduced_set import process_log
     s, log = _survey(1)
     t0 = log.time_s[0]
     with pytest.raises(InputError, match="no GNSS fix during the first standstill"):
@@ -182,10 +182,10 @@ def test_landnav_process_runs_a_gyroview_log_both_ways(tmp_path):
     and, with processing.mechanization = "thesis", the study's pipeline."""
     import pandas as pd
     from typer.testing import CliRunner
-    from landnav.thesis import mechanization as thesis
+    from landnav.processing import dead_reckoning as thesis
     from landnav.cli import app
     from landnav.io.gyroview import read_gyroview
-    from landnav.thesis.experiments import denoisers
+    from landnav.processing.preprocess import denoisers
     r = CliRunner().invoke(app, ["thesis", "simulate", str(tmp_path / "s"), "--experiment", "survey", "--seed", "2"])
     assert r.exit_code == 0, r.output
     from landnav.config import toml_section

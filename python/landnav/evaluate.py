@@ -16,7 +16,7 @@ import numpy as np
 import pymap3d
 
 from landnav.errors import InputError
-from landnav.types import Trajectory
+from landnav.trajectory import Trajectory, wrap_angle
 from landnav.units import DEG
 
 if TYPE_CHECKING:
@@ -51,32 +51,6 @@ class Errors:
         return np.abs(self.pos_ned_m[:, 2])
 
 
-def _wrap(a: np.ndarray) -> np.ndarray:
-    return (a + np.pi) % (2 * np.pi) - np.pi
-
-
-def interpolate(ref: Trajectory, t: np.ndarray) -> Trajectory:
-    """The reference at times ``t`` (all inside its span)."""
-    i = np.clip(np.searchsorted(ref.time_s, t, side="right") - 1, 0, len(ref) - 2)
-    if len(ref) == 1:
-        i = np.zeros(len(t), dtype=int)
-        w = np.zeros(len(t))
-        j = i
-    else:
-        j = i + 1
-        w = (t - ref.time_s[i]) / (ref.time_s[j] - ref.time_s[i])
-        w[np.isclose(t, ref.time_s[i], rtol=0, atol=1e-9)] = 0.0
-    def lerp(a):
-        wa = w.reshape((-1,) + (1,) * (a.ndim - 1))
-        return a[i] + (a[j] - a[i]) * wa
-    rpy = ref.rpy_rad.copy()
-    rpy[:, 2] = np.unwrap(rpy[:, 2])
-    att = lerp(rpy)
-    att[:, 2] = _wrap(att[:, 2])
-    return Trajectory(t, lerp(ref.lat_rad), lerp(ref.lon_rad), lerp(ref.height_m), lerp(ref.v_n), att,
-                      week=ref.week, source=ref.source)
-
-
 def compare(nav: Trajectory, ref: Trajectory) -> Errors:
     """Errors of ``nav`` against ``ref`` at the epochs of ``nav`` inside the span of ``ref``."""
     inside = (nav.time_s >= ref.time_s[0] - 1e-9) & (nav.time_s <= ref.time_s[-1] + 1e-9)
@@ -84,10 +58,10 @@ def compare(nav: Trajectory, ref: Trajectory) -> Errors:
         raise InputError(f"no common time: {nav.source} spans {float(nav.time_s[0])!r}..{float(nav.time_s[-1])!r} s, "
                          f"{ref.source} spans {float(ref.time_s[0])!r}..{float(ref.time_s[-1])!r} s")
     t = nav.time_s[inside]
-    r = interpolate(ref, t)
+    r = ref.at(t)
     n, e, d = pymap3d.geodetic2ned(nav.lat_rad[inside], nav.lon_rad[inside], nav.height_m[inside],
                                    r.lat_rad, r.lon_rad, r.height_m, deg=False)
-    return Errors(t, np.stack([n, e, d], -1), nav.v_n[inside] - r.v_n, _wrap(nav.rpy_rad[inside] - r.rpy_rad))
+    return Errors(t, np.stack([n, e, d], -1), nav.v_n[inside] - r.v_n, wrap_angle(nav.rpy_rad[inside] - r.rpy_rad))
 
 
 def _stats(x: np.ndarray) -> dict:

@@ -15,6 +15,11 @@ from landnav.errors import InputError
 from landnav.units import DEG
 
 
+def wrap_angle(a: np.ndarray) -> np.ndarray:
+    """Angles (rad) into [-pi, pi)."""
+    return (a + np.pi) % (2 * np.pi) - np.pi
+
+
 @dataclass(frozen=True, eq=False)
 class Trajectory:
     """Position, velocity and attitude over time (a nav file, a truth, a solution).
@@ -85,6 +90,31 @@ class Trajectory:
                             ("att_std_rpy_rad", None), ("source", source), ("lines", None)):
             object.__setattr__(t, name, value)
         return t
+
+    def at(self, t: np.ndarray) -> Trajectory:
+        """The trajectory at times ``t`` (all inside its span), interpolated linearly (the yaw
+        unwrapped first)."""
+        ref = self
+        i = np.clip(np.searchsorted(ref.time_s, t, side="right") - 1, 0, len(ref) - 2)
+        if len(ref) == 1:
+            i = np.zeros(len(t), dtype=int)
+            w = np.zeros(len(t))
+            j = i
+        else:
+            j = i + 1
+            w = (t - ref.time_s[i]) / (ref.time_s[j] - ref.time_s[i])
+            w[np.isclose(t, ref.time_s[i], rtol=0, atol=1e-9)] = 0.0
+
+        def lerp(a: np.ndarray) -> np.ndarray:
+            wa = w.reshape((-1,) + (1,) * (a.ndim - 1))
+            out: np.ndarray = a[i] + (a[j] - a[i]) * wa
+            return out
+        rpy = ref.rpy_rad.copy()
+        rpy[:, 2] = np.unwrap(rpy[:, 2])
+        att = lerp(rpy)
+        att[:, 2] = wrap_angle(att[:, 2])
+        return Trajectory(t, lerp(ref.lat_rad), lerp(ref.lon_rad), lerp(ref.height_m), lerp(ref.v_n), att,
+                          week=ref.week, source=ref.source)
 
     def state(self, i: int) -> NavState:
         """The state of record ``i``."""

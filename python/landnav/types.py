@@ -140,9 +140,18 @@ class GnssPositions:
     lat_rad, lon_rad, height_m : ndarray, shape (n,)
         Geodetic latitude, longitude (rad) and ellipsoidal height (m) of the antenna.
     std_ned_m : ndarray, shape (n, 3)
-        Position standard deviation north, east, down (m), all > 0.
+        Position standard deviation north, east, down (m), > 0; NaN where the receiver gave
+        none.
     v_n, v_std_ned : ndarray, shape (n, 3), optional
-        Velocity NED (m/s) and its standard deviation (m/s).
+        Velocity NED (m/s) and its standard deviation (m/s); NaN where not measured (a phone's
+        vertical speed, a fix without a course) or not reported.
+    speed_std_m_s, course_std_m_s : ndarray, shape (n,), optional
+        The receiver's own speed accuracy and its course accuracy as a cross-track speed (1
+        sigma, >= 0), where it reports these instead of ``v_std_ned``.
+
+    A reader reports what the receiver said and leaves what it did not say NaN; the GNSS
+    noise model (:mod:`landnav.processing.gnss_noise`) makes the fixes complete, once, before
+    any run (:attr:`complete`).
     """
 
     time_s: np.ndarray
@@ -154,11 +163,16 @@ class GnssPositions:
     v_std_ned: np.ndarray | None = None
     source: str = "<array>"
     lines: np.ndarray | None = field(default=None, repr=False)
+    speed_std_m_s: np.ndarray | None = None
+    course_std_m_s: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         src = self.source
         for name in ("time_s", "lat_rad", "lon_rad", "height_m"):
             object.__setattr__(self, name, _float_array(name, getattr(self, name), (), src))
+        for name in ("speed_std_m_s", "course_std_m_s"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, _float_array(name, getattr(self, name), (), src))
         object.__setattr__(self, "std_ned_m", _float_array("std_ned_m", self.std_ned_m, (3,), src))
         for name in ("v_n", "v_std_ned"):
             if getattr(self, name) is not None:
@@ -168,21 +182,36 @@ class GnssPositions:
             raise InputError("no GNSS records", source=src)
         _lengths_agree(src, n, lat_rad=self.lat_rad, lon_rad=self.lon_rad, height_m=self.height_m,
                        std_ned_m=self.std_ned_m, v_n=self.v_n, v_std_ned=self.v_std_ned,
-                       lines=self.lines)
+                       lines=self.lines, speed_std_m_s=self.speed_std_m_s, course_std_m_s=self.course_std_m_s)
         check_time(self.time_s, src, self.lines)
-        for name in ("lat_rad", "lon_rad", "height_m", "std_ned_m", "v_n", "v_std_ned"):
-            if getattr(self, name) is not None:
-                check_finite(name, getattr(self, name), src, self.lines)
-        _check_geodetic(self.lat_rad, self.lon_rad, src, self.lines)
-        for name in ("std_ned_m", "v_std_ned"):
+        for name in ("lat_rad", "lon_rad", "height_m"):
+            check_finite(name, getattr(self, name), src, self.lines)
+        for name in ("std_ned_m", "v_n", "v_std_ned", "speed_std_m_s", "course_std_m_s"):
+            # NaN: not reported; an infinity is no value at all
             a = getattr(self, name)
-            if a is not None and (a <= 0).any():
-                i = int(np.argmax((a <= 0).any(axis=1)))
-                raise InputError(f"{name} {a[i].tolist()}: standard deviations must be > 0",
-                                 **where(src, self.lines, i))
+            if a is not None and np.isinf(a).any():
+                i = int(np.argmax(np.isinf(a).reshape(n, -1).any(axis=1)))
+                raise InputError(f"{name}: an infinite value", **where(src, self.lines, i))
+        _check_geodetic(self.lat_rad, self.lon_rad, src, self.lines)
+        for name, low in (("std_ned_m", 0), ("v_std_ned", 0), ("speed_std_m_s", -1), ("course_std_m_s", -1)):
+            # a receiver's own accuracies may be 0 (a course accuracy at standstill): the noise
+            # model floors and adds them; the filter's stds must be > 0
+            a = getattr(self, name)
+            if a is not None and ((a <= 0) if low == 0 else (a < 0)).any():
+                bad = (a <= 0) if low == 0 else (a < 0)
+                i = int(np.argmax(bad.reshape(n, -1).any(axis=1)))
+                raise InputError(f"{name} {np.atleast_1d(a[i]).tolist()}: standard deviations must be "
+                                 f"{'> 0' if low == 0 else '>= 0'}", **where(src, self.lines, i))
 
     def __len__(self) -> int:
         return len(self.time_s)
+
+    @property
+    def complete(self) -> bool:
+        """Every std and velocity a filter needs is a number (the noise model has run)."""
+        return bool(np.isfinite(self.std_ned_m).all() and self.speed_std_m_s is None
+                    and (self.v_n is None or (np.isfinite(self.v_n).all() and self.v_std_ned is not None
+                                              and np.isfinite(self.v_std_ned).all())))
 
 
 @dataclass

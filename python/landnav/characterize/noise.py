@@ -121,6 +121,12 @@ def fit(a: Allan) -> pd.DataFrame:
     return pd.DataFrame(rows).set_index("axis")
 
 
+def gm_avar(tau, sigma, tc):
+    """Allan variance of a first-order Gauss-Markov process (std sigma, correlation time tc)."""
+    x = np.asarray(tau, dtype=float) / tc
+    return 2 * sigma ** 2 / x * (1 - (3 - 4 * np.exp(-x) + np.exp(-2 * x)) / (2 * x))
+
+
 def fit_gauss_markov(a: Allan, sensor: str, axis: int | None = None) -> dict:
     """The filter's own bias model fitted to a triad's mean Allan variance (or one ``axis``'s,
     0-2): white noise, a first-order Gauss-Markov bias (std and correlation time) and rate
@@ -129,7 +135,6 @@ def fit_gauss_markov(a: Allan, sensor: str, axis: int | None = None) -> dict:
     not the flat-floor coefficient B, is what the filter's ``gyro_bias_std`` and ``corr_time``
     mean. ``at_grid_edge``: the best correlation time is an end of the grid (not resolved);
     ``supported``: the log shows the term (see below), else it is no bias to configure."""
-    from landnav.sim.sensors import gm_avar
     first = 0 if sensor == "gyro" else 3
     cols = slice(first, first + 3) if axis is None else slice(first + axis, first + axis + 1)
     tau = a.tau_s

@@ -18,9 +18,10 @@ def thesis_static_drift(
     out: Annotated[Optional[Path], typer.Option(help="write the table as CSV here, and its figure as PNG beside it")] = None,
 ) -> None:
     """Thesis-mode position drift (m) after each duration, per denoiser, beside the study's Table 3."""
-    from landnav.thesis import experiments as te
     from landnav.io.gyroview import read_gyroview
-    from landnav.plotting.thesis import plot_static_drift
+    from landnav.processing.preprocess import LOWPASS_CUTOFF_HZ
+    from landnav.thesis import experiments as te
+    from landnav.thesis.plots import plot_static_drift
 
     try:
         table = te.static_drift(read_gyroview(log), [float(d) for d in floats(durations, None, "--durations")], start)
@@ -36,7 +37,7 @@ def thesis_static_drift(
         return f"{first} (mean of {r.pieces}: {getattr(r, name + '_mean_m'):.3f} +- {getattr(r, name + '_se_m'):.3f})"
 
     stdout.print(make_table(f"static drift of {log.name} (m), the first run and, where the log holds more, the mean of "
-                            f"all runs +- its standard error; low-pass: Butterworth {te.LOWPASS_CUTOFF_HZ:g} Hz, zero-phase",
+                            f"all runs +- its standard error; low-pass: Butterworth {LOWPASS_CUTOFF_HZ:g} Hz, zero-phase",
                             ("duration (s)", "none", "low-pass", "study low-pass", "wavelet", "study wavelet"),
                             [(f"{r.duration_s:g}", cell(r, "none"), cell(r, "lowpass"), f"{r.study_lowpass_m:.3f}",
                               cell(r, "wavelet"), f"{r.study_wavelet_m:.3f}") for r in table.itertuples()]))
@@ -52,7 +53,7 @@ def thesis_turntable(
     """Measured angle per rotation (deg) beside the study's Table 6, and the yaw-rate scale factor and bias."""
     from landnav.thesis import experiments as te
     from landnav.io.gyroview import read_gyroview
-    from landnav.plotting.thesis import plot_turntable
+    from landnav.thesis.plots import plot_turntable
 
     try:
         table, fit = te.turntable(read_gyroview(log), floats(angles, None, "--angles"), parse_spans(spans, "--spans"))
@@ -112,7 +113,7 @@ def thesis_straight(
     from landnav.io import read_nav
     from landnav.io.dgps import read_dgps
     from landnav.io.gyroview import read_gyroview
-    from landnav.plotting.thesis import plot_straight
+    from landnav.thesis.plots import plot_straight
 
     try:
         fixes = read_dgps(gnss)

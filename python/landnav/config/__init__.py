@@ -198,6 +198,23 @@ def _finish(raw: dict[str, dict], path, text, dialect: str, shown_names: dict) -
     return Config(values, str(path) if path is not None else "<defaults>", dialect, base, given)
 
 
+def _move_keys(raw: dict, where) -> None:
+    """Keys that have moved (schema.MOVED) taken from their old place, with a warning; both
+    given and different is an error."""
+    from landnav.config.schema import MOVED
+    from landnav.errors import warn_data
+    for (s, k), (s2, k2) in MOVED.items():
+        if isinstance(raw.get(s), dict) and k in raw[s]:
+            value = raw[s].pop(k)
+            now = raw.setdefault(s2, {}).get(k2)
+            if now is not None and now != value:
+                raise InputError(f"{s}.{k} = {value!r} and {s2}.{k2} = {now!r}: {s}.{k} is {s2}.{k2} now, "
+                                 "give it once", source=where)
+            raw[s2][k2] = value
+            warn_data(f"{s}.{k} is {s2}.{k2} now (one key for the sensor's axes in every format): taken as that",
+                      where)
+
+
 def load_toml(path: str | Path) -> Config:
     path = Path(path)
     text = _read(path)
@@ -205,6 +222,7 @@ def load_toml(path: str | Path) -> Config:
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise InputError(f"not valid TOML: {e}", source=path) from None
+    _move_keys(raw, path)
     for section, keys in raw.items():
         if section not in SCHEMA:
             raise InputError(f"unknown section [{section}]{_nearest(section, SCHEMA)}", source=path,
@@ -282,6 +300,8 @@ def with_overrides(cfg: Config, overrides: dict, where: str) -> Config:
     """A copy of ``cfg`` with ``overrides`` ({section: {key: value}}) applied and checked like a
     file's keys: an unknown section or key is an error naming ``where`` and the nearest key."""
     raw = {s: dict(v) for s, v in cfg.values.items()}
+    overrides = {s: dict(v) if isinstance(v, dict) else v for s, v in overrides.items()}
+    _move_keys(overrides, where)
     for section, keys in overrides.items():
         if section not in SCHEMA:
             raise InputError(f"unknown section {section!r}{_nearest(section, SCHEMA)}", source=where)

@@ -134,6 +134,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "estimate_mounting": Key(bool, True),
     },
     # generic CSV / Parquet files: which column is what (see the README's example file)
+    # imu_columns.axes: where each of the sensor's axes points on the vehicle, for every format
+    # that has sensor axes (CSV, Parquet, UBX ESF, a phone, a WID trial; KF-GINS text is
+    # forward-right-down by definition); vehicle.mounting_rpy_deg is the small rotation left
     "imu_columns": TIME_KEYS | {
         "gyro": Key(STR3, None), "gyro_unit": _c("rad/s", "deg/s", "rad", "deg"),
         "accel": Key(STR3, None), "accel_unit": _c("m/s^2", "g", "mg", "m/s"),
@@ -146,7 +149,6 @@ SCHEMA: dict[str, dict[str, Key]] = {
     },
     "ubx": {
         "sensor_time_offset_s": Key(float, 0.0, -1e9, 1e9, "s; GPS time of week = ESF time tag + this"),
-        "axes": Key(str, "forward,right,down"),
         "min_fix_type": Key(int, 3, 1, 5, "NAV-PVT fixType"),
         "wheel_tick_m": Key(float, 0.0, 0.0, 10.0, "m per tick; 0: ticks unused"),
         "esf_raw_tick_s": Key(float, 0.0, 0.0, 1.0, "s per ESF-RAW time-tag tick; 0: ESF-RAW unused"),
@@ -170,6 +172,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
     "time": {"leap_seconds": Key(int, -1, -1, 100, "s, GPS - UTC; -1 = by the data's date (IERS table: 18 since 2017-01-01)"),
              # fixes stamped late against the IMU clock (a phone's delivery stamps): see processing/timing.py
              "gnss_lag_s": Key(float, 0.0, -5.0, 5.0, "s; the fixes are this late: moved earlier by it"),
+             # how well a configured gnss_lag_s is known (a unit's lag measured on its other drives,
+             # the fallback where this drive's estimate fails): carried into the std (processing/consider.py)
+             "gnss_lag_std_s": Key(float, 0.0, 0.0, 5.0, "s; 0: the configured lag is exact"),
              "estimate_gnss_lag": Key(bool, False)},
     "export": {
         "formats": Key(str, "", unit="comma-separated: geojson, kml, gpx, parquet, csv"),
@@ -212,3 +217,7 @@ KFGINS_NOISE = {"arw": "arw_deg_sqrt_h", "vrw": "vrw_m_s_sqrt_h", "gbstd": "gyro
                 "corrtime": "corr_time_h"}
 KFGINS_REQUIRED = ("imudatarate", "initpos", "initvel", "initatt", "initposstd", "initvelstd", "initattstd",
                    "imunoise", "antlever")
+
+
+# keys that have moved: read from their old place with a warning (a file giving both is an error)
+MOVED = {("ubx", "axes"): ("imu_columns", "axes")}

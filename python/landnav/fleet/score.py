@@ -25,12 +25,11 @@ import pymap3d
 
 from landnav.config import Config
 from landnav.errors import InputError
-from landnav.evaluate import interpolate
 from landnav.io.formats import RunInputs
 from landnav.processing.integrate import Solution
 from landnav.processing.pipeline import Windows, run
 from landnav.processing.standstill import gnss_speed
-from landnav.sim.gnss import antenna_positions
+from landnav.geometry import antenna_positions
 from landnav.types import GnssPositions
 
 MOVING_SPEED_M_S = 1.0   # the vehicle "first moves" at the first fix faster than this
@@ -161,7 +160,7 @@ def score(inputs: RunInputs, cfg: Config, spec: str) -> Score:
         centre = int(np.argmin(np.abs(t - 0.5 * (a + b))))
         fix_std = gnss.std_ned_m[m, :2]
         for name, tr, sd in (("forward", sol.forward, sol.forward_std), ("smoothed", sol.smoothed, sol.smoothed_std)):
-            p = interpolate(tr, t)
+            p = tr.at(t)
             lat, lon, h = antenna_positions(p.lat_rad, p.lon_rad, p.height_m, p.rpy_rad, lever)
             ne = _ne_m(lat, lon, h, gnss.lat_rad[m], gnss.lon_rad[m], gnss.height_m[m])
             e = np.hypot(ne[:, 0], ne[:, 1])

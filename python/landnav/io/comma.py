@@ -8,7 +8,7 @@ arrays ``t`` and ``value`` without an extension) or a folder of their CSV copies
   UTC times less their boot stamps, which carry their 0.2 s of delivery latency (warned).
 - A fix is placed at its own UTC time (``utc_ms``), not at its arrival stamp.
 - The IMU is forward-right-down already (the camera device frame); accelerometer and gyro share
-  their instants. The live fixes carry no std: ``drive.gnss_std_ned_m`` is used and said, and
+  their instants. The live fixes carry no std (NaN: the noise model gives them ``drive.gnss_std_ned_m``), and
   their speed and bearing give a horizontal velocity with ``drive.gnss_speed_std_m_s``.
 - The CAN speed (the mean of the four wheel speeds) is the odometer.
 - :func:`read_pose` gives the camera pose as a reference trajectory (its own lever arm and
@@ -23,7 +23,7 @@ import numpy as np
 
 from landnav.errors import InputError, warn_data
 from landnav.gpstime import GPS_EPOCH_UNIX_S, WEEK_S, leap_seconds
-from landnav.io.drives import drop_held, gnss_std, positions
+from landnav.io.drives import drop_held, no_std, positions
 from landnav.io.formats import RunInputs
 from landnav.trajectory import Trajectory
 from landnav.types import ImuIncrements, Odometer
@@ -124,7 +124,7 @@ def read_comma2k19(path: Path, cfg) -> RunInputs:
     v_n = np.stack([g["speed"] * np.cos(crs), g["speed"] * np.sin(crs), np.zeros(len(crs))], -1)
     d = v["drive"]
     v_std = np.tile([d["gnss_speed_std_m_s"], d["gnss_speed_std_m_s"], d["gnss_vertical_speed_std_m_s"]], (len(crs), 1))
-    std = gnss_std(len(crs), cfg, "the live u-blox fixes carry no std", notes)
+    std = no_std(len(crs), "the live u-blox fixes carry no std", notes)
     gnss = positions(t_fix[keep], g["lat"][keep], g["lon"][keep], g["h"][keep], std[keep], str(root),
                      v_n[keep], v_std[keep])
     odo = None

@@ -106,12 +106,14 @@ def read_drive(fmt: str, path: str | Path, cfg) -> RunInputs:
     raise InputError(f"input.format = {fmt!r}: expected one of {', '.join(NAMES)}", source=cfg.source)
 
 
-def gnss_std(n: int, cfg, what: str, notes: dict) -> np.ndarray:
-    """The configured std (``drive.gnss_std_ned_m``) for fixes without one, stated in the notes."""
-    std = np.asarray(cfg.get("drive", "gnss_std_ned_m"), dtype=float)
-    notes["gnss_std"] = f"{what}: drive.gnss_std_ned_m = {std.tolist()} m for every fix"
-    return np.tile(std, (n, 1))
+def no_std(n: int, what: str, notes: dict) -> np.ndarray:
+    """NaN stds for fixes that carry none (the noise model gives them ``drive.gnss_std_ned_m``),
+    said in the notes."""
+    notes["gnss_std"] = f"{what}: not reported"
+    return np.full((n, 3), np.nan)
 
 
-def positions(t, lat_deg, lon_deg, h, std, source, v_n=None, v_std=None, lines=None) -> GnssPositions:
-    return GnssPositions(t, np.radians(lat_deg), np.radians(lon_deg), h, std, v_n, v_std, source, lines)
+def positions(t, lat_deg, lon_deg, h, std, source, v_n=None, v_std=None, lines=None, speed_std=None,
+              course_std=None) -> GnssPositions:
+    return GnssPositions(t, np.radians(lat_deg), np.radians(lon_deg), h, std, v_n, v_std, source, lines, speed_std,
+                         course_std)

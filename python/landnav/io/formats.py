@@ -111,7 +111,7 @@ def file_readers(cfg, strict: bool = False):
 
     def ubx(path):
         if path not in ubx_cache:
-            ubx_cache[path] = read_ubx(path, v["ubx"], leap)
+            ubx_cache[path] = read_ubx(path, v["ubx"] | {"axes": v["imu_columns"]["axes"]}, leap)
             notes[f"ubx {path.name}"] = ubx_cache[path].counts
         return ubx_cache[path]
 

@@ -9,13 +9,13 @@ folder with ``*_Acc.csv``, ``*_Gyro.csv`` and ``*_GNSS.csv`` (or the path of one
   phone upright in a holder facing the driver). The residual tilt is the mounting.
 - Accuracies are Android's: the horizontal one is a 68 % radius, so the std of each horizontal
   axis is it over 1.509 (a circular Gaussian holds 68 % within 1.509 sigma); the vertical and
-  speed ones are 1 sigma. A column holding one value in every row is a placeholder (the
-  2020-11-04 phone writes Vert Acc 100 and Speed Acc 20 throughout): the configuration's
-  ``drive`` default is used instead, and said. The speed accuracy is floored at
-  ``drive.gnss_speed_std_m_s`` and the course accuracy adds speed x its angle across the track
-  (the velocity std is one number for both horizontal axes). Fixes with an accuracy of zero or less, or beyond 10 km, are not
-  used (counted); a course of -3000 deg (the logger's "no course") gives no horizontal
-  velocity direction, so that fix's velocity is not used.
+  speed ones are 1 sigma, the course accuracy an angle (reported as speed x it, a cross-track
+  speed). A column holding one value in every row is a placeholder (the 2020-11-04 phone
+  writes Vert Acc 100 and Speed Acc 20 throughout): reported as not given (NaN), and said.
+  Fixes with an accuracy of zero or less, or beyond 10 km, are not used (counted); a course
+  of -3000 deg (the logger's "no course") gives no horizontal velocity (NaN). The phone
+  measures no vertical speed (NaN). What the filter makes of these is the noise model's
+  (:mod:`landnav.processing.gnss_noise`: floors and defaults from ``[drive]``).
 """
 
 from __future__ import annotations
@@ -92,12 +92,13 @@ def _stream(path: Path) -> tuple[np.ndarray, np.ndarray]:
     return t, df[["x", "y", "z"]].to_numpy(dtype=float)
 
 
-def _placeholder(values: np.ndarray, default: float, what: str, source: Path, notes: dict) -> np.ndarray:
+def _placeholder(values: np.ndarray, what: str, source: Path, notes: dict) -> np.ndarray:
+    """``values``, or NaN (not reported) where every row holds one value."""
     if len(values) > 1 and (values == values[0]).all():
-        notes.setdefault("placeholders", {})[what] = {"in_file": float(values[0]), "used": default}
+        notes.setdefault("placeholders", {})[what] = {"in_file": float(values[0])}
         warn_data(f"all {len(values)} rows of {what} hold the one value {values[0]:g} (a placeholder, not an "
-                  f"estimate): {default:g} used instead (configuration [drive])", source)
-        return np.full(len(values), default)
+                  "estimate): taken as not reported (the configuration's [drive] default is used)", source)
+        return np.full(len(values), np.nan)
     return values
 
 
@@ -124,21 +125,16 @@ def read_nsr(path: Path, cfg) -> RunInputs:
     imu = ImuIncrements.from_rates(t, w_s @ c_bs.T, f_s @ c_bs.T, str(f["Gyro"]))
     t_fix = seconds_of_week(g.utc_ms.to_numpy(np.int64) * 1_000_000 + utc, week0, str(f["GNSS"]))
     keep = drop_held(t_fix, g.lat.to_numpy(), g.lon.to_numpy(), str(f["GNSS"]), notes)
-    d = v["drive"]
     hs = g.hacc.to_numpy() / CEP68_PER_SIGMA
-    vs = _placeholder(g.vacc.to_numpy(), d["gnss_std_ned_m"][2], "Vert Acc", f["GNSS"], notes)
+    vs = _placeholder(g.vacc.to_numpy(), "Vert Acc", f["GNSS"], notes)
     std = np.stack([hs, hs, vs], -1)
     speed, course = g.speed.to_numpy(), np.radians(g.heading.to_numpy())
-    sacc = _placeholder(g.sacc.to_numpy(), d["gnss_speed_std_m_s"], "Speed Acc", f["GNSS"], notes)
+    sacc = _placeholder(g.sacc.to_numpy(), "Speed Acc", f["GNSS"], notes)
     no_course = (g.heading.to_numpy() == NO_COURSE_DEG) | (g.hdgacc.to_numpy() < 0)
     notes["gnss_no_course"] = int(no_course.sum())
-    v_n = np.stack([speed * np.cos(course), speed * np.sin(course), np.zeros(len(g))], -1)
-    v_n[no_course] = 0.0
-    # the phone's speed accuracy is optimistic (city drive: median 0.018 m/s): floored at the
-    # configuration's; its course accuracy turns into a cross-track velocity std
-    hdg = np.radians(np.clip(g.hdgacc.to_numpy(), 0.0, 90.0))
-    sh = np.where(no_course, 1e3, np.hypot(np.maximum(sacc, d["gnss_speed_std_m_s"]), speed * hdg))
-    v_std = np.stack([sh, sh, np.full(len(g), d["gnss_vertical_speed_std_m_s"])], -1)
+    v_n = np.stack([speed * np.cos(course), speed * np.sin(course), np.full(len(g), np.nan)], -1)
+    v_n[no_course, :2] = np.nan
+    cross = speed * np.radians(np.clip(g.hdgacc.to_numpy(), 0.0, 90.0))
     gnss = positions(t_fix[keep], g.lat.to_numpy()[keep], g.lon.to_numpy()[keep], g.h.to_numpy()[keep], std[keep],
-                     str(f["GNSS"]), v_n[keep], v_std[keep], lines[keep])
+                     str(f["GNSS"]), v_n[keep], None, lines[keep], sacc[keep], cross[keep])
     return RunInputs(imu, gnss, None, week0 // NS_PER_WEEK, notes)

@@ -12,7 +12,7 @@ rest (ESF-RAW, the receiver's own solution, ...).
   measured).
 - ESF-MEAS and ESF-RAW: gyro (data types 14, 13, 5 = x, y, z; deg/s * 2^-12) and accelerometer
   (16, 17, 18; m/s^2 * 2^-10) samples, rates times the sample interval, in the sensor's axes
-  (``ubx.axes``, forward-right-down by default); speed (11; m/s * 1e-3) and a single wheel
+  (``imu_columns.axes``, as for every format; forward-right-down by default); speed (11; m/s * 1e-3) and a single wheel
   tick (10, with ``ubx.wheel_tick_m``) as odometer speed. Their time tags are the receiver's
   sensor time: GPS time of week = tag * tick + ``ubx.sensor_time_offset_s``, the tick 1 ms for
   ESF-MEAS; ESF-RAW's tick is receiver-specific and not guessed (``ubx.esf_raw_tick_s``; unset,

@@ -9,7 +9,8 @@ Magn_X..Z``.
   column, is an error.
 - The positions are held between updates (a new one about every 20 rows): only the rows where
   the position changes are fixes, at that row's time; the held rows are counted.
-- They carry no std: ``drive.gnss_std_ned_m`` (the preset: cm-level corrected fixes).
+- They carry no std: NaN, given ``drive.gnss_std_ned_m`` by the noise model (the preset: cm-level
+  corrected fixes).
 - No absolute time: the trial runs from 0 s on an unknown GPS week.
 - Axes: ``imu_columns.axes`` (the preset: "forward,left,up", from the signs: z reads +1 g at
   rest and turns counter-clockwise positive; the horizontal mounting is estimated).
@@ -24,7 +25,7 @@ import pandas as pd
 
 from landnav.errors import InputError, warn_data
 from landnav.io.columns import axes_matrix
-from landnav.io.drives import gnss_std, positions
+from landnav.io.drives import no_std, positions
 from landnav.io.formats import RunInputs
 from landnav.types import ImuIncrements
 from landnav.units import DEG, G0_M_S2
@@ -74,7 +75,7 @@ def read_wid(path: Path, cfg) -> RunInputs:
     new = np.r_[True, (lat[1:] != lat[:-1]) | (lon[1:] != lon[:-1]) | (h[1:] != h[:-1])]
     notes["gnss_updates"] = int(new.sum())
     notes["gnss_held_rows"] = int((~new).sum())
-    std = gnss_std(int(new.sum()), cfg, "WID positions carry no std", notes)
+    std = no_std(int(new.sum()), "WID positions carry no std", notes)
     lines = np.flatnonzero(new) + 2
     gnss = positions(t[new], lat[new], lon[new], h[new], std, str(f), lines=lines)
     return RunInputs(imu, gnss, None, None, notes)

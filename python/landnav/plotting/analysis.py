@@ -14,7 +14,7 @@ from landnav.evaluate import Errors  # noqa: E402
 from landnav.units import DEG  # noqa: E402
 
 
-def _save(fig, path: str | Path) -> Path:
+def save_figure(fig, path: str | Path) -> Path:
     fig.tight_layout()
     path = Path(path)
     fig.savefig(path, dpi=110)
@@ -34,7 +34,7 @@ def plot_outage_growth(curve, path: str | Path, title: str = "Horizontal error d
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title(title)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_solution_errors(errors: dict[str, Errors], stds: dict, outages, path: str | Path, title: str,
@@ -67,7 +67,7 @@ def plot_solution_errors(errors: dict[str, Errors], stds: dict, outages, path: s
     axes[0].legend(loc="upper right", fontsize=8, title="dotted: +-3 sigma; grey: GNSS outage")
     axes[0].set_title(title)
     axes[-1].set_xlabel("time since start (s)")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_allan(a, terms, path: str | Path, title: str = "Allan deviation") -> Path:
@@ -96,7 +96,7 @@ def plot_allan(a, terms, path: str | Path, title: str = "Allan deviation") -> Pa
         lo = np.nanmin(a.adev[:, sl]) * scale
         ax.set_ylim(lo / 5, np.nanmax(a.adev[:, sl]) * scale * 3)
     fig.suptitle(title)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_study(summary, path: str | Path, title: str = "Maximum horizontal error in a GNSS outage") -> Path:
@@ -114,7 +114,7 @@ def plot_study(summary, path: str | Path, title: str = "Maximum horizontal error
         ax.legend(fontsize=7)
     axes[0].set_ylabel("maximum horizontal error (m)")
     fig.suptitle(title)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_track_gap(fixes_en: np.ndarray, passes_en: dict[str, np.ndarray], gap_en: np.ndarray, path: str | Path,
@@ -132,4 +132,4 @@ def plot_track_gap(fixes_en: np.ndarray, passes_en: dict[str, np.ndarray], gap_e
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title(title)
-    return _save(fig, path)
+    return save_figure(fig, path)

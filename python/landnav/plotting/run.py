@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from landnav.plotting.analysis import _save, plt
+from landnav.plotting.analysis import save_figure, plt
 from landnav.units import DEG
 
 
@@ -29,7 +29,7 @@ def plot_track(east_m, north_m, std_h_m, outage_mask, path: str | Path, title: s
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(True, alpha=0.3)
     ax.set_title(title)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_imu_errors(t_s, errs, stds, path: str | Path, title: str = "Estimated IMU errors (forward, +-1 sigma)") -> Path:
@@ -48,7 +48,7 @@ def plot_imu_errors(t_s, errs, stds, path: str | Path, title: str = "Estimated I
         ax.legend(fontsize=8, ncol=3)
     axes[0].set_title(title)
     axes[-1].set_xlabel("time since start (s)")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_innovations(updates, gates: dict, t0: float, path: str | Path, title: str = "Normalised innovations") -> Path:
@@ -72,7 +72,7 @@ def plot_innovations(updates, gates: dict, t0: float, path: str | Path, title: s
         ax.legend(fontsize=7, loc="upper right")
     axes[0, 0].set_title(title)
     axes[-1, 0].set_xlabel("time since start (s)")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_error_grid(errors: dict, stds: dict, outages, path: str | Path,
@@ -107,4 +107,4 @@ def plot_error_grid(errors: dict, stds: dict, outages, path: str | Path,
     for ax in axes[-1]:
         ax.set_xlabel("time since start (s)")
     fig.suptitle(title)
-    return _save(fig, path)
+    return save_figure(fig, path)

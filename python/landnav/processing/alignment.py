@@ -32,7 +32,9 @@ import math
 import numpy as np
 
 from landnav import _core
+from landnav.config import Config
 from landnav.errors import InputError
+from landnav.io.gyroview import GyroviewLog
 from landnav.processing.standstill import gnss_speed, runs_of
 from landnav.types import GnssPositions, ImuIncrements, NavState
 from landnav.units import DEG
@@ -175,3 +177,55 @@ def align_track(imu: ImuIncrements, gnss: GnssPositions, stationary: np.ndarray,
              "turned_deg": float(psi[-1] / DEG), "heading_std_deg": float(att_std[2] / DEG),
              "at_rest": at_rest}
     return state, att_std, found
+
+
+def align_at_rest(log: GyroviewLog, imu: ImuIncrements, gnss: GnssPositions, stationary: np.ndarray,
+                  cfg: Config) -> dict:
+    """init.* overrides for a unit with roll and pitch outputs (a Gyroview log) that starts at
+    rest: the state at the first standstill's beginning, levelled by the unit's angles (survey
+    runs start from rest and are short: waiting for a fix faster than ``init.auto_speed_m_s``
+    would lose the first run). The
+    heading is the direction from the standstill's mean fix to the first fix 10 sigma (and at
+    least 5 m) away from it, less half the yaw-gyro turn between (the chord of a steady turn
+    points along the mean heading); its std follows from the fix noise over that distance."""
+    import pymap3d
+    rests = [(a, b) for a, b in runs_of(stationary) if log.time_s[b - 1] - log.time_s[a] >= 2.0]
+    if not rests:
+        raise InputError("the reduced-set start needs a standstill of 2 s", source=log.source)
+    a, b = rests[0]
+    t0, t1 = float(log.time_s[a]), float(log.time_s[b - 1])
+    at = (gnss.time_s >= t0) & (gnss.time_s <= t1)
+    if not at.any():
+        raise InputError(f"no GNSS fix during the first standstill ({t0:.1f}..{t1:.1f} s)", source=gnss.source)
+    lat0, lon0, h0 = gnss.lat_rad[at].mean(), gnss.lon_rad[at].mean(), gnss.height_m[at].mean()
+    n, e, _d = pymap3d.geodetic2ned(gnss.lat_rad, gnss.lon_rad, gnss.height_m, lat0, lon0, h0, deg=False)
+    sig_h = float(np.median(np.hypot(gnss.std_ned_m[:, 0], gnss.std_ned_m[:, 1])))
+    away = np.flatnonzero((np.hypot(n, e) > max(5.0, 10.0 * sig_h)) & (gnss.time_s > t1))
+    if not len(away):
+        raise InputError(f"the vehicle never moves {max(5.0, 10.0 * sig_h):.0f} m from its first standstill: "
+                         "no heading for the start", source=gnss.source)
+    g = int(away[0])
+    k = int(np.searchsorted(log.time_s, gnss.time_s[g]))
+    bias = float(log.yaw_rate_rad_s[a:b].mean())
+    turned = float(np.sum((log.yaw_rate_rad_s[a + 1:k + 1] - bias) * np.diff(log.time_s[a:k + 1])))
+    k1 = int(np.searchsorted(log.time_s, t1))
+    turned_moving = float(np.sum((log.yaw_rate_rad_s[k1 + 1:k + 1] - bias) * np.diff(log.time_s[k1:k + 1])))
+    chord = math.atan2(e[g], n[g])
+    yaw = chord - cfg.get("vehicle", "mounting_rpy_deg")[2] * DEG - (turned - turned_moving) - turned_moving / 2
+    yaw_std = math.degrees(2.0 * sig_h / math.hypot(n[g], e[g])) + abs(turned_moving) / DEG / 2 + 0.5
+    roll, pitch = float(log.roll_rad[a:b].mean()), float(log.pitch_rad[a:b].mean())
+    # the antenna mean over the standstill, moved to the IMU by the lever arm
+    from landnav.geometry import antenna_positions
+    lever = -np.asarray(cfg.get("gnss", "lever_arm_frd_m"), dtype=float)
+    la, lo, h = antenna_positions(np.array([lat0]), np.array([lon0]), np.array([h0]), np.array([[roll, pitch, yaw]]),
+                                  lever)
+    n_fix = int(at.sum())
+    pos_std = [float(s) / math.sqrt(n_fix) * 2 + 0.05 for s in np.median(gnss.std_ned_m[at], axis=0)]
+    bg = [cfg.get("inclinometer", "unsensed_gyro_bias_std_deg_h")] * 2 + [cfg.get("imu_noise", "gyro_bias_std_deg_h")[2]]
+    return {"init": {"mode": "config", "position_deg_deg_m": [float(la[0]) / DEG, float(lo[0]) / DEG, float(h[0])],
+                     "velocity_ned_m_s": [0.0, 0.0, 0.0],
+                     "attitude_rpy_deg": [roll / DEG, pitch / DEG, math.degrees(math.remainder(yaw, 2 * math.pi))],
+                     "position_std_ned_m": pos_std, "velocity_std_ned_m_s": [0.05] * 3,
+                     "attitude_std_rpy_deg": [0.5, 0.5, yaw_std], "gyro_bias_std_deg_h": bg,
+                     "gyro_bias_deg_h": [0.0, 0.0, bias / DEG * 3600.0]},
+            "input": {"start_s": t0, "imu_rate_hz": 1.0 / imu.nominal_dt_s}}

@@ -26,8 +26,7 @@ def deviation(nominal: Trajectory, moved: Trajectory) -> tuple[np.ndarray, np.nd
     """``moved - nominal`` at the nominal's epochs: position (NED m about the nominal),
     velocity NED (m/s) and roll, pitch, yaw (rad, wrapped)."""
     if not np.array_equal(nominal.time_s, moved.time_s):
-        from landnav.evaluate import interpolate
-        moved = interpolate(moved, nominal.time_s)
+        moved = moved.at(nominal.time_s)
     n, e, d = pymap3d.geodetic2ned(moved.lat_rad, moved.lon_rad, moved.height_m,
                                    nominal.lat_rad, nominal.lon_rad, nominal.height_m, deg=False)
     dp = np.stack([np.asarray(n, float), np.asarray(e, float), np.asarray(d, float)], -1)

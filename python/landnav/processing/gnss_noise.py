@@ -1,5 +1,19 @@
-"""The GNSS fixes' noise as the filter sees it: one rule, applied once per run after the
-readers and the preset have given each fix its std.
+"""The GNSS fixes' noise as the filter sees it: the one home of the rules that turn what a
+receiver said (and did not say) into each fix's std. Readers decode and report, leaving NaN
+where the receiver gave nothing; :func:`completed` runs once when a drive is loaded
+(``processing.pipeline.load``), :func:`decorrelated` once per run on the fixes it keeps.
+
+What a receiver did not say (``[drive]``, each use noted in the run's notes):
+
+- a position std it gave none of (a WID trial, comma2k19's live fixes, a placeholder column of
+  a phone): ``drive.gnss_std_ned_m``;
+- a velocity from its speed and course accuracies (a phone's): along the track the speed
+  accuracy (``drive.gnss_speed_std_m_s`` where it gave none), floored at that same value (a
+  phone's speed accuracy is optimistic: the city drive's median is 0.018 m/s), and across the
+  track speed x the course accuracy; both horizontal axes carry their root sum of squares;
+- a horizontal velocity not measured (no course): 0 with a std of 1 km/s, no information;
+- a vertical velocity not measured (a phone gives none): 0 with
+  ``drive.gnss_vertical_speed_std_m_s`` (a land vehicle climbs little).
 
 A receiver's position error is not white: PPP converges and wanders over minutes, a phone's
 multipath and its own filter over seconds. Fed at 5 Hz as independent measurements at the
@@ -16,7 +30,55 @@ from dataclasses import replace
 
 import numpy as np
 
+from landnav.errors import InputError
 from landnav.types import GnssPositions
+
+NO_VELOCITY_STD_M_S = 1e3     # a horizontal velocity that was not measured: no information
+
+
+def completed(gnss: GnssPositions, cfg, notes: dict) -> GnssPositions:
+    """``gnss`` with every std and velocity the filter needs (see the module docstring); what
+    was filled in is counted in ``notes["gnss_noise"]``."""
+    if gnss.complete:
+        return gnss
+    d = cfg.values["drive"]
+    said: dict = {}
+    std = gnss.std_ned_m.copy()
+    missing = np.isnan(std)
+    if missing.any():
+        std = np.where(missing, np.asarray(d["gnss_std_ned_m"], dtype=float), std)
+        said["position_std"] = f"drive.gnss_std_ned_m = {list(d['gnss_std_ned_m'])} m for {int(missing.any(axis=1).sum())} fixes"
+    v, v_std = gnss.v_n, gnss.v_std_ned
+    if v is not None:
+        v = v.copy()
+        if v_std is None:
+            v_std = np.full((len(gnss), 3), np.nan)
+            if gnss.speed_std_m_s is not None:
+                floor = d["gnss_speed_std_m_s"]
+                sacc = np.where(np.isnan(gnss.speed_std_m_s), floor, gnss.speed_std_m_s)
+                cross = np.zeros(len(gnss)) if gnss.course_std_m_s is None else np.nan_to_num(gnss.course_std_m_s)
+                sh = np.hypot(np.maximum(sacc, floor), cross)
+                v_std[:, 0] = v_std[:, 1] = sh
+                said["velocity_std"] = (f"along the track the speed accuracy floored at drive.gnss_speed_std_m_s = "
+                                        f"{floor:g} m/s, across it speed x course accuracy")
+        else:
+            v_std = v_std.copy()
+        flat = np.isnan(v[:, :2]).any(axis=1)
+        if flat.any():
+            v[flat, :2] = 0.0
+            v_std[flat, :2] = NO_VELOCITY_STD_M_S
+            said["no_horizontal_velocity"] = int(flat.sum())
+        up = np.isnan(v[:, 2])
+        if up.any():
+            v[up, 2] = 0.0
+            v_std[up, 2] = d["gnss_vertical_speed_std_m_s"]
+            said["vertical_velocity"] = (f"not measured at {int(up.sum())} fixes: 0 +- drive.gnss_vertical_speed_std_m_s"
+                                         f" = {d['gnss_vertical_speed_std_m_s']:g} m/s")
+        left = np.isnan(v_std)
+        if left.any():
+            raise InputError(f"{int(left.any(axis=1).sum())} fixes have a velocity without a std", source=gnss.source)
+    notes["gnss_noise"] = said
+    return replace(gnss, std_ned_m=std, v_n=v, v_std_ned=v_std, speed_std_m_s=None, course_std_m_s=None)
 
 
 def decorrelated(gnss: GnssPositions, correlation_s: float) -> GnssPositions:

@@ -33,6 +33,8 @@ yaw in the IMU's axes, ``C_bv = Rz(yaw) Ry(pitch) Rx(roll)``.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from landnav import _core
@@ -129,3 +131,17 @@ def estimate_mounting(tr: Trajectory, att_std_rad: np.ndarray | None = None, spe
     return {"rpy_deg": np.degrees(rpy).tolist(), "std_deg": np.degrees(std).tolist(),
             "halves_deg": [np.degrees(x).tolist() for x in halves], "epochs": int(len(e.t)), "blocks": int(n),
             "speed_min_m_s": speed_min_m_s}
+
+
+def yaw_from_velocity(tr: Trajectory, speed_min_m_s: float = 2.0) -> float:
+    """Mounting yaw (deg) of a unit that gives its own roll and pitch (the reduced sensor set,
+    processing/reduced_set.py): the direction of the trajectory's velocity in the unit's axes,
+    averaged where the vehicle moves faster than ``speed_min_m_s`` (a car moves along its own
+    forward axis). Unlevelled, unlike :func:`estimate_mounting`: that unit's levelling is
+    its own."""
+    fast = np.linalg.norm(tr.v_n[:, :2], axis=1) > speed_min_m_s
+    if fast.sum() < 10:
+        raise InputError(f"the mounting estimate needs motion faster than {speed_min_m_s:g} m/s", source=tr.source)
+    c_nb = _core.dcm_from_euler(np.ascontiguousarray(tr.rpy_rad[fast])).reshape(-1, 3, 3)
+    v_b = np.einsum("kji,kj->ki", c_nb, tr.v_n[fast]).mean(axis=0)
+    return math.degrees(math.atan2(v_b[1], v_b[0]))

@@ -7,7 +7,7 @@ What :func:`run` does with the inputs depends on them and on the configuration:
 
 - a six-axis IMU: the GNSS/INS filter and RTS smoother (:func:`landnav.processing.integrate.process`);
 - a Gyroview log (the RGA300CA's reduced set): full mode with its inclinometer
-  (:func:`landnav.thesis.reduced.process_log`);
+  (:func:`landnav.processing.reduced_set.process_log`);
 - ``processing.mechanization = "thesis"``: the 2004 study's mechanization of a Gyroview log.
 
 ``withhold`` removes the GNSS fixes inside time windows (outage studies, withholding
@@ -82,6 +82,8 @@ def load(config: str | Path | None, imu: str | Path | None = None, gnss: str | P
                              source=config)
         odo_p = odometer or cfg.path("odometer")
         inputs = read_run(cfg, Path(imu_p), Path(gnss_p), Path(odo_p) if odo_p else None, strict)
+    from landnav.processing.gnss_noise import completed
+    inputs.gnss = completed(inputs.gnss, cfg, inputs.notes)
     if inputs.week is None and cfg.get("input", "gps_week") >= 0:
         inputs.week = cfg.get("input", "gps_week")
     inputs.notes["configuration"] = str(config)
@@ -116,6 +118,10 @@ def run(inputs: RunInputs, cfg: Config, withhold: Windows | None = None,
         raise InputError("output at the IMU rate (--rate, --at, output.rate_hz) needs the nominal at every IMU "
                          "record, which a streamed drive does not keep: set processing.stream = \"off\" (memory "
                          "grows with the drive) or use the covariance epochs", source=inputs.imu.source)
+    if not inputs.gnss.complete:
+        raise InputError("a fix without a std or a velocity component (NaN: not reported): the GNSS noise model "
+                         "(processing/gnss_noise.py completed, run by load) makes the fixes complete",
+                         source=inputs.gnss.source)
     windows = [(float(a), float(b)) for a, b in (withhold or [])]
     meta = inputs.describe() | {"configuration_values": cfg.values}
     stamped = inputs.gnss          # as the reader gave them, before the lag is taken out
@@ -130,7 +136,7 @@ def run(inputs: RunInputs, cfg: Config, withhold: Windows | None = None,
     if cfg.get("processing", "mechanization") == "thesis":
         return _thesis(inputs, cfg, meta)
     if inputs.gyroview is not None:
-        from landnav.thesis.reduced import process_log
+        from landnav.processing.reduced_set import process_log
         if cfg.get("vehicle", "mounting_rpy_deg") == "auto":   # the reduced set finds its own yaw
             cfg = with_overrides(cfg, {"vehicle": {"mounting_rpy_deg": [0.0, 0.0, 0.0]},
                                        "inclinometer": {"estimate_mounting": True}}, "mounting auto")
@@ -165,13 +171,18 @@ CONSIDERED_AXES = {1: "pitch", 2: "yaw"}
 
 def _considered(inputs: RunInputs, cfg: Config, meta: dict[str, Any]) -> tuple[dict[int, float], dict[str, Any]]:
     """What the run took as exact but only estimated: the mounting's axes with their std (where
-    NHC or the odometer use the mounting) and the lag estimate (empty if none or exact)."""
+    NHC or the odometer use the mounting) and the lag applied, estimated or configured (empty
+    if exact)."""
     m = meta.get("mounting") or {}
     std = m.get("std_deg") if m.get("from", "").startswith("estimated") else cfg.get("vehicle", "mounting_std_deg")
     uses = cfg.get("nhc", "enabled") or inputs.odometer is not None
     axes = {k: float(std[k]) for k in CONSIDERED_AXES if std is not None and float(std[k]) > 0} if uses else {}
     lag = meta.get("gnss_lag_estimate") or {}
-    return axes, lag if lag.get("lag_s") is not None and (lag.get("std_s") or 0) > 0 else {}
+    if lag.get("lag_s") is None:
+        # no estimate (none asked or the drive turns too little): the configured lag and its std
+        lag = {"lag_s": cfg.get("time", "gnss_lag_s"), "std_s": cfg.get("time", "gnss_lag_std_s"),
+               "velocity": lag.get("velocity")}
+    return axes, lag if (lag.get("std_s") or 0) > 0 else {}
 
 
 def _consider(sol: Solution, inputs: RunInputs, gnss: GnssPositions, cfg: Config, meta: dict[str, Any],
@@ -179,7 +190,7 @@ def _consider(sol: Solution, inputs: RunInputs, gnss: GnssPositions, cfg: Config
     """Widen ``sol``'s stds by what the run took as exact but only estimated
     (processing/consider.py): one run with each of the mounting's pitch and yaw moved by its
     std (where NHC or the odometer use it), and one with the fixes' lag moved by its std. A
-    configured mounting of std 0 and a configured lag are exact."""
+    configured mounting or lag of std 0 is exact."""
     from landnav.processing.consider import widened
     from landnav.processing.timing import shift_gnss
     axes, lag = _considered(inputs, cfg, meta)
@@ -283,14 +294,14 @@ def prepared(inputs: RunInputs, cfg: Config, meta: dict[str, Any], withheld: Win
 def _thesis(inputs: RunInputs, cfg: Config, meta: dict[str, Any]) -> ThesisSolution:
     import pandas as pd
 
-    from landnav.thesis import mechanization as thesis
-    from landnav.thesis.experiments import denoisers
+    from landnav.processing import dead_reckoning
+    from landnav.processing.preprocess import denoisers
     if inputs.gyroview is None:
         raise InputError("processing.mechanization = \"thesis\" needs a Gyroview log (the unit's roll and pitch "
                          "outputs): set input.imu_format = \"gyroview\"", source=inputs.imu.source)
     log = inputs.gyroview
     p = cfg.values["processing"]
-    s = thesis.mechanize(log, denoise=denoisers(log.rate_hz)[p["thesis_denoiser"]], gain_m_s2=p["thesis_gain_m_s2"])
+    s = dead_reckoning.mechanize(log, denoise=denoisers(log.rate_hz)[p["thesis_denoiser"]], gain_m_s2=p["thesis_gain_m_s2"])
     table = pd.DataFrame({"time_s": s.time_s, "x_m": s.pos_m[:, 0], "y_m": s.pos_m[:, 1], "z_m": s.pos_m[:, 2],
                           "vx_m_s": s.vel_m_s[:, 0], "vy_m_s": s.vel_m_s[:, 1], "vz_m_s": s.vel_m_s[:, 2],
                           "yaw_deg": np.degrees(s.yaw_rad)})

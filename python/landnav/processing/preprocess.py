@@ -1,4 +1,4 @@
-"""The 2004 study's signal processing: bias removal, low-pass filters (Butterworth and
+"""Signal processing of the 2004 study's kind: bias removal, low-pass filters (Butterworth and
 equiripple FIR) and wavelet denoising. It reads no files and computes no navigation."""
 
 from __future__ import annotations
@@ -100,3 +100,14 @@ def _sure_threshold(d: np.ndarray, sigma: float) -> float:
     n = len(y)
     risk = (n - 2 * np.arange(1, n + 1) + np.cumsum(y) + np.arange(n - 1, -1, -1) * y) / n
     return float(np.sqrt(y[int(np.argmin(risk))]) * sigma)
+
+
+LOWPASS_CUTOFF_HZ = 5.0  # the study's cutoff survives only in a lost figure: ours, stated
+
+
+def denoisers(rate_hz: float) -> dict:
+    """The study's denoisers by name (``processing.thesis_denoiser``): functions of an (n, k)
+    array of samples at ``rate_hz``, or None."""
+    return {"none": None,
+            "lowpass": lambda a: lowpass_butter(a, rate_hz, LOWPASS_CUTOFF_HZ),
+            "wavelet": wavelet_denoise}

@@ -4,17 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from landnav.geometry import antenna_positions
 from landnav.sim import earth
-
-
-def antenna_positions(lat, lon, h, rpy, lever_b):
-    """Antenna latitude, longitude, height from the IMU's, with the lever arm in the body frame
-    (forward-right-down, m). Exact to 1e-9 m for arms of metres (curvature over the arm is
-    negligible)."""
-    c_nb = earth.dcm_from_euler(rpy[:, 0], rpy[:, 1], rpy[:, 2])
-    d_n = c_nb @ np.asarray(lever_b, dtype=float)
-    rm, rn = earth.radii(lat)
-    return (lat + d_n[:, 0] / (rm + h), lon + d_n[:, 1] / ((rn + h) * np.cos(lat)), h - d_n[:, 2])
 
 
 def simulate_gnss(t_rel, lat, lon, h, rpy, *, lever_b, std_ned_m, outages, n_outliers,

@@ -21,6 +21,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy.signal import lfilter
 
+from landnav.characterize.noise import gm_avar
 from landnav.units import DEG, DEG_PER_H, DEG_PER_SQRT_H, G0_M_S2, M_S_PER_SQRT_H, MG, PPM
 
 
@@ -151,12 +152,6 @@ def _random_walk(rng, n: int, dt: float, k: float) -> np.ndarray:
     if k == 0 or n == 0:
         return np.zeros((n, 3))
     return np.cumsum(rng.standard_normal((n, 3)) * k * math.sqrt(dt), axis=0)
-
-
-def gm_avar(tau, sigma, tc):
-    """Allan variance of a first-order Gauss-Markov process (std sigma, correlation time tc)."""
-    x = np.asarray(tau, dtype=float) / tc
-    return 2 * sigma ** 2 / x * (1 - (3 - 4 * np.exp(-x) + np.exp(-2 * x)) / (2 * x))
 
 
 def _flicker_components(b: float, band: tuple[float, float]) -> tuple[np.ndarray, float]:

@@ -10,10 +10,10 @@ import math
 import numpy as np
 import pandas as pd
 
-from landnav.thesis import mechanization as thesis
 from landnav.errors import InputError
 from landnav.io.gyroview import GyroviewLog
-from landnav.processing.preprocess import lowpass_butter, wavelet_denoise
+from landnav.processing import dead_reckoning as thesis
+from landnav.processing.preprocess import denoisers
 from landnav.processing.standstill import runs_of
 from landnav.units import DEG
 
@@ -22,15 +22,6 @@ STUDY_STATIC_DRIFT_M = {  # duration (s) -> mean position error (m)
     "lowpass": {10: 0.011, 30: 0.094, 50: 0.37, 70: 1.15, 100: 1.13},
 }
 STUDY_TURNTABLE_DEG = {15: 14.095, 30: 28.865, 45: 43.738, 60: 58.6, 75: 73.517, 90: 88.41}
-LOWPASS_CUTOFF_HZ = 5.0  # the study's cutoff survives only in a lost figure: ours, stated
-
-
-def denoisers(rate_hz: float) -> dict:
-    return {"none": None,
-            "lowpass": lambda a: lowpass_butter(a, rate_hz, LOWPASS_CUTOFF_HZ),
-            "wavelet": wavelet_denoise}
-
-
 def static_drift(log: GyroviewLog, durations_s=(10, 30, 50, 70, 100), start_s: float | None = None) -> pd.DataFrame:
     """Horizontal position error at the end of each duration, the log cut from its start (or
     from ``start_s``, a time of the log) and processed as its own run (as the study's zeroed
@@ -194,8 +185,7 @@ def straight_runs(log: GyroviewLog, gnss, speed_min_m_s: float = 1.5, pad_s: flo
 def _distance_m(traj, a: float, b: float) -> float:
     """Horizontal distance between a trajectory's positions at times a and b."""
     import pymap3d
-    from landnav.evaluate import interpolate
-    p = interpolate(traj, np.array([a, b]))
+    p = traj.at(np.array([a, b]))
     n, e, _d = pymap3d.geodetic2ned(p.lat_rad[1], p.lon_rad[1], p.height_m[1], p.lat_rad[0], p.lon_rad[0],
                                     p.height_m[0], deg=False)
     return float(np.hypot(n, e))

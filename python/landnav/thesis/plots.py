@@ -1,5 +1,5 @@
 """Figures of the 2004 study's experiments: ours beside the study's numbers. They draw the
-tables thesis_experiments computes."""
+tables landnav.thesis.experiments computes."""
 
 from __future__ import annotations
 
@@ -8,7 +8,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from landnav.plotting.analysis import _save, plt
+from landnav.plotting.analysis import plt, save_figure
+from landnav.thesis.experiments import STUDY_STRAIGHT_M
 
 
 def plot_static_drift(table: pd.DataFrame, path: str | Path, title: str = "Static drift, thesis mode") -> Path:
@@ -22,7 +23,7 @@ def plot_static_drift(table: pd.DataFrame, path: str | Path, title: str = "Stati
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title(title)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_turntable(table: pd.DataFrame, path: str | Path, title: str = "Yaw-rate turntable") -> Path:
@@ -35,7 +36,7 @@ def plot_turntable(table: pd.DataFrame, path: str | Path, title: str = "Yaw-rate
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title(title)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_straight(table: pd.DataFrame, path: str | Path, title: str = "Straight runs: along-track error") -> Path:
@@ -50,7 +51,6 @@ def plot_straight(table: pd.DataFrame, path: str | Path, title: str = "Straight 
         series = [("lowpass_dx_m", "thesis, low-pass"), ("wavelet_dx_m", "thesis, wavelet")]
     for col, label in series:
         ax.plot(x, np.abs(table[col]), "o", label=label)
-    from landnav.thesis.experiments import STUDY_STRAIGHT_M
     for name, marker in (("lowpass", "s"), ("wavelet", "^")):
         d = sorted(STUDY_STRAIGHT_M[name])
         ax.plot(d, [STUDY_STRAIGHT_M[name][k] for k in d], marker + "--", alpha=0.5, label=f"study, {name} (Table 8)")
@@ -60,4 +60,4 @@ def plot_straight(table: pd.DataFrame, path: str | Path, title: str = "Straight 
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, ncol=2)
     ax.set_title(title)
-    return _save(fig, path)
+    return save_figure(fig, path)
