@@ -163,11 +163,11 @@ def consistency() -> str:
     the mean; 3 is consistent."""
     from landnav.config import config_for_grade, with_overrides
     tc = _test_module("test_consistency")
-    matched_cfg = config_for_grade(tc.TACTICAL, tc.LEVER, model="matched")
+    simulator_cfg = config_for_grade(tc.TACTICAL, tc.LEVER, model="simulator")
     rows = []
-    for what, cfg in (("matched model, GNSS/INS alone", with_overrides(matched_cfg, {"nhc": {"enabled": False},
+    for what, cfg in (("matched model, GNSS/INS alone", with_overrides(simulator_cfg, {"nhc": {"enabled": False},
                                                                                         "zupt": {"enabled": False}}, "t")),
-                      ("matched model, NHC + ZUPT", matched_cfg),
+                      ("matched model, NHC + ZUPT", simulator_cfg),
                       ("conservative preset, NHC + ZUPT", config_for_grade(tc.TACTICAL, tc.LEVER))):
         m, b = tc._band(tc._nees(cfg))
         rows.append([what, *(f"{x:.2f} +- {y:.2f}" for x, y in zip(m, b))])

@@ -1,6 +1,6 @@
 """Is the filter's covariance honest? Monte-Carlo NEES of position, velocity and attitude, forward
 and smoothed, over 20 seeds of the tactical city drive, with the simulator's own error model
-(config_for_grade(..., model="matched")).
+(config_for_grade(..., model="simulator")).
 
 Per seed, the time-averaged NEES of each 3-state block (the sum of the three components'
 squared errors over their variances: its expectation is 3 whatever the correlations between
@@ -49,7 +49,7 @@ def _band(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 @pytest.fixture(scope="module")
 def unconstrained():
-    cfg = config_for_grade(TACTICAL, LEVER, model="matched")
+    cfg = config_for_grade(TACTICAL, LEVER, model="simulator")
     return _nees(with_overrides(cfg, {"nhc": {"enabled": False}, "zupt": {"enabled": False}}, "test"))
 
 
@@ -74,7 +74,7 @@ def test_conservative_presets_are_pessimistic_not_optimistic(unconstrained):
     9-state sum) accepted. Measured with the constraints: 2.92 / 2.86 / 2.83 forward, 3.10 /
     2.98 / 2.77 smoothed."""
     conservative = _band(_nees(config_for_grade(TACTICAL, LEVER)))
-    constrained = _band(_nees(config_for_grade(TACTICAL, LEVER, model="matched")))
+    constrained = _band(_nees(config_for_grade(TACTICAL, LEVER, model="simulator")))
     for (mean, band), what in ((conservative, "conservative"), (constrained, "constraints")):
         assert (mean < 3.0 + band).all(), (what, mean, band)      # never optimistic
     assert conservative[0][2] + conservative[1][2] < 3.0, conservative       # attitude clearly pessimistic

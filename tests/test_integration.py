@@ -18,8 +18,9 @@ from landnav.sim.sensors import GRADES
 LEVER = list(LEVER_M)
 
 
-def matched_config(grade, **sections):
-    """The study's configuration for a simulated grade (its noise model, NHC and ZUPT on),
+def datasheet_config(grade, **sections):
+    """The datasheet configuration of a simulated grade (config_for_grade's default: pessimistic
+    bias models, NHC and ZUPT on),
     with the covariance checked after every epoch and the given sections overriding."""
     sections.setdefault("filter", {})
     sections["filter"].setdefault("check_covariance", True)
@@ -34,7 +35,7 @@ TACTICAL = dataclasses.replace(GRADES["tactical"], gyro_misalign_deg=0.0, accel_
 @pytest.fixture(scope="module")
 def tactical_run():
     s = sim.simulate("city", TACTICAL, 1, gnss_std_ned_m=(0.02, 0.02, 0.02), lever_arm_b_m=LEVER)
-    return s, process(s.imu, s.gnss, matched_config(TACTICAL))
+    return s, process(s.imu, s.gnss, datasheet_config(TACTICAL))
 
 
 def test_tactical_city_forward_rms_below_5_cm(tactical_run):
@@ -62,7 +63,7 @@ def test_gnss_outliers_are_rejected_and_do_not_move_the_solution():
     clean = sim.simulate("city", TACTICAL, 3, **kw)
     dirty = sim.simulate("city", TACTICAL, 3, n_outliers=10, **kw)
     assert len(dirty.info["outliers"]) == 10
-    cfg = matched_config(TACTICAL)
+    cfg = datasheet_config(TACTICAL)
     a, b = process(clean.imu, clean.gnss, cfg), process(dirty.imu, dirty.gnss, cfg)
     t_out = [dirty.truth.time_s[0] + o["time_rel_s"] for o in dirty.info["outliers"]]
     u = b.updates[b.updates.kind == "gnss_position"]
@@ -83,8 +84,8 @@ def test_constraints_and_smoothing_shrink_outage_errors():
     g = GRADES["mems-automotive"]
     s = sim.simulate("long", g, 1, lever_arm_b_m=LEVER)
     w = windows_every(s.truth.time_s[0], s.truth.time_s[-1], 300.0, 60.0)
-    with_c = study(RunInputs(s.imu, s.gnss), matched_config(g, nhc={"std_m_s": 0.05}), w, s.truth).table
-    none = study(RunInputs(s.imu, s.gnss), matched_config(g, nhc={"enabled": False}, zupt={"enabled": False}), w, s.truth).table
+    with_c = study(RunInputs(s.imu, s.gnss), datasheet_config(g, nhc={"std_m_s": 0.05}), w, s.truth).table
+    none = study(RunInputs(s.imu, s.gnss), datasheet_config(g, nhc={"enabled": False}, zupt={"enabled": False}), w, s.truth).table
     assert len(w) == 12
     assert none.forward_max_m.mean() > 5 * with_c.forward_max_m.mean()        # measured 5.6x
     assert with_c.forward_max_m.max() > 3 * with_c.smoothed_max_m.max()       # measured 9.7x
@@ -92,7 +93,7 @@ def test_constraints_and_smoothing_shrink_outage_errors():
 
 def test_auto_initialisation_finds_heading_and_level():
     s = sim.simulate("city", TACTICAL, 2, gnss_std_ned_m=(0.02, 0.02, 0.02), lever_arm_b_m=LEVER, heading_deg=-120.0)
-    sol = process(s.imu, s.gnss, matched_config(TACTICAL))
+    sol = process(s.imu, s.gnss, datasheet_config(TACTICAL))
     ref = s.truth.at(np.array([sol.initial.time_s]))
     d = (sol.initial.rpy_rad - ref.rpy_rad[0] + np.pi) % (2 * np.pi) - np.pi
     assert np.degrees(np.abs(d[:2])).max() < 0.1 and np.degrees(abs(d[2])) < 1.0
@@ -104,7 +105,7 @@ def test_configured_initialisation_runs_as_kf_gins_does():
     init = dict(mode="config", position_deg_deg_m=[np.degrees(st.lat_rad), np.degrees(st.lon_rad), st.height_m],
                 velocity_ned_m_s=list(st.v_n), attitude_rpy_deg=list(np.degrees(st.rpy_rad)),
                 position_std_ned_m=[0.1, 0.1, 0.1], velocity_std_ned_m_s=[0.05] * 3, attitude_std_rpy_deg=[0.5, 0.5, 1.0])
-    sol = process(s.imu, s.gnss, matched_config(TACTICAL, init=init))
+    sol = process(s.imu, s.gnss, datasheet_config(TACTICAL, init=init))
     assert sol.forward.time_s[0] == s.truth.time_s[1]
     assert np.sqrt(np.mean(compare(sol.forward, s.truth).horizontal_m ** 2)) < 0.05
 
@@ -115,7 +116,7 @@ def test_odometer_updates_are_used():
     speed = np.linalg.norm(s.truth.v_n, axis=1)[::20] * (1 + 0.01)   # 10 Hz, 1 % scale factor
     odo = Odometer(s.truth.time_s[::20], speed)
     w = [(s.truth.time_s[0] + 400, s.truth.time_s[0] + 460)]
-    cfg = matched_config(GRADES["mems-automotive"], odometer={"scale_factor": 0.01, "std_m_s": 0.05})
+    cfg = datasheet_config(GRADES["mems-automotive"], odometer={"scale_factor": 0.01, "std_m_s": 0.05})
     with_odo = study(RunInputs(s.imu, s.gnss, odo), cfg, w, s.truth)
     without = study(RunInputs(s.imu, s.gnss), cfg, w, s.truth)
     assert (with_odo.solution.updates.kind == "odometer").sum() > 1000
@@ -127,11 +128,11 @@ def test_odometer_updates_are_used():
 def test_non_overlapping_files_and_wrong_rate():
     a = sim.simulate("static", "perfect", 1, duration_s=20.0)
     b = sim.simulate("static", "perfect", 1, duration_s=20.0, sow0=400000.0)
-    cfg = matched_config(GRADES["perfect"])
+    cfg = datasheet_config(GRADES["perfect"])
     with pytest.raises(InputError, match="do not overlap in time"):
         process(a.imu, b.gnss, cfg)
     with pytest.raises(InputError, match="the IMU data rate is 200 Hz, the configuration says 100 Hz"):
-        process(a.imu, a.gnss, matched_config(GRADES["perfect"], input={"imu_rate_hz": 100.0}))
+        process(a.imu, a.gnss, datasheet_config(GRADES["perfect"], input={"imu_rate_hz": 100.0}))
 
 
 def test_diverging_filter_stops_with_the_time():
@@ -142,6 +143,6 @@ def test_diverging_filter_stops_with_the_time():
     g = s.gnss
     liar = GnssPositions(g.time_s, g.lat_rad, g.lon_rad, g.height_m, np.full_like(g.std_ned_m, 0.01))
     init = dict(mode="config", position_deg_deg_m=[45.0, 10.0, 100.0], attitude_rpy_deg=[0.0, 0.0, 30.0])
-    cfg = matched_config(GRADES["tactical"], init=init, filter={"gate_probability": 1.0, "check_covariance": True})
+    cfg = datasheet_config(GRADES["tactical"], init=init, filter={"gate_probability": 1.0, "check_covariance": True})
     with pytest.raises(InputError, match=r"the filter diverged at 34\d{4}\.\d{3} s"):
         process(s.imu, liar, cfg)

@@ -1,5 +1,5 @@
 """The withholding score's consistency on a simulated drive whose filter model is the
-simulator's own (``config_for_grade(..., model="matched")``, consistent by
+simulator's own (``config_for_grade(..., model="simulator")``, consistent by
 tests/test_consistency.py) and whose GNSS noise is white at its stated std: the z of the
 withheld fixes then come from an honest std, and their RMS lies in the chi-square band of
 their independent count (one per window and axis). Measured over seeds 1-3: forward 1.04-1.15,
@@ -17,7 +17,7 @@ from landnav.io.formats import RunInputs
 def test_simulated_scores_are_consistent():
     g = sim.GRADES["mems-automotive"]
     s = sim.simulate("city", g, 2, gnss_std_ned_m=(0.5, 0.5, 1.0), lever_arm_b_m=(0.0, 0.0, -1.0))
-    cfg = config_for_grade(g, (0.0, 0.0, -1.0), model="matched")     # NHC and ZUPT on, the mounting known
+    cfg = config_for_grade(g, (0.0, 0.0, -1.0), model="simulator")     # NHC and ZUPT on, the mounting known
     sc = score(RunInputs(s.imu, s.gnss, week=s.info["week"]), cfg, "20:20:50")
     c = sc.summary()["consistency"]
     n = c["forward"]["independent"]

@@ -3,6 +3,7 @@ neither numpy nor the core, `landnav process` none of pandas, scipy, matplotlib,
 or the receiver-log readers. Each run is a fresh interpreter: in this test process they are
 all imported already."""
 
+import os
 import subprocess
 import sys
 
@@ -63,3 +64,17 @@ def test_process_loads_no_tables_plots_or_cluster(drive):
     assert loaded(["process", "--config", "c.toml", "--imu", "data/imu.txt", "--gnss", "data/gnss.txt", "--out",
                    "out"], ("numpy", "landnav._core", *NOT_FOR_PROCESS), drive) == ["numpy", "landnav._core"]
     assert (drive / "out" / "summary.json").exists()
+
+
+def test_importing_the_cli_leaves_the_process_alone(tmp_path):
+    """Importing landnav.cli (a notebook, a test) sets nothing in the process; the command
+    (``landnav``, ``python -m landnav``) sets its one OpenBLAS thread before numpy's import."""
+    env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
+    show = "import os; print(os.environ.get('OPENBLAS_NUM_THREADS'))"
+    r = subprocess.run([sys.executable, "-c", "import landnav.cli; " + show], capture_output=True, text=True,
+                       env=env, cwd=tmp_path)
+    assert r.returncode == 0 and r.stdout.strip() == "None", r.stderr
+    probe = ("import runpy, sys; sys.argv = ['landnav', '--help']\ntry:\n    runpy.run_module('landnav', "
+             "run_name='__main__')\nexcept SystemExit:\n    pass\n" + show)
+    r = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, env=env, cwd=tmp_path)
+    assert r.stdout.strip().splitlines()[-1] == "1", r.stderr

@@ -12,6 +12,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from landnav import sim
+from landnav.errors import InputError
 from landnav.evaluate import compare, outage_errors, summary
 from landnav.output.export import FORMATS, export
 from landnav.output.report import write_report
@@ -26,8 +27,8 @@ DEMO_LEVER_M = (0.0, 0.0, -1.0)
 
 
 def demo_config_text(grade: sim.Grade, week: int | None = None) -> str:
-    """A landnav TOML configuration matched to a simulated grade (what a user would write
-    after characterising the unit)."""
+    """A landnav TOML configuration for a simulated grade from its datasheet figures (what a
+    user would write after characterising the unit)."""
     return f"""# landnav configuration written by `landnav demo` for the simulated {grade.name} IMU
 [input]
 imu = "data/imu.txt"
@@ -87,7 +88,8 @@ def run_demo(out: Path, scenario: str = "city", seed: int = 1, step: Callable[[s
     # from the files, as `landnav process --config config.toml` would: the same trajectory
     cfg, inputs = load(out / "config.toml")
     sol = run(inputs, cfg)
-    assert isinstance(sol, Solution)
+    if not isinstance(sol, Solution):
+        raise InputError("the demo runs the GNSS/INS filter, not processing.mechanization = \"thesis\"")
     step("writing results")
     t0 = s.truth.time_s[0]
     windows = [(t0 + a, t0 + b) for a, b in s.info["outages_s"]]

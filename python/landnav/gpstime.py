@@ -45,18 +45,6 @@ def leap_seconds(leap_s: int | None, week: int | None = None, unix_s: float | No
     return LEAP_SECONDS
 
 
-def gps_from_unix(unix_s: ArrayLike, leap_s: int = LEAP_SECONDS) -> np.ndarray:
-    """GPS seconds since the GPS epoch from Unix (UTC) seconds."""
-    return np.asarray(unix_s, dtype=float) - GPS_EPOCH_UNIX_S + leap_s
-
-
-def week_and_sow(gps_s: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-    """GPS week and seconds of week from GPS seconds since the epoch."""
-    g = np.asarray(gps_s, dtype=float)
-    week = np.floor(g / WEEK_S)
-    return week.astype(int), g - week * WEEK_S
-
-
 def gps_seconds_of_week(when: dt.datetime, leap_s: int = LEAP_SECONDS) -> tuple[int, float]:
     s = (when - GPS_EPOCH).total_seconds() + leap_s
     week = int(s // WEEK_S)

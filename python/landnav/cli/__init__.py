@@ -11,12 +11,9 @@ options, makes one library call and prints (no navigation or file-format logic h
 
 import sys
 
-from landnav.startup import prepare_process, thread_cap_problem
-
-prepare_process()   # before numpy's import: one OpenBLAS thread, freed memory kept
-
-from landnav.cli import navigate, outputs, fleet, sensors, thesis, files  # noqa: E402,F401,I001  (they register the commands, in this order)
-from landnav.cli.app import app, console  # noqa: E402
+from landnav.cli import navigate, outputs, fleet, sensors, thesis, files  # noqa: F401,I001  (they register the commands, in this order)
+from landnav.cli.app import app, console
+from landnav.startup import thread_cap_problem
 
 __all__ = ["app", "main"]
 

@@ -198,5 +198,5 @@ def study(
         fail(e)
     stdout.print(table(f"maximum horizontal error per outage (m), {seeds} seeds, '{scenario}' drives",
                        ("grade", "length (s)", "pass", "outages", "median", "68 %", "95 %"),
-                       [(r.grade, f"{r.length_s:g}", r._3, str(r.outages), f"{r.median_m:.2f}", f"{r.p68_m:.2f}",
-                         f"{r.p95_m:.2f}") for r in summ.itertuples()]))
+                       [(r["grade"], f"{r['length_s']:g}", r["pass"], str(r["outages"]), f"{r['median_m']:.2f}",
+                         f"{r['p68_m']:.2f}", f"{r['p95_m']:.2f}") for r in summ.to_dict("records")]))

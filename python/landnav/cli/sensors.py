@@ -67,8 +67,8 @@ def characterize(
         chk = ch.datasheet_check(terms, GRADES[grade])
         chk.to_csv(out / "datasheet.csv", index=False, float_format="%.6g")
         stdout.print(table(f"against the {grade} figures", ("axis", "term", "fitted", "datasheet", "unit", "pass"),
-                           [(r.axis, r.term, f"{r.fitted:.4g}", f"{r.datasheet:.4g}", r.unit, "pass" if r._6 else "FAIL")
-                            for r in chk.itertuples()], "left"))
+                           [(r["axis"], r["term"], f"{r['fitted']:.4g}", f"{r['datasheet']:.4g}", r["unit"],
+                             "pass" if r["pass"] else "FAIL") for r in chk.to_dict("records")], "left"))
     for n in (notes if write_config else []):
         console.print(f"[yellow]note:[/] {n}", highlight=False)
     console.print(f"results in {out}/" + (f"; noise block in {write_config}" if write_config else ""))

@@ -346,14 +346,14 @@ def _read(path: Path) -> str:
         raise InputError("configuration file not found", source=path) from None
 
 
-def config_for_grade(grade, lever_arm_frd_m=(0.0, 0.0, -1.0), model: str = "conservative") -> Config:
+def config_for_grade(grade, lever_arm_frd_m=(0.0, 0.0, -1.0), model: str = "datasheet") -> Config:
     """The filter configured with a simulated grade's noise, NHC and ZUPT on, automatic
     initialisation; the antenna at ``lever_arm_frd_m`` (m).
 
-    ``model="conservative"`` (what a datasheet gives a user): the larger of the turn-on bias
+    ``model="datasheet"`` (what a datasheet gives a user): the larger of the turn-on bias
     and the instability as the Gauss-Markov bias (1 h) and the scale factors likewise, so the
     filter lets constant errors wander: its covariance is pessimistic on the simulator (forward
-    NEES of attitude about 2 where 3 is consistent). ``model="matched"``: the simulator's own
+    NEES of attitude about 2 where 3 is consistent). ``model="simulator"``: the simulator's own
     error model, the turn-on bias and scale factor as initial stds (they are constant) and only
     the instability as the Gauss-Markov process with its correlation time; with it the filter
     is consistent (tests/test_consistency.py)."""
@@ -364,7 +364,7 @@ def config_for_grade(grade, lever_arm_frd_m=(0.0, 0.0, -1.0), model: str = "cons
                  gyro_scale_std_ppm=max(g.gyro_scale_ppm, 1.0), accel_scale_std_ppm=max(g.accel_scale_ppm, 1.0),
                  corr_time_h=1.0)
     init: dict = {}
-    if model == "matched":
+    if model == "simulator":
         gi, ai = max(g.gyro_instability_dph, 1e-3), max(g.accel_instability_mg, 1e-4) * MG / MGAL
         init = {"gyro_bias_std_deg_h": [math.hypot(g.gyro_bias_dph, gi)] * 3,
                 "accel_bias_std_mgal": [math.hypot(g.accel_bias_mg * MG / MGAL, ai)] * 3,
@@ -372,8 +372,8 @@ def config_for_grade(grade, lever_arm_frd_m=(0.0, 0.0, -1.0), model: str = "cons
         # one correlation time in the filter: the gyros' (they dominate a land vehicle's drift)
         noise |= dict(gyro_bias_std_deg_h=gi, accel_bias_std_mgal=ai, gyro_scale_std_ppm=0.1, accel_scale_std_ppm=0.1,
                       corr_time_h=g.gyro_corr_time_s / 3600.0)
-    elif model != "conservative":
-        raise ValueError(f"model {model!r}: conservative or matched")
+    elif model != "datasheet":
+        raise ValueError(f"model {model!r}: datasheet or simulator")
     # the simulated unit is aligned with the vehicle: a known mounting, not the unsafe default
     return defaults(imu_noise=noise, init=init, gnss={"lever_arm_frd_m": list(lever_arm_frd_m)},
                     vehicle={"mounting_rpy_deg": [0.0, 0.0, 0.0]})

@@ -23,7 +23,7 @@ import numpy as np
 
 from landnav.errors import InputError, warn_data
 from landnav.gpstime import GPS_EPOCH_UNIX_S, WEEK_S, leap_seconds
-from landnav.io.drives import drop_held, no_std, positions
+from landnav.io.recorded import drop_held, no_std, positions
 from landnav.io.formats import RunInputs
 from landnav.trajectory import Trajectory
 from landnav.types import ImuIncrements, Odometer

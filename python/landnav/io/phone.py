@@ -3,7 +3,7 @@ folder with ``*_Acc.csv``, ``*_Gyro.csv`` and ``*_GNSS.csv`` (or the path of one
 
 - The streams are stamped in ns of the phone's boot clock; each fix also carries its UTC time
   (ms). The boot clock is linked to GPS time by the median of UTC - boot stamp over the fixes
-  (:func:`landnav.io.drives.link_boot_clock`), and a fix is placed at its UTC time.
+  (:func:`landnav.io.recorded.link_boot_clock`), and a fix is placed at its UTC time.
 - The sensor axes are Android's (x right across the screen, y up the long edge, z out of the
   face); ``imu_columns.axes`` says where they point on the vehicle ("right,up,back" for a
   phone upright in a holder facing the driver). The residual tilt is the mounting.
@@ -27,7 +27,7 @@ import pandas as pd
 
 from landnav.errors import InputError, warn_counted, warn_data
 from landnav.io.columns import axes_matrix
-from landnav.io.drives import (NS_PER_WEEK, drop_held, link_boot_clock, pair_streams, positions, seconds_of_week,
+from landnav.io.recorded import (NS_PER_WEEK, drop_held, link_boot_clock, pair_streams, positions, seconds_of_week,
                                week_start_ns)
 from landnav.io.formats import RunInputs
 from landnav.types import ImuIncrements

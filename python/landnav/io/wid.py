@@ -25,7 +25,7 @@ import pandas as pd
 
 from landnav.errors import InputError, warn_data
 from landnav.io.columns import axes_matrix
-from landnav.io.drives import no_std, positions
+from landnav.io.recorded import no_std, positions
 from landnav.io.formats import RunInputs
 from landnav.types import ImuIncrements
 from landnav.units import DEG, G0_M_S2
