@@ -168,3 +168,32 @@ def test_a_usable_thread_cap_runs(value):
     r = subprocess.run([sys.executable, "-m", "landnav", "--help"], capture_output=True, text=True,
                        env=os.environ | {"LANDNAV_THREADS": value})
     assert r.returncode == 0 and "Usage" in r.stdout, r.stderr
+
+
+def test_warnings_are_one_line_each_on_the_command_line(tmp_path):
+    """The bundled drive's placeholder columns, through the command as a user runs it: each
+    warning one ``warning:`` line naming the file, never Python's format (a source path of
+    landnav's code, the category, the code line)."""
+    from landnav.demo_drive import drive_path
+    r = subprocess.run([sys.executable, "-m", "landnav", "process", "--format", "nsr", "--drive", str(drive_path()),
+                        "--out", str(tmp_path / "out")], capture_output=True, text=True, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    said = [x for x in r.stderr.splitlines() if x.startswith("warning: ")]
+    assert len(said) == 2 and all("_GNSS.csv: all 99 rows of" in x for x in said), r.stderr
+    assert "Warning:" not in r.stderr and ".py:" not in r.stderr
+
+
+@pytest.mark.parametrize("args", [["characterize", "LOG", "--grade", "nosuch"],
+                                  ["simulate", "--out", "OUT", "--grade", "nosuch"],
+                                  ["demo", "--simulated", "--scenario", "nosuch", "--out", "OUT"],
+                                  ["thesis", "simulate", "OUT", "--grade", "nosuch"]])
+def test_a_mistyped_choice_is_one_error_line(tmp_path, args):
+    """No user input ends in a traceback: a mistyped grade or scenario exits 2 with one
+    ``error:`` line that lists the valid choices."""
+    (tmp_path / "LOG").write_text("0 0 0 0 0 0 0\n")
+    args = [str(tmp_path / a) if a in ("LOG", "OUT") else a for a in args]
+    r = CliRunner().invoke(app, args)
+    assert r.exit_code == 2, r.output
+    lines = [x for x in r.output.splitlines() if x.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error: ") and "'nosuch'" in lines[0], r.output
+    assert "tactical" in lines[0] or "city" in lines[0]

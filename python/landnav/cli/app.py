@@ -25,6 +25,22 @@ console = Console(stderr=True, soft_wrap=True)
 out = Console(soft_wrap=False)
 
 
+def one_line_warning(message, category, filename, lineno, line=None) -> str:
+    """A warning as the command line says it: ``warning: what`` on one line, like an error
+    (never Python's format with landnav's source file and line). A DataWarning names the
+    input file and the places itself."""
+    from landnav.errors import DataWarning
+    kind = "" if issubclass(category, DataWarning) else f"{category.__name__}: "
+    return "warning: " + kind + " ".join(str(message).split()) + "\n"
+
+
+@app.callback()
+def _every_command() -> None:
+    # the format only: warnings still go to stderr once per place, and tests still record them
+    import warnings
+    warnings.formatwarning = one_line_warning
+
+
 def floats(text: str, n: int | None, what: str) -> list[float]:
     try:
         vals = [float(x) for x in text.split(",")]
@@ -67,6 +83,13 @@ def progress() -> Progress:
 def fail(e: Exception) -> NoReturn:
     console.print(f"[bold red]error:[/] {escape(str(e))}", highlight=False)
     raise typer.Exit(2)
+
+
+def choice(value: str | None, valid, option: str) -> None:
+    """A mistyped choice is one error line listing the valid ones (exit 2), not a traceback."""
+    if value is not None and value not in valid:
+        from landnav.errors import InputError
+        fail(InputError(f"{option} {value!r}: expected one of {', '.join(valid)}"))
 
 
 def list_files(paths: dict) -> None:

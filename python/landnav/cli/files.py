@@ -6,48 +6,70 @@ from typing import Annotated, Optional
 
 import typer
 
-from landnav.cli.app import app, console, fail, out as stdout, table
+from landnav.cli.app import app, choice, console, fail, out as stdout, table
 from landnav.errors import InputError
 
 
 @app.command()
 def convert(
     input: Annotated[Path, typer.Argument(help="IMU or GNSS file in any format landnav reads")],
-    kind: Annotated[str, typer.Option(help="imu or gnss")],
-    out: Annotated[Path, typer.Option(help="KF-GINS text file to write")],
+    out: Annotated[Path, typer.Option(help="KF-GINS text file to write (a log holding both kinds: OUT's name with _imu and _gnss)")],
+    kind: Annotated[Optional[str], typer.Option(help="imu or gnss; found from the file where it holds one kind")] = None,
     config: Annotated[Optional[Path], typer.Option(help="TOML configuration: formats, column maps, [ubx], [nmea], time")] = None,
 ) -> None:
     """To the KF-GINS text layout: GNSS as seconds of week, lat, lon (deg), h (m), std n e d (m)
     [+ velocity and its std]; IMU as seconds of week and increments (rad, m/s), body
-    forward-right-down. Warnings (counted damage) go to stderr."""
+    forward-right-down. Warnings (counted damage) go to stderr, one line each."""
     import warnings
 
     from landnav.config import defaults, load
     from landnav.io import write_gnss, write_imu
     from landnav.io.formats import file_readers
 
-    if kind not in ("imu", "gnss"):
-        fail(InputError(f"--kind {kind!r}: imu or gnss"))
+    choice(kind, ("imu", "gnss"), "--kind")
+    written = []
     try:
-        # the readers use no noise figures: placeholders when no configuration is given
-        cfg = load(config) if config else defaults(imu_noise=dict.fromkeys(
-            ("arw_deg_sqrt_h", "vrw_m_s_sqrt_h", "gyro_bias_std_deg_h", "accel_bias_std_mgal", "gyro_scale_std_ppm",
-             "accel_scale_std_ppm"), 1.0))
+        # the readers use no noise figures: a configuration need not give them
+        cfg = load(config, readers_only=True) if config else defaults(readers_only=True)
+        kinds = [kind] if kind else _kinds_in(input)
         read_imu_file, read_gnss_file, _notes = file_readers(cfg)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            if kind == "imu":
-                data, week, _log = read_imu_file(input)
-                write_imu(out, data)
-            else:
-                data, week, _odo = read_gnss_file(input)
-                write_gnss(out, data)
+            for k in kinds:
+                path = out if len(kinds) == 1 else out.with_name(f"{out.stem}_{k}{out.suffix}")
+                if k == "imu":
+                    data, week, _log = read_imu_file(input)
+                    write_imu(path, data)
+                else:
+                    data, week, _odo = read_gnss_file(input)
+                    write_gnss(path, data)
+                written.append((k, len(data), path, week))
     except InputError as e:
         fail(e)
     for w in caught:
         console.print(f"[yellow]warning:[/] {w.message}", highlight=False)
-    console.print(f"{len(data)} {kind} records written to {out}" + (f" (GPS week {week})" if week is not None else ""),
-                  highlight=False)
+    for k, n, path, week in written:
+        console.print(f"{n} {k} records written to {path}" + (f" (GPS week {week})" if week is not None else ""),
+                      highlight=False)
+
+
+def _kinds_in(path: Path) -> list[str]:
+    """The kinds of data a file holds, from its content (landnav.io.inspect.sniff): a table
+    (CSV, Parquet) could be either and needs --kind."""
+    from landnav.io.inspect import sniff
+    fmt = sniff(path)
+    if fmt in ("nmea", "kfgins_gnss"):
+        return ["gnss"]
+    if fmt in ("kfgins_imu", "gyroview"):
+        return ["imu"]
+    if fmt == "ubx":
+        from landnav.io.ubx import read_ubx
+        u = read_ubx(path)
+        found = [k for k, x in (("imu", u.imu), ("gnss", u.gnss)) if x is not None]
+        if not found:
+            raise InputError("a UBX log with neither ESF sensor samples nor NAV-PVT fixes", source=path)
+        return found
+    raise InputError(f"a {fmt} table could hold either kind: give --kind imu or gnss (and map its columns)", source=path)
 
 
 @app.command()

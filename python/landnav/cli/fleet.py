@@ -5,7 +5,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from landnav.cli.app import app, console, fail, floats, out as stdout, progress, spans, table
+from landnav.cli.app import app, choice, console, fail, floats, out as stdout, progress, spans, table
 from landnav.errors import InputError
 
 
@@ -101,6 +101,8 @@ def demo(
     withholding its own fixes; writes the nav files, scores/, the map files and report.html. With
     --simulated: a simulated city drive with a MEMS IMU and two 30 s outages, evaluated against
     its truth (errors.png, outage_growth.png, outages.csv)."""
+    from landnav.sim import SCENARIOS
+    choice(scenario, SCENARIOS, "--scenario")
     try:
         with progress() as p:
             task = p.add_task("demo", total=5 if simulated else 4)

@@ -5,7 +5,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from landnav.cli.app import app, console, fail, floats, out as stdout, progress, table
+from landnav.cli.app import app, choice, console, fail, floats, out as stdout, progress, table
 from landnav.errors import InputError
 from landnav.units import DEG, DEG_PER_H, G0_M_S2, MG, MGAL
 
@@ -27,6 +27,7 @@ def characterize(
     from landnav.io import read_imu
     from landnav.sim import GRADES
 
+    choice(grade, GRADES, "--grade")
     try:
         with progress() as p:
             task = p.add_task("reading", total=3)

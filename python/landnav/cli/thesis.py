@@ -5,7 +5,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from landnav.cli.app import console, fail, floats, out as stdout, spans as parse_spans, thesis_app
+from landnav.cli.app import choice, console, fail, floats, out as stdout, spans as parse_spans, thesis_app
 from landnav.errors import InputError
 from landnav.cli.app import table as make_table
 
@@ -86,8 +86,10 @@ def thesis_simulate(
     """Simulated RGA300CA Gyroview logs for the study's experiments: gyroview.txt, and for the
     survey dgps.txt (1 Hz, 0.5 m noise), truth.nav and the unit mounted 0.5/-0.5/3 deg
     (roll/pitch/yaw) on the car."""
+    from landnav.sim import GRADES
     from landnav.thesis.logs import write_experiment
 
+    choice(grade, GRADES, "--grade")
     try:
         write_experiment(out, experiment, seed, scale, bias, grade)
     except InputError as e:

@@ -164,14 +164,14 @@ def _check_value(section: str, key: str, spec: Key, value, path, text, shown: st
     return out if listed else out[0]
 
 
-def _finish(raw: dict[str, dict], path, text, dialect: str, shown_names: dict) -> Config:
+def _finish(raw: dict[str, dict], path, text, dialect: str, shown_names: dict, readers_only: bool = False) -> Config:
     values: dict[str, dict[str, Any]] = {}
     for section, keys in SCHEMA.items():
         values[section] = {}
         for key, spec in keys.items():
             got = raw.get(section, {}).get(key)
             shown = shown_names.get((section, key), f"{section}.{key}")
-            if got is None and spec.required:
+            if got is None and spec.required and not readers_only:
                 raise InputError(f"missing key {shown!r} [{spec.unit}]", source=path)
             values[section][key] = _check_value(section, key, spec, got, path, text, shown) if got is not None else spec.default
     i = values["init"]
@@ -215,7 +215,7 @@ def _move_keys(raw: dict, where) -> None:
                       where)
 
 
-def load_toml(path: str | Path) -> Config:
+def load_toml(path: str | Path, readers_only: bool = False) -> Config:
     path = Path(path)
     text = _read(path)
     try:
@@ -233,10 +233,10 @@ def load_toml(path: str | Path) -> Config:
             if key not in SCHEMA[section]:
                 raise InputError(f"unknown key {section}.{key}{_nearest(key, SCHEMA[section])}", source=path,
                                  line=_line_of(text, key))
-    return _finish(raw, path, text, "landnav", {})
+    return _finish(raw, path, text, "landnav", {}, readers_only)
 
 
-def load_kfgins_yaml(path: str | Path) -> Config:
+def load_kfgins_yaml(path: str | Path, readers_only: bool = False) -> Config:
     import yaml
 
     path = Path(path)
@@ -283,16 +283,18 @@ def load_kfgins_yaml(path: str | Path) -> Config:
     raw["zupt"]["enabled"] = False
     if raw["input"].get("start_s") is not None and raw["input"]["start_s"] < 0:
         raw["input"]["start_s"] = 0.0
-    return _finish(raw, path, text, "kf-gins", shown)
+    return _finish(raw, path, text, "kf-gins", shown, readers_only)
 
 
-def load(path: str | Path) -> Config:
-    """A configuration file by its ending: ``.yaml``/``.yml`` (KF-GINS) or ``.toml`` (landnav)."""
+def load(path: str | Path, readers_only: bool = False) -> Config:
+    """A configuration file by its ending: ``.yaml``/``.yml`` (KF-GINS) or ``.toml`` (landnav).
+    ``readers_only``: for reading files alone (``landnav convert``): the filter's noise keys,
+    which no reader uses, may be absent (None)."""
     p = Path(path)
     if p.suffix.lower() in (".yaml", ".yml"):
-        return load_kfgins_yaml(p)
+        return load_kfgins_yaml(p, readers_only)
     if p.suffix.lower() == ".toml":
-        return load_toml(p)
+        return load_toml(p, readers_only)
     raise InputError("configuration must be .toml (landnav) or .yaml (KF-GINS)", source=p)
 
 
@@ -333,10 +335,10 @@ def toml_section(cfg: Config, section: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-def defaults(**sections) -> Config:
+def defaults(readers_only: bool = False, **sections) -> Config:
     """A configuration from the schema defaults and keyword sections (for the API and tests),
-    e.g. ``defaults(imu_noise={...}, init={...})``."""
-    return _finish(sections, None, "", "landnav", {})
+    e.g. ``defaults(imu_noise={...}, init={...})``; ``readers_only`` as for :func:`load`."""
+    return _finish(sections, None, "", "landnav", {}, readers_only)
 
 
 def _read(path: Path) -> str:

@@ -1,6 +1,7 @@
 """Which reader a run's files need: KF-GINS text, a mapped CSV/Parquet, a UBX log, a
 Gyroview log (the RGA300CA) or NMEA,
-from ``input.imu_format`` / ``input.gnss_format`` or, on "auto", from the file. A file whose
+from ``input.imu_format`` / ``input.gnss_format`` or, on "auto", from the file's content
+(:func:`content_format`; its name does not matter). A file whose
 layout is not recognised gets one loud message: what was expected, what its first lines hold,
 and the configuration keys that would map it."""
 
@@ -56,17 +57,47 @@ def _first_lines(path: Path, n: int = 3) -> str:
     return " | ".join(repr(line[:100]) for line in text)
 
 
+HEAD_BYTES = 4096     # what content detection reads of a file
+
+
+def content_format(path: Path) -> str | None:
+    """The format a file's content shows, whatever its name: "ubx" (the sync bytes B5 62 of a
+    frame in its head: a receiver's log may open with text), "parquet" (its magic PAR1),
+    "rinex" (its header's "RINEX VERSION / TYPE"), "nmea" (its first data line, after blank
+    and ``#`` comment lines, a ``$`` or ``!`` sentence), or None (a text table: KF-GINS, a
+    Gyroview log or a CSV, told apart by their first lines)."""
+    try:
+        with path.open("rb") as f:
+            head = f.read(HEAD_BYTES)
+    except FileNotFoundError:
+        raise InputError("file not found", source=path) from None
+    except OSError as e:
+        raise InputError(f"cannot read the file: {e.strerror}", source=path) from None
+    if head.startswith(b"PAR1"):
+        return "parquet"
+    if b"\xb5\x62" in head:
+        return "ubx"
+    text = head.decode("ascii", errors="replace").lstrip("\ufeff")
+    first = text.split("\n", 1)[0]
+    if "RINEX VERSION / TYPE" in first[55:]:
+        return "rinex"
+    for line in text.splitlines():
+        s = line.strip()
+        if s and not s.startswith("#"):
+            return "nmea" if s[0] in "$!" and "," in s else None
+    return None
+
+
 def _format(path: Path, declared: str, mapped: bool, imu: bool = False) -> str:
     if declared != "auto":
         return declared
-    suffix = path.suffix.lower()
-    if suffix == ".ubx":
-        return "ubx"
-    if suffix in (".nmea", ".nma"):
-        return "nmea"
-    if suffix == ".parquet":
-        return "parquet"
-    if suffix == ".csv" and mapped:
+    found = content_format(path)
+    if found == "rinex":
+        raise InputError("a RINEX file (raw GNSS observations or navigation data): landnav reads receivers' fixes, "
+                         "not raw observations, yet", source=path)
+    if found is not None:
+        return found
+    if path.suffix.lower() == ".csv" and mapped:
         return "csv"
     if imu and _gyroview_header(path):
         return "gyroview"

@@ -14,28 +14,20 @@ from landnav.errors import InputError
 
 
 def sniff(path: Path) -> str:
-    """The format from the name, else from the first bytes: ubx, nmea, gyroview, csv,
-    parquet, kfgins_imu or kfgins_gnss (7 or 13 numbers a line: GNSS when a latitude,
-    longitude or height column exceeds 1, which increments in rad and m/s never do)."""
-    try:
-        with path.open("rb") as f:
-            head = f.read(4096)     # the head only: the reader then reads the file once
-    except FileNotFoundError:
-        raise InputError("file not found", source=path) from None
-    except OSError as e:
-        raise InputError(f"cannot read the file: {e.strerror}", source=path) from None
-    suffix = path.suffix.lower()
-    if suffix == ".ubx" or b"\xb5\x62" in head[:512]:
-        return "ubx"
-    if suffix in (".nmea", ".nma") or head.lstrip(b"\xef\xbb\xbf").startswith(b"$"):
-        return "nmea"
-    if suffix == ".parquet":
-        return "parquet"
-    from landnav.io.formats import _gyroview_header
+    """The format from the content (:func:`landnav.io.formats.content_format`: ubx, nmea,
+    parquet, rinex), else from the first lines: gyroview, csv (a header of names), kfgins_imu
+    or kfgins_gnss (7 or 13 numbers a line: GNSS when a latitude, longitude or height column
+    exceeds 1, which increments in rad and m/s never do)."""
+    from landnav.io.formats import HEAD_BYTES, _gyroview_header, content_format
+    found = content_format(path)
+    if found is not None:
+        return found
     if _gyroview_header(path):          # the header test a run uses
         return "gyroview"
-    text = head.decode(errors="replace")
-    if suffix == ".csv":
+    with path.open("rb") as f:
+        text = f.read(HEAD_BYTES).decode(errors="replace")
+    first = next((x for x in text.splitlines() if x.strip() and not x.lstrip().startswith("#")), "")
+    if path.suffix.lower() == ".csv" or ("," in first and any(c.isalpha() for c in first)):
         return "csv"
     for line in text.splitlines():
         parts = line.split()
@@ -91,6 +83,8 @@ def inspect_file(path: str | Path, fmt: str = "auto") -> dict:
             from landnav.io import read_gnss, read_imu
             data = read_imu(path) if kind == "kfgins_imu" else read_gnss(path)
             info |= {"records": _timing(data.time_s), "time_scale": "GPS seconds of week"}
+        elif kind == "rinex":
+            info["note"] = "a RINEX file (raw GNSS observations or navigation data): landnav does not read it yet"
         elif kind in ("csv", "parquet"):
             from landnav.io.columns import Table
             t = Table(path)

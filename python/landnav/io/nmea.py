@@ -32,6 +32,8 @@ from landnav.types import GnssPositions
 from landnav.units import DEG
 
 FIX_TYPES = ("GGA", "GNS")
+# a 2-D fix (no altitude: gpsd's mode 2) keeps the height of the fix before it, with this std
+TWO_D_VERTICAL_STD_M = 1e4
 USED_TYPES = FIX_TYPES + ("RMC", "ZDA", "GST")
 DAY_S = 86400.0
 
@@ -40,7 +42,7 @@ DAY_S = 86400.0
 class _Epoch:
     tod_s: float                      # UTC seconds of the day
     line: int
-    fix: tuple | None = None          # (lat_deg, lon_deg, h_m, hdop, kind)
+    fix: tuple | None = None          # (lat_deg, lon_deg, h_m or NaN for a 2-D fix, hdop, kind, no quality field)
     date: dt.date | None = None
     std: tuple | None = None          # GST (lat, lon, alt) std, m
 
@@ -57,6 +59,7 @@ class NmeaLog:
     skipped: dict = field(default_factory=dict)           # reason -> [places]
     leap_s: int | None = None
     restarts: list = field(default_factory=list)          # (line, time before, time after)
+    taken: dict = field(default_factory=dict)             # fixes used with a stated assumption -> [places]
 
 
 def _tod(ts) -> float:
@@ -97,18 +100,20 @@ def _parse(line: str, lineno: int, skip, counts: Counter):
 def _fields(kind: str, msg):
     """The values landnav uses; ValueError/TypeError/AttributeError on a malformed field."""
     if kind in FIX_TYPES:
-        valid = (msg.gps_qual not in (None, "", 0, "0")) if kind == "GGA" else \
+        # a GGA's empty quality field is no statement (gpsd takes its position as a fix); 0 is "no fix"
+        no_quality = kind == "GGA" and msg.gps_qual in (None, "")
+        valid = (no_quality or msg.gps_qual not in (0, "0")) if kind == "GGA" else \
             bool(msg.mode_indicator) and set(str(msg.mode_indicator)) != {"N"}
         if not valid or msg.lat in (None, "") or msg.lon in (None, ""):
             return None
         lat, lon = float(msg.latitude), float(msg.longitude)
         if not (abs(lat) <= 90.0 and abs(lon) <= 180.0):
             raise ValueError("coordinate out of range")
-        h = float(msg.altitude) + float(msg.geo_sep or 0.0)
+        h = float(msg.altitude) + float(msg.geo_sep or 0.0) if msg.altitude not in (None, "") else np.nan
         hdop = float(msg.horizontal_dil if kind == "GGA" else msg.hdop)
-        if not (np.isfinite(h) and np.isfinite(hdop) and hdop > 0):
+        if not (np.isfinite(hdop) and hdop > 0) or np.isinf(h):
             raise ValueError("height or HDOP not a positive finite number")
-        return lat, lon, h, hdop, kind
+        return lat, lon, h, hdop, kind, no_quality
     if kind == "RMC":
         if not msg.datestamp:
             return None
@@ -231,11 +236,24 @@ def read_nmea_log(path: str | Path, uere_m: float = 1.0, date: dt.date | None = 
     for k, e in enumerate(fixes):
         if e.std is not None:
             std[k] = e.std
+    taken: dict = {}
+    flat = np.isnan(r[:, 2])
+    if flat.any():
+        # 2-D fixes: the height of the 3-D fix before (after, for the first), 0 without any
+        k3 = np.flatnonzero(~flat)
+        j = np.clip(np.searchsorted(k3, np.flatnonzero(flat)) - 1, 0, None)
+        r[flat, 2] = r[k3[j], 2] if len(k3) else 0.0
+        std[flat, 2] = TWO_D_VERTICAL_STD_M
+        taken[f"2-D fixes (no altitude): the height of the fix before, vertical std {TWO_D_VERTICAL_STD_M:g} m"] = \
+            [f"line {fixes[k].line}" for k in np.flatnonzero(flat)]
+    no_q = [f"line {e.line}" for e in fixes if e.fix[5]]
+    if no_q:
+        taken["GGA fixes without a quality field, taken as fixes"] = no_q
     lines = np.array([e.line for e in fixes])
     spans, restarts = _segments(t, lines)
     segs = [GnssPositions(t[s], r[s, 0] * DEG, r[s, 1] * DEG, r[s, 2], std[s], source=str(path), lines=lines[s])
             for s in spans]
-    return NmeaLog(str(path), segs, week, scale, counts, skipped, leap, restarts)
+    return NmeaLog(str(path), segs, week, scale, counts, skipped, leap, restarts, taken)
 
 
 def read_nmea(path: str | Path, uere_m: float = 1.0, with_week: bool = False, date: dt.date | None = None,
@@ -244,7 +262,7 @@ def read_nmea(path: str | Path, uere_m: float = 1.0, with_week: bool = False, da
     With ``with_week``, returns (positions, GPS week or None when no RMC or ZDA gave a date).
     A restarted log keeps its longest segment (``segments="all"``: all, in time order)."""
     log = read_nmea_log(path, uere_m, date, leap_s)
-    for reason, places in log.skipped.items():
+    for reason, places in (log.skipped | log.taken).items():
         warn_counted(reason, places, source=path)
     if log.restarts:
         warn_counted("restarts of the log (time going back), split into segments",

@@ -48,6 +48,8 @@ class Simulation:
 def scenario_span_s(scenario: str, rate_hz: float = 200.0) -> float:
     """The length of a named scenario's drive (s), as simulate lays it out at ``rate_hz``
     (each segment a whole number of IMU intervals), without simulating it."""
+    if scenario not in SCENARIOS:
+        raise ValueError(f"unknown scenario {scenario!r}; choose one of {', '.join(SCENARIOS)}")
     return Profile(SCENARIOS[scenario](), 1.0 / rate_hz).total_s
 
 

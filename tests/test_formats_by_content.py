@@ -1,0 +1,94 @@
+"""Files are read by what they hold, not by their names: real receivers' NMEA logs renamed
+.log with '#' comment lines (as gpsd's corpus keeps them), a UBX log without its ending, a
+RINEX header told apart; `landnav convert` finds the kind itself and needs no noise figures."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from landnav.cli import app
+from landnav.io import read_gnss
+from landnav.io.inspect import inspect_file
+
+RECEIVERS = Path(__file__).parent / "data" / "receivers"
+LOGS = sorted(RECEIVERS.glob("*.nmea"))
+
+
+@pytest.mark.parametrize("log", LOGS, ids=[p.stem for p in LOGS])
+def test_nmea_by_its_sentences_under_any_name(tmp_path, log):
+    """A receiver's log as gpsd's corpus has it (a .log name, '#' comments ahead): found as
+    NMEA by inspect, converted with neither --kind nor a configuration, to the same fixes as
+    under its own name."""
+    renamed = tmp_path / (log.stem + ".log")
+    renamed.write_text("# Name: " + log.stem + "\n# Submitter: a test\n#\n" + log.read_text(errors="replace"))
+    assert inspect_file(renamed)["format"] == "nmea"
+    r = CliRunner().invoke(app, ["convert", str(renamed), "--out", str(tmp_path / "a.txt")])
+    assert r.exit_code == 0, r.output
+    r = CliRunner().invoke(app, ["convert", str(log), "--kind", "gnss", "--out", str(tmp_path / "b.txt")])
+    assert r.exit_code == 0, r.output
+    a, b = read_gnss(tmp_path / "a.txt"), read_gnss(tmp_path / "b.txt")
+    np.testing.assert_array_equal(a.lat_rad, b.lat_rad)
+    np.testing.assert_array_equal(a.time_s, b.time_s)
+
+
+def test_ubx_by_its_sync_bytes_and_both_kinds_written(tmp_path):
+    """A simulated UBX log (NAV-PVT and ESF-MEAS) named .dat: found by its frames; without
+    --kind both kinds are written, named."""
+    r = CliRunner().invoke(app, ["simulate", "--out", str(tmp_path / "s"), "--scenario", "straight", "--grade",
+                                 "tactical", "--also", "ubx"])
+    assert r.exit_code == 0, r.output
+    log = tmp_path / "recording.dat"
+    log.write_bytes((tmp_path / "s" / "drive.ubx").read_bytes())
+    assert inspect_file(log)["format"] == "ubx"
+    r = CliRunner().invoke(app, ["convert", str(log), "--out", str(tmp_path / "drive.txt")])
+    assert r.exit_code == 0, r.output
+    assert (tmp_path / "drive_imu.txt").stat().st_size > 0 and (tmp_path / "drive_gnss.txt").stat().st_size > 0
+
+
+def test_a_configuration_for_reading_needs_no_noise(tmp_path):
+    """convert with a configuration that maps only what the reader needs (no [imu_noise])."""
+    log = LOGS[0]
+    cfg = tmp_path / "read.toml"
+    cfg.write_text('[nmea]\nuere_m = 2.0\n')
+    r = CliRunner().invoke(app, ["convert", str(log), "--out", str(tmp_path / "g.txt"), "--config", str(cfg)])
+    assert r.exit_code == 0, r.output
+
+
+def test_rinex_is_named_not_misread(tmp_path):
+    """A RINEX observation header is said to be RINEX (raw observations), not a table landnav
+    failed to parse."""
+    f = tmp_path / "site0010.21o"
+    f.write_text(f"{'     3.04           OBSERVATION DATA    M':60}RINEX VERSION / TYPE\n")
+    assert inspect_file(f)["format"] == "rinex"
+    r = CliRunner().invoke(app, ["convert", str(f), "--kind", "gnss", "--out", str(tmp_path / "g.txt")])
+    assert r.exit_code == 2 and "a RINEX file" in r.output
+
+
+def _sentence(body: str) -> str:
+    c = 0
+    for ch in body:
+        c ^= ord(ch)
+    return f"${body}*{c:02X}"
+
+
+def test_gga_without_quality_or_altitude_is_a_2d_fix(tmp_path):
+    """gpsd's mode 2: a GGA with an empty quality field, or without an altitude, is a fix; with
+    no altitude it keeps the height of the fix before with a 10 km vertical std; both are
+    counted in the warnings. Quality 0 stays no fix."""
+    from landnav.errors import DataWarning
+    from landnav.io.nmea import TWO_D_VERTICAL_STD_M, read_nmea
+    rows = [_sentence("GPGGA,120000.00,4530.0000,N,01000.0000,E,1,08,1.0,100.0,M,0.0,M,,"),
+            _sentence("GPGGA,120001.00,4530.0001,N,01000.0000,E,,08,1.0,100.5,M,0.0,M,,"),
+            _sentence("GPGGA,120002.00,4530.0002,N,01000.0000,E,1,08,1.0,,M,,M,,"),
+            _sentence("GPGGA,120003.00,4530.0003,N,01000.0000,E,0,00,1.0,100.0,M,0.0,M,,")]
+    f = tmp_path / "mode2.log"
+    f.write_text("\n".join(rows) + "\n")
+    with pytest.warns(DataWarning) as got:
+        g = read_nmea(f)
+    said = " ".join(str(w.message) for w in got)
+    assert "1 2-D fixes (no altitude)" in said and "1 GGA fixes without a quality field" in said
+    assert len(g) == 3
+    np.testing.assert_array_equal(g.height_m, [100.0, 100.5, 100.5])
+    assert g.std_ned_m[2, 2] == TWO_D_VERTICAL_STD_M and g.std_ned_m[1, 2] < 10
