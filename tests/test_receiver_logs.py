@@ -339,3 +339,25 @@ def test_sensor_time_far_from_gps_time_is_named(tmp_path):
         warnings.simplefilter("error")
         fixed = read_ubx(tmp_path / "boot.ubx", {"sensor_time_offset_s": 345000.0})
     np.testing.assert_allclose(fixed.imu.time_s, d.imu.time_s, atol=1e-6)
+
+
+def test_a_gpsd_log_as_gpsd_keeps_it_against_gpsds_own_output(tmp_path):
+    """GPSD's ac12.log whole (a .log name, a '#' header): `landnav convert` with neither --kind
+    nor a configuration finds every epoch GPSD reports a fix at, at GPSD's time and position
+    (GPSD reports the RMC's coordinates, rounded to 1e-4 minutes: 1.7e-6 deg)."""
+    import json
+
+    from typer.testing import CliRunner
+
+    from landnav.cli import app
+    from landnav.gpstime import utc_iso
+    from landnav.io import read_gnss
+    log = DATA / "magellan-ac12.log"
+    r = CliRunner().invoke(app, ["convert", str(log), "--out", str(tmp_path / "gnss.txt")])
+    assert r.exit_code == 0, r.output
+    g = read_gnss(tmp_path / "gnss.txt")
+    week = int(r.output.split("GPS week ")[1].split(")")[0])
+    want = [x for x in json.loads((DATA / "magellan-ac12.tpv.json").read_text()) if x["mode"] >= 2]
+    assert [s[:19] + "Z" for s in utc_iso(week, g.time_s, 14)] == [x["time"] for x in want]
+    np.testing.assert_allclose(g.lat_rad / DEG, [x["lat"] for x in want], atol=1.7e-6, rtol=0)
+    np.testing.assert_allclose(g.lon_rad / DEG, [x["lon"] for x in want], atol=1.7e-6, rtol=0)
