@@ -85,6 +85,15 @@ def test_a_broken_drive_is_reported_and_the_rest_finish(fleet, client, tmp_path)
     # a re-run skips the done drives and retries the failed one only
     again = run_batch(drives, tmp_path / "b", client)
     assert list(again.status) == ["skipped (done)", "failed", "skipped (done)", "skipped (done)"]
+    # a drive whose input changed since, or whose overrides did, runs again; the others stay done
+    gnss = Path(drives[2].gnss).read_text()
+    changed = tmp_path / "gnss_changed.txt"
+    changed.write_text(gnss)
+    drives[2].gnss = str(changed)
+    drives[3].overrides = {"nhc": {"std_m_s": 0.2}}
+    third = run_batch(drives, tmp_path / "b", client)
+    assert list(third.status) == ["skipped (done)", "failed", "ok", "ok"]
+    assert list(run_batch(drives, tmp_path / "b", client).status)[2:] == ["skipped (done)"] * 2
 
 
 def test_rerun_after_a_killed_batch_finishes_the_missing_drives_only(fleet, tmp_path):

@@ -125,6 +125,29 @@ def test_cli_export_plot_report(results, tmp_path):
     assert r.exit_code == 2 and "not a landnav results folder" in " ".join(r.output.split())
 
 
+def test_export_takes_the_leap_seconds_of_the_datas_date(results, tmp_path):
+    """`landnav export` of a folder alone gives UTC as `process` does, by the dated table: a
+    drive of 2004 (GPS week 1270) 13 s, not today's 18; a given --leap-seconds stands."""
+    from typer.testing import CliRunner
+    from landnav.cli import app
+    _res, out = results
+    old = tmp_path / "old"
+    shutil.copytree(out, old, ignore=shutil.ignore_patterns("data"))
+    summary = json.loads((old / "summary.json").read_text())
+    summary["gps_week"] = 1270
+    summary["configuration_values"]["time"]["leap_seconds"] = -1
+    (old / "summary.json").write_text(json.dumps(summary))
+    for args, leap in (([], 13), (["--leap-seconds", "18"], 18)):
+        r = CliRunner().invoke(app, ["export", str(old), "--to", "csv", "--out", str(tmp_path / str(leap)), *args])
+        assert r.exit_code == 0, r.output
+        import pandas as pd
+        t = pd.read_csv(tmp_path / str(leap) / "track.csv")
+        utc = pd.Timestamp(t["time_utc"].iloc[0]).tz_localize(None)
+        gps = pd.Timestamp("1980-01-06") + pd.Timedelta(weeks=int(t["gps_week"].iloc[0])) + \
+            pd.Timedelta(seconds=float(t["sow_s"].iloc[0]))
+        assert (gps - utc).total_seconds() == pytest.approx(leap, abs=1e-3)
+
+
 def _chromium():
     for name in ("chromium", "chromium-browser", "google-chrome"):
         p = shutil.which(name)

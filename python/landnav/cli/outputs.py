@@ -15,7 +15,7 @@ def export_cmd(
     to: Annotated[str, typer.Option(help="formats, comma-separated: geojson,kml,gpx,parquet,csv")] = "geojson,kml,gpx,parquet,csv",
     out: Annotated[Optional[Path], typer.Option(help="where to write (default: the results folder)")] = None,
     solution: Annotated[str, typer.Option(help="smoothed or forward")] = "smoothed",
-    leap_seconds: Annotated[int, typer.Option(help="GPS - UTC (s) for the ISO 8601 times")] = 18,
+    leap_seconds: Annotated[int, typer.Option(help="GPS - UTC (s) for the ISO 8601 times; -1: the run's, by the data's date as process does")] = -1,
 ) -> None:
     """Map-ready files of a solution: track.geojson (LineString + points with time, std and
     kind), track.kml (coloured by horizontal std), track.gpx, track.parquet (units in the
@@ -26,7 +26,8 @@ def export_cmd(
     if solution not in ("smoothed", "forward"):
         fail(InputError(f"--solution {solution!r}: smoothed or forward"))
     try:
-        paths = write_exports(read_results(folder), out or folder, to, solution, leap_seconds)
+        res = read_results(folder)
+        paths = write_exports(res, out or folder, to, solution, res.leap_seconds(leap_seconds))
     except InputError as e:
         fail(e)
     list_files(paths)

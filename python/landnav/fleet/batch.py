@@ -1,6 +1,8 @@
 """Fleets of drives on Dask: one task per drive, results as ``landnav process`` writes them,
 one summary row per drive; a failing drive is recorded and does not stop the others; a re-run
-skips the drives already done.
+skips the drives already done on the same inputs (``done.json`` records what a drive ran on:
+its manifest entry and every input file's size and modification time, the preset's too; a
+drive whose files or configuration changed since runs again).
 
 Tasks carry file paths and small dicts only (never arrays or solutions): a worker reads its
 drive's files itself, so the same batch runs on a laptop's LocalCluster and on a multi-node
@@ -29,6 +31,29 @@ from landnav.memory import HEAP_BELOW_BYTES, KEEP_FREED_BYTES
 DONE = "done.json"
 
 
+def ran_on(d: Drive) -> str:
+    """A fingerprint of what drive ``d`` runs on: its manifest entry and the size and
+    modification time of every file it reads (a recorded drive's folder, file by file; the
+    preset's configuration where it names none)."""
+    import hashlib
+    files = [p for p in (d.imu, d.gnss, d.config, d.odometer, d.truth) if p]
+    if d.drive:
+        root = Path(d.drive)
+        files += [str(p) for p in sorted(root.rglob("*")) if p.is_file()] if root.is_dir() else [d.drive]
+    if d.fmt and not d.config:
+        from landnav.presets import config_path
+        files.append(str(config_path(d.fmt)))
+    stats = []
+    for f in files:
+        try:
+            st = os.stat(f)
+            stats.append([f, st.st_size, st.st_mtime_ns])
+        except OSError:
+            stats.append([f, None, None])
+    text = json.dumps([d.__dict__, stats], sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
 def run_drive(drive: dict, out_dir: str) -> dict:
     """One drive, start to finish; always returns its summary row (status ok or failed, and the
     DataWarnings of its run: their count and messages)."""
@@ -44,7 +69,7 @@ def run_drive(drive: dict, out_dir: str) -> dict:
     row["wall_s"] = time.perf_counter() - t0
     if row["status"] == "ok":
         out.mkdir(parents=True, exist_ok=True)
-        atomic_write_text(out / DONE, json.dumps(row, indent=1) + "\n")
+        atomic_write_text(out / DONE, json.dumps(row | {"ran_on": ran_on(d)}, indent=1) + "\n")
     return row
 
 
@@ -253,8 +278,9 @@ def run_batch(drives: list[Drive], out_dir: str | Path, client=None, force: bool
     todo = []
     for d in drives:
         done = out / d.name / DONE
-        if done.exists() and not force:
-            rows.append(json.loads(done.read_text()) | {"status": "skipped (done)"})
+        last = json.loads(done.read_text()) if done.exists() and not force else None
+        if last is not None and last.pop("ran_on", None) == ran_on(d):
+            rows.append(last | {"status": "skipped (done)"})
             if on_end:
                 on_end(d.name)
         else:

@@ -114,6 +114,14 @@ class Results(Passes):
         w = self.summary.get("gps_week")
         return None if w is None else int(w)
 
+    def leap_seconds(self, given: int = -1) -> int:
+        """GPS - UTC (s) for this run's UTC times: ``given`` when 0 or more, else the run's own
+        ``time.leap_seconds`` when it set one, else by the data's date (the dated table), as
+        ``landnav process`` does."""
+        from landnav.gpstime import leap_seconds
+        run = ((self.summary.get("configuration_values") or {}).get("time") or {}).get("leap_seconds", -1)
+        return leap_seconds(given if given >= 0 else run, self.week)
+
     def solution(self, name: str):
         """(trajectory, stds at the trajectory's times) of the "smoothed" or "forward" pass:
         a folder written at the IMU rate keeps its stds at the covariance epochs, and they are
