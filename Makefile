@@ -25,5 +25,9 @@ lint: ## formatting, clippy, ruff, mypy and the import layers
 demo: ## run the demo into landnav-demo/
 	landnav demo
 
-figures: ## regenerate every README figure (docs/figures.md) and check the README against them
+figures: ## regenerate every figure (docs/figures.md) and check the README and docs/ against them
 	python3 scripts/readme_figures.py --check
+
+docs: ## the configuration reference from the schema, and the documentation site in site/
+	python3 scripts/config_reference.py
+	mkdocs build --strict

@@ -1,15 +1,16 @@
-"""Every accuracy table and figure of the README, regenerated from seeds, and the README's timing
-table from the stored benchmark results.
+"""Every accuracy table and figure of the README and the documentation pages (docs/*.md),
+regenerated from seeds, and the benchmark table from the stored benchmark results.
 
     python scripts/readme_figures.py                  # every section -> docs/figures.md (figures in docs/)
-    python scripts/readme_figures.py --write          # ... and replace the README's marked blocks
-    python scripts/readme_figures.py --check --fast   # regenerate the quick sections; fail where the README differs
+    python scripts/readme_figures.py --write          # ... and replace the pages' marked blocks
+    python scripts/readme_figures.py --check --fast   # regenerate the quick sections; fail where a page differs
     python scripts/readme_figures.py --only demo,outages
     python scripts/readme_figures.py --bench          # run the benchmarks first (benches/results.json)
-    python scripts/readme_figures.py --apply          # copy docs/figures.md's blocks into the README
+    python scripts/readme_figures.py --apply          # copy docs/figures.md's blocks into the pages
 
-A README block is marked ``<!-- figures:NAME -->`` ... ``<!-- /figures:NAME -->``; its body is
-exactly what the section NAME prints. ``--fast`` leaves out the sections marked slow (minutes of
+A block is marked ``<!-- figures:NAME -->`` ... ``<!-- /figures:NAME -->`` in the README or a
+page of docs/ (a NAME in several places holds the same body in each); its body is exactly what
+the section NAME prints. ``--fast`` leaves out the sections marked slow (minutes of
 simulation: the 6 h static logs of the characterisation, the Monte-Carlo study on Dask);
 ``--check`` without it checks them all.
 """
@@ -37,6 +38,12 @@ from landnav.io.formats import RunInputs
 
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
+FIGURES = ROOT / "docs" / "figures.md"
+
+
+def pages() -> list[Path]:
+    """The files that may hold blocks: the README and the documentation pages."""
+    return [README, *sorted(p for p in (ROOT / "docs").glob("*.md") if p != FIGURES)]
 BENCH_JSON = ROOT / "benches" / "results.json"
 SECTIONS: dict[str, tuple[Callable[[], str], bool]] = {}
 LEVER_M = (0.0, 0.0, -1.0)
@@ -439,20 +446,27 @@ def run_benchmarks() -> None:
 MARK = re.compile(r"<!-- figures:(?P<name>[\w-]+) -->\n(?P<body>(?:.*?\n)?)<!-- /figures:(?P=name) -->", re.S)
 
 
+def _replace(values: dict[str, str]) -> None:
+    """Each page's blocks replaced by ``values`` where it has one."""
+    for page in pages():
+        text = page.read_text()
+        new = MARK.sub(lambda m: f"<!-- figures:{m['name']} -->\n{values.get(m['name'], m['body']).rstrip()}"
+                                 f"\n<!-- /figures:{m['name']} -->", text)
+        if new != text:
+            page.write_text(new)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--check", action="store_true", help="fail when a README block differs from its section")
-    ap.add_argument("--write", action="store_true", help="replace the README's blocks")
+    ap.add_argument("--check", action="store_true", help="fail when a page's block differs from its section")
+    ap.add_argument("--write", action="store_true", help="replace the pages' blocks")
     ap.add_argument("--fast", action="store_true", help="leave out the slow sections")
     ap.add_argument("--only", help="comma-separated section names")
     ap.add_argument("--bench", action="store_true", help="run the benchmarks first (benches/results.json)")
-    ap.add_argument("--apply", action="store_true", help="copy the blocks of docs/figures.md into the README (no runs)")
+    ap.add_argument("--apply", action="store_true", help="copy the blocks of docs/figures.md into the pages (no runs)")
     a = ap.parse_args()
     if a.apply:
-        stored = {m["name"]: m["body"] for m in MARK.finditer((ROOT / "docs" / "figures.md").read_text())}
-        text = README.read_text()
-        README.write_text(MARK.sub(lambda m: f"<!-- figures:{m['name']} -->\n{stored.get(m['name'], m['body']).rstrip()}"
-                                             f"\n<!-- /figures:{m['name']} -->", text))
+        _replace({m["name"]: m["body"] for m in MARK.finditer(FIGURES.read_text())})
         return 0
     if a.bench:
         run_benchmarks()
@@ -460,11 +474,18 @@ def main() -> int:
     unknown = [n for n in names if n not in SECTIONS]
     if unknown:
         ap.error(f"unknown sections {unknown}; choose from {', '.join(SECTIONS)}")
-    text = README.read_text()
-    blocks = {m["name"]: m["body"] for m in MARK.finditer(text)}
+    blocks: dict[str, str] = {}
+    where: dict[str, str] = {}
+    for page in pages():
+        for m in MARK.finditer(page.read_text()):
+            if m["name"] in blocks and blocks[m["name"]] != m["body"]:
+                print(f"block {m['name']} differs between {where[m['name']]} and {page.name}", file=sys.stderr)
+                return 1
+            blocks[m["name"]] = m["body"]
+            where[m["name"]] = f"{where[m['name']]}, {page.name}" if m["name"] in where else page.name
     missing = [n for n in SECTIONS if n not in blocks]
     if missing:
-        print(f"README has no block for {missing}", file=sys.stderr)
+        print(f"no page has a block for {missing}", file=sys.stderr)
         return 1
     got, bad = {}, []
     for n in names:
@@ -480,17 +501,15 @@ def main() -> int:
             bad.append(n)
             if a.check:
                 sys.stderr.writelines(difflib.unified_diff(blocks[n].splitlines(True), (got[n] + "\n").splitlines(True),
-                                                           f"README.md ({n})", f"regenerated ({n})"))
-    figures = ROOT / "docs" / "figures.md"
-    old = {m["name"]: m["body"] for m in MARK.finditer(figures.read_text())} if figures.exists() else {}
+                                                           f"{where[n]} ({n})", f"regenerated ({n})"))
+    old = {m["name"]: m["body"] for m in MARK.finditer(FIGURES.read_text())} if FIGURES.exists() else {}
     merged = blocks | old | got
-    figures.write_text("# Every README figure, regenerated by scripts/readme_figures.py\n\n" + "\n\n".join(
+    FIGURES.write_text("# Every figure, regenerated by scripts/readme_figures.py\n\n" + "\n\n".join(
         f"<!-- figures:{n} -->\n{merged[n].rstrip()}\n<!-- /figures:{n} -->" for n in SECTIONS) + "\n")
     if a.write:
-        README.write_text(MARK.sub(lambda m: f"<!-- figures:{m['name']} -->\n{got.get(m['name'], m['body']).rstrip()}"
-                                             f"\n<!-- /figures:{m['name']} -->", text))
+        _replace(got)
     if a.check and bad:
-        print(f"README differs from the regenerated figures in: {', '.join(bad)} "
+        print(f"the pages differ from the regenerated figures in: {', '.join(f'{n} ({where[n]})' for n in bad)} "
               "(python scripts/readme_figures.py --write)", file=sys.stderr)
         return 1
     print(f"{len(names)} sections" + (" checked" if a.check else " regenerated"), file=sys.stderr)

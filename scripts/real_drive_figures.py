@@ -136,7 +136,7 @@ def _city_gap(cfg, inp, sol) -> str:
             f"{_horizontal_m(g.lat_rad[i:i + 1], g.lon_rad[i:i + 1], g.height_m[i:i + 1], *(x[i - 1:i] for x in (g.lat_rad, g.lon_rad, g.height_m)))[0]:.0f} m; "
             f"at the first fix after it (its own std {np.hypot(*g.std_ned_m[i, :2]):.1f} m) the forward solution is "
             f"{err['forward']:.1f} m away, the smoothed one {err['smoothed']:.1f} m "
-            "([docs/real_city_gap.png](docs/real_city_gap.png)); with NHC's vertical row on, the forward one "
+            "([figure](real_city_gap.png)); with NHC's vertical row on, the forward one "
             f"{with_row:.0f} m.")
 
 

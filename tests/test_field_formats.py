@@ -235,10 +235,10 @@ def test_unrecognised_layout_says_what_would_map_it(tmp_path, drive):
     assert "not recognised" in msg and "t_unix,wx_dps" in msg and "[imu_columns]" in msg and 'imu_format = "csv"' in msg
 
 
-def test_readme_example_configuration_is_valid(tmp_path):
-    """The README's complete example file loads as it is."""
+def test_docs_example_configuration_is_valid(tmp_path):
+    """The configuration reference's complete example file loads as it is."""
     from pathlib import Path
-    text = (Path(__file__).parents[1] / "README.md").read_text()
+    text = (Path(__file__).parents[1] / "docs" / "configuration.md").read_text()
     start = text.index("```toml\n# landnav.toml: a complete example")
     block = text[start + len("```toml\n"):text.index("```", start + 7)]
     (tmp_path / "example.toml").write_text(block)

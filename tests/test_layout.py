@@ -1,5 +1,5 @@
 """The package's layout keeps its promises: small modules, a command line without navigation or
-file-format logic, no private helper used across packages, and a README layout section that
+file-format logic, no private helper used across packages, and a layout section (docs/architecture.md) that
 names exactly the tree."""
 
 import ast
@@ -58,18 +58,43 @@ def test_no_private_helper_is_imported_across_packages():
                 raise AssertionError(f"{p.relative_to(PKG)} imports {private} from {mod}")
 
 
-def test_readme_layout_names_the_tree():
-    text = (ROOT / "README.md").read_text()
+def test_docs_layout_names_the_tree():
+    """docs/architecture.md's layout shows every package, module and folder, and no other."""
+    text = (ROOT / "docs" / "architecture.md").read_text()
     block = re.search(r"## Layout\n\n```\n(.*?)```", text, re.S).group(1)
     packages = sorted(d.name for d in PKG.iterdir() if d.is_dir() and (d / "__init__.py").exists())
     modules = sorted(p.stem for p in PKG.glob("*.py") if not p.stem.startswith("_"))
     for name in packages:
-        assert f"{name}/" in block, f"README layout does not show the package {name}/"
+        assert f"{name}/" in block, f"docs/architecture.md layout does not show the package {name}/"
         for sub in sorted((PKG / name).glob("*.py")):
             if sub.stem != "__init__":
-                assert re.search(rf"\b{sub.stem}\b", block), f"README layout does not show {name}/{sub.name}"
+                assert re.search(rf"\b{sub.stem}\b", block), f"docs/architecture.md layout does not show {name}/{sub.name}"
     for name in modules:
-        assert re.search(rf"\b{name}\b", block), f"README layout does not show the module {name}"
+        assert re.search(rf"\b{name}\b", block), f"docs/architecture.md layout does not show the module {name}"
     named = set(re.findall(r"(?<![\w-])([a-z_][a-z_-]*)/", block.split("python/landnav/", 1)[1].split("\nscripts/")[0]))
     folders = {d.name for d in PKG.rglob("*") if d.is_dir() and d.name != "__pycache__"}
-    assert named <= folders, f"README layout names folders that do not exist: {named - folders}"
+    assert named <= folders, f"docs/architecture.md layout names folders that do not exist: {named - folders}"
+
+
+def test_the_readme_is_a_front_door_and_the_docs_no_diary():
+    """The README at most 400 lines; no clock time (HH:MM) and no issue number in the README
+    or the docs: the git log is the diary."""
+    readme = (ROOT / "README.md").read_text()
+    assert len(readme.splitlines()) <= 400
+    for page in [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]:
+        text = page.read_text()
+        # a time of day, not a withholding spec (20:20:50) or an ISO stamp (T12:34:56)
+        clock = [m.group(0) for m in re.finditer(r"(?<![\d:T])[0-2]\d:[0-5]\d(?![\d:])", text)]
+        assert not clock, (page.name, clock[:5])
+        assert not re.search(r"\bissue (#?\d+|'s)", text, re.I), page.name
+
+
+def test_every_configuration_key_is_in_the_reference():
+    """Every key of the schema (which summary.json's configuration_values lists whole) has its
+    row in docs/configuration.md's generated reference."""
+    from landnav.config.schema import SCHEMA
+    text = (ROOT / "docs" / "configuration.md").read_text()
+    for section, keys in SCHEMA.items():
+        part = text.split(f"### [{section}]", 1)[1].split("\n### [", 1)[0]
+        for key in keys:
+            assert f"| `{key}` |" in part, f"{section}.{key}"
