@@ -247,6 +247,18 @@ def test_docs_example_configuration_is_valid(tmp_path):
     assert cfg.get("export", "formats")
 
 
+def test_a_mapped_csv_is_found_by_its_header_under_any_name(tmp_path, drive):
+    """With its columns mapped and imu_format left "auto", a CSV named .dat is read as the CSV
+    it is (its first line a header of names), to the same increments as under .csv."""
+    text = _rotated_csv(tmp_path, drive).replace('imu_format = "csv"\n', "").replace("[input]\n", "")
+    cfg = _cfg(tmp_path, text)
+    write_gnss(tmp_path / "gnss.txt", drive.gnss)
+    (tmp_path / "imu.dat").write_text((tmp_path / "imu.csv").read_text())
+    a = read_run(cfg, tmp_path / "imu.dat", tmp_path / "gnss.txt")
+    b = read_run(cfg, tmp_path / "imu.csv", tmp_path / "gnss.txt")
+    np.testing.assert_array_equal(a.imu.dtheta_b, b.imu.dtheta_b)
+
+
 def test_parquet_imu_and_ubx_speeds(tmp_path, drive):
     import pandas as pd
     from landnav.types import Odometer

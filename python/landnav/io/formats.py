@@ -97,11 +97,20 @@ def _format(path: Path, declared: str, mapped: bool, imu: bool = False) -> str:
                          "not raw observations, yet", source=path)
     if found is not None:
         return found
-    if path.suffix.lower() == ".csv" and mapped:
+    if mapped and (path.suffix.lower() == ".csv" or _table_header(path)):
         return "csv"
     if imu and _gyroview_header(path):
         return "gyroview"
     return "kfgins"
+
+
+def _table_header(path: Path) -> bool:
+    """Whether the file's first data line is a header of column names (letters, separated by
+    commas, semicolons or tabs): a CSV table whatever its name."""
+    with path.open("rb") as f:
+        text = f.read(HEAD_BYTES).decode(errors="replace")
+    first = next((x for x in text.splitlines() if x.strip() and not x.lstrip().startswith("#")), "")
+    return any(c in first for c in ",;\t") and any(c.isalpha() for c in first)
 
 
 def _gyroview_header(path: Path) -> bool:
