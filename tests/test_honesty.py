@@ -219,3 +219,20 @@ def test_a_configured_lag_carries_its_std(shared_data):
     speed = np.hypot(known.smoothed.v_n[:, 0], known.smoothed.v_n[:, 1])
     fast = speed > 3.0
     assert 0.8 < np.median(added[fast] / (speed[fast] * 0.05)) < 1.2
+
+
+def test_a_score_tells_each_pass(shared_data):
+    """`landnav score`'s bar names each pass as it starts: the mounting's first pass, the filter
+    and smoother, and each consider run of the std (the mounting's pitch and yaw, the lag)."""
+    from landnav.fleet.score import score
+    cfg, inp = wid(shared_data)
+    stages: list[str] = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DataWarning)
+        score(inp, cfg, "20:20:50", progress=lambda stage, f: stages.append(stage))
+    assert [s.split(": ", 1)[1] for s in stages] == [
+        "the mounting's first pass (no NHC)", "forward filter and smoother",
+        "std: consider run 1 of 3 (the mounting's pitch moved by its std)",
+        "std: consider run 2 of 3 (the mounting's yaw moved by its std)",
+        "std: consider run 3 of 3 (the fixes' lag moved by its std)"]
+    assert all(s.startswith("2 windows withheld: ") for s in stages)

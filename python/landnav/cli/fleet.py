@@ -34,8 +34,8 @@ def outage(
         wins = windows_for(inputs, spans(outages, "--outages") if outages is not None else None, every, length)
         ref = read_nav(truth) if truth else None
         with progress() as p:
-            p.add_task(f"{len(wins)} outages: processing", total=None)
-            res = study(inputs, cfg, wins, ref)
+            task = p.add_task(f"{len(wins)} outages: processing", total=None)
+            res = study(inputs, cfg, wins, ref, progress=lambda stage, _f: p.update(task, description=stage))
         write_study(res, out)
     except InputError as e:
         fail(e)
@@ -67,8 +67,8 @@ def score(
     try:
         cfg, inputs = load(config, imu, gnss, odometer, drive=drive, fmt=fmt)
         with progress() as p:
-            p.add_task("withholding and processing", total=None)
-            res = run_score(inputs, cfg, withhold)
+            task = p.add_task("withholding and processing", total=None)
+            res = run_score(inputs, cfg, withhold, progress=lambda stage, _f: p.update(task, description=stage))
         write_score(res, out)
     except InputError as e:
         fail(e)

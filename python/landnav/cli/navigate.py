@@ -153,8 +153,8 @@ def process(
                 raise InputError("no output folder: give --out or outputpath in the configuration", source=config)
             p.update(task, advance=1, description="filtering and smoothing")
             want = rate if rate is not None else (cfg.get("output", "rate_hz") or None)
-            def told(stage: str, done: float) -> None:
-                p.update(task, description=f"{stage} {100 * done:.0f} %")
+            def told(stage: str, done: float | None) -> None:
+                p.update(task, description=stage if done is None else f"{stage} {100 * done:.0f} %")
             sol = run(inputs, cfg, nominal=bool(want or at), scratch_dir=Path(out_dir), progress=told)
             p.update(task, advance=1, description="writing")
             # the writers imported once the work has begun (the run reaches its reading first), the

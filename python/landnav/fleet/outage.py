@@ -60,17 +60,21 @@ class OutageStudy:
                 "smoothed_mean_of_max_m": float(t.smoothed_max_m.mean())}
 
 
-def study(inputs: RunInputs, cfg: Config, windows: Windows, reference: Trajectory | None = None) -> OutageStudy:
+def study(inputs: RunInputs, cfg: Config, windows: Windows, reference: Trajectory | None = None,
+          progress=None) -> OutageStudy:
     """Run with the fixes inside ``windows`` (absolute times) withheld and compare both passes
-    with ``reference`` (a truth), or else with the smoothed solution of the run with all GNSS."""
+    with ``reference`` (a truth), or else with the smoothed solution of the run with all GNSS;
+    ``progress(stage, fraction)`` is told each pass of each run."""
+    def told(what: str):
+        return None if progress is None else (lambda stage, f: progress(f"{what}: {stage}", f))
     kind = "truth"
     if reference is None:
-        full = run(inputs, cfg)
+        full = run(inputs, cfg, progress=told("the reference run with all GNSS"))
         if not isinstance(full, Solution):
             raise InputError("an outage study needs the GNSS/INS filter, not processing.mechanization = \"thesis\"")
         reference = full.smoothed
         kind = "smoothed solution with all GNSS"
-    sol = run(inputs, cfg, withhold=windows)
+    sol = run(inputs, cfg, withhold=windows, progress=told(f"the run with {len(windows)} outages"))
     if not isinstance(sol, Solution):
         raise InputError("an outage study needs the GNSS/INS filter, not processing.mechanization = \"thesis\"")
     table, curve = outage_errors(sol, reference, windows)

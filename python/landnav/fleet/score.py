@@ -132,12 +132,14 @@ def _horizontal_m(lat, lon, h, ref_lat, ref_lon, ref_h) -> np.ndarray:
     return np.hypot(*_ne_m(lat, lon, h, ref_lat, ref_lon, ref_h).T)
 
 
-def score(inputs: RunInputs, cfg: Config, spec: str) -> Score:
-    """Run with the fixes of the ``spec`` windows withheld and score both passes (see above)."""
+def score(inputs: RunInputs, cfg: Config, spec: str, progress=None) -> Score:
+    """Run with the fixes of the ``spec`` windows withheld and score both passes (see above);
+    ``progress(stage, fraction)`` is told each pass of the run."""
     length, first, every = parse_spec(spec)
     gnss = inputs.gnss
     windows = score_windows(gnss, length, first, every)
-    sol = run(inputs, cfg, withhold=windows)
+    told = None if progress is None else (lambda stage, f: progress(f"{len(windows)} windows withheld: {stage}", f))
+    sol = run(inputs, cfg, withhold=windows, progress=told)
     if not isinstance(sol, Solution):
         raise InputError("scores need the GNSS/INS filter, not processing.mechanization = \"thesis\"")
     lever = np.asarray(cfg.get("gnss", "lever_arm_frd_m"), dtype=float)

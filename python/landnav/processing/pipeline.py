@@ -113,7 +113,9 @@ def run(inputs: RunInputs, cfg: Config, withhold: Windows | None = None,
     at any time (:mod:`landnav.processing.poses`; ``landnav process`` asks for it when
     ``--rate``, ``--at`` or ``output.rate_hz`` want it). A streamed IMU file
     (:mod:`landnav.processing.stream`) keeps its smoother records in ``scratch_dir`` (default:
-    the system's temporary folder) and tells ``progress(stage, fraction)``."""
+    the system's temporary folder) and tells ``progress(stage, fraction)``; a drive in memory
+    tells each pass as it starts (``progress(stage, None)``: the mounting's first pass, the
+    forward filter and smoother, each consider run)."""
     if inputs.imu_stream is not None and nominal:
         raise InputError("output at the IMU rate (--rate, --at, output.rate_hz) needs the nominal at every IMU "
                          "record, which a streamed drive does not keep: set processing.stream = \"off\" (memory "
@@ -143,7 +145,7 @@ def run(inputs: RunInputs, cfg: Config, withhold: Windows | None = None,
         sol, found = process_log(inputs.gyroview, gnss, cfg, setup, week=inputs.week, nominal=nominal)
         meta["reduced_set_setup"] = found
     else:
-        cfg = _mounting(inputs, gnss, cfg, meta)
+        cfg = _mounting(inputs, gnss, cfg, meta, progress)
         if inputs.imu_stream is not None:
             from landnav.processing.stream import process_streamed
             sol = process_streamed(inputs.imu_stream, inputs.imu, gnss, cfg, inputs.odometer, inputs.week,
@@ -152,8 +154,9 @@ def run(inputs: RunInputs, cfg: Config, withhold: Windows | None = None,
                 meta["consider"] = {"not applied": "a streamed drive: each considered value would need its own "
                                                    "passes over the stream; the std is the filter's own"}
         else:
+            _tell(progress, "forward filter and smoother")
             sol = process(inputs.imu, gnss, cfg, inputs.odometer, week=inputs.week, nominal=nominal)
-            _consider(sol, inputs, gnss, cfg, meta, stamped, windows)
+            _consider(sol, inputs, gnss, cfg, meta, stamped, windows, progress)
     sol.meta = meta
     return sol
 
@@ -185,8 +188,14 @@ def _considered(inputs: RunInputs, cfg: Config, meta: dict[str, Any]) -> tuple[d
     return axes, lag if (lag.get("std_s") or 0) > 0 else {}
 
 
+def _tell(progress: Any, stage: str) -> None:
+    """A pass beginning, told to ``progress`` (a command's bar) if there is one."""
+    if progress is not None:
+        progress(stage, None)
+
+
 def _consider(sol: Solution, inputs: RunInputs, gnss: GnssPositions, cfg: Config, meta: dict[str, Any],
-              stamped: GnssPositions, windows: Windows) -> None:
+              stamped: GnssPositions, windows: Windows, progress: Any = None) -> None:
     """Widen ``sol``'s stds by what the run took as exact but only estimated
     (processing/consider.py): one run with each of the mounting's pitch and yaw moved by its
     std (where NHC or the odometer use it), and one with the fixes' lag moved by its std. A
@@ -196,7 +205,9 @@ def _consider(sol: Solution, inputs: RunInputs, gnss: GnssPositions, cfg: Config
     axes, lag = _considered(inputs, cfg, meta)
     moved, said = [], {}
     rpy = list(cfg.get("vehicle", "mounting_rpy_deg"))
-    for k, s in axes.items():
+    runs = len(axes) + bool(lag)
+    for n, (k, s) in enumerate(axes.items(), 1):
+        _tell(progress, f"std: consider run {n} of {runs} (the mounting's {CONSIDERED_AXES[k]} moved by its std)")
         r = list(rpy)
         r[k] += s
         c = with_overrides(cfg, {"vehicle": {"mounting_rpy_deg": r}}, f"mounting {CONSIDERED_AXES[k]} + std")
@@ -204,6 +215,7 @@ def _consider(sol: Solution, inputs: RunInputs, gnss: GnssPositions, cfg: Config
     if axes:
         said["mounting_std_deg"] = {CONSIDERED_AXES[k]: s for k, s in axes.items()}
     if lag:
+        _tell(progress, f"std: consider run {runs} of {runs} (the fixes' lag moved by its std)")
         v_lag = (lag.get("velocity") or {}).get("lag_s")
         # the positions' lag moved; the velocity channel keeps its own estimate
         g = shift_gnss(stamped, lag["lag_s"] + lag["std_s"], v_lag)
@@ -218,7 +230,8 @@ def _consider(sol: Solution, inputs: RunInputs, gnss: GnssPositions, cfg: Config
                                        "(processing/consider.py)"}
 
 
-def _mounting(inputs: RunInputs, gnss: GnssPositions, cfg: Config, meta: dict[str, Any]) -> Config:
+def _mounting(inputs: RunInputs, gnss: GnssPositions, cfg: Config, meta: dict[str, Any],
+              progress: Any = None) -> Config:
     """``cfg`` with the mounting it gives, or with the one estimated from a first pass
     without the non-holonomic constraint when it says "auto" (processing/mounting.py)."""
     given = cfg.get("vehicle", "mounting_rpy_deg")
@@ -231,7 +244,7 @@ def _mounting(inputs: RunInputs, gnss: GnssPositions, cfg: Config, meta: dict[st
         # NHC with a mounting nobody measured degraded real drives up to 3x (README, Real
         # drives): a mounting that is not given is estimated wherever a constraint needs it
         try:
-            out = _estimated_mounting(inputs, gnss, cfg, meta)
+            out = _estimated_mounting(inputs, gnss, cfg, meta, progress)
         except InputError as e:
             from landnav.errors import warn_data
             warn_data(f"vehicle.mounting_rpy_deg is not given and NHC or the odometer needs it, but it could not be "
@@ -241,12 +254,14 @@ def _mounting(inputs: RunInputs, gnss: GnssPositions, cfg: Config, meta: dict[st
             return cfg
         meta["mounting"]["from"] += " (not given, and NHC or the odometer needs it)"
         return out
-    return _estimated_mounting(inputs, gnss, cfg, meta)
+    return _estimated_mounting(inputs, gnss, cfg, meta, progress)
 
 
-def _estimated_mounting(inputs: RunInputs, gnss: GnssPositions, cfg: Config, meta: dict[str, Any]) -> Config:
+def _estimated_mounting(inputs: RunInputs, gnss: GnssPositions, cfg: Config, meta: dict[str, Any],
+                        progress: Any = None) -> Config:
     """``cfg`` with the mounting estimated from a first pass without NHC (processing/mounting.py)."""
     from landnav.processing.mounting import coarse_mounting, estimate_mounting
+    _tell(progress, "the mounting's first pass (no NHC)")
     coarse = [float(a) for a in np.degrees(coarse_mounting(inputs.imu, gnss))]
     first = process(inputs.imu, gnss, with_overrides(cfg, {"vehicle": {"mounting_rpy_deg": coarse},
                                                            "nhc": {"enabled": False}}, "mounting pass"),
