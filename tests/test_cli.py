@@ -20,7 +20,7 @@ runner = CliRunner()
 def simdir(tmp_path_factory):
     d = tmp_path_factory.mktemp("sim")
     r = runner.invoke(app, ["simulate", "--scenario", "straight", "--grade", "perfect", "--seed", "2",
-                            "--rate", "100", "--out", str(d)])
+                            "--imu-rate", "100", "--out", str(d)])
     assert r.exit_code == 0, r.output
     return d
 
@@ -34,11 +34,10 @@ def test_simulate_mechanize_evaluate(simdir, tmp_path):
     assert r.exit_code == 0, r.output
     nav, truth = read_nav(out), read_nav(simdir / "truth.nav")
     assert nav.week == truth.week and len(nav) == len(truth)
-    js = tmp_path / "e.json"
     r = runner.invoke(app, ["evaluate", "--nav", str(out), "--truth", str(simdir / "truth.nav"),
-                            "--json", str(js), "--at", "10,60"])
+                            "--json", "--times", "10,60"])
     assert r.exit_code == 0, r.output
-    s = json.loads(js.read_text())
+    s = json.loads(r.stdout)
     assert s["horizontal_m"]["max"] < 0.02 and set(s["at"]) == {"10", "60"}
 
 

@@ -303,7 +303,7 @@ def test_simulate_also_writes_receiver_logs(tmp_path):
     from landnav.cli import app
     from landnav.io.dgps import read_nmea
     from landnav.io.ubx import read_ubx
-    r = CliRunner().invoke(app, ["simulate", "--scenario", "straight", "--grade", "perfect", "--rate", "50",
+    r = CliRunner().invoke(app, ["simulate", "--scenario", "straight", "--grade", "perfect", "--imu-rate", "50",
                                  "--out", str(tmp_path), "--also", "ubx,nmea"])
     assert r.exit_code == 0, r.output
     log = read_ubx(tmp_path / "drive.ubx")

@@ -47,7 +47,7 @@ def drive(tmp_path_factory):
     from landnav.sim import GRADES
     d = tmp_path_factory.mktemp("startup")
     r = CliRunner().invoke(app, ["simulate", "--scenario", "straight", "--grade", "mems-automotive", "--seed", "2",
-                                 "--rate", "100", "--out", str(d / "data")])
+                                 "--imu-rate", "100", "--out", str(d / "data")])
     assert r.exit_code == 0, r.output
     (d / "c.toml").write_text(demo_config_text(GRADES["mems-automotive"]).replace("imu_rate_hz = 200",
                                                                                    "imu_rate_hz = 100"))

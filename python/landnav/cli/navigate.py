@@ -17,7 +17,7 @@ def simulate(
     scenario: Annotated[str, typer.Option(help="static, straight, survey, city or long")] = "city",
     grade: Annotated[str, typer.Option(help="perfect, rga300ca, mems-automotive, tactical or navigation")] = "rga300ca",
     seed: Annotated[int, typer.Option(help="random seed of the sensor and GNSS errors")] = 1,
-    rate: Annotated[float, typer.Option(help="IMU rate (Hz)")] = 200.0,
+    imu_rate: Annotated[float, typer.Option(help="IMU rate (Hz)")] = 200.0,
     gnss_rate: Annotated[float, typer.Option(help="GNSS rate (Hz); the IMU rate must be a multiple")] = 1.0,
     gnss_std: Annotated[str, typer.Option(help="GNSS noise std north,east,down (m)")] = "0.5,0.5,1.0",
     lever_arm: Annotated[str, typer.Option(help="GNSS antenna in the body frame forward,right,down (m)")] = "0,0,-1",
@@ -34,7 +34,7 @@ def simulate(
     try:
         with progress() as p:
             task = p.add_task(f"simulating {scenario} ({grade})", total=None)
-            res = sim.simulate(scenario, grade, seed, rate_hz=rate, gnss_rate_hz=gnss_rate,
+            res = sim.simulate(scenario, grade, seed, rate_hz=imu_rate, gnss_rate_hz=gnss_rate,
                                gnss_std_ned_m=floats(gnss_std, 3, "--gnss-std"),
                                lever_arm_b_m=floats(lever_arm, 3, "--lever-arm"),
                                outages_s=spans(",".join(outage or []), "--outage") or [], n_outliers=outliers,
@@ -89,8 +89,8 @@ def evaluate(
     nav: Annotated[Path, typer.Option(help="navigation file to assess")],
     truth: Annotated[Optional[Path], typer.Option(help="reference navigation file (.nav)")] = None,
     reference: Annotated[Optional[Path], typer.Option(help="or a u-blox log whose own fused solution is the reference (NAV-PVAT, or NAV/HNR-PVT with NAV/HNR-ATT)")] = None,
-    json_out: Annotated[Optional[Path], typer.Option("--json", help="write the summary as JSON here")] = None,
-    at: Annotated[Optional[str], typer.Option(help="also report the errors at these times (s since the first common epoch), comma-separated")] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="print the summary as JSON instead of the table")] = False,
+    times: Annotated[Optional[str], typer.Option(help="also report the errors at these times (s from the first common epoch), comma-separated")] = None,
 ) -> None:
     """Horizontal, vertical, velocity and attitude errors (m, m/s, deg) against a reference."""
     from landnav.evaluate import compare, summary
@@ -107,18 +107,19 @@ def evaluate(
                                  source=reference)
         else:
             ref = read_nav(truth)
-        s = summary(compare(read_nav(nav), ref), floats(at, None, "--at") if at else ())
+        s = summary(compare(read_nav(nav), ref), floats(times, None, "--times") if times else ())
     except InputError as e:
         fail(e)
     truth = truth or reference
+    if as_json:
+        stdout.print_json(json.dumps(s))
+        return
     keys = ("horizontal_m", "vertical_m", "speed_error_m_s", "roll_deg", "pitch_deg", "yaw_deg")
     stdout.print(table(f"{nav} vs {truth}: {s['epochs']} epochs over {s['span_s']:.1f} s", ("error", "RMS", "max", "final"),
                        [(k, *(f"{s[k][c]:.6g}" for c in ("rms", "max", "final"))) for k in keys]))
     for a, v in s.get("at", {}).items():
         stdout.print(f"at {a} s: horizontal {v['horizontal_m']:.6g} m, vertical {v['vertical_m']:.6g} m, "
                      f"yaw {v['yaw_deg']:.6g} deg")
-    if json_out:
-        json_out.write_text(json.dumps(s, indent=1) + "\n")
 
 
 @app.command()
