@@ -16,6 +16,7 @@ markdown_extensions:
 nav:
   - Home: index.md
   - Getting started: getting-started.md
+  - Your own drive, step by step: own-drive.md
   - Files and the command line: formats.md
   - Configuration reference: configuration.md
   - Outputs: outputs.md

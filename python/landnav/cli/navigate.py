@@ -26,7 +26,7 @@ def simulate(
     duration: Annotated[Optional[float], typer.Option(help="length of the static or long scenario (s; long: to the nearest 20 min)")] = None,
     start: Annotated[str, typer.Option(help="start position lat,lon (deg),height (m)")] = "45,10,100",
     heading: Annotated[float, typer.Option(help="initial heading (deg from north)")] = 30.0,
-    also: Annotated[Optional[str], typer.Option(help="also write the drive as receiver logs: ubx (drive.ubx: NAV-PVT + ESF-MEAS), nmea (gnss.nmea)")] = None,
+    also: Annotated[Optional[str], typer.Option(help="also write the drive as receiver logs: ubx (drive.ubx: NAV-PVT + ESF-MEAS), nmea (gnss.nmea), csv (imu.csv: a logger's IMU table, deg/s and g, axes forward,left,up)")] = None,
 ) -> None:
     """Simulate a drive: exact IMU increments with a grade's errors, GNSS fixes, and the truth."""
     from landnav import sim

@@ -156,8 +156,9 @@ def _json_default(o):
 
 
 def write_receiver_logs(res, out: str | Path, formats: str) -> dict[str, Path]:
-    """The drive as receiver logs too: ``ubx`` (drive.ubx: NAV-PVT + ESF-MEAS) and/or ``nmea``
-    (gnss.nmea: RMC, GGA, GST), comma-separated."""
+    """The drive as receiver logs too: ``ubx`` (drive.ubx: NAV-PVT + ESF-MEAS), ``nmea``
+    (gnss.nmea: RMC, GGA, GST) and/or ``csv`` (imu.csv: Unix time, gyro in deg/s and
+    accelerometer in g on a sensor whose axes point forward, left, up), comma-separated."""
     from landnav.errors import InputError
     out = Path(out)
     paths: dict[str, Path] = {}
@@ -170,6 +171,25 @@ def write_receiver_logs(res, out: str | Path, formats: str) -> dict[str, Path]:
             from landnav.io.dgps import write_nmea
             paths["nmea"] = out / "gnss.nmea"
             write_nmea(paths["nmea"], res.gnss, res.info["week"])
+        elif fmt == "csv":
+            paths["csv"] = out / "imu.csv"
+            _write_imu_csv(paths["csv"], res.imu, res.info["week"])
         else:
-            raise InputError(f"--also {fmt!r}: ubx or nmea")
+            raise InputError(f"--also {fmt!r}: ubx, nmea or csv")
     return paths
+
+
+def _write_imu_csv(path: Path, imu: ImuIncrements, week: int) -> None:
+    """The IMU as a logger's CSV: a header of names, Unix time (s), rates in deg/s and specific
+    force in g, on a sensor mounted forward, left, up (imu_columns.axes = "forward,left,up")."""
+    from landnav.gpstime import GPS_EPOCH_UNIX_S, WEEK_S, leap_seconds
+    from landnav.units import G0_M_S2
+    t = imu.time_s[1:]
+    dt = np.diff(imu.time_s)[:, None]
+    flu = np.array([1.0, -1.0, -1.0])          # forward-right-down to forward-left-up
+    w = imu.dtheta_b[1:] / dt * flu / DEG
+    f = imu.dv_b[1:] / dt * flu / G0_M_S2
+    unix = GPS_EPOCH_UNIX_S + week * WEEK_S + t - leap_seconds(-1, week)
+    rows = np.column_stack([unix, w, f])
+    np.savetxt(path, rows, delimiter=",", fmt=["%.6f"] + ["%.9g"] * 6, comments="",
+               header="time_unix_s,gyro_x_dps,gyro_y_dps,gyro_z_dps,acc_x_g,acc_y_g,acc_z_g")
