@@ -122,7 +122,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "gnss_speed_max_m_s": Key(float, 0.3, 1e-3, 10.0, "m/s"),
         "speed_max_m_s": Key(float, 0.5, 1e-3, 10.0, "m/s"),
     },
-    # a unit with an inclinometer and one yaw gyro (the RGA300CA): see landnav.reduced
+    # a unit with an inclinometer and one yaw gyro (the RGA300CA): see landnav.processing.reduced_set
     "inclinometer": {
         "std_deg": Key(float, 0.2, 1e-4, 10.0, "deg"),
         "moving_std_deg": Key(float, 0.0, 0.0, 90.0, "deg; 0: used at standstill only"),
@@ -133,7 +133,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "unsensed_zaru_std_deg_h": Key(float, 1.0, 1e-3, 1e5, "deg/h"),
         "estimate_mounting": Key(bool, True),
     },
-    # generic CSV / Parquet files: which column is what (see the README's example file)
+    # generic CSV / Parquet files: which column is what (docs/configuration.md: the complete example)
     # imu_columns.axes: where each of the sensor's axes points on the vehicle, for every format
     # that has sensor axes (CSV, Parquet, UBX ESF, a phone, a WID trial; KF-GINS text is
     # forward-right-down by definition); vehicle.mounting_rpy_deg is the small rotation left

@@ -3,7 +3,7 @@
 Each ``future.result()`` is a round trip of its own: the client asks the scheduler where the
 result is and fetches it from its worker, on the cores the drives run on. One gather at the end
 fetches all of a worker's results in one message (benches/bench_batch.py's task stream: the
-main process's and the workers' event loops' CPU in a batch, README "Dask's overhead").
+main process's and the workers' event loops' CPU in a batch, docs/benchmarks.md).
 
 The tasks return their results pickled (``packed``): Dask sends a dict or list that a worker
 holds value by value, each with a header and a frame of its own (a drive's row of 14 values, 14

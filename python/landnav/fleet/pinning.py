@@ -2,7 +2,7 @@
 study --pin`` do with the LocalCluster they start (not with a scheduler they are given, whose
 machines they do not know). Linux only; elsewhere the kernel places the workers. Off by default
 since 2026-12-18: with each worker on its own text thread, two pinned workers were no faster
-than two left to the kernel (README, "Dask's overhead and scaling")."""
+than two left to the kernel (docs/fleets.md)."""
 
 from __future__ import annotations
 

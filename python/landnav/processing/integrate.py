@@ -241,7 +241,7 @@ def stationary_mask(imu: ImuIncrements, gnss: GnssPositions | None, cfg: Config)
 def process(imu: ImuIncrements, gnss: GnssPositions, cfg: Config, odometer: Odometer | None = None,
             week: int | None = None, inclinometer: Inclinometer | None = None,
             stationary: np.ndarray | None = None, nominal: bool = False) -> Solution:
-    """Forward filter and RTS smoother over the data (see the README, "GNSS/INS processing").
+    """Forward filter and RTS smoother over the data (docs/processing.md).
     With ``inclinometer``, its roll and pitch are measurements too, and the unsensed tilt rate
     noise of the ``inclinometer`` section is added (a unit without roll and pitch gyros).
     ``stationary``: the standstill mask of ``imu`` (before slicing) when the caller has it.

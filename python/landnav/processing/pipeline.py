@@ -241,8 +241,8 @@ def _mounting(inputs: RunInputs, gnss: GnssPositions, cfg: Config, meta: dict[st
         meta["mounting"] = {"rpy_deg": given, "from": "configuration"}
         return cfg
     if implicit:
-        # NHC with a mounting nobody measured degraded real drives up to 3x (README, Real
-        # drives): a mounting that is not given is estimated wherever a constraint needs it
+        # NHC with a mounting nobody measured degraded real drives up to 3x (docs/real-drives.md):
+        # a mounting that is not given is estimated wherever a constraint needs it
         try:
             out = _estimated_mounting(inputs, gnss, cfg, meta, progress)
         except InputError as e:
