@@ -306,10 +306,10 @@ def test_receivers_fused_solution_as_the_reference(tmp_path):
     assert c.horizontal_m.max() < 0.02 and np.degrees(np.abs(c.att_rpy_rad)).max() < 2e-5
     write_nav(tmp_path / "truth.nav", truth)
     r = CliRunner().invoke(app, ["evaluate", "--nav", str(tmp_path / "truth.nav"), "--reference", str(tmp_path / "f9r.ubx"),
-                                 "--json", str(tmp_path / "e.json")])
+                                 "--json"])
     assert r.exit_code == 0, r.output
     import json
-    assert json.loads((tmp_path / "e.json").read_text())["horizontal_m"]["max"] < 0.02
+    assert json.loads(r.stdout)["horizontal_m"]["max"] < 0.02
     # NAV-PVT positions with NAV-ATT attitudes of the same iTOW
     write_ubx(tmp_path / "pvt.ubx", d.gnss, 2345, None)
     att = b"".join(UBXMessage("NAV", "NAV-ATT", GET, iTOW=int(round(t * 1000)), roll=1.5, pitch=-0.5, heading=350.0)
@@ -361,3 +361,10 @@ def test_a_gpsd_log_as_gpsd_keeps_it_against_gpsds_own_output(tmp_path):
     assert [s[:19] + "Z" for s in utc_iso(week, g.time_s, 14)] == [x["time"] for x in want]
     np.testing.assert_allclose(g.lat_rad / DEG, [x["lat"] for x in want], atol=1.7e-6, rtol=0)
     np.testing.assert_allclose(g.lon_rad / DEG, [x["lon"] for x in want], atol=1.7e-6, rtol=0)
+
+
+def test_a_receivers_simulation_is_no_fix():
+    """GPSD's Garmin Geko 201 log in demo mode ("no actual fixes", its header says): its GGA
+    quality 8 is a simulation, so the log holds no fix, and the error says why."""
+    with pytest.raises(InputError, match="2 GGA sentences of the receiver's simulation \\(quality 8\\): no GNSS fix"):
+        read_nmea(DATA / "garmin-geko201-demo.log")

@@ -32,6 +32,11 @@ from landnav.types import GnssPositions
 from landnav.units import DEG
 
 FIX_TYPES = ("GGA", "GNS")
+GGA_NOT_GNSS = {"6": "dead reckoning", "7": "manual input", "8": "simulation"}
+
+
+class NotAFix(Exception):
+    """A fix sentence whose quality says it is no GNSS fix (what it is, in the message)."""
 # a 2-D fix (no altitude: gpsd's mode 2) keeps the height of the fix before it, with this std
 TWO_D_VERTICAL_STD_M = 1e4
 USED_TYPES = FIX_TYPES + ("RMC", "ZDA", "GST")
@@ -100,8 +105,12 @@ def _parse(line: str, lineno: int, skip, counts: Counter):
 def _fields(kind: str, msg):
     """The values landnav uses; ValueError/TypeError/AttributeError on a malformed field."""
     if kind in FIX_TYPES:
-        # a GGA's empty quality field is no statement (gpsd takes its position as a fix); 0 is "no fix"
+        # a GGA's empty quality field is no statement (gpsd takes its position as a fix); 0 is "no
+        # fix", and 6-8 are no GNSS fix either: the receiver's dead reckoning, a position typed in,
+        # a simulation (a Garmin's demo mode writes 8)
         no_quality = kind == "GGA" and msg.gps_qual in (None, "")
+        if kind == "GGA" and str(msg.gps_qual) in GGA_NOT_GNSS:
+            raise NotAFix(f"{GGA_NOT_GNSS[str(msg.gps_qual)]} (quality {msg.gps_qual})")
         valid = (no_quality or msg.gps_qual not in (0, "0")) if kind == "GGA" else \
             bool(msg.mode_indicator) and set(str(msg.mode_indicator)) != {"N"}
         if not valid or msg.lat in (None, "") or msg.lon in (None, ""):
@@ -143,6 +152,9 @@ def _epochs(lines, skip, counts: Counter) -> list[_Epoch]:
             if not isinstance(ts, dt.time):
                 raise ValueError("no time")
             value = _fields(kind, msg)
+        except NotAFix as e:
+            skip(f"{kind} sentences of the receiver's {e}: no GNSS fix", lineno)
+            continue
         except (ValueError, TypeError, AttributeError, OverflowError):
             skip("sentences with a malformed field", lineno)
             continue
