@@ -11,6 +11,7 @@ from typer.testing import CliRunner
 from landnav.cli import app
 from landnav.io import read_gnss
 from landnav.io.inspect import inspect_file
+from nmea_sentences import sentence
 
 RECEIVERS = Path(__file__).parent / "data" / "receivers"
 LOGS = sorted(RECEIVERS.glob("*.nmea"))
@@ -66,12 +67,6 @@ def test_rinex_is_named_not_misread(tmp_path):
     assert r.exit_code == 2 and "a RINEX file" in r.output
 
 
-def _sentence(body: str) -> str:
-    c = 0
-    for ch in body:
-        c ^= ord(ch)
-    return f"${body}*{c:02X}"
-
 
 def test_gga_without_quality_or_altitude_is_a_2d_fix(tmp_path):
     """gpsd's mode 2: a GGA with an empty quality field, or without an altitude, is a fix; with
@@ -79,10 +74,10 @@ def test_gga_without_quality_or_altitude_is_a_2d_fix(tmp_path):
     counted in the warnings. Quality 0 stays no fix."""
     from landnav.errors import DataWarning
     from landnav.io.nmea import TWO_D_VERTICAL_STD_M, read_nmea
-    rows = [_sentence("GPGGA,120000.00,4530.0000,N,01000.0000,E,1,08,1.0,100.0,M,0.0,M,,"),
-            _sentence("GPGGA,120001.00,4530.0001,N,01000.0000,E,,08,1.0,100.5,M,0.0,M,,"),
-            _sentence("GPGGA,120002.00,4530.0002,N,01000.0000,E,1,08,1.0,,M,,M,,"),
-            _sentence("GPGGA,120003.00,4530.0003,N,01000.0000,E,0,00,1.0,100.0,M,0.0,M,,")]
+    rows = [sentence("GPGGA,120000.00,4530.0000,N,01000.0000,E,1,08,1.0,100.0,M,0.0,M,,"),
+            sentence("GPGGA,120001.00,4530.0001,N,01000.0000,E,,08,1.0,100.5,M,0.0,M,,"),
+            sentence("GPGGA,120002.00,4530.0002,N,01000.0000,E,1,08,1.0,,M,,M,,"),
+            sentence("GPGGA,120003.00,4530.0003,N,01000.0000,E,0,00,1.0,100.0,M,0.0,M,,")]
     f = tmp_path / "mode2.log"
     f.write_text("\n".join(rows) + "\n")
     with pytest.warns(DataWarning) as got:

@@ -11,16 +11,11 @@ import pytest
 from landnav.errors import DataWarning, InputError
 from landnav.io.nmea import read_nmea, read_nmea_log
 from landnav.units import DEG
+from nmea_sentences import sentence
 
 DATA = Path(__file__).parent / "data" / "receivers"
 GPS_EPOCH = dt.datetime(1980, 1, 6, tzinfo=dt.timezone.utc)
 
-
-def _checksum(body: str) -> str:
-    cs = 0
-    for ch in body:
-        cs ^= ord(ch)
-    return f"${body}*{cs:02X}"
 
 
 def _independent(path: Path, leap_s: int):
@@ -97,7 +92,7 @@ def test_proprietary_sentences_are_counted_not_fatal():
 
 def _write(tmp_path, bodies, name="log.nmea"):
     p = tmp_path / name
-    p.write_text("\r\n".join(_checksum(b) if not b.startswith("!") else b[1:] for b in bodies) + "\r\n")
+    p.write_text("\r\n".join(sentence(b) if not b.startswith("!") else b[1:] for b in bodies) + "\r\n")
     return p
 
 

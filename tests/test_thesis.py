@@ -12,6 +12,7 @@ from landnav.io.dgps import gps_seconds_of_week, read_nmea, read_trimble_csv
 from landnav.io.gyroview import GyroviewLog, read_gyroview, read_gyroview_blocks, write_gyroview
 from landnav.processing.preprocess import lowpass_butter, lowpass_fir, remove_bias, wavelet_denoise
 from landnav.units import DEG, G0_M_S2
+from nmea_sentences import sentence
 
 
 def test_db4_filters_equal_the_study_printed_coefficients():
@@ -88,21 +89,15 @@ def test_gyroview_bad_files(tmp_path):
     assert ei.value.line == 11
 
 
-def _nmea(body: str) -> str:
-    cs = 0
-    for ch in body:
-        cs ^= ord(ch)
-    return f"${body}*{cs:02X}"
-
 
 def test_nmea_gga_rmc(tmp_path):
     lines = []
     for k in range(5):
         ss = f"{10 + k:02d}"
-        lines.append(_nmea(f"GPRMC,1200{ss}.00,A,0301.8000,N,10142.5000,E,5.0,90.0,011204,,,D"))
-        lines.append(_nmea(f"GPGGA,1200{ss}.00,0301.8000,N,10142.5{k}00,E,2,08,1.2,40.0,M,5.0,M,,"))
+        lines.append(sentence(f"GPRMC,1200{ss}.00,A,0301.8000,N,10142.5000,E,5.0,90.0,011204,,,D"))
+        lines.append(sentence(f"GPGGA,1200{ss}.00,0301.8000,N,10142.5{k}00,E,2,08,1.2,40.0,M,5.0,M,,"))
     lines.insert(3, lines[3][:-2] + "00")                          # a bad checksum
-    lines.append(_nmea("GPGGA,120020.00,,,,,0,00,,,M,,M,,"))    # no fix
+    lines.append(sentence("GPGGA,120020.00,,,,,0,00,,,M,,M,,"))    # no fix
     p = tmp_path / "d.nmea"
     p.write_text("\n".join(lines) + "\n")
     with pytest.warns(DataWarning) as w:
@@ -115,7 +110,7 @@ def test_nmea_gga_rmc(tmp_path):
     assert g.time_s[0] == pytest.approx(sow) and week == 1299
     assert g.lat_rad[0] == pytest.approx((3 + 1.8 / 60) * DEG)
     assert g.height_m[0] == pytest.approx(45.0) and g.std_ned_m[0, 0] == pytest.approx(0.6)
-    (tmp_path / "nofix.nmea").write_text(_nmea("GPGGA,120020.00,,,,,0,00,,,M,,M,,") + "\n")
+    (tmp_path / "nofix.nmea").write_text(sentence("GPGGA,120020.00,,,,,0,00,,,M,,M,,") + "\n")
     with pytest.raises(InputError, match="no GGA or GNS sentence with a fix.*1 GGA sentences without a fix"):
         read_nmea(tmp_path / "nofix.nmea")
 
