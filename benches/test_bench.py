@@ -216,7 +216,7 @@ def test_convert_imu_one_hour_200hz(benchmark, hour, tmp_path_factory):
     d = tmp_path_factory.mktemp("convert")
     write_imu(d / "imu.txt", hour.imu)
     r = benchmark.pedantic(CliRunner().invoke, args=(app, ["convert", str(d / "imu.txt"), "--kind", "imu", "--out",
-                                                         str(d / "out.txt")]), rounds=2, iterations=1)
+                                                         str(d / "out")]), rounds=2, iterations=1)
     assert r.exit_code == 0, r.output
 
 

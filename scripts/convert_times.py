@@ -63,7 +63,7 @@ def main() -> int:
         (p / "csv.toml").write_text('[input]\nimu_format = "csv"\n[imu_columns]\ntime = "t"\n'
                                     'time_epoch = "gps_week_seconds"\ngyro = ["gx", "gy", "gz"]\n'
                                     f'accel = ["ax", "ay", "az"]\n[imu_noise]\n{NOISE}\n')
-        out = str(p / "out.txt")
+        out = str(p / "out")
         rows = [("KF-GINS text", wall(["convert", str(p / "imu.txt"), "--kind", "imu", "--out", out], a.runs),
                  wall(["inspect", str(p / "imu.txt")], a.runs)),
                 ("F9R-style UBX", wall(["convert", str(p / "hour.ubx"), "--kind", "imu", "--out", out], a.runs),
@@ -71,7 +71,7 @@ def main() -> int:
                 ("mapped CSV", wall(["convert", str(p / "hour.csv"), "--kind", "imu", "--out", out, "--config",
                                      str(p / "csv.toml")], a.runs), None)]
         mech = wall(["mechanize", "--imu", str(p / "imu.txt"), "--init-from", str(p / "truth.nav"), "--out",
-                     str(p / "ins.nav")], a.runs)
+                     str(p / "ins")], a.runs)
     def both(x: tuple[float, float]) -> str:
         return f"{x[0]:.2f} s (min {x[1]:.2f} s)"
     for name, c, i in rows:

@@ -28,10 +28,10 @@ def simdir(tmp_path_factory):
 def test_simulate_mechanize_evaluate(simdir, tmp_path):
     for f in ("imu.txt", "gnss.txt", "truth.nav", "scenario.json", "imu_err_truth.txt"):
         assert (simdir / f).exists()
-    out = tmp_path / "ins.nav"
     r = runner.invoke(app, ["mechanize", "--imu", str(simdir / "imu.txt"), "--init-from",
-                            str(simdir / "truth.nav"), "--out", str(out)])
+                            str(simdir / "truth.nav"), "--out", str(tmp_path / "ins")])
     assert r.exit_code == 0, r.output
+    out = tmp_path / "ins" / "mechanized.nav"
     nav, truth = read_nav(out), read_nav(simdir / "truth.nav")
     assert nav.week == truth.week and len(nav) == len(truth)
     r = runner.invoke(app, ["evaluate", "--nav", str(out), "--truth", str(simdir / "truth.nav"),
@@ -46,11 +46,10 @@ def test_mechanize_with_an_explicit_initial_state(simdir, tmp_path):
     st = truth.state(0)
     init = ",".join(f"{x:.12f}" for x in [np.degrees(st.lat_rad), np.degrees(st.lon_rad), st.height_m,
                                           *st.v_n, *np.degrees(st.rpy_rad)])
-    out = tmp_path / "ins.nav"
     r = runner.invoke(app, ["mechanize", "--imu", str(simdir / "imu.txt"), "--init", init,
-                            "--init-time", repr(float(st.time_s)), "--out", str(out), "--week", "2345"])
+                            "--init-time", repr(float(st.time_s)), "--out", str(tmp_path / "ins"), "--week", "2345"])
     assert r.exit_code == 0, r.output
-    assert read_nav(out).week == 2345
+    assert read_nav(tmp_path / "ins" / "mechanized.nav").week == 2345
 
 
 @pytest.mark.parametrize("init, message", [
@@ -60,11 +59,10 @@ def test_mechanize_with_an_explicit_initial_state(simdir, tmp_path):
     ("45,10,100,300,0,0,0,0,30", "speed 300 m/s is outside"),
 ])
 def test_initial_state_out_of_range(simdir, tmp_path, init, message):
-    out = tmp_path / "x.nav"
     r = runner.invoke(app, ["mechanize", "--imu", str(simdir / "imu.txt"), "--init", init,
-                            "--init-time", "345600", "--out", str(out)])
+                            "--init-time", "345600", "--out", str(tmp_path / "x")])
     assert r.exit_code == 2 and message in r.output.replace("\n", " ")
-    assert not out.exists()
+    assert not (tmp_path / "x" / "mechanized.nav").exists()
 
 
 def test_bad_imu_file_names_file_and_line_and_writes_nothing(simdir, tmp_path):
@@ -72,17 +70,16 @@ def test_bad_imu_file_names_file_and_line_and_writes_nothing(simdir, tmp_path):
     lines[10] = lines[10].replace(" ", " x", 1)
     bad = tmp_path / "imu.txt"
     bad.write_text("\n".join(lines) + "\n")
-    out = tmp_path / "x.nav"
     r = runner.invoke(app, ["mechanize", "--imu", str(bad), "--init-from", str(simdir / "truth.nav"),
-                            "--out", str(out)])
+                            "--out", str(tmp_path / "x")])
     text = " ".join(r.output.split())
     assert r.exit_code == 2 and "line 11" in text and "is not a number" in text
-    assert not out.exists() and not list(tmp_path.glob(".*.tmp"))
+    assert not (tmp_path / "x" / "mechanized.nav").exists() and not list(tmp_path.rglob(".*.tmp"))
 
 
 def test_range_check_from_the_command_line(simdir, tmp_path):
     r = runner.invoke(app, ["mechanize", "--imu", str(simdir / "imu.txt"), "--init-from",
-                            str(simdir / "truth.nav"), "--out", str(tmp_path / "x.nav"), "--accel-range", "0.5"])
+                            str(simdir / "truth.nav"), "--out", str(tmp_path / "x"), "--accel-range", "0.5"])
     assert r.exit_code == 2 and "beyond the sensor range" in " ".join(r.output.split())
 
 
@@ -185,7 +182,7 @@ def test_warnings_are_one_line_each_on_the_command_line(tmp_path):
 @pytest.mark.parametrize("args", [["characterize", "LOG", "--grade", "nosuch"],
                                   ["simulate", "--out", "OUT", "--grade", "nosuch"],
                                   ["demo", "--simulated", "--scenario", "nosuch", "--out", "OUT"],
-                                  ["thesis", "simulate", "OUT", "--grade", "nosuch"]])
+                                  ["thesis", "simulate", "--out", "OUT", "--grade", "nosuch"]])
 def test_a_mistyped_choice_is_one_error_line(tmp_path, args):
     """No user input ends in a traceback: a mistyped grade or scenario exits 2 with one
     ``error:`` line that lists the valid choices."""
@@ -196,3 +193,14 @@ def test_a_mistyped_choice_is_one_error_line(tmp_path, args):
     lines = [x for x in r.output.splitlines() if x.strip()]
     assert len(lines) == 1 and lines[0].startswith("error: ") and "'nosuch'" in lines[0], r.output
     assert "tactical" in lines[0] or "city" in lines[0]
+
+
+def test_out_is_a_folder_in_every_command(simdir, tmp_path):
+    """--out names the folder a command writes into, everywhere: a name that looks like a file's
+    (as --out took for convert and mechanize before) is one error line saying what goes there."""
+    r = runner.invoke(app, ["mechanize", "--imu", str(simdir / "imu.txt"), "--init-from", str(simdir / "truth.nav"),
+                            "--out", str(tmp_path / "ins.nav")])
+    assert r.exit_code == 2 and "looks like a file name; this command writes mechanized.nav there" in \
+        " ".join(r.output.split())
+    r = runner.invoke(app, ["convert", str(simdir / "gnss.txt"), "--out", str(tmp_path / "k")])
+    assert r.exit_code == 0 and (tmp_path / "k" / "gnss.txt").exists(), r.output

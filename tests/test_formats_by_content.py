@@ -25,27 +25,27 @@ def test_nmea_by_its_sentences_under_any_name(tmp_path, log):
     renamed = tmp_path / (log.stem + ".log")
     renamed.write_text("# Name: " + log.stem + "\n# Submitter: a test\n#\n" + log.read_text(errors="replace"))
     assert inspect_file(renamed)["format"] == "nmea"
-    r = CliRunner().invoke(app, ["convert", str(renamed), "--out", str(tmp_path / "a.txt")])
+    r = CliRunner().invoke(app, ["convert", str(renamed), "--out", str(tmp_path / "a")])
     assert r.exit_code == 0, r.output
-    r = CliRunner().invoke(app, ["convert", str(log), "--kind", "gnss", "--out", str(tmp_path / "b.txt")])
+    r = CliRunner().invoke(app, ["convert", str(log), "--kind", "gnss", "--out", str(tmp_path / "b")])
     assert r.exit_code == 0, r.output
-    a, b = read_gnss(tmp_path / "a.txt"), read_gnss(tmp_path / "b.txt")
+    a, b = read_gnss(tmp_path / "a" / "gnss.txt"), read_gnss(tmp_path / "b" / "gnss.txt")
     np.testing.assert_array_equal(a.lat_rad, b.lat_rad)
     np.testing.assert_array_equal(a.time_s, b.time_s)
 
 
 def test_ubx_by_its_sync_bytes_and_both_kinds_written(tmp_path):
     """A simulated UBX log (NAV-PVT and ESF-MEAS) named .dat: found by its frames; without
-    --kind both kinds are written, named."""
+    --kind both kinds are written (imu.txt, gnss.txt)."""
     r = CliRunner().invoke(app, ["simulate", "--out", str(tmp_path / "s"), "--scenario", "straight", "--grade",
                                  "tactical", "--also", "ubx"])
     assert r.exit_code == 0, r.output
     log = tmp_path / "recording.dat"
     log.write_bytes((tmp_path / "s" / "drive.ubx").read_bytes())
     assert inspect_file(log)["format"] == "ubx"
-    r = CliRunner().invoke(app, ["convert", str(log), "--out", str(tmp_path / "drive.txt")])
+    r = CliRunner().invoke(app, ["convert", str(log), "--out", str(tmp_path / "drive")])
     assert r.exit_code == 0, r.output
-    assert (tmp_path / "drive_imu.txt").stat().st_size > 0 and (tmp_path / "drive_gnss.txt").stat().st_size > 0
+    assert (tmp_path / "drive" / "imu.txt").stat().st_size > 0 and (tmp_path / "drive" / "gnss.txt").stat().st_size > 0
 
 
 def test_a_configuration_for_reading_needs_no_noise(tmp_path):
@@ -53,7 +53,7 @@ def test_a_configuration_for_reading_needs_no_noise(tmp_path):
     log = LOGS[0]
     cfg = tmp_path / "read.toml"
     cfg.write_text('[nmea]\nuere_m = 2.0\n')
-    r = CliRunner().invoke(app, ["convert", str(log), "--out", str(tmp_path / "g.txt"), "--config", str(cfg)])
+    r = CliRunner().invoke(app, ["convert", str(log), "--out", str(tmp_path / "g"), "--config", str(cfg)])
     assert r.exit_code == 0, r.output
 
 
@@ -63,7 +63,7 @@ def test_rinex_is_named_not_misread(tmp_path):
     f = tmp_path / "site0010.21o"
     f.write_text(f"{'     3.04           OBSERVATION DATA    M':60}RINEX VERSION / TYPE\n")
     assert inspect_file(f)["format"] == "rinex"
-    r = CliRunner().invoke(app, ["convert", str(f), "--kind", "gnss", "--out", str(tmp_path / "g.txt")])
+    r = CliRunner().invoke(app, ["convert", str(f), "--kind", "gnss", "--out", str(tmp_path / "g")])
     assert r.exit_code == 2 and "a RINEX file" in r.output
 
 

@@ -260,13 +260,12 @@ def test_inspect_and_convert_on_real_and_f9r_logs(tmp_path):
     r = runner.invoke(app, ["inspect", str(tmp_path / "f9r.ubx"), "--json"])
     info = json.loads(r.stdout)
     assert info["format"] == "ubx" and info["imu"]["records"] == len(d.imu) - 1 and info["warning_count"] == 1
-    r = runner.invoke(app, ["convert", str(tmp_path / "f9r.ubx"), "--kind", "imu", "--out", str(tmp_path / "imu.txt")])
+    r = runner.invoke(app, ["convert", str(tmp_path / "f9r.ubx"), "--kind", "imu", "--out", str(tmp_path)])
     assert r.exit_code == 0, r.output
     with pytest.warns(DataWarning):
         imu = read_ubx(tmp_path / "f9r.ubx").imu
     np.testing.assert_allclose(read_imu(tmp_path / "imu.txt").dtheta_b, imu.dtheta_b, rtol=1e-9, atol=1e-15)
-    r = runner.invoke(app, ["convert", str(DATA / "navisys-gr8013w.nmea"), "--kind", "gnss", "--out",
-                            str(tmp_path / "gnss.txt")])
+    r = runner.invoke(app, ["convert", str(DATA / "navisys-gr8013w.nmea"), "--kind", "gnss", "--out", str(tmp_path)])
     assert r.exit_code == 0, r.output
     g = read_gnss(tmp_path / "gnss.txt")
     np.testing.assert_allclose(g.lat_rad / DEG, [52.514809167, 52.514809333, 52.514809667], atol=1e-9)
@@ -348,7 +347,7 @@ def test_a_gpsd_log_as_gpsd_keeps_it_against_gpsds_own_output(tmp_path):
     from landnav.gpstime import utc_iso
     from landnav.io import read_gnss
     log = DATA / "magellan-ac12.log"
-    r = CliRunner().invoke(app, ["convert", str(log), "--out", str(tmp_path / "gnss.txt")])
+    r = CliRunner().invoke(app, ["convert", str(log), "--out", str(tmp_path)])
     assert r.exit_code == 0, r.output
     g = read_gnss(tmp_path / "gnss.txt")
     week = int(r.output.split("GPS week ")[1].split(")")[0])

@@ -67,7 +67,7 @@ def test_outage_and_score_are_the_pipeline_with_fixes_withheld(demo_dir, tmp_pat
 @pytest.fixture(scope="module")
 def survey(tmp_path_factory):
     d = tmp_path_factory.mktemp("survey")
-    _cli("thesis", "simulate", d, "--experiment", "survey", "--seed", "2")
+    _cli("thesis", "simulate", "--out", d, "--experiment", "survey", "--seed", "2")
     (d / "full.toml").write_text('''[input]
 imu = "gyroview.txt"
 gnss = "dgps.txt"

@@ -187,7 +187,7 @@ def test_turntable_recovers_scale_factor_and_bias(tmp_path):
     from typer.testing import CliRunner
     from landnav.cli import app
     write_gyroview(tmp_path / "tt.txt", _turntable_log())
-    r = CliRunner().invoke(app, ["thesis", "turntable", str(tmp_path / "tt.txt"), "--out", str(tmp_path / "tt.csv")])
+    r = CliRunner().invoke(app, ["thesis", "turntable", str(tmp_path / "tt.txt"), "--out", str(tmp_path / "tt")])
     assert r.exit_code == 0, r.output
     assert "scale factor 1.99" in r.output or "scale factor 2.0" in r.output
 
@@ -232,7 +232,7 @@ def test_straight_run_experiment(tmp_path):
     from typer.testing import CliRunner
     from landnav.cli import app
     r = CliRunner().invoke(app, ["thesis", "straight", "--imu", str(tmp_path / "survey.txt"), "--gnss",
-                                 str(tmp_path / "dgps.txt"), "--out", str(tmp_path / "s.csv")])
+                                 str(tmp_path / "dgps.txt"), "--out", str(tmp_path / "s")])
     assert r.exit_code == 0, r.output
     with pytest.raises(InputError, match="no Gyroview samples"):
         te.straight_runs(gyroview_log(s, zero_time=True), s.gnss)

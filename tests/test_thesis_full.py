@@ -139,30 +139,30 @@ def test_reduced_start_needs_a_standstill_with_fixes():
 def test_thesis_commands_take_overrides_and_write_figures(tmp_path):
     from typer.testing import CliRunner
     from landnav.cli import app
-    r = CliRunner().invoke(app, ["thesis", "simulate", str(tmp_path / "s"), "--experiment", "survey", "--seed", "3"])
+    r = CliRunner().invoke(app, ["thesis", "simulate", "--out", str(tmp_path / "s"), "--experiment", "survey", "--seed", "3"])
     assert r.exit_code == 0, r.output
     s = tmp_path / "s"
     r = CliRunner().invoke(app, ["thesis", "straight", "--imu", str(s / "gyroview.txt"), "--gnss", str(s / "dgps.txt"),
-                                 "--runs", "345625:345642", "--out", str(tmp_path / "one.csv")])
+                                 "--runs", "345625:345642", "--out", str(tmp_path / "one")])
     assert r.exit_code == 0, r.output
     import pandas as pd
-    one = pd.read_csv(tmp_path / "one.csv")
+    one = pd.read_csv(tmp_path / "one" / "straight_runs.csv")
     assert len(one) == 1 and one.gps_distance_m[0] == pytest.approx(10.0, abs=1.5)
-    assert (tmp_path / "one.png").stat().st_size > 10_000
+    assert (tmp_path / "one" / "straight_runs.png").stat().st_size > 10_000
     r = CliRunner().invoke(app, ["thesis", "straight", "--imu", str(s / "gyroview.txt"), "--gnss", str(s / "dgps.txt"),
                                  "--runs", "345642:345625"])
     assert r.exit_code == 2 and "ends before it starts" in r.output
-    r = CliRunner().invoke(app, ["thesis", "simulate", str(tmp_path / "t"), "--experiment", "turntable"])
+    r = CliRunner().invoke(app, ["thesis", "simulate", "--out", str(tmp_path / "t"), "--experiment", "turntable"])
     assert r.exit_code == 0, r.output
     d = [a / 15 for a in (15, 30, 45, 60, 75, 90)]     # rotations at 15 deg/s, 10 s standstills
     starts = [10 + 10 * i + sum(d[:i]) for i in range(6)]
     spans = ",".join(f"{t - 0.5:.2f}:{t + di + 0.5:.2f}" for t, di in zip(starts, d))
     r = CliRunner().invoke(app, ["thesis", "turntable", str(tmp_path / "t" / "gyroview.txt"), "--spans", spans,
-                                 "--out", str(tmp_path / "tt.csv")])
+                                 "--out", str(tmp_path / "tt")])
     assert r.exit_code == 0, r.output
-    tt = pd.read_csv(tmp_path / "tt.csv")
+    tt = pd.read_csv(tmp_path / "tt" / "turntable.csv")
     np.testing.assert_allclose(tt.measured_deg, np.array([15, 30, 45, 60, 75, 90]) * 1.02 + 0.05 * tt.duration_s, rtol=0.02)
-    assert (tmp_path / "tt.png").exists()
+    assert (tmp_path / "tt" / "turntable.png").exists()
 
 
 def test_static_drift_of_the_typical_unit_is_within_3x_of_table3():
@@ -186,7 +186,7 @@ def test_landnav_process_runs_a_gyroview_log_both_ways(tmp_path):
     from landnav.cli import app
     from landnav.io.gyroview import read_gyroview
     from landnav.processing.preprocess import denoisers
-    r = CliRunner().invoke(app, ["thesis", "simulate", str(tmp_path / "s"), "--experiment", "survey", "--seed", "2"])
+    r = CliRunner().invoke(app, ["thesis", "simulate", "--out", str(tmp_path / "s"), "--experiment", "survey", "--seed", "2"])
     assert r.exit_code == 0, r.output
     from landnav.config import toml_section
     text = """[input]

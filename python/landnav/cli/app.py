@@ -3,6 +3,7 @@ one line each, never wrapped), option parsing, progress bars and the one way to 
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import TYPE_CHECKING, NoReturn
 
 import typer
@@ -83,6 +84,22 @@ def progress() -> Progress:
 def fail(e: Exception) -> NoReturn:
     console.print(f"[bold red]error:[/] {escape(str(e))}", highlight=False)
     raise typer.Exit(2)
+
+
+# what a file's name ends in: an --out given such a name was meant as a file, not a folder
+FILE_SUFFIXES = (".txt", ".nav", ".html", ".csv", ".png", ".json", ".toml", ".yaml", ".geojson", ".kml")
+
+
+def out_folder(path: Path, writes: str) -> Path:
+    """``--out`` is the folder a command writes into, in every command: made if missing. A
+    name that looks like a file's (an --out of a version that took a file) is one error line
+    saying what the command writes there."""
+    if path.suffix.lower() in FILE_SUFFIXES and not path.is_dir():
+        from landnav.errors import InputError
+        fail(InputError(f"--out {path}: --out is the folder to write into, and {path.name!r} looks like a file "
+                        f"name; this command writes {writes} there"))
+    path.mkdir(parents=True, exist_ok=True)
+    return path
 
 
 def choice(value: str | None, valid, option: str) -> None:

@@ -6,18 +6,18 @@ from typing import Annotated, Optional
 
 import typer
 
-from landnav.cli.app import app, choice, console, fail, out as stdout, table
+from landnav.cli.app import app, choice, console, fail, out as stdout, out_folder, table
 from landnav.errors import InputError
 
 
 @app.command()
 def convert(
     input: Annotated[Path, typer.Argument(help="IMU or GNSS file in any format landnav reads")],
-    out: Annotated[Path, typer.Option(help="KF-GINS text file to write (a log holding both kinds: OUT's name with _imu and _gnss)")],
+    out: Annotated[Path, typer.Option(help="output folder: imu.txt and/or gnss.txt (KF-GINS text)")],
     kind: Annotated[Optional[str], typer.Option(help="imu or gnss; found from the file where it holds one kind")] = None,
     config: Annotated[Optional[Path], typer.Option(help="TOML configuration: formats, column maps, [ubx], [nmea], time")] = None,
 ) -> None:
-    """To the KF-GINS text layout: GNSS as seconds of week, lat, lon (deg), h (m), std n e d (m)
+    """To the KF-GINS text layout, as OUT/imu.txt and OUT/gnss.txt: GNSS as seconds of week, lat, lon (deg), h (m), std n e d (m)
     [+ velocity and its std]; IMU as seconds of week and increments (rad, m/s), body
     forward-right-down. Warnings (counted damage) go to stderr, one line each."""
     import warnings
@@ -27,6 +27,7 @@ def convert(
     from landnav.io.formats import file_readers
 
     choice(kind, ("imu", "gnss"), "--kind")
+    out = out_folder(out, "imu.txt and/or gnss.txt")
     written = []
     try:
         # the readers use no noise figures: a configuration need not give them
@@ -36,7 +37,7 @@ def convert(
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             for k in kinds:
-                path = out if len(kinds) == 1 else out.with_name(f"{out.stem}_{k}{out.suffix}")
+                path = out / f"{k}.txt"
                 if k == "imu":
                     data, week, _log = read_imu_file(input)
                     write_imu(path, data)

@@ -6,7 +6,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from landnav.cli.app import app, console, fail, floats, out as stdout, progress, spans, table, updates_table
+from landnav.cli.app import app, console, fail, floats, out as stdout, out_folder, progress, spans, table, updates_table
 from landnav.errors import InputError
 from landnav.units import DEG, G0_M_S2
 
@@ -54,7 +54,7 @@ def simulate(
 @app.command()
 def mechanize(
     imu: Annotated[Path, typer.Option(help="IMU increment file (KF-GINS format)")],
-    out: Annotated[Path, typer.Option(help="output navigation file (.nav)")],
+    out: Annotated[Path, typer.Option(help="output folder: mechanized.nav")],
     init_from: Annotated[Optional[Path], typer.Option(help="take the initial state from this nav file (truth) at the IMU start")] = None,
     init: Annotated[Optional[str], typer.Option(help="initial state lat,lon (deg),h (m),vn,ve,vd (m/s),roll,pitch,yaw (deg)")] = None,
     init_time: Annotated[Optional[float], typer.Option(help="time of the initial state (s of week); default: the first IMU record")] = None,
@@ -63,10 +63,11 @@ def mechanize(
     gyro_range: Annotated[float, typer.Option(help="gyro range (deg/s): a larger rate is an error")] = 2000.0,
     accel_range: Annotated[float, typer.Option(help="accelerometer range (g): a larger specific force is an error")] = 50.0,
 ) -> None:
-    """Free-inertial navigation from an initial state (no aiding)."""
+    """Free-inertial navigation from an initial state (no aiding), as OUT/mechanized.nav."""
     from landnav.io import read_imu, write_nav
     from landnav.processing.mechanize import initial_state_from, mechanize as run
 
+    nav = out_folder(out, "mechanized.nav") / "mechanized.nav"
     try:
         with progress() as p:
             task = p.add_task("reading IMU", total=3)
@@ -77,11 +78,11 @@ def mechanize(
             p.update(task, advance=1, description="mechanizing")
             traj = run(data, state, week if week is not None else truth_week)
             p.update(task, advance=1, description="writing")
-            write_nav(out, traj)
+            write_nav(nav, traj)
             p.update(task, advance=1)
     except InputError as e:
         fail(e)
-    console.print(f"{len(traj)} epochs, {traj.time_s[-1] - traj.time_s[0]:.1f} s -> {out}")
+    console.print(f"{len(traj)} epochs, {traj.time_s[-1] - traj.time_s[0]:.1f} s -> {nav}")
 
 
 @app.command()

@@ -5,7 +5,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from landnav.cli.app import app, console, fail, list_files
+from landnav.cli.app import app, console, fail, list_files, out_folder
 from landnav.errors import InputError
 
 
@@ -56,7 +56,7 @@ def plot_cmd(
 def report_cmd(
     folder: Annotated[Path, typer.Argument(help="a results folder of landnav process")],
     truth: Annotated[Optional[Path], typer.Option(help="reference nav file: errors in the report")] = None,
-    out: Annotated[Optional[Path], typer.Option(help="the HTML file (default: FOLDER/report.html)")] = None,
+    out: Annotated[Optional[Path], typer.Option(help="output folder: report.html (default: the results folder)")] = None,
 ) -> None:
     """One self-contained HTML report (figures embedded; opens without a network): run and
     accuracy summaries, update statistics, outages, all plots."""
@@ -64,7 +64,8 @@ def report_cmd(
     from landnav.output.results import read_results
 
     try:
-        path = write_report(read_results(folder), out or folder / "report.html", truth_path=truth)
+        res = read_results(folder)
+        path = write_report(res, (out_folder(out, "report.html") if out else folder) / "report.html", truth_path=truth)
     except InputError as e:
         fail(e)
     console.print(f"report: {path}")

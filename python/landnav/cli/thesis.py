@@ -5,7 +5,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from landnav.cli.app import choice, console, fail, floats, out as stdout, spans as parse_spans, thesis_app
+from landnav.cli.app import choice, console, fail, floats, out as stdout, out_folder, spans as parse_spans, thesis_app
 from landnav.errors import InputError
 from landnav.cli.app import table as make_table
 
@@ -15,7 +15,7 @@ def thesis_static_drift(
     log: Annotated[Path, typer.Argument(help="Gyroview log of the unit at rest")],
     durations: Annotated[str, typer.Option(help="run lengths (s), comma-separated")] = "10,30,50,70,100",
     start: Annotated[Optional[float], typer.Option(help="time of the log (s) where the runs start; default its start")] = None,
-    out: Annotated[Optional[Path], typer.Option(help="write the table as CSV here, and its figure as PNG beside it")] = None,
+    out: Annotated[Optional[Path], typer.Option(help="output folder for the table (CSV) and its figure (PNG)")] = None,
 ) -> None:
     """Thesis-mode position drift (m) after each duration, per denoiser, beside the study's Table 3."""
     from landnav.io.gyroview import read_gyroview
@@ -28,6 +28,7 @@ def thesis_static_drift(
     except InputError as e:
         fail(e)
     if out:
+        out = out_folder(out, "static_drift.csv and .png") / "static_drift.csv"
         table.to_csv(out, index=False, float_format="%.4f")
         plot_static_drift(table, out.with_suffix(".png"), f"Static drift of {log.name}, thesis mode")
     def cell(r, name: str) -> str:
@@ -48,7 +49,7 @@ def thesis_turntable(
     log: Annotated[Path, typer.Argument(help="Gyroview log of yaw rotations between standstills")],
     angles: Annotated[str, typer.Option(help="the rotations' true angles (deg), comma-separated, in order")] = "15,30,45,60,75,90",
     spans: Annotated[Optional[str], typer.Option(help="the rotations as start:end times (s), comma-separated; default found between standstills")] = None,
-    out: Annotated[Optional[Path], typer.Option(help="write the table as CSV here, and its figure as PNG beside it")] = None,
+    out: Annotated[Optional[Path], typer.Option(help="output folder for the table (CSV) and its figure (PNG)")] = None,
 ) -> None:
     """Measured angle per rotation (deg) beside the study's Table 6, and the yaw-rate scale factor and bias."""
     from landnav.thesis import experiments as te
@@ -60,6 +61,7 @@ def thesis_turntable(
     except InputError as e:
         fail(e)
     if out:
+        out = out_folder(out, "turntable.csv and .png") / "turntable.csv"
         table.to_csv(out, index=False, float_format="%.4f")
         plot_turntable(table, out.with_suffix(".png"), f"Turntable {log.name}")
     stdout.print(make_table(f"turntable {log.name}: measured angle per rotation (deg)",
@@ -76,7 +78,7 @@ def thesis_turntable(
 
 @thesis_app.command("simulate")
 def thesis_simulate(
-    out: Annotated[Path, typer.Argument(help="output folder")],
+    out: Annotated[Path, typer.Option(help="output folder: gyroview.txt (and for the survey dgps.txt, truth.nav)")],
     experiment: Annotated[str, typer.Option(help="static (110 s at rest, 100 Hz), turntable (15..90 deg) or survey (straight runs, 132 Hz)")] = "survey",
     seed: Annotated[int, typer.Option(help="random seed of the sensor and DGPS errors")] = 1,
     scale: Annotated[float, typer.Option(help="turntable: yaw-rate scale-factor error added (ratio)")] = 0.02,
@@ -101,7 +103,7 @@ def thesis_simulate(
 def thesis_straight(
     imu: Annotated[Path, typer.Option(help="Gyroview log of the survey (one time base with the DGPS)")],
     gnss: Annotated[Path, typer.Option(help="DGPS: NMEA (.nmea), Trimble CSV (.csv) or KF-GINS gnss.txt")],
-    out: Annotated[Optional[Path], typer.Option(help="write the table as CSV here, and its figure as PNG beside it")] = None,
+    out: Annotated[Optional[Path], typer.Option(help="output folder for the table (CSV) and its figure (PNG)")] = None,
     speed_min: Annotated[float, typer.Option(help="DGPS speed (m/s) above which the vehicle is on a run")] = 1.5,
     runs: Annotated[Optional[str], typer.Option(help="the runs as start:end times (s), comma-separated; default found from the DGPS speed")] = None,
     full: Annotated[bool, typer.Option(help="also run the log through full mode (the GNSS/INS filter on the reduced sensor set)")] = False,
@@ -131,6 +133,7 @@ def thesis_straight(
     except InputError as e:
         fail(e)
     if out:
+        out = out_folder(out, "straight_runs.csv and .png") / "straight_runs.csv"
         table.to_csv(out, index=False, float_format="%.4f")
         plot_straight(table, out.with_suffix(".png"), f"Straight runs of {imu.name}: along-track error")
     if full:
