@@ -310,7 +310,7 @@ def test_simulate_also_writes_receiver_logs(tmp_path):
     g = read_nmea(tmp_path / "gnss.nmea")
     assert len(log.gnss) == len(g) and log.imu is not None and len(log.imu) > 10_000
     r = CliRunner().invoke(app, ["simulate", "--scenario", "straight", "--out", str(tmp_path / "x"), "--also", "rinex"])
-    assert r.exit_code == 2 and "ubx or nmea" in r.output
+    assert r.exit_code == 2 and "ubx, nmea or csv" in r.output
 
 
 def test_numeric_csv_read_by_the_core_names_its_lines(tmp_path):

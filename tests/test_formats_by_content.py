@@ -87,3 +87,15 @@ def test_gga_without_quality_or_altitude_is_a_2d_fix(tmp_path):
     assert len(g) == 3
     np.testing.assert_array_equal(g.height_m, [100.0, 100.5, 100.5])
     assert g.std_ned_m[2, 2] == TWO_D_VERTICAL_STD_M and g.std_ned_m[1, 2] < 10
+
+
+def test_numbers_are_no_header(tmp_path):
+    """A first line of numbers (tab-separated, exponents' e included) is data, not a CSV header;
+    a line of names is one, whatever the file's name."""
+    from landnav.io.formats import _table_header
+    data = tmp_path / "imu.txt"
+    data.write_text("345600.0\t1.2e-05\t-2E-05\t3e-05\t0.01\t0.02\t9.8\n")
+    header = tmp_path / "imu.dat"
+    header.write_text("# logger v2\ntime;gx;gy;gz\n1;2;3;4\n")
+    assert not _table_header(data) and inspect_file(data)["format"] == "kfgins_imu"
+    assert _table_header(header)

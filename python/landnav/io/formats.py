@@ -105,12 +105,22 @@ def _format(path: Path, declared: str, mapped: bool, imu: bool = False) -> str:
 
 
 def _table_header(path: Path) -> bool:
-    """Whether the file's first data line is a header of column names (letters, separated by
-    commas, semicolons or tabs): a CSV table whatever its name."""
+    """Whether the file's first data line is a header of column names (fields separated by
+    commas, semicolons or tabs, one of them a name, not a number such as 1e-05): a CSV table
+    whatever its name."""
     with path.open("rb") as f:
         text = f.read(HEAD_BYTES).decode(errors="replace")
     first = next((x for x in text.splitlines() if x.strip() and not x.lstrip().startswith("#")), "")
-    return any(c in first for c in ",;\t") and any(c.isalpha() for c in first)
+    sep = next((c for c in ",;\t" if c in first), None)
+    return sep is not None and any(_is_name(f.strip()) for f in first.split(sep))
+
+
+def _is_name(field: str) -> bool:
+    try:
+        float(field)
+    except ValueError:
+        return any(c.isalpha() for c in field)
+    return False
 
 
 def _gyroview_header(path: Path) -> bool:

@@ -18,17 +18,16 @@ def sniff(path: Path) -> str:
     parquet, rinex), else from the first lines: gyroview, csv (a header of names), kfgins_imu
     or kfgins_gnss (7 or 13 numbers a line: GNSS when a latitude, longitude or height column
     exceeds 1, which increments in rad and m/s never do)."""
-    from landnav.io.formats import HEAD_BYTES, _gyroview_header, content_format
+    from landnav.io.formats import HEAD_BYTES, _gyroview_header, _table_header, content_format
     found = content_format(path)
     if found is not None:
         return found
-    if _gyroview_header(path):          # the header test a run uses
+    if _gyroview_header(path):          # the header tests a run uses
         return "gyroview"
+    if path.suffix.lower() == ".csv" or _table_header(path):
+        return "csv"
     with path.open("rb") as f:
         text = f.read(HEAD_BYTES).decode(errors="replace")
-    first = next((x for x in text.splitlines() if x.strip() and not x.lstrip().startswith("#")), "")
-    if path.suffix.lower() == ".csv" or ("," in first and any(c.isalpha() for c in first)):
-        return "csv"
     for line in text.splitlines():
         parts = line.split()
         if not parts or line.lstrip().startswith("#"):
