@@ -32,11 +32,10 @@ def convert(
     try:
         # the readers use no noise figures: a configuration need not give them
         cfg = load(config, readers_only=True) if config else defaults(readers_only=True)
-        kinds = [kind] if kind else _kinds_in(input)
-        read_imu_file, read_gnss_file, _notes = file_readers(cfg)
+        read_imu_file, read_gnss_file, kinds_in, _notes = file_readers(cfg)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            for k in kinds:
+            for k in [kind] if kind else kinds_in(input):
                 path = out / f"{k}.txt"
                 if k == "imu":
                     data, week, _log = read_imu_file(input)
@@ -52,25 +51,6 @@ def convert(
     for k, n, path, week in written:
         console.print(f"{n} {k} records written to {path}" + (f" (GPS week {week})" if week is not None else ""),
                       highlight=False)
-
-
-def _kinds_in(path: Path) -> list[str]:
-    """The kinds of data a file holds, from its content (landnav.io.inspect.sniff): a table
-    (CSV, Parquet) could be either and needs --kind."""
-    from landnav.io.inspect import sniff
-    fmt = sniff(path)
-    if fmt in ("nmea", "kfgins_gnss"):
-        return ["gnss"]
-    if fmt in ("kfgins_imu", "gyroview"):
-        return ["imu"]
-    if fmt == "ubx":
-        from landnav.io.ubx import read_ubx
-        u = read_ubx(path)
-        found = [k for k, x in (("imu", u.imu), ("gnss", u.gnss)) if x is not None]
-        if not found:
-            raise InputError("a UBX log with neither ESF sensor samples nor NAV-PVT fixes", source=path)
-        return found
-    raise InputError(f"a {fmt} table could hold either kind: give --kind imu or gnss (and map its columns)", source=path)
 
 
 @app.command()

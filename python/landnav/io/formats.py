@@ -151,7 +151,8 @@ def _unrecognised(path: Path, what: str, expected: str, section: str, e: Excepti
 
 
 def file_readers(cfg, strict: bool = False):
-    """Per-file readers sharing one UBX decoding: (read IMU, read GNSS, notes)."""
+    """Per-file readers sharing one UBX decoding: (read IMU, read GNSS, the kinds a file
+    holds, notes)."""
     from landnav.io import read_gnss, read_imu
     from landnav.io.ubx import read_ubx
     v = cfg.values
@@ -216,7 +217,25 @@ def file_readers(cfg, strict: bool = False):
                 raise
             raise _unrecognised(path, "GNSS", KFGINS_GNSS, "gnss_columns", e) from None
 
-    return imu, gnss, notes
+    def kinds(path: Path) -> list[str]:
+        """"imu" and/or "gnss": what the file holds, from its content (a UBX log decoded once,
+        for this and the reading); a table (CSV, Parquet) could hold either and is an error."""
+        from landnav.io.inspect import sniff
+        fmt = sniff(path)
+        if fmt in ("nmea", "kfgins_gnss"):
+            return ["gnss"]
+        if fmt in ("kfgins_imu", "gyroview"):
+            return ["imu"]
+        if fmt == "ubx":
+            u = ubx(path)
+            found = [k for k, x in (("imu", u.imu), ("gnss", u.gnss)) if x is not None]
+            if not found:
+                raise InputError("a UBX log with neither ESF sensor samples nor NAV-PVT fixes", source=path)
+            return found
+        raise InputError(f"a {fmt} table could hold either kind: give --kind imu or gnss (and map its columns)",
+                         source=path)
+
+    return imu, gnss, kinds, notes
 
 
 def imu_format(cfg, path: Path) -> str:
@@ -229,7 +248,7 @@ def read_run(cfg, imu_path: Path, gnss_path: Path, odometer_path: Path | None = 
     """The IMU, GNSS and odometer data of a run in landnav's types; a long KF-GINS IMU file
     as a stream (``processing.stream``), its first chunk read."""
     from landnav.io.imu_chunks import stream_of, wants_stream
-    read_imu_file, read_gnss_file, notes = file_readers(cfg, strict)
+    read_imu_file, read_gnss_file, _kinds, notes = file_readers(cfg, strict)
     stream = None
     if wants_stream(cfg, imu_path, imu_format(cfg, imu_path)):
         stream = stream_of(cfg, imu_path, strict)
