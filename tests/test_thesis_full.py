@@ -180,7 +180,6 @@ def test_static_drift_of_the_typical_unit_is_within_3x_of_table3():
 def test_landnav_process_runs_a_gyroview_log_both_ways(tmp_path):
     """The same log through `landnav process`: full mode (the filter on the reduced sensor set)
     and, with processing.mechanization = "thesis", the study's pipeline."""
-    import pandas as pd
     from typer.testing import CliRunner
     from landnav.processing import dead_reckoning as thesis
     from landnav.cli import app
@@ -208,10 +207,15 @@ lever_arm_frd_m = [0.3, 0.0, -0.3]
     (tmp_path / "thesis.toml").write_text(text + '[processing]\nmechanization = "thesis"\nthesis_denoiser = "wavelet"\n')
     r = CliRunner().invoke(app, ["process", "--config", str(tmp_path / "thesis.toml"), "--out", str(tmp_path / "th")])
     assert r.exit_code == 0, r.output
-    got = pd.read_csv(tmp_path / "th" / "thesis.csv")
+    from landnav.output.results import read_results
+    got = read_results(tmp_path / "th")
     log = read_gyroview(tmp_path / "s" / "gyroview.txt")
     want = thesis.mechanize(log, denoise=denoisers(log.rate_hz)["wavelet"])
-    assert got.x_m.iloc[-1] == pytest.approx(want.pos_m[-1, 0], abs=1e-5)
+    # the study's frame back from the written track (12 decimals of a degree: 0.1 um)
+    local = thesis.study_frame(got, got.summary["initial_state"]["alignment"])
+    assert np.abs(local - want.pos_m).max() < 1e-5
+    assert sorted(got.summary["not_estimated"]) == ["imu_err.txt", "smoothed_imu_err.txt", "smoothed_std.txt", "std.txt"]
+    assert not (tmp_path / "th" / "std.txt").exists() and np.isnan(got.smoothed_std.pos_ned_m).all()
     # the format found by the log's header, without imu_format
     (tmp_path / "auto.toml").write_text(text.replace('imu_format = "gyroview"\n', "") + '[processing]\nmechanization = "thesis"\n')
     r = CliRunner().invoke(app, ["process", "--config", str(tmp_path / "auto.toml"), "--out", str(tmp_path / "auto")])

@@ -92,4 +92,8 @@ def _check_columns(obj: Any, names: tuple[str, ...]) -> None:
     _lengths_agree(src, n, lines=obj.lines, **{k: getattr(obj, k) for k in names})
     check_time(obj.time_s, src, obj.lines)
     for name in names:
-        check_finite(name, getattr(obj, name), src, obj.lines)
+        a = getattr(obj, name)
+        # a column that is NaN throughout is a quantity the engine does not estimate (thesis mode
+        # has no covariance); NaN among numbers is damage, and an error
+        if not (len(a) and np.isnan(a).all()):
+            check_finite(name, a, src, obj.lines)

@@ -12,13 +12,11 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from landnav import sim
-from landnav.errors import InputError
 from landnav.evaluate import compare, outage_errors, summary
 from landnav.output.export import FORMATS, export
 from landnav.output.report import write_report
 from landnav.output.results import read_results, write_run
 from landnav.plotting.analysis import plot_outage_growth, plot_solution_errors
-from landnav.processing.integrate import Solution
 from landnav.processing.pipeline import load, run
 
 DEMO_GRADE = "mems-automotive"
@@ -88,8 +86,6 @@ def run_demo(out: Path, scenario: str = "city", seed: int = 1, step: Callable[[s
     # from the files, as `landnav process --config config.toml` would: the same trajectory
     cfg, inputs = load(out / "config.toml")
     sol = run(inputs, cfg)
-    if not isinstance(sol, Solution):
-        raise InputError("the demo runs the GNSS/INS filter, not processing.mechanization = \"thesis\"")
     step("writing results")
     t0 = s.truth.time_s[0]
     windows = [(t0 + a, t0 + b) for a, b in s.info["outages_s"]]

@@ -11,12 +11,10 @@ from importlib import resources
 from pathlib import Path
 
 from landnav.demo import DemoResult
-from landnav.errors import InputError
 from landnav.fleet.score import score, write_score
 from landnav.output.export import FORMATS, export
 from landnav.output.report import write_report
 from landnav.output.results import read_results, write_run
-from landnav.processing.integrate import Solution
 from landnav.processing.pipeline import load, run
 
 DRIVE = "nsr-short"
@@ -39,8 +37,6 @@ def run_drive_demo(out: Path, step: Callable[[str], None] | None = None) -> Demo
     cfg, inputs = load(None, fmt="nsr", drive=drive_path())
     step("filtering and smoothing")
     sol = run(inputs, cfg)
-    if not isinstance(sol, Solution):
-        raise InputError("the demo runs the GNSS/INS filter, not processing.mechanization = \"thesis\"")
     write_run(sol, out, {"demo": "bundled phone drive " + DRIVE})
     step(f"withholding fixes ({WITHHOLD})")
     sc = score(inputs, cfg, WITHHOLD)

@@ -142,9 +142,9 @@ def process(
     """GNSS/INS processing: forward filter and RTS smoother. Writes forward.nav, smoothed.nav,
     imu_err.txt and std.txt (and their smoothed_ twins), updates.csv and summary.json; with
     --export the map formats, with --report the plots and report.html. With
-    processing.mechanization = "thesis" the 2004 study's pipeline instead (thesis.csv)."""
+    processing.mechanization = "thesis" the 2004 study's pipeline instead (the same files; no std)."""
     from landnav.gpstime import leap_seconds
-    from landnav.processing.pipeline import ThesisSolution, load, run
+    from landnav.processing.pipeline import load, run
 
     try:
         with progress() as p:
@@ -164,9 +164,9 @@ def process(
             from landnav.output.events import read_events, write_events
             from landnav.output.results import write_run
             from landnav.processing.poses import output_times
-            times = output_times(sol, inputs.imu.time_s, want) if want and not isinstance(sol, ThesisSolution) else None
+            times = output_times(sol, inputs.imu.time_s, want) if want else None
             write_run(sol, out_dir, times=times, states_at_times=bool(cfg.get("output", "states_at_rate")))
-            if at is not None and not isinstance(sol, ThesisSolution):
+            if at is not None:
                 counts = write_events(sol, read_events(at), Path(out_dir) / "events.nav")
                 if counts["outside"]:
                     console.print(f"[yellow]warning:[/] {counts['outside']} of {counts['events']} events lie outside the "
@@ -174,20 +174,19 @@ def process(
             p.update(task, advance=1, description="exports and report")
             formats = export if export is not None else cfg.get("export", "formats")
             want_report = report or cfg.get("export", "report")
-            if not isinstance(sol, ThesisSolution) and (formats or want_report):
+            if formats or want_report:
                 from landnav.output.export import export_and_report
                 export_and_report(out_dir, formats, cfg.get("export", "solution"), want_report, truth,
                                   leap_seconds(cfg.get("time", "leap_seconds"), inputs.week))
             p.update(task, advance=1)
     except InputError as e:
         fail(e)
-    if isinstance(sol, ThesisSolution):
-        r = sol.table.iloc[-1]
-        console.print(f"thesis mode ({sol.denoiser}): {len(sol.table)} samples, end at "
-                      f"x {r.x_m:.2f} m, y {r.y_m:.2f} m -> {out_dir}/thesis.csv")
-        return
     s = sol.summary()
-    stdout.print(updates_table(s, f"{s['span_s']:.1f} s processed, {s['epochs']} epochs at {s['output_rate_hz']:.2f} Hz"))
+    head = f"{s['span_s']:.1f} s processed, {s['epochs']} epochs at {s['output_rate_hz']:.2f} Hz"
+    if len(sol.updates):
+        stdout.print(updates_table(s, head))
+    else:
+        stdout.print(f"{head}; no updates (the study's mechanization uses no fixes and has no std)")
     k = s["solution_kinds"]
     console.print(f"solution: {100 * k['gnss']:.1f} % GNSS-aided, {100 * k['constrained']:.1f} % constrained only, "
                   f"{100 * k['free']:.1f} % free-inertial")

@@ -77,18 +77,14 @@ def _run_drive(d: Drive, out: Path, row: dict) -> None:
     """run_drive's work: the drive's results written and its figures (or its error) in ``row``."""
     from landnav.io import read_nav
     from landnav.output.results import write_run
-    from landnav.processing.pipeline import ThesisSolution, load, run
+    from landnav.processing.pipeline import load, run
 
     try:
         cfg, inputs = load(d.config or None, d.imu or None, d.gnss or None, d.odometer or None,
                            overrides=d.overrides, drive=d.drive or None, fmt=d.fmt or None)
         sol = run(inputs, cfg)
         write_run(sol, out, {"drive": d.name})
-        if isinstance(sol, ThesisSolution):
-            t = sol.table
-            row |= {"start_s": float(t.time_s.iloc[0]), "span_s": float(t.time_s.iloc[-1] - t.time_s.iloc[0])}
-        else:
-            row |= _summary_row(sol, read_nav(d.truth) if d.truth else None)
+        row |= _summary_row(sol, read_nav(d.truth) if d.truth else None)
     except Exception as e:  # a failing drive is a row, not the end of the batch
         row |= {"status": "failed", "error": f"{type(e).__name__}: {e}"}
         if not isinstance(e, (InputError, ValueError, OSError)):
@@ -107,7 +103,9 @@ def _summary_row(sol, truth) -> dict:
            "gnss_aided_fraction": s["solution_kinds"]["gnss"]}
     for name, sd in (("forward", sol.forward_std), ("smoothed", sol.smoothed_std)):
         h = np.hypot(sd.pos_ned_m[:, 0], sd.pos_ned_m[:, 1])
-        row |= {f"{name}_hstd_median_m": float(np.median(h)), f"{name}_hstd_max_m": float(h.max())}
+        known = not np.isnan(h).all()      # thesis mode has no std: None in the table, not NaN
+        row |= {f"{name}_hstd_median_m": float(np.median(h)) if known else None,
+                f"{name}_hstd_max_m": float(h.max()) if known else None}
     if truth is not None:
         for name, traj in (("forward", sol.forward), ("smoothed", sol.smoothed)):
             e = compare(traj, truth).horizontal_m

@@ -67,16 +67,15 @@ def study(inputs: RunInputs, cfg: Config, windows: Windows, reference: Trajector
     ``progress(stage, fraction)`` is told each pass of each run."""
     def told(what: str):
         return None if progress is None else (lambda stage, f: progress(f"{what}: {stage}", f))
+    if cfg.get("processing", "mechanization") == "thesis":
+        raise InputError("an outage study measures how the GNSS/INS filter bridges withheld fixes; "
+                         "processing.mechanization = \"thesis\" uses no fixes")
     kind = "truth"
     if reference is None:
         full = run(inputs, cfg, progress=told("the reference run with all GNSS"))
-        if not isinstance(full, Solution):
-            raise InputError("an outage study needs the GNSS/INS filter, not processing.mechanization = \"thesis\"")
         reference = full.smoothed
         kind = "smoothed solution with all GNSS"
     sol = run(inputs, cfg, withhold=windows, progress=told(f"the run with {len(windows)} outages"))
-    if not isinstance(sol, Solution):
-        raise InputError("an outage study needs the GNSS/INS filter, not processing.mechanization = \"thesis\"")
     table, curve = outage_errors(sol, reference, windows)
     return OutageStudy(table, curve, sol, kind)
 

@@ -135,13 +135,14 @@ def _horizontal_m(lat, lon, h, ref_lat, ref_lon, ref_h) -> np.ndarray:
 def score(inputs: RunInputs, cfg: Config, spec: str, progress=None) -> Score:
     """Run with the fixes of the ``spec`` windows withheld and score both passes (see above);
     ``progress(stage, fraction)`` is told each pass of the run."""
+    if cfg.get("processing", "mechanization") == "thesis":
+        raise InputError("scores measure how the GNSS/INS filter bridges withheld fixes; processing.mechanization "
+                         "= \"thesis\" uses no fixes and has no std")
     length, first, every = parse_spec(spec)
     gnss = inputs.gnss
     windows = score_windows(gnss, length, first, every)
     told = None if progress is None else (lambda stage, f: progress(f"{len(windows)} windows withheld: {stage}", f))
     sol = run(inputs, cfg, withhold=windows, progress=told)
-    if not isinstance(sol, Solution):
-        raise InputError("scores need the GNSS/INS filter, not processing.mechanization = \"thesis\"")
     lever = np.asarray(cfg.get("gnss", "lever_arm_frd_m"), dtype=float)
     # the fixes' true epochs: the run took out the lag of their stamps (processing/timing.py)
     t_fix = gnss.time_s - float(sol.meta.get("gnss_lag_s") or 0.0)

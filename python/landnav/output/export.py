@@ -26,6 +26,7 @@ FORMATS = ("geojson", "kml", "gpx", "parquet", "csv")
 # KML colours (aabbggrr) by horizontal std: green below 0.1 m ... red beyond 2 m
 STD_CLASSES_M = ((0.1, "ff00c000", "< 0.1 m"), (0.3, "ff00ffc0", "0.1-0.3 m"), (1.0, "ff00c0ff", "0.3-1 m"),
                  (2.0, "ff0080ff", "1-2 m"), (np.inf, "ff0000ff", "> 2 m"))
+NO_STD_CLASS = (np.nan, "ff808080", "no std (thesis mode)")    # grey: an engine without an error figure
 UNITS = {"gps_week": "week", "sow_s": "s", "lat_deg": "deg", "lon_deg": "deg", "height_m": "m (ellipsoidal, WGS84)",
          "v_north_m_s": "m/s", "v_east_m_s": "m/s", "v_down_m_s": "m/s", "roll_deg": "deg", "pitch_deg": "deg",
          "yaw_deg": "deg", "std_north_m": "m", "std_east_m": "m", "std_down_m": "m", "std_horizontal_m": "m",
@@ -99,7 +100,8 @@ def write_kml(df: pd.DataFrame, path: Path, name: str) -> Path:
     kml = simplekml.Kml(name=name)
     std = df.std_horizontal_m.to_numpy()
     cls = np.searchsorted([c[0] for c in STD_CLASSES_M], std, side="right")
-    cls = np.minimum(cls, len(STD_CLASSES_M) - 1)
+    cls = np.where(np.isnan(std), len(STD_CLASSES_M), np.minimum(cls, len(STD_CLASSES_M) - 1))
+    classes = (*STD_CLASSES_M, NO_STD_CLASS)
     coords = [tuple(c) for c in _coords(df)]
     folder = kml.newfolder(name="track by horizontal std")
     start = 0
@@ -107,9 +109,9 @@ def write_kml(df: pd.DataFrame, path: Path, name: str) -> Path:
         if k == len(df) or cls[k] != cls[start]:
             seg = coords[start:min(k + 1, len(df))]    # overlap one point: no gaps in the line
             if len(seg) >= 2:
-                ls = folder.newlinestring(name=STD_CLASSES_M[cls[start]][2], coords=seg)
+                ls = folder.newlinestring(name=classes[cls[start]][2], coords=seg)
                 ls.altitudemode = simplekml.AltitudeMode.absolute
-                ls.style.linestyle.color = STD_CLASSES_M[cls[start]][1]
+                ls.style.linestyle.color = classes[cls[start]][1]
                 ls.style.linestyle.width = 4
             start = k
     gaps = _gap_rows(df)
@@ -127,7 +129,7 @@ def write_kml(df: pd.DataFrame, path: Path, name: str) -> Path:
         for a, b in runs_of(free):
             p = out.newpoint(name=f"outage {df.sow_s.iloc[a]:.1f}-{df.sow_s.iloc[b - 1]:.1f} s", coords=[coords[a]])
             p.style.iconstyle.color = "ff0000ff"
-    kml.document.description = "Colour: horizontal std " + ", ".join(f"{c[2]}" for c in STD_CLASSES_M)
+    kml.document.description = "Colour: horizontal std " + ", ".join(f"{c[2]}" for c in classes[:-1 if not np.isnan(std).any() else None])
     atomic_write_text(path, kml.kml())
     return path
 

@@ -41,9 +41,12 @@ def make_figures(res: Results, out: str | Path, truth_path: str | Path | None = 
         in_outage |= (tr.time_s > a) & (tr.time_s < b)
     figs = {"track": plot_track(e, n, np.hypot(sd.pos_ned_m[:, 0], sd.pos_ned_m[:, 1]), in_outage, out / "track.png",
                                 "Smoothed track, coloured by horizontal std")}
-    figs["imu_errors"] = plot_imu_errors(res.forward_imu_errors.time_s, res.forward_imu_errors, res.forward_std,
-                                         out / "imu_errors.png")
-    figs["innovations"] = plot_innovations(res.updates, rs.gates(res), float(tr.time_s[0]), out / "innovations.png")
+    # an engine without IMU error states or updates (thesis mode) has neither figure
+    if not np.isnan(res.forward_imu_errors.gyro_bias_rad_s).all():
+        figs["imu_errors"] = plot_imu_errors(res.forward_imu_errors.time_s, res.forward_imu_errors, res.forward_std,
+                                             out / "imu_errors.png")
+    if len(res.updates):
+        figs["innovations"] = plot_innovations(res.updates, rs.gates(res), float(tr.time_s[0]), out / "innovations.png")
     if truth is None and truth_path is not None:
         from landnav.io import read_nav
         truth = read_nav(truth_path)

@@ -13,43 +13,53 @@ from landnav.io import read_imu_errors, read_nav, read_std
 from landnav.io.table import atomic_write_text
 from landnav.processing.integrate import kinds_at
 from landnav.processing.updates import Updates
-from landnav.trajectory import Passes
+from landnav.trajectory import ImuErrors, Passes, StateStd
 
 
 def write_run(sol, out: str | Path, extra: dict | None = None, times: np.ndarray | None = None,
               states_at_times: bool = False) -> dict[str, Path]:
-    """A run's results folder, as every command writes it: for a filter solution
-    forward.nav, smoothed.nav, imu_err.txt, std.txt (and their smoothed_ twins), updates.csv
-    and summary.json; for a thesis-mode solution thesis.csv and summary.json. The summary
+    """A run's results folder, as every command writes it, whichever engine ran: forward.nav,
+    smoothed.nav, imu_err.txt, std.txt (and their smoothed_ twins), updates.csv and
+    summary.json; a file of quantities the engine does not estimate (thesis mode's stds and IMU
+    errors) is left out and named in the summary's ``not_estimated``. The summary
     holds the solution's own summary, what the run was given (``sol.meta``) and ``extra``.
     ``times``: write the trajectories at these times instead of the covariance epochs
     (:func:`landnav.processing.poses.at_times`; the IMU rate or a divisor); the stds and IMU
     errors stay at the epochs, where the filter computes them (between two they are a straight
     line), unless ``states_at_times``."""
-    from landnav.processing.pipeline import ThesisSolution
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    if isinstance(sol, ThesisSolution):
-        p = {"thesis.csv": out / "thesis.csv", "summary.json": out / "summary.json"}
-        atomic_write_text(p["thesis.csv"], sol.table.to_csv(index=False, float_format="%.6f"))
-        t = sol.table
-        summary = {"mechanization": "thesis", "denoiser": sol.denoiser, "samples": len(t),
-                   "start_s": float(t.time_s.iloc[0]), "end_s": float(t.time_s.iloc[-1])}
-    else:
-        p = {name: out / name for name in ("forward.nav", "smoothed.nav", "imu_err.txt", "std.txt",
-                                           "smoothed_imu_err.txt", "smoothed_std.txt", "updates.csv", "summary.json")}
-        _write_passes(sol, times, p, states_at_times)
-        sol.updates.write_csv(p["updates.csv"], OUTPUT_BLOCK)
-        summary = sol.summary()
-        if times is not None:
-            summary["output"] = {"epochs": int(len(times)), "rate_hz": float((len(times) - 1) / max(times[-1] - times[0], 1e-9)),
-                                 "states_at": "output times" if states_at_times else "covariance epochs"}
+    p = {name: out / name for name in ("forward.nav", "smoothed.nav", "imu_err.txt", "std.txt",
+                                       "smoothed_imu_err.txt", "smoothed_std.txt", "updates.csv", "summary.json")}
+    # a file of quantities the engine does not estimate (thesis mode's stds and IMU errors) is
+    # not written: NaN throughout is no table, and the KF-GINS layout has no word for it
+    absent = [name for name, attr in UNESTIMATED_FILES.items() if _unestimated(getattr(sol, attr))]
+    for name in absent:
+        (out / name).unlink(missing_ok=True)
+    _write_passes(sol, times, p, states_at_times, skip=set(absent))
+    sol.updates.write_csv(p["updates.csv"], OUTPUT_BLOCK)
+    summary = sol.summary()
+    if absent:
+        summary["not_estimated"] = absent
+    if times is not None:
+        summary["output"] = {"epochs": int(len(times)), "rate_hz": float((len(times) - 1) / max(times[-1] - times[0], 1e-9)),
+                             "states_at": "output times" if states_at_times else "covariance epochs"}
     summary |= sol.meta | (extra or {})
     atomic_write_text(p["summary.json"], json.dumps(summary, indent=1, default=_json_default) + "\n")
     return p
 
 
 OUTPUT_BLOCK = 65536   # output times per block: the memory of the output stays that of one block
+UNESTIMATED_FILES = {"std.txt": "forward_std", "smoothed_std.txt": "smoothed_std", "imu_err.txt": "forward_imu_errors",
+                     "smoothed_imu_err.txt": "smoothed_imu_errors"}
+
+
+def _unestimated(x) -> bool:
+    """Stds or IMU errors that are NaN throughout: none estimated."""
+    import dataclasses
+    arrays = [v for f in dataclasses.fields(x) if f.name not in ("time_s", "lines")
+              and isinstance(v := getattr(x, f.name), np.ndarray)]
+    return all(np.isnan(a).all() for a in arrays)
 
 
 def _sliced(x, a: int, b: int):
@@ -61,9 +71,10 @@ def _sliced(x, a: int, b: int):
     return dataclasses.replace(x, **rows)
 
 
-def _write_passes(sol, times: np.ndarray | None, p: dict, states_at_times: bool) -> None:
-    """The six per-epoch files: at the covariance epochs, or the trajectories (and with
-    ``states_at_times`` the rest) at ``times``, block by block (poses.at_times per block)."""
+def _write_passes(sol, times: np.ndarray | None, p: dict, states_at_times: bool, skip: set[str] = frozenset()) -> None:
+    """The six per-epoch files (less those in ``skip``): at the covariance epochs, or the
+    trajectories (and with ``states_at_times`` the rest) at ``times``, block by block
+    (poses.at_times per block)."""
     from contextlib import ExitStack
 
     from landnav.io.kfgins import IMU_ERR_HEADER, NAV_HEADER, STD_HEADER, imu_errors_columns, nav_columns, std_columns
@@ -74,6 +85,7 @@ def _write_passes(sol, times: np.ndarray | None, p: dict, states_at_times: bool)
              ("std.txt", STD_HEADER, std_columns, "forward_std"),
              ("smoothed_imu_err.txt", IMU_ERR_HEADER, imu_errors_columns, "smoothed_imu_errors"),
              ("smoothed_std.txt", STD_HEADER, std_columns, "smoothed_std"))
+    files = tuple(f for f in files if f[0] not in skip)
     at_rate = files if states_at_times or times is None else files[:2]
     with ExitStack() as stack:
         writers = [stack.enter_context(TableWriter(p[name], [head])) for name, head, _c, _a in at_rate]
@@ -151,13 +163,25 @@ def read_results(folder: str | Path) -> Results:
     folder = Path(folder)
     need = ("forward.nav", "smoothed.nav", "std.txt", "smoothed_std.txt", "imu_err.txt", "smoothed_imu_err.txt",
             "updates.csv", "summary.json")
-    missing = [n for n in need if not (folder / n).exists()]
+    summary = json.loads((folder / "summary.json").read_text()) if (folder / "summary.json").exists() else {}
+    absent = set(summary.get("not_estimated", ()))
+    missing = [n for n in need if n not in absent and not (folder / n).exists()]
     if missing:
         raise InputError(f"not a landnav results folder: {', '.join(missing)} missing (write one with landnav "
                          "process)", source=folder)
     import pandas as pd
     u = Updates.from_frame(pd.read_csv(folder / "updates.csv"))
-    return Results(read_nav(folder / "forward.nav"), read_nav(folder / "smoothed.nav"), read_std(folder / "std.txt"),
-                   read_std(folder / "smoothed_std.txt"), read_imu_errors(folder / "imu_err.txt"),
-                   read_imu_errors(folder / "smoothed_imu_err.txt"), folder=folder, updates=u,
-                   summary=json.loads((folder / "summary.json").read_text()))
+    fwd, sm = read_nav(folder / "forward.nav"), read_nav(folder / "smoothed.nav")
+
+    def nan(t: np.ndarray, k: int) -> list[np.ndarray]:
+        return [np.full((len(t), 3), np.nan)] * k
+
+    def std(name: str, t: np.ndarray) -> StateStd:
+        return StateStd(t, *nan(t, 7), source=f"{folder / name}: not estimated") if name in absent else read_std(folder / name)
+
+    def errs(name: str, t: np.ndarray) -> ImuErrors:
+        return (ImuErrors(t, *nan(t, 4), source=f"{folder / name}: not estimated") if name in absent
+                else read_imu_errors(folder / name))
+    return Results(fwd, sm, std("std.txt", fwd.time_s), std("smoothed_std.txt", sm.time_s),
+                   errs("imu_err.txt", fwd.time_s), errs("smoothed_imu_err.txt", sm.time_s), folder=folder, updates=u,
+                   summary=summary)

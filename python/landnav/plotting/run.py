@@ -13,17 +13,24 @@ from landnav.units import DEG
 
 def plot_track(east_m, north_m, std_h_m, outage_mask, path: str | Path, title: str = "Track") -> Path:
     """Local east/north (m from the start), coloured by horizontal std (log scale); epochs in
-    GNSS outages ringed."""
+    GNSS outages ringed. Without a std (thesis mode) the track is one colour and nothing is
+    ringed: every epoch is free-inertial."""
     from matplotlib.colors import LogNorm
     fig, ax = plt.subplots(figsize=(8, 7))
     std = np.maximum(np.asarray(std_h_m), 1e-4)
-    sc = ax.scatter(east_m, north_m, c=std, s=4, cmap="viridis", norm=LogNorm(vmin=std.min(), vmax=max(std.max(), std.min() * 1.01)))
+    has_std = not np.isnan(std).all()
+    if has_std:
+        sc = ax.scatter(east_m, north_m, c=std, s=4, cmap="viridis",
+                        norm=LogNorm(vmin=np.nanmin(std), vmax=max(np.nanmax(std), np.nanmin(std) * 1.01)))
+        fig.colorbar(sc, ax=ax, label="horizontal std (m)")
+    else:
+        ax.plot(east_m, north_m, lw=1.2, color="0.4", label="no std (thesis mode)")
+        ax.legend(loc="best", fontsize=8)
     m = np.asarray(outage_mask, dtype=bool)
-    if m.any():
+    if m.any() and has_std:
         ax.scatter(np.asarray(east_m)[m], np.asarray(north_m)[m], s=30, facecolors="none", edgecolors="red", lw=0.6,
                    label="GNSS outage")
         ax.legend(loc="best", fontsize=8)
-    fig.colorbar(sc, ax=ax, label="horizontal std (m)")
     ax.set_xlabel("east (m)")
     ax.set_ylabel("north (m)")
     ax.set_aspect("equal", adjustable="datalim")

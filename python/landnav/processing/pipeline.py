@@ -8,7 +8,10 @@ What :func:`run` does with the inputs depends on them and on the configuration:
 - a six-axis IMU: the GNSS/INS filter and RTS smoother (:func:`landnav.processing.integrate.process`);
 - a Gyroview log (the RGA300CA's reduced set): full mode with its inclinometer
   (:func:`landnav.processing.reduced_set.process_log`);
-- ``processing.mechanization = "thesis"``: the 2004 study's mechanization of a Gyroview log.
+- ``processing.mechanization = "thesis"``: the 2004 study's mechanization of a Gyroview log
+  (:func:`landnav.processing.dead_reckoning.solve`).
+
+Each gives a :class:`~landnav.processing.integrate.Solution`: callers never ask which engine ran.
 
 ``withhold`` removes the GNSS fixes inside time windows (outage studies, withholding
 scores): everything else, the initial state and the mounting estimate included, then sees
@@ -17,7 +20,6 @@ only the fixes that remain.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -30,16 +32,6 @@ from landnav.processing.integrate import Solution, process
 from landnav.types import GnssPositions
 
 Windows = list[tuple[float, float]]
-
-
-@dataclass
-class ThesisSolution:
-    """The study's mechanization of a log: a table of time, x along the initial heading, y
-    right, z down (m), velocities (m/s) and yaw (deg); ``meta`` as for :class:`Solution`."""
-
-    table: object          # pandas.DataFrame
-    denoiser: str
-    meta: dict[str, Any] = field(default_factory=dict)
 
 
 def load(config: str | Path | None, imu: str | Path | None = None, gnss: str | Path | None = None,
@@ -106,7 +98,7 @@ def withhold_fixes(gnss: GnssPositions, windows: Windows) -> GnssPositions:
 
 def run(inputs: RunInputs, cfg: Config, withhold: Windows | None = None,
         setup: dict[str, Any] | None = None, nominal: bool = False, scratch_dir: Path | None = None,
-        progress: Any = None) -> Solution | ThesisSolution:
+        progress: Any = None) -> Solution:
     """The run's solution (see the module docstring). ``setup``: for a Gyroview log, the
     mounting and start found by an earlier run of the same log (reused instead of estimated
     again, as a calibration drive would be). ``nominal``: keep the IMU-rate nominal for output
@@ -136,8 +128,8 @@ def run(inputs: RunInputs, cfg: Config, withhold: Windows | None = None,
     if inputs.gyroview is None:
         gnss = _noise_model(gnss, cfg)
     if cfg.get("processing", "mechanization") == "thesis":
-        return _thesis(inputs, cfg, meta)
-    if inputs.gyroview is not None:
+        sol = _thesis(inputs, gnss, cfg, meta)
+    elif inputs.gyroview is not None:
         from landnav.processing.reduced_set import process_log
         if cfg.get("vehicle", "mounting_rpy_deg") == "auto":   # the reduced set finds its own yaw
             cfg = with_overrides(cfg, {"vehicle": {"mounting_rpy_deg": [0.0, 0.0, 0.0]},
@@ -306,18 +298,12 @@ def prepared(inputs: RunInputs, cfg: Config, meta: dict[str, Any], withheld: Win
     return replace(inputs, imu=imu, gnss=gnss)
 
 
-def _thesis(inputs: RunInputs, cfg: Config, meta: dict[str, Any]) -> ThesisSolution:
-    import pandas as pd
-
-    from landnav.processing import dead_reckoning
-    from landnav.processing.preprocess import denoisers
+def _thesis(inputs: RunInputs, gnss: GnssPositions, cfg: Config, meta: dict[str, Any]) -> Solution:
+    from landnav.processing.dead_reckoning import solve
     if inputs.gyroview is None:
         raise InputError("processing.mechanization = \"thesis\" needs a Gyroview log (the unit's roll and pitch "
                          "outputs): set input.imu_format = \"gyroview\"", source=inputs.imu.source)
-    log = inputs.gyroview
     p = cfg.values["processing"]
-    s = dead_reckoning.mechanize(log, denoise=denoisers(log.rate_hz)[p["thesis_denoiser"]], gain_m_s2=p["thesis_gain_m_s2"])
-    table = pd.DataFrame({"time_s": s.time_s, "x_m": s.pos_m[:, 0], "y_m": s.pos_m[:, 1], "z_m": s.pos_m[:, 2],
-                          "vx_m_s": s.vel_m_s[:, 0], "vy_m_s": s.vel_m_s[:, 1], "vz_m_s": s.vel_m_s[:, 2],
-                          "yaw_deg": np.degrees(s.yaw_rad)})
-    return ThesisSolution(table, p["thesis_denoiser"], meta)
+    meta["mechanization"] = {"engine": "thesis (processing/dead_reckoning.py)", "denoiser": p["thesis_denoiser"],
+                             "gain_m_s2": p["thesis_gain_m_s2"]}
+    return solve(inputs.gyroview, gnss, cfg, week=inputs.week)

@@ -29,7 +29,8 @@ def static_drift(log: GyroviewLog, durations_s=(10, 30, 50, 70, 100), start_s: f
     a duration after the start, every non-overlapping one is processed too: ``pieces``, their
     mean ``{denoiser}_mean_m`` and its standard error ``{denoiser}_se_m`` (std / sqrt(pieces);
     each run removes its own mean, so the runs are nearly independent). The study's Table 3
-    values are ``study_{denoiser}_m``."""
+    values are ``study_{denoiser}_m``. A static log has no fixes to place a track by, so the
+    mechanization runs alone here, not through thesis mode's :func:`~landnav.processing.pipeline.run`."""
     t0 = float(log.time_s[0]) if start_s is None else float(start_s)
     if not log.time_s[0] <= t0 < log.time_s[-1]:
         raise InputError(f"start {t0:g} s is outside the log ({log.time_s[0]:g}..{log.time_s[-1]:g} s)", source=log.source)
@@ -140,11 +141,14 @@ def cut_log(log: GyroviewLog, a: float, b: float, what: str = "run") -> Gyroview
 
 
 def straight_runs(log: GyroviewLog, gnss, speed_min_m_s: float = 1.5, pad_s: float = 5.0,
-                  runs: list[tuple[float, float]] | None = None) -> pd.DataFrame:
+                  runs: list[tuple[float, float]] | None = None, cfg=None) -> pd.DataFrame:
     """Per rest-to-rest straight run: DGPS distance with its standard error, thesis-mode
     along-track distance and error (DGPS minus INS, signed, as Table 9) and lateral drift, for
     each denoiser. Runs are found by :func:`find_runs`, or given as (start, end) times. The log
-    and the DGPS share one time base.
+    and the DGPS share one time base. Each run is its own thesis-mode run of
+    :func:`landnav.processing.pipeline.run` (the log cut to the run: the bias is the run's mean,
+    as the study's zeroed runs had), with ``cfg``'s start and mounting settings (default the
+    RGA300CA's configuration).
 
     The DGPS distance joins the mean fix of the standstill before the run to that after it.
     The two fixes next to the motion are left out of each mean: the central-difference speed
@@ -170,16 +174,30 @@ def straight_runs(log: GyroviewLog, gnss, speed_min_m_s: float = 1.5, pad_s: flo
         windows += [(ne[before] - ne[before].mean(0)) @ u, (ne[after] - ne[after].mean(0)) @ u]
         row = {"run": i, "start_s": a, "end_s": b, "gps_distance_m": float(np.hypot(*d)),
                "gps_distance_se_m": 1 / before.sum() + 1 / after.sum()}   # times the fix variance, below
-        for name, f in denoisers(log.rate_hz).items():
-            s = thesis.mechanize(piece, denoise=f)
-            row |= {f"{name}_x_m": float(s.pos_m[-1, 0]), f"{name}_dx_m": row["gps_distance_m"] - float(s.pos_m[-1, 0]),
-                    f"{name}_y_m": float(s.pos_m[-1, 1])}
+        for name in denoisers(log.rate_hz):
+            x, y, _z = map(float, thesis_run(piece, gnss, cfg, name)[-1])
+            row |= {f"{name}_x_m": x, f"{name}_dx_m": row["gps_distance_m"] - x, f"{name}_y_m": y}
         rows.append(row)
     dof = sum(len(w) - 1 for w in windows)
     sigma = math.sqrt(sum(float(w @ w) for w in windows) / dof) if dof > 0 else math.nan
     for row in rows:
         row["gps_distance_se_m"] = sigma * math.sqrt(row["gps_distance_se_m"])
     return pd.DataFrame(rows)
+
+
+def thesis_run(log: GyroviewLog, gnss, cfg, denoiser: str) -> np.ndarray:
+    """(n, 3): ``log`` through thesis mode (:func:`landnav.processing.pipeline.run`, the
+    ``denoiser``), its positions in the study's frame (x along the start's heading, y right,
+    z down; m)."""
+    from landnav.config import config_for_grade, with_overrides
+    from landnav.io.formats import RunInputs
+    from landnav.io.gyroview import increments
+    from landnav.processing.pipeline import run
+    if cfg is None:
+        from landnav.sim import GRADES
+        cfg = config_for_grade(GRADES["rga300ca"])
+    c = with_overrides(cfg, {"processing": {"mechanization": "thesis", "thesis_denoiser": denoiser}}, "thesis mode")
+    return thesis.study_frame(run(RunInputs(increments(log), gnss, gyroview=log), c))
 
 
 def _distance_m(traj, a: float, b: float) -> float:
@@ -204,7 +222,7 @@ def full_mode_comparison(log: GyroviewLog, gnss, cfg, truth=None, runs: list[tup
     from landnav.io.gyroview import increments
     from landnav.processing.pipeline import run
     runs = find_runs(gnss, pad_s=pad_s) if runs is None else runs
-    table = straight_runs(log, gnss, runs=runs, pad_s=pad_s)
+    table = straight_runs(log, gnss, runs=runs, pad_s=pad_s, cfg=cfg)
     inputs = RunInputs(increments(log), gnss, gyroview=log)
     aided = run(inputs, cfg)
     setup = aided.meta["reduced_set_setup"]
