@@ -49,12 +49,29 @@ def test_ubx_by_its_sync_bytes_and_both_kinds_written(tmp_path):
 
 
 def test_a_configuration_for_reading_needs_no_noise(tmp_path):
-    """convert with a configuration that maps only what the reader needs (no [imu_noise])."""
+    """convert with a configuration that maps only what the reader and the GNSS noise model
+    need (no [imu_noise]); the stds of fixes without a GST are HDOP x drive.gnss_uere_m, as a
+    run's are, and the rule is printed."""
+    from landnav.io.nmea import read_nmea_log
     log = LOGS[0]
     cfg = tmp_path / "read.toml"
-    cfg.write_text('[nmea]\nuere_m = 2.0\n')
+    cfg.write_text('[drive]\ngnss_uere_m = 2.0\n')
     r = CliRunner().invoke(app, ["convert", str(log), "--out", str(tmp_path / "g"), "--config", str(cfg)])
     assert r.exit_code == 0, r.output
+    assert "noise model: HDOP x drive.gnss_uere_m = 2 m" in r.output
+    hdop = max(read_nmea_log(log).segments, key=len).hdop
+    g = read_gnss(tmp_path / "g" / "gnss.txt")
+    np.testing.assert_allclose(g.std_ned_m[:, 0], np.round(2.0 * hdop, 3), atol=1e-3)
+    np.testing.assert_allclose(g.std_ned_m[:, 2], np.round(3.0 * hdop, 3), atol=1e-3)
+
+
+def test_the_old_uere_key_is_taken_with_a_warning(tmp_path):
+    from landnav.config import load
+    from landnav.errors import DataWarning
+    cfg = tmp_path / "old.toml"
+    cfg.write_text('[nmea]\nuere_m = 2.0\n')
+    with pytest.warns(DataWarning, match="nmea.uere_m is drive.gnss_uere_m now"):
+        assert load(cfg, readers_only=True).get("drive", "gnss_uere_m") == 2.0
 
 
 def test_rinex_is_named_not_misread(tmp_path):
@@ -69,11 +86,13 @@ def test_rinex_is_named_not_misread(tmp_path):
 
 
 def test_gga_without_quality_or_altitude_is_a_2d_fix(tmp_path):
-    """gpsd's mode 2: a GGA with an empty quality field, or without an altitude, is a fix; with
-    no altitude it keeps the height of the fix before with a 10 km vertical std; both are
-    counted in the warnings. Quality 0 stays no fix."""
+    """gpsd's mode 2: a GGA with an empty quality field, or without an altitude, is a fix; the
+    reader reports no height for it (NaN), and the noise model gives it the height of the fix
+    before with a 10 km vertical std; both are counted in the warnings. Quality 0 stays no fix."""
+    from landnav.config import defaults
     from landnav.errors import DataWarning
-    from landnav.io.nmea import TWO_D_VERTICAL_STD_M, read_nmea
+    from landnav.io.nmea import read_nmea
+    from landnav.processing.gnss_noise import NO_HEIGHT_STD_M, completed
     rows = [sentence("GPGGA,120000.00,4530.0000,N,01000.0000,E,1,08,1.0,100.0,M,0.0,M,,"),
             sentence("GPGGA,120001.00,4530.0001,N,01000.0000,E,,08,1.0,100.5,M,0.0,M,,"),
             sentence("GPGGA,120002.00,4530.0002,N,01000.0000,E,1,08,1.0,,M,,M,,"),
@@ -84,9 +103,13 @@ def test_gga_without_quality_or_altitude_is_a_2d_fix(tmp_path):
         g = read_nmea(f)
     said = " ".join(str(w.message) for w in got)
     assert "1 2-D fixes (no altitude)" in said and "1 GGA fixes without a quality field" in said
-    assert len(g) == 3
+    assert len(g) == 3 and np.isnan(g.height_m[2]) and not g.complete
+    np.testing.assert_array_equal(g.hdop, [1.0, 1.0, 1.0])
+    notes: dict = {}
+    g = completed(g, defaults(readers_only=True), notes)
     np.testing.assert_array_equal(g.height_m, [100.0, 100.5, 100.5])
-    assert g.std_ned_m[2, 2] == TWO_D_VERTICAL_STD_M and g.std_ned_m[1, 2] < 10
+    assert g.std_ned_m[2, 2] == NO_HEIGHT_STD_M and g.std_ned_m[1, 2] == 1.5 and g.complete
+    assert "1 2-D fixes" in notes["gnss_noise"]["no_height"]
 
 
 def test_numbers_are_no_header(tmp_path):

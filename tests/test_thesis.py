@@ -101,7 +101,7 @@ def test_nmea_gga_rmc(tmp_path):
     p = tmp_path / "d.nmea"
     p.write_text("\n".join(lines) + "\n")
     with pytest.warns(DataWarning) as w:
-        g = read_nmea(p, uere_m=0.5)
+        g = read_nmea(p)
     text = " ".join(str(x.message) for x in w)
     assert "1 NMEA sentences with a bad checksum" in text and "1 GGA sentences without a fix" in text
     assert len(g) == 5
@@ -109,7 +109,11 @@ def test_nmea_gga_rmc(tmp_path):
     week, sow = gps_seconds_of_week(__import__("datetime").datetime(2004, 12, 1, 12, 0, 10, tzinfo=__import__("datetime").timezone.utc), 13)
     assert g.time_s[0] == pytest.approx(sow) and week == 1299
     assert g.lat_rad[0] == pytest.approx((3 + 1.8 / 60) * DEG)
-    assert g.height_m[0] == pytest.approx(45.0) and g.std_ned_m[0, 0] == pytest.approx(0.6)
+    assert g.height_m[0] == pytest.approx(45.0) and np.isnan(g.std_ned_m).all() and g.hdop[0] == 1.2
+    from landnav.config import defaults
+    from landnav.processing.gnss_noise import completed
+    g = completed(g, defaults(readers_only=True, drive={"gnss_uere_m": 0.5}), {})
+    assert g.std_ned_m[0].tolist() == pytest.approx([0.6, 0.6, 0.9])
     (tmp_path / "nofix.nmea").write_text(sentence("GPGGA,120020.00,,,,,0,00,,,M,,M,,") + "\n")
     with pytest.raises(InputError, match="no GGA or GNS sentence with a fix.*1 GGA sentences without a fix"):
         read_nmea(tmp_path / "nofix.nmea")

@@ -138,7 +138,8 @@ class GnssPositions:
     ----------
     time_s : ndarray, shape (n,)
     lat_rad, lon_rad, height_m : ndarray, shape (n,)
-        Geodetic latitude, longitude (rad) and ellipsoidal height (m) of the antenna.
+        Geodetic latitude, longitude (rad) and ellipsoidal height (m) of the antenna; the
+        height NaN where the receiver gave none (a 2-D fix).
     std_ned_m : ndarray, shape (n, 3)
         Position standard deviation north, east, down (m), > 0; NaN where the receiver gave
         none.
@@ -148,6 +149,9 @@ class GnssPositions:
     speed_std_m_s, course_std_m_s : ndarray, shape (n,), optional
         The receiver's own speed accuracy and its course accuracy as a cross-track speed (1
         sigma, >= 0), where it reports these instead of ``v_std_ned``.
+    hdop : ndarray, shape (n,), optional
+        The receiver's horizontal dilution of precision (> 0), where it gives a DOP and no std
+        (an NMEA fix without a GST).
 
     A reader reports what the receiver said and leaves what it did not say NaN; the GNSS
     noise model (:mod:`landnav.processing.gnss_noise`) makes the fixes complete, once, before
@@ -165,12 +169,13 @@ class GnssPositions:
     lines: np.ndarray | None = field(default=None, repr=False)
     speed_std_m_s: np.ndarray | None = None
     course_std_m_s: np.ndarray | None = None
+    hdop: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         src = self.source
         for name in ("time_s", "lat_rad", "lon_rad", "height_m"):
             object.__setattr__(self, name, _float_array(name, getattr(self, name), (), src))
-        for name in ("speed_std_m_s", "course_std_m_s"):
+        for name in ("speed_std_m_s", "course_std_m_s", "hdop"):
             if getattr(self, name) is not None:
                 object.__setattr__(self, name, _float_array(name, getattr(self, name), (), src))
         object.__setattr__(self, "std_ned_m", _float_array("std_ned_m", self.std_ned_m, (3,), src))
@@ -182,18 +187,19 @@ class GnssPositions:
             raise InputError("no GNSS records", source=src)
         _lengths_agree(src, n, lat_rad=self.lat_rad, lon_rad=self.lon_rad, height_m=self.height_m,
                        std_ned_m=self.std_ned_m, v_n=self.v_n, v_std_ned=self.v_std_ned,
-                       lines=self.lines, speed_std_m_s=self.speed_std_m_s, course_std_m_s=self.course_std_m_s)
+                       lines=self.lines, speed_std_m_s=self.speed_std_m_s, course_std_m_s=self.course_std_m_s,
+                       hdop=self.hdop)
         check_time(self.time_s, src, self.lines)
-        for name in ("lat_rad", "lon_rad", "height_m"):
+        for name in ("lat_rad", "lon_rad"):
             check_finite(name, getattr(self, name), src, self.lines)
-        for name in ("std_ned_m", "v_n", "v_std_ned", "speed_std_m_s", "course_std_m_s"):
+        for name in ("height_m", "std_ned_m", "v_n", "v_std_ned", "speed_std_m_s", "course_std_m_s", "hdop"):
             # NaN: not reported; an infinity is no value at all
             a = getattr(self, name)
             if a is not None and np.isinf(a).any():
                 i = int(np.argmax(np.isinf(a).reshape(n, -1).any(axis=1)))
                 raise InputError(f"{name}: an infinite value", **where(src, self.lines, i))
         _check_geodetic(self.lat_rad, self.lon_rad, src, self.lines)
-        for name, low in (("std_ned_m", 0), ("v_std_ned", 0), ("speed_std_m_s", -1), ("course_std_m_s", -1)):
+        for name, low in (("std_ned_m", 0), ("v_std_ned", 0), ("speed_std_m_s", -1), ("course_std_m_s", -1), ("hdop", 0)):
             # a receiver's own accuracies may be 0 (a course accuracy at standstill): the noise
             # model floors and adds them; the filter's stds must be > 0
             a = getattr(self, name)
@@ -209,7 +215,8 @@ class GnssPositions:
     @property
     def complete(self) -> bool:
         """Every std and velocity a filter needs is a number (the noise model has run)."""
-        return bool(np.isfinite(self.std_ned_m).all() and self.speed_std_m_s is None
+        return bool(np.isfinite(self.std_ned_m).all() and np.isfinite(self.height_m).all() and self.speed_std_m_s is None
+                    and self.hdop is None
                     and (self.v_n is None or (np.isfinite(self.v_n).all() and self.v_std_ned is not None
                                               and np.isfinite(self.v_std_ned).all())))
 

@@ -19,18 +19,22 @@ def convert(
 ) -> None:
     """To the KF-GINS text layout, as OUT/imu.txt and OUT/gnss.txt: GNSS as seconds of week, lat, lon (deg), h (m), std n e d (m)
     [+ velocity and its std]; IMU as seconds of week and increments (rad, m/s), body
-    forward-right-down. Warnings (counted damage) go to stderr, one line each."""
+    forward-right-down. The fixes' stds are completed by the GNSS noise model as a run's are
+    (HDOP x drive.gnss_uere_m where an NMEA fix has no GST, ...; each rule used is printed).
+    Warnings (counted damage) go to stderr, one line each."""
     import warnings
 
     from landnav.config import defaults, load
     from landnav.io import write_gnss, write_imu
     from landnav.io.formats import file_readers
+    from landnav.processing.gnss_noise import completed
 
     choice(kind, ("imu", "gnss"), "--kind")
     out = out_folder(out, "imu.txt and/or gnss.txt")
-    written = []
+    written, filled = [], {}
     try:
-        # the readers use no noise figures: a configuration need not give them
+        # the readers and the GNSS noise model use no IMU noise figures: a configuration need
+        # not give them
         cfg = load(config, readers_only=True) if config else defaults(readers_only=True)
         read_imu_file, read_gnss_file, kinds_in, _notes = file_readers(cfg)
         with warnings.catch_warnings(record=True) as caught:
@@ -42,12 +46,17 @@ def convert(
                     write_imu(path, data)
                 else:
                     data, week, _odo = read_gnss_file(input)
+                    notes: dict = {}
+                    data = completed(data, cfg, notes)
+                    filled = notes.get("gnss_noise", {})
                     write_gnss(path, data)
                 written.append((k, len(data), path, week))
     except InputError as e:
         fail(e)
     for w in caught:
         console.print(f"[yellow]warning:[/] {w.message}", highlight=False)
+    for rule in filled.values():
+        console.print(f"noise model: {rule}", highlight=False)
     for k, n, path, week in written:
         console.print(f"{n} {k} records written to {path}" + (f" (GPS week {week})" if week is not None else ""),
                       highlight=False)

@@ -107,7 +107,7 @@ def thesis_straight(
     speed_min: Annotated[float, typer.Option(help="DGPS speed (m/s) above which the vehicle is on a run")] = 1.5,
     runs: Annotated[Optional[str], typer.Option(help="the runs as start:end times (s), comma-separated; default found from the DGPS speed")] = None,
     full: Annotated[bool, typer.Option(help="also run the log through full mode (the GNSS/INS filter on the reduced sensor set)")] = False,
-    config: Annotated[Optional[Path], typer.Option(help="full mode's TOML configuration; default the RGA300CA datasheet noise")] = None,
+    config: Annotated[Optional[Path], typer.Option(help="TOML configuration: full mode's, and the DGPS noise model's (drive.gnss_uere_m); default the RGA300CA datasheet noise")] = None,
     truth: Annotated[Optional[Path], typer.Option(help="reference trajectory (.nav) for the errors instead of the DGPS distances")] = None,
 ) -> None:
     """Per straight run: DGPS distance with its standard error, thesis-mode along-track error (DGPS minus INS, m) and
@@ -120,16 +120,17 @@ def thesis_straight(
     from landnav.thesis.plots import plot_straight
 
     try:
-        fixes = read_dgps(gnss)
+        from landnav.config import config_for_grade, load as load_config
+        from landnav.processing.gnss_noise import completed
+        from landnav.sim import GRADES
+        cfg = load_config(config) if config else config_for_grade(GRADES["rga300ca"])
+        fixes = completed(read_dgps(gnss), cfg, {})     # the stds as a run completes them
         log = read_gyroview(imu)
         run_spans = parse_spans(runs, "--runs")
         if full:
-            from landnav.config import config_for_grade, load as load_config
-            from landnav.sim import GRADES
-            cfg = load_config(config) if config else config_for_grade(GRADES["rga300ca"])
             table = te.full_mode_comparison(log, fixes, cfg, read_nav(truth) if truth else None, run_spans)
         else:
-            table = te.straight_runs(log, fixes, speed_min, runs=run_spans)
+            table = te.straight_runs(log, fixes, speed_min, runs=run_spans, cfg=cfg)
     except InputError as e:
         fail(e)
     if out:

@@ -203,7 +203,7 @@ def _move_keys(raw: dict, where) -> None:
     given and different is an error."""
     from landnav.config.schema import MOVED
     from landnav.errors import warn_data
-    for (s, k), (s2, k2) in MOVED.items():
+    for (s, k), (s2, k2, why) in MOVED.items():
         if isinstance(raw.get(s), dict) and k in raw[s]:
             value = raw[s].pop(k)
             now = raw.setdefault(s2, {}).get(k2)
@@ -211,8 +211,7 @@ def _move_keys(raw: dict, where) -> None:
                 raise InputError(f"{s}.{k} = {value!r} and {s2}.{k2} = {now!r}: {s}.{k} is {s2}.{k2} now, "
                                  "give it once", source=where)
             raw[s2][k2] = value
-            warn_data(f"{s}.{k} is {s2}.{k2} now (one key for the sensor's axes in every format): taken as that",
-                      where)
+            warn_data(f"{s}.{k} is {s2}.{k2} now ({why}): taken as that", where)
 
 
 def load_toml(path: str | Path, readers_only: bool = False) -> Config:

@@ -65,6 +65,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "gnss_std_ned_m": _v([1.5, 1.5, 3.0], 1e-4, 1e4, "m; fixes without a std, placeholder columns"),
         "gnss_speed_std_m_s": Key(float, 0.3, 1e-4, 100.0, "m/s"),
         "gnss_vertical_speed_std_m_s": Key(float, 1.0, 1e-4, 100.0, "m/s; phones give no vertical speed"),
+        "gnss_uere_m": Key(float, 1.0, 0.01, 1000.0, "m; position std = HDOP x this (vertical 1.5x) where no GST gives one"),
     },
     "init": {
         "mode": Key(str, "auto"),
@@ -154,7 +155,6 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "esf_raw_tick_s": Key(float, 0.0, 0.0, 1.0, "s per ESF-RAW time-tag tick; 0: ESF-RAW unused"),
     },
     "nmea": {
-        "uere_m": Key(float, 1.0, 0.01, 1000.0, "m; position std = HDOP x this where no GST gives one"),
         "date": Key(str, "", unit="YYYY-MM-DD: the UTC date of a log without RMC or ZDA dates"),
         "segments": _c("longest", "all"),
     },
@@ -220,4 +220,6 @@ KFGINS_REQUIRED = ("imudatarate", "initpos", "initvel", "initatt", "initposstd",
 
 
 # keys that have moved: read from their old place with a warning (a file giving both is an error)
-MOVED = {("ubx", "axes"): ("imu_columns", "axes")}
+# old place -> (new place, why): an old key is taken with a warning
+MOVED = {("ubx", "axes"): ("imu_columns", "axes", "one key for the sensor's axes in every format"),
+         ("nmea", "uere_m"): ("drive", "gnss_uere_m", "the GNSS noise model's keys are in [drive]")}

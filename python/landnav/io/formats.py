@@ -205,7 +205,7 @@ def file_readers(cfg, strict: bool = False):
                 day = dt.date.fromisoformat(n["date"]) if n["date"] else None
             except ValueError:
                 raise InputError(f"nmea.date = {n['date']!r}: expected YYYY-MM-DD", source=cfg.source) from None
-            g, w = read_nmea(path, n["uere_m"], True, day, leap if leap >= 0 else None, n["segments"])
+            g, w = read_nmea(path, True, day, leap if leap >= 0 else None, n["segments"])
             return g, w, None
         if fmt in ("csv", "parquet"):
             from landnav.io.columns import read_gnss_columns

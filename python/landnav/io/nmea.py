@@ -1,8 +1,10 @@
 """NMEA 0183 as receivers write it (pynmea2 parses each sentence, checksums verified).
 
 Fixes come from GGA, else GNS, of any talker (GP, GN, GL, GA, GB, BD, GQ, QZ, ...), with the
-position std from a GST of the same epoch, else HDOP times a user-range error (``uere_m``;
-vertical 1.5 times that). An epoch is the run of sentences that share one UTC time of day.
+position std from a GST of the same epoch; without a GST the fix carries its HDOP and no std,
+and a fix without an altitude (a 2-D fix) no height: the GNSS noise model
+(:mod:`landnav.processing.gnss_noise`) decides what those become. An epoch is the run of
+sentences that share one UTC time of day.
 A fix's date is that of the RMC or ZDA of its own epoch, whichever comes first; an epoch
 without one takes the nearest dated epoch's date, crossing midnight where the time of day
 wraps. UTC becomes GPS time with the leap seconds of that date (``landnav.gpstime``'s table,
@@ -37,8 +39,6 @@ GGA_NOT_GNSS = {"6": "dead reckoning", "7": "manual input", "8": "simulation"}
 
 class NotAFix(Exception):
     """A fix sentence whose quality says it is no GNSS fix (what it is, in the message)."""
-# a 2-D fix (no altitude: gpsd's mode 2) keeps the height of the fix before it, with this std
-TWO_D_VERTICAL_STD_M = 1e4
 USED_TYPES = FIX_TYPES + ("RMC", "ZDA", "GST")
 DAY_S = 86400.0
 
@@ -201,8 +201,7 @@ def _segments(t: np.ndarray, lines: np.ndarray) -> tuple[list[slice], list]:
         [(int(lines[k]), float(t[k - 1]), float(t[k])) for k in back]
 
 
-def read_nmea_log(path: str | Path, uere_m: float = 1.0, date: dt.date | None = None,
-                  leap_s: int | None = None) -> NmeaLog:
+def read_nmea_log(path: str | Path, date: dt.date | None = None, leap_s: int | None = None) -> NmeaLog:
     """Every fix of an NMEA file, by segment, with the counts of what was skipped."""
     path = Path(path)
     try:
@@ -244,36 +243,29 @@ def read_nmea_log(path: str | Path, uere_m: float = 1.0, date: dt.date | None = 
         tod = np.array([e.tod_s for e in fixes])
         t = tod + DAY_S * np.concatenate(([0], np.cumsum(np.diff(tod) < -DAY_S / 2)))
     r = np.array([e.fix[:4] for e in fixes], dtype=float)
-    std = np.stack([r[:, 3] * uere_m, r[:, 3] * uere_m, 1.5 * r[:, 3] * uere_m], -1)
-    for k, e in enumerate(fixes):
-        if e.std is not None:
-            std[k] = e.std
+    # the receiver's word only: a GST's std, else none (NaN) beside the HDOP it gave
+    std = np.array([e.std if e.std is not None else (np.nan,) * 3 for e in fixes], dtype=float)
+    hdop = np.where(np.isnan(std).any(axis=1), r[:, 3], np.nan)
     taken: dict = {}
     flat = np.isnan(r[:, 2])
     if flat.any():
-        # 2-D fixes: the height of the 3-D fix before (after, for the first), 0 without any
-        k3 = np.flatnonzero(~flat)
-        j = np.clip(np.searchsorted(k3, np.flatnonzero(flat)) - 1, 0, None)
-        r[flat, 2] = r[k3[j], 2] if len(k3) else 0.0
-        std[flat, 2] = TWO_D_VERTICAL_STD_M
-        taken[f"2-D fixes (no altitude): the height of the fix before, vertical std {TWO_D_VERTICAL_STD_M:g} m"] = \
-            [f"line {fixes[k].line}" for k in np.flatnonzero(flat)]
+        taken["2-D fixes (no altitude)"] = [f"line {fixes[k].line}" for k in np.flatnonzero(flat)]
     no_q = [f"line {e.line}" for e in fixes if e.fix[5]]
     if no_q:
         taken["GGA fixes without a quality field, taken as fixes"] = no_q
     lines = np.array([e.line for e in fixes])
     spans, restarts = _segments(t, lines)
-    segs = [GnssPositions(t[s], r[s, 0] * DEG, r[s, 1] * DEG, r[s, 2], std[s], source=str(path), lines=lines[s])
-            for s in spans]
+    segs = [GnssPositions(t[s], r[s, 0] * DEG, r[s, 1] * DEG, r[s, 2], std[s], source=str(path), lines=lines[s],
+                          hdop=hdop[s] if np.isfinite(hdop[s]).any() else None) for s in spans]
     return NmeaLog(str(path), segs, week, scale, counts, skipped, leap, restarts, taken)
 
 
-def read_nmea(path: str | Path, uere_m: float = 1.0, with_week: bool = False, date: dt.date | None = None,
+def read_nmea(path: str | Path, with_week: bool = False, date: dt.date | None = None,
               leap_s: int | None = None, segments: str = "longest"):
     """The fixes of an NMEA file as antenna positions, skipped sentences as counted warnings.
     With ``with_week``, returns (positions, GPS week or None when no RMC or ZDA gave a date).
     A restarted log keeps its longest segment (``segments="all"``: all, in time order)."""
-    log = read_nmea_log(path, uere_m, date, leap_s)
+    log = read_nmea_log(path, date, leap_s)
     for reason, places in (log.skipped | log.taken).items():
         warn_counted(reason, places, source=path)
     if log.restarts:
@@ -294,8 +286,10 @@ def _join(segs: list[GnssPositions], path) -> GnssPositions:
             raise InputError(f"segments {a.time_s[0]:.3f}..{a.time_s[-1]:.3f} s and {b.time_s[0]:.3f}..{b.time_s[-1]:.3f} s "
                              "overlap in time: keep one (nmea.segments = \"longest\")", source=path, line=int(b.lines[0]))
     cat = lambda name: np.concatenate([getattr(g, name) for g in segs])   # noqa: E731
+    hdop = [g.hdop if g.hdop is not None else np.full(len(g), np.nan) for g in segs]
     return GnssPositions(cat("time_s"), cat("lat_rad"), cat("lon_rad"), cat("height_m"), cat("std_ned_m"),
-                         source=str(path), lines=cat("lines"))
+                         source=str(path), lines=cat("lines"),
+                         hdop=np.concatenate(hdop) if any(g.hdop is not None for g in segs) else None)
 
 
 def _nmea_angle(deg: float, width: int) -> tuple[str, bool]:

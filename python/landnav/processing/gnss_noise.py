@@ -5,8 +5,12 @@ where the receiver gave nothing; :func:`completed` runs once when a drive is loa
 
 What a receiver did not say (``[drive]``, each use noted in the run's notes):
 
-- a position std it gave none of (a WID trial, comma2k19's live fixes, a placeholder column of
-  a phone): ``drive.gnss_std_ned_m``;
+- a position std it gave none of, beside a DOP (an NMEA fix without a GST): HDOP x
+  ``drive.gnss_uere_m`` horizontally, 1.5 times that vertically;
+- a position std it gave none of, nor a DOP (a WID trial, comma2k19's live fixes, a
+  placeholder column of a phone): ``drive.gnss_std_ned_m``;
+- a height it gave none of (a 2-D fix, gpsd's mode 2): the height of the fix before (after,
+  for the first; 0 without any) with a vertical std of 10 km, no information;
 - a velocity from its speed and course accuracies (a phone's): along the track the speed
   accuracy (``drive.gnss_speed_std_m_s`` where it gave none), floored at that same value (a
   phone's speed accuracy is optimistic: the city drive's median is 0.018 m/s), and across the
@@ -34,6 +38,7 @@ from landnav.errors import InputError
 from landnav.types import GnssPositions
 
 NO_VELOCITY_STD_M_S = 1e3     # a horizontal velocity that was not measured: no information
+NO_HEIGHT_STD_M = 1e4         # a 2-D fix's height: no information
 
 
 def completed(gnss: GnssPositions, cfg, notes: dict) -> GnssPositions:
@@ -44,6 +49,22 @@ def completed(gnss: GnssPositions, cfg, notes: dict) -> GnssPositions:
     d = cfg.values["drive"]
     said: dict = {}
     std = gnss.std_ned_m.copy()
+    if gnss.hdop is not None:
+        dop = np.isnan(std).any(axis=1) & np.isfinite(gnss.hdop)
+        if dop.any():
+            u = d["gnss_uere_m"]
+            std[dop] = gnss.hdop[dop, None] * np.array([u, u, 1.5 * u])
+            said["position_std_from_hdop"] = f"HDOP x drive.gnss_uere_m = {u:g} m (vertical 1.5x) for {int(dop.sum())} fixes"
+    h = gnss.height_m
+    flat = np.isnan(h)
+    if flat.any():
+        k3 = np.flatnonzero(~flat)
+        j = np.clip(np.searchsorted(k3, np.flatnonzero(flat)) - 1, 0, None)
+        h = h.copy()
+        h[flat] = h[k3[j]] if len(k3) else 0.0
+        std[flat, 2] = NO_HEIGHT_STD_M
+        said["no_height"] = (f"{int(flat.sum())} 2-D fixes: the height of the fix before, vertical std "
+                             f"{NO_HEIGHT_STD_M:g} m")
     missing = np.isnan(std)
     if missing.any():
         std = np.where(missing, np.asarray(d["gnss_std_ned_m"], dtype=float), std)
@@ -78,7 +99,8 @@ def completed(gnss: GnssPositions, cfg, notes: dict) -> GnssPositions:
         if left.any():
             raise InputError(f"{int(left.any(axis=1).sum())} fixes have a velocity without a std", source=gnss.source)
     notes["gnss_noise"] = said
-    return replace(gnss, std_ned_m=std, v_n=v, v_std_ned=v_std, speed_std_m_s=None, course_std_m_s=None)
+    return replace(gnss, height_m=h, std_ned_m=std, v_n=v, v_std_ned=v_std, speed_std_m_s=None, course_std_m_s=None,
+                   hdop=None)
 
 
 def decorrelated(gnss: GnssPositions, correlation_s: float) -> GnssPositions:
