@@ -69,7 +69,9 @@ def demo() -> str:
         return run_demo(Path(d) / "demo", "city", 1).markdown.rstrip()
 
 
-def matched(grade, **sections):
+def datasheet_config(grade, **sections):
+    """The filter configured from the grade's datasheet (config_for_grade's pessimistic model)
+    with ``sections`` on top."""
     return with_overrides(config_for_grade(grade, LEVER_M), sections, "readme figures")
 
 
@@ -151,7 +153,7 @@ def accuracy() -> str:
     from landnav.processing.pipeline import run
     g = dataclasses.replace(sim.GRADES["tactical"], gyro_misalign_deg=0.0, accel_misalign_deg=0.0)
     s = sim.simulate("city", g, 1, gnss_std_ned_m=(0.02, 0.02, 0.02), lever_arm_b_m=LEVER_M)
-    sol = run(RunInputs(s.imu, s.gnss), matched(g))
+    sol = run(RunInputs(s.imu, s.gnss), datasheet_config(g))
     f, sm = compare(sol.forward, s.truth), compare(sol.smoothed, s.truth)
     err = np.hstack([f.pos_ned_m, f.vel_ned_m_s, f.att_rpy_rad])
     sig = np.hstack([sol.forward_std.pos_ned_m, sol.forward_std.vel_ned_m_s, sol.forward_std.att_rpy_rad])
@@ -189,7 +191,7 @@ def outages() -> str:
     s = sim.simulate("long", g, 1, lever_arm_b_m=LEVER_M)
     w = windows_every(s.truth.time_s[0], s.truth.time_s[-1], 300.0, 60.0)
     inputs = RunInputs(s.imu, s.gnss)
-    settings = [matched(g, nhc={"enabled": False}, zupt={"enabled": False}), matched(g), matched(g, nhc={"std_m_s": 0.05})]
+    settings = [datasheet_config(g, nhc={"enabled": False}, zupt={"enabled": False}), datasheet_config(g), datasheet_config(g, nhc={"std_m_s": 0.05})]
     tables = [study(inputs, cfg, w, s.truth).table for cfg in settings]
     t0 = s.truth.time_s[0]
     rows = []

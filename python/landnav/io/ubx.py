@@ -146,6 +146,7 @@ def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = -1) -
         std = np.stack([hs, hs, f[:, 5]], -1)
         vs = np.repeat(f[:, 9:10], 3, axis=1)
         vel = f[:, 6:9] if (f[:, 9] < NO_VELOCITY_SACC_M_S).any() else None
+        # hAcc, vAcc and sAcc are whole mm (mm/s): a 0 says "below 1 mm", read as that resolution
         gnss = GnssPositions(f[:, 0], f[:, 1] * DEG, f[:, 2] * DEG, f[:, 3], np.maximum(std, 1e-3), vel,
                              None if vel is None else np.maximum(vs, 1e-3), source=str(path))
     imu = _imu(streams, counts, s["axes"], path) if len(streams["gyro"]) or len(streams["accel"]) else None
