@@ -1,4 +1,4 @@
-"""NMEA as real receivers wrote it (tests/data/receivers: five makes from GPSD's regression suite,
+"""NMEA as real receivers wrote it (tests/data/receivers: eight receivers from GPSD's regression suite,
 BSD-2-Clause) against an independent decoding, and the damage real logs carry."""
 
 import datetime as dt
@@ -335,26 +335,42 @@ def test_sensor_time_far_from_gps_time_is_named(tmp_path):
     np.testing.assert_allclose(fixed.imu.time_s, d.imu.time_s, atol=1e-6)
 
 
-def test_a_gpsd_log_as_gpsd_keeps_it_against_gpsds_own_output(tmp_path):
-    """GPSD's ac12.log whole (a .log name, a '#' header): `landnav convert` with neither --kind
-    nor a configuration finds every epoch GPSD reports a fix at, at GPSD's time and position
-    (GPSD reports the RMC's coordinates, rounded to 1e-4 minutes: 1.7e-6 deg)."""
+# GPSD's logs kept whole, with the TPV reports of their .chk (mode, lat, lon, alt, time where
+# GPSD gives one), and how closely GPSD's coordinates follow the sentences it reports: the RMC's,
+# rounded to 1e-4 minutes (1.7e-6 deg), or the GGA's to 1e-9 deg; GPS - UTC on the log's date
+# (IERS Bulletin C)
+GPSD_LOGS = [("magellan-ac12.log", 1.7e-6, 14), ("sirf-trig-beidou-gb.log", 1e-8, 16)]
+
+
+@pytest.mark.parametrize("name,atol_deg,leap", GPSD_LOGS)
+def test_a_gpsd_log_as_gpsd_keeps_it_against_gpsds_own_output(tmp_path, name, atol_deg, leap):
+    """GPSD's logs whole (a .log name, a '#' header; the SiRF's NMEA lines end in CR LF and hold
+    a GP GGA and a GN GNS of each epoch): `landnav convert` with neither --kind nor a
+    configuration finds every epoch GPSD reports a fix at, at GPSD's time, position and
+    ellipsoidal height."""
     import json
 
     from typer.testing import CliRunner
 
     from landnav.cli import app
-    from landnav.gpstime import utc_iso
     from landnav.io import read_gnss
-    log = DATA / "magellan-ac12.log"
+    log = DATA / name
     r = CliRunner().invoke(app, ["convert", str(log), "--out", str(tmp_path)])
     assert r.exit_code == 0, r.output
     g = read_gnss(tmp_path / "gnss.txt")
     week = int(r.output.split("GPS week ")[1].split(")")[0])
-    want = [x for x in json.loads((DATA / "magellan-ac12.tpv.json").read_text()) if x["mode"] >= 2]
-    assert [s[:19] + "Z" for s in utc_iso(week, g.time_s, 14)] == [x["time"] for x in want]
-    np.testing.assert_allclose(g.lat_rad / DEG, [x["lat"] for x in want], atol=1.7e-6, rtol=0)
-    np.testing.assert_allclose(g.lon_rad / DEG, [x["lon"] for x in want], atol=1.7e-6, rtol=0)
+    want = [x for x in json.loads(log.with_suffix(".tpv.json").read_text()) if x["mode"] >= 2]
+    assert len(g) == len(want)
+    for x, sow in zip(want, g.time_s):
+        if "time" in x:
+            utc = dt.datetime.fromisoformat(x["time"].replace("Z", "+00:00"))
+            d = utc - GPS_EPOCH       # whole seconds apart from the microseconds: exact to the ms
+            assert sow == pytest.approx(d.days * 86400 + d.seconds + leap - 604800 * week + d.microseconds / 1e6, abs=1e-9)
+    np.testing.assert_allclose(g.lat_rad / DEG, [x["lat"] for x in want], atol=atol_deg, rtol=0)
+    np.testing.assert_allclose(g.lon_rad / DEG, [x["lon"] for x in want], atol=atol_deg, rtol=0)
+    three_d = [i for i, x in enumerate(want) if x["mode"] == 3 and "alt" in x]
+    if name != "magellan-ac12.log":      # the AC12's TPV alt is above mean sea level (no geoid separation given)
+        np.testing.assert_allclose(g.height_m[three_d], [want[i]["alt"] for i in three_d], atol=0.01)
 
 
 def test_a_receivers_simulation_is_no_fix():

@@ -143,14 +143,16 @@ def test_thesis_commands_take_overrides_and_write_figures(tmp_path):
     assert r.exit_code == 0, r.output
     s = tmp_path / "s"
     r = CliRunner().invoke(app, ["thesis", "straight", "--imu", str(s / "gyroview.txt"), "--gnss", str(s / "dgps.txt"),
-                                 "--runs", "345625:345642", "--out", str(tmp_path / "one")])
+                                 "--runs", "25:42", "--out", str(tmp_path / "one")])
     assert r.exit_code == 0, r.output
     import pandas as pd
     one = pd.read_csv(tmp_path / "one" / "straight_runs.csv")
+    # --runs counts from the log's start (345600.0076 s of week), as --outages does
     assert len(one) == 1 and one.gps_distance_m[0] == pytest.approx(10.0, abs=1.5)
+    assert one.start_s[0] == pytest.approx(345625.0076, abs=1e-3)
     assert (tmp_path / "one" / "straight_runs.png").stat().st_size > 10_000
     r = CliRunner().invoke(app, ["thesis", "straight", "--imu", str(s / "gyroview.txt"), "--gnss", str(s / "dgps.txt"),
-                                 "--runs", "345642:345625"])
+                                 "--runs", "42:25"])
     assert r.exit_code == 2 and "ends before it starts" in r.output
     r = CliRunner().invoke(app, ["thesis", "simulate", "--out", str(tmp_path / "t"), "--experiment", "turntable"])
     assert r.exit_code == 0, r.output

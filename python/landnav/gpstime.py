@@ -46,9 +46,12 @@ def leap_seconds(leap_s: int | None, week: int | None = None, unix_s: float | No
 
 
 def gps_seconds_of_week(when: dt.datetime, leap_s: int = LEAP_SECONDS) -> tuple[int, float]:
-    s = (when - GPS_EPOCH).total_seconds() + leap_s
-    week = int(s // WEEK_S)
-    return week, s - week * WEEK_S
+    """GPS week and seconds of week of a UTC time. In whole seconds and microseconds: a float
+    of the seconds since 1980 keeps only 0.2 us (an NMEA time of .438 s became .437999964)."""
+    d = when - GPS_EPOCH
+    whole = d.days * 86400 + d.seconds + int(leap_s)
+    week = whole // int(WEEK_S)
+    return week, float(whole - week * int(WEEK_S)) + d.microseconds / 1e6
 
 
 def utc_datetime64(week: int, sow_s: ArrayLike, leap_s: int = LEAP_SECONDS) -> np.ndarray:

@@ -14,7 +14,7 @@ from landnav.cli.app import table as make_table
 def thesis_static_drift(
     log: Annotated[Path, typer.Argument(help="Gyroview log of the unit at rest")],
     durations: Annotated[str, typer.Option(help="run lengths (s), comma-separated")] = "10,30,50,70,100",
-    start: Annotated[Optional[float], typer.Option(help="time of the log (s) where the runs start; default its start")] = None,
+    start: Annotated[Optional[float], typer.Option(help="where the runs start: s from the start of the log; default 0")] = None,
     out: Annotated[Optional[Path], typer.Option(help="output folder for the table (CSV) and its figure (PNG)")] = None,
 ) -> None:
     """Thesis-mode position drift (m) after each duration, per denoiser, beside the study's Table 3."""
@@ -24,7 +24,10 @@ def thesis_static_drift(
     from landnav.thesis.plots import plot_static_drift
 
     try:
-        table = te.static_drift(read_gyroview(log), [float(d) for d in floats(durations, None, "--durations")], start)
+        g = read_gyroview(log)
+        t0 = float(g.time_s[0])        # options count from the start of the IMU data, as --outages does
+        table = te.static_drift(g, [float(d) for d in floats(durations, None, "--durations")],
+                                None if start is None else t0 + start)
     except InputError as e:
         fail(e)
     if out:
@@ -48,7 +51,7 @@ def thesis_static_drift(
 def thesis_turntable(
     log: Annotated[Path, typer.Argument(help="Gyroview log of yaw rotations between standstills")],
     angles: Annotated[str, typer.Option(help="the rotations' true angles (deg), comma-separated, in order")] = "15,30,45,60,75,90",
-    spans: Annotated[Optional[str], typer.Option(help="the rotations as start:end times (s), comma-separated; default found between standstills")] = None,
+    spans: Annotated[Optional[str], typer.Option(help="the rotations as START:END,... (s from the start of the log); default found between standstills")] = None,
     out: Annotated[Optional[Path], typer.Option(help="output folder for the table (CSV) and its figure (PNG)")] = None,
 ) -> None:
     """Measured angle per rotation (deg) beside the study's Table 6, and the yaw-rate scale factor and bias."""
@@ -57,7 +60,8 @@ def thesis_turntable(
     from landnav.thesis.plots import plot_turntable
 
     try:
-        table, fit = te.turntable(read_gyroview(log), floats(angles, None, "--angles"), parse_spans(spans, "--spans"))
+        g = read_gyroview(log)
+        table, fit = te.turntable(g, floats(angles, None, "--angles"), _from_start(parse_spans(spans, "--spans"), g))
     except InputError as e:
         fail(e)
     if out:
@@ -105,7 +109,7 @@ def thesis_straight(
     gnss: Annotated[Path, typer.Option(help="DGPS: NMEA (.nmea), Trimble CSV (.csv) or KF-GINS gnss.txt")],
     out: Annotated[Optional[Path], typer.Option(help="output folder for the table (CSV) and its figure (PNG)")] = None,
     speed_min: Annotated[float, typer.Option(help="DGPS speed (m/s) above which the vehicle is on a run")] = 1.5,
-    runs: Annotated[Optional[str], typer.Option(help="the runs as start:end times (s), comma-separated; default found from the DGPS speed")] = None,
+    runs: Annotated[Optional[str], typer.Option(help="the runs as START:END,... (s from the start of the log); default found from the DGPS speed")] = None,
     full: Annotated[bool, typer.Option(help="also run the log through full mode (the GNSS/INS filter on the reduced sensor set)")] = False,
     config: Annotated[Optional[Path], typer.Option(help="TOML configuration: full mode's, and the DGPS noise model's (drive.gnss_uere_m); default the RGA300CA datasheet noise")] = None,
     truth: Annotated[Optional[Path], typer.Option(help="reference trajectory (.nav) for the errors instead of the DGPS distances")] = None,
@@ -126,7 +130,7 @@ def thesis_straight(
         cfg = load_config(config) if config else config_for_grade(GRADES["rga300ca"])
         fixes = completed(read_dgps(gnss), cfg, {})     # the stds as a run completes them
         log = read_gyroview(imu)
-        run_spans = parse_spans(runs, "--runs")
+        run_spans = _from_start(parse_spans(runs, "--runs"), log)
         if full:
             table = te.full_mode_comparison(log, fixes, cfg, read_nav(truth) if truth else None, run_spans)
         else:
@@ -156,3 +160,12 @@ def _study(te, distance_m: float) -> tuple[str, str]:
     """The study's mean errors (low-pass, wavelet) for a run of this length (to 10 m)."""
     key = int(round(distance_m / 10.0) * 10)
     return tuple(f"{te.STUDY_STRAIGHT_M[k].get(key, float('nan')):.2f}" for k in ("lowpass", "wavelet"))  # type: ignore[return-value]
+
+
+def _from_start(spans: list[tuple[float, float]] | None, log) -> list[tuple[float, float]] | None:
+    """Spans given in seconds from the log's first sample as times of the log (the one time base
+    of every span option: seconds from the start of the IMU data)."""
+    if spans is None:
+        return None
+    t0 = float(log.time_s[0])
+    return [(t0 + a, t0 + b) for a, b in spans]
