@@ -81,6 +81,14 @@ def inspect(
     counts = count_lines(info)
     if counts:
         stdout.print(table("records by type", ("type", "count"), [(k, str(v)) for k, v in sorted(counts.items())]))
+    if "rinex" in info:      # a navigation file: records per system, satellites, the header's models
+        from landnav.ephemeris import SYSTEMS
+        per = ", ".join(f"{info['records'][k]} {name}" for k, name in SYSTEMS.items() if k in info["records"])
+        stdout.print(f"{info['rinex']}: {per} records of {info['satellites']} satellites; ionosphere "
+                     f"{', '.join(info['ionosphere']) or 'none'}; leap seconds {info['leap_seconds']}"
+                     + "".join(f"; {n} {k} records skipped" for k, n in info["skipped_systems"].items()),
+                     highlight=False, soft_wrap=True)
+        info = {k: v for k, v in info.items() if k != "records"}
     for key in ("records", "gnss", "imu", "odometer"):
         if key in info:
             stdout.print(f"{key}: {info[key]}", highlight=False, soft_wrap=True)

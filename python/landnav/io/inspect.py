@@ -83,7 +83,21 @@ def inspect_file(path: str | Path, fmt: str = "auto") -> dict:
             data = read_imu(path) if kind == "kfgins_imu" else read_gnss(path)
             info |= {"records": _timing(data.time_s), "time_scale": "GPS seconds of week"}
         elif kind == "rinex":
-            info["note"] = "a RINEX file (raw GNSS observations or navigation data): landnav does not read it yet"
+            with path.open("rb") as f:
+                head = f.readline().decode("ascii", "replace")
+            if head[:9].strip().startswith("3") and head[20:21] == "N":
+                from landnav.io.rinex_nav import read_rinex_nav
+                nav = read_rinex_nav(path)
+                e = nav.ephemerides
+                systems, n = np.unique(e.system, return_counts=True)
+                info |= {"rinex": "navigation (broadcast ephemerides)",
+                         "records": {str(s): int(k) for s, k in zip(systems, n)},
+                         "satellites": int(len(np.unique(e.sat))), "skipped_systems": nav.skipped,
+                         "ionosphere": sorted(nav.klobuchar), "leap_seconds": nav.leap_seconds,
+                         "toe_span_gps_s": [float(e.toe_s.min()), float(e.toe_s.max())]}
+            else:
+                info["note"] = ("a RINEX file of raw GNSS observations: landnav reads RINEX 3 navigation files, not "
+                                "observations, yet")
         elif kind in ("csv", "parquet"):
             from landnav.io.columns import Table
             t = Table(path)

@@ -1,0 +1,102 @@
+"""Broadcast ephemerides as the satellites send them: one record per satellite and issue, the
+Keplerian elements, clock polynomial and group delays of GPS LNAV, Galileo and BeiDou D1/D2
+(IS-GPS-200, the Galileo OS SIS ICD, the BeiDou B1I ICD), and the ionosphere's broadcast
+parameters. Readers fill it (``landnav.io.rinex_nav``); ``landnav.gnss.orbits`` turns it into
+satellite positions and clocks.
+
+Every time is on one scale: GPS seconds since the GPS epoch (1980-01-06), a BeiDou time (14 s
+behind GPS, its week 0 GPS week 1356) moved onto it. ``toe_sow_s`` keeps the time of ephemeris
+in its own system's seconds of week, which the orbit's node longitude needs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from landnav.errors import InputError
+
+SYSTEMS = {"G": "GPS", "E": "Galileo", "C": "BeiDou"}
+ELEMENTS = ("af0", "af1", "af2", "iode", "crs", "delta_n", "m0", "cuc", "e", "cus", "sqrt_a", "toe_sow_s", "cic",
+            "omega0", "cis", "i0", "crc", "omega", "omega_dot", "idot", "week", "accuracy_m", "health", "tgd_s",
+            "tgd2_s", "iodc", "transmit_sow_s")
+
+
+@dataclass(frozen=True, eq=False)
+class Ephemerides:
+    """Broadcast ephemeris records (arrays of one length ``n``).
+
+    Attributes
+    ----------
+    sat : ndarray of str, shape (n,)
+        "G05", "E11", "C02": system letter and PRN.
+    toc_s, toe_s : ndarray, shape (n,)
+        Time of clock and of ephemeris, GPS seconds since the GPS epoch.
+    af0 (s), af1 (s/s), af2 (s/s^2), iode, crs (m), delta_n (rad/s), m0 (rad), cuc (rad), e,
+    cus (rad), sqrt_a (m^0.5), toe_sow_s (s of the system's week), cic (rad), omega0 (rad),
+    cis (rad), i0 (rad), crc (m), omega (rad), omega_dot (rad/s), idot (rad/s), week (the
+    system's), accuracy_m, health, tgd_s, tgd2_s, iodc, transmit_sow_s : ndarray, shape (n,)
+        As broadcast. ``tgd_s`` is GPS's TGD, BeiDou's TGD1 (B1I) or Galileo's BGD E5b/E1 (the
+        E1 single-frequency user's); ``tgd2_s`` BeiDou's TGD2 or Galileo's BGD E5a/E1.
+    lines : ndarray of int, shape (n,)
+        The file line of each record's first line.
+    """
+
+    sat: np.ndarray
+    toc_s: np.ndarray
+    toe_s: np.ndarray
+    elements: dict[str, np.ndarray]
+    source: str = "<array>"
+    lines: np.ndarray | None = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        n = len(self.sat)
+        missing = [k for k in ELEMENTS if k not in self.elements]
+        if missing:
+            raise InputError(f"ephemerides without {', '.join(missing)}", source=self.source)
+        for name, a in [("toc_s", self.toc_s), ("toe_s", self.toe_s), *self.elements.items()]:
+            if len(a) != n:
+                raise InputError(f"{name} has {len(a)} records, sat has {n}", source=self.source)
+
+    def __len__(self) -> int:
+        return len(self.sat)
+
+    def __getattr__(self, name: str) -> np.ndarray:
+        try:
+            out: np.ndarray = self.__dict__["elements"][name]
+            return out
+        except KeyError:
+            raise AttributeError(name) from None
+
+    @property
+    def system(self) -> np.ndarray:
+        """The system letter of each record ("G", "E", "C")."""
+        return np.array([s[0] for s in self.sat])
+
+    def select(self, keep: np.ndarray) -> Ephemerides:
+        """The records where ``keep`` (a mask or indices)."""
+        return Ephemerides(self.sat[keep], self.toc_s[keep], self.toe_s[keep],
+                           {k: v[keep] for k, v in self.elements.items()}, self.source,
+                           None if self.lines is None else self.lines[keep])
+
+
+@dataclass(frozen=True)
+class Klobuchar:
+    """The broadcast ionosphere model's eight coefficients (IS-GPS-200 20.3.3.5.2.5):
+    ``alpha`` (s, s/semicircle, s/semicircle^2, s/semicircle^3) and ``beta`` (s, ...)."""
+
+    alpha: tuple[float, float, float, float]
+    beta: tuple[float, float, float, float]
+
+
+@dataclass(frozen=True)
+class NavigationData:
+    """What a navigation file holds: the ephemerides, the ionosphere parameters by system
+    ("GPS", "BDS"), GPS - UTC in seconds where the header gives it, and counts of the records
+    not read (by system)."""
+
+    ephemerides: Ephemerides
+    klobuchar: dict[str, Klobuchar]
+    leap_seconds: int | None
+    skipped: dict[str, int]

@@ -1,0 +1,167 @@
+"""RINEX 3.0x navigation files (RINEX 3.04 specification, A6-A14): the broadcast ephemerides of
+GPS LNAV, Galileo and BeiDou D1/D2, and the header's ionosphere parameters and leap seconds.
+Several files (one per system, as stations write them) merge into one set. The leap seconds are
+GPS - UTC (a BeiDou header's BDT - UTC plus 14 s).
+
+A record is its epoch line (satellite, time of clock, af0 af1 af2) and seven lines of four
+fields (4X, 4D19.12; FORTRAN "D" exponents). A record of another system (GLONASS, QZSS, SBAS,
+NavIC) is counted in ``skipped`` (not damage: no warning); a damaged record (a field that is no number, a short record) is
+counted with its line and skipped; a file with no record read is one error naming the file.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from landnav.ephemeris import ELEMENTS, Ephemerides, Klobuchar, NavigationData
+from landnav.errors import InputError, warn_counted
+from landnav.gpstime import GPS_EPOCH
+
+# the lines of a record after its epoch line, by system (RINEX 3.04 tables A6, A8, A14)
+BODY_LINES = {"G": 7, "E": 7, "C": 7, "J": 7, "I": 7, "R": 3, "S": 3}
+# the fields of lines 1-7, in order, by system; None: not kept
+_COMMON = ["iode", "crs", "delta_n", "m0", "cuc", "e", "cus", "sqrt_a", "toe_sow_s", "cic", "omega0", "cis",
+           "i0", "crc", "omega", "omega_dot", "idot", None, "week", None]
+FIELDS = {"G": _COMMON + ["accuracy_m", "health", "tgd_s", "iodc", "transmit_sow_s", None],
+          "E": _COMMON + ["accuracy_m", "health", "tgd2_s", "tgd_s", "transmit_sow_s", None],
+          "C": _COMMON + ["accuracy_m", "health", "tgd_s", "tgd2_s", "transmit_sow_s", "iodc"]}
+BDT_WEEK0_GPS_WEEK = 1356          # BeiDou time began 2006-01-01 00:00:00 UTC, GPS week 1356
+BDT_BEHIND_GPS_S = 14.0
+WEEK_S = 604800
+
+
+def read_rinex_nav(*paths: str | Path) -> NavigationData:
+    """The ephemerides of one or more navigation files, merged (in time order per satellite;
+    a record repeated in two files is kept once)."""
+    parts = [_read_one(Path(p)) for p in paths]
+    recs = [r for p in parts for r in p[0]]
+    if not recs:
+        raise InputError("no GPS, Galileo or BeiDou ephemeris in the navigation file(s)", source=", ".join(map(str, paths)))
+    seen, unique = set(), []
+    for r in sorted(recs, key=lambda r: (r["sat"], r["toe_s"], r["toc_s"])):
+        key = (r["sat"], r["toe_s"], r["toc_s"], r["iode"])
+        if key not in seen:
+            seen.add(key)
+            unique.append(r)
+    klob: dict[str, Klobuchar] = {}
+    leap: int | None = None
+    skipped: dict[str, int] = {}
+    for _r, k, ls, sk in parts:
+        klob = k | klob
+        leap = leap if leap is not None else ls
+        for s, n in sk.items():
+            skipped[s] = skipped.get(s, 0) + n
+    eph = Ephemerides(np.array([r["sat"] for r in unique]), np.array([r["toc_s"] for r in unique]),
+                      np.array([r["toe_s"] for r in unique]),
+                      {k: np.array([r.get(k, np.nan) for r in unique], dtype=float) for k in ELEMENTS},
+                      ", ".join(map(str, paths)), np.array([r["line"] for r in unique]))
+    return NavigationData(eph, klob, leap, skipped)
+
+
+def _number(text: str) -> float:
+    t = text.strip().replace("D", "E").replace("d", "e")
+    return float(t) if t else np.nan
+
+
+def _read_one(path: Path) -> tuple[list[dict[str, Any]], dict[str, Klobuchar], int | None, dict[str, int]]:
+    try:
+        lines = path.read_text(encoding="ascii", errors="replace").splitlines()
+    except FileNotFoundError:
+        raise InputError("file not found", source=path) from None
+    if not lines or "RINEX VERSION / TYPE" not in lines[0]:
+        raise InputError("not a RINEX file: its first line has no 'RINEX VERSION / TYPE' label", source=path, line=1)
+    version = lines[0][:9].strip()
+    if not version.startswith("3") or lines[0][20] not in "N":
+        raise InputError(f"RINEX {version} file of type {lines[0][20]!r}: landnav reads RINEX 3 navigation files "
+                         "(type N)", source=path, line=1)
+    klob: dict[str, list[Any]] = {}
+    leap = None
+    body = None
+    for i, line in enumerate(lines):
+        label = line[60:].strip()
+        if label == "IONOSPHERIC CORR" and line[:4] in ("GPSA", "GPSB", "BDSA", "BDSB"):
+            try:
+                klob.setdefault(line[:3], [None, None])["AB".index(line[3])] = tuple(
+                    _number(line[5 + 12 * k:17 + 12 * k]) for k in range(4))
+            except ValueError:
+                raise InputError(f"IONOSPHERIC CORR {line[:4]}: a field is no number", source=path, line=i + 1) from None
+        elif label == "LEAP SECONDS":
+            try:
+                leap = int(line[:6])
+            except ValueError:
+                raise InputError("LEAP SECONDS: not a whole number", source=path, line=i + 1) from None
+            # BDT - UTC where the line says BDS, or in a BeiDou file that names no time system
+            # (its week is a BDT week): GPS - UTC is 14 s more
+            if line[24:27] == "BDS" or (not line[24:27].strip() and lines[0][40:41] == "C"):
+                leap += int(BDT_BEHIND_GPS_S)
+        elif label == "END OF HEADER":
+            body = i + 1
+            break
+    if body is None:
+        raise InputError("no END OF HEADER line", source=path)
+    records: list[dict[str, Any]] = []
+    skipped: dict[str, int] = {}
+    damaged: list[str] = []
+    i = body
+    while i < len(lines):
+        line = lines[i]
+        if not line.strip():
+            i += 1
+            continue
+        s = line[0]
+        n_body = BODY_LINES.get(s)
+        if n_body is None:
+            damaged.append(f"line {i + 1}")
+            i += 1
+            continue
+        if s not in FIELDS:
+            skipped[s] = skipped.get(s, 0) + 1
+            i += 1 + n_body
+            continue
+        try:
+            records.append(_record(lines, i, n_body))
+        except (ValueError, IndexError):
+            damaged.append(f"line {i + 1}")
+        i += 1 + n_body
+    if damaged:
+        warn_counted("navigation records damaged (skipped)", damaged, source=path)
+    k = {("GPS" if s == "GPS" else "BDS"): Klobuchar(*ab) for s, ab in klob.items() if None not in ab}
+    for r in records:
+        r["line"] = r.pop("_line")
+    return records, k, leap, skipped
+
+
+def _record(lines: list[str], i: int, n_body: int) -> dict[str, Any]:
+    head = lines[i]
+    sat = head[:3].replace(" ", "0")
+    s = sat[0]
+    when = dt.datetime(int(head[4:8]), int(head[9:11]), int(head[12:14]), int(head[15:17]), int(head[18:20]),
+                       int(head[21:23]), tzinfo=dt.timezone.utc)
+    d = when - GPS_EPOCH
+    toc = float(d.days * 86400 + d.seconds)           # in the system's time, counted from 1980-01-06
+    r: dict[str, Any] = {"sat": sat, "_line": i + 1, "af0": _number(head[23:42]), "af1": _number(head[42:61]),
+               "af2": _number(head[61:80])}
+    values = []
+    for k in range(1, n_body + 1):
+        line = lines[i + k].ljust(80)
+        if not line.startswith("    "):
+            raise ValueError("a record line without its 4-blank indent")
+        values += [_number(line[4 + 19 * j:23 + 19 * j]) for j in range(4)]
+    for name, v in zip(FIELDS[s], values):
+        if name is not None:
+            r[name] = v
+    for name in ("m0", "e", "sqrt_a", "toe_sow_s", "omega0", "i0", "omega", "week"):
+        if not np.isfinite(r[name]):
+            raise ValueError(f"{name} missing")
+    week = int(r["week"])
+    if s == "C":          # BDT: 14 s behind GPS time, its week 0 is GPS week 1356
+        r["toe_s"] = (week + BDT_WEEK0_GPS_WEEK) * WEEK_S + r["toe_sow_s"] + BDT_BEHIND_GPS_S
+        r["toc_s"] = toc + BDT_BEHIND_GPS_S
+    else:                 # GPS time; Galileo's week in RINEX 3 is counted as GPS's
+        r["toe_s"] = week * WEEK_S + r["toe_sow_s"]
+        r["toc_s"] = toc
+    return r
