@@ -273,3 +273,34 @@ def test_wid_trial(benchmark):
     """A WID trial (trial02, 134 s at 100 Hz): read, find the time scale and the lag, estimate the mounting, forward EKF + RTS, and the std's consider runs (three more passes)."""
     _drive("wid", SHARED / "wid-car-dev" / "trial02")
     benchmark.pedantic(_drive, args=("wid", SHARED / "wid-car-dev" / "trial02"), rounds=5)
+
+
+@pytest.fixture(scope="module")
+def rinex_day(tmp_path_factory):
+    """A day of 1 Hz RINEX 3 observations: 10 GPS and 10 BeiDou satellites, four codes each
+    (1.73 million satellite lines, 121 MB), as RTKLIB's converter writes them."""
+    import datetime as dt
+    rng = np.random.default_rng(1)
+    sats = [f"G{k:02d}" for k in range(1, 11)] + [f"C{k:02d}" for k in range(1, 11)]
+    head = [f"{'     3.04':9}{'':11}{'OBSERVATION DATA':20}{'M: Mixed':20}RINEX VERSION / TYPE",
+            f"{'G    4 C1C L1C D1C S1C':60}SYS / # / OBS TYPES", f"{'C    4 C2I L2I D2I S2I':60}SYS / # / OBS TYPES",
+            f"{'  2019     4    28     0     0    0.0000000     GPS':60}TIME OF FIRST OBS", f"{'':60}END OF HEADER"]
+    parts = ["\n".join(head) + "\n"]
+    pr = rng.uniform(2e7, 2.5e7, 20)
+    start = dt.datetime(2019, 4, 28)
+    for e in range(86400):
+        w = start + dt.timedelta(seconds=e)
+        parts.append(f"> {w.year:4d} {w.month:2d} {w.day:2d} {w.hour:2d} {w.minute:2d}{w.second:11.7f}  0 20\n")
+        parts.append("".join(f"{s}{p + 100.0 * e:14.3f}  {5.25 * p:14.3f}3 {-1234.567:14.3f}  {40.0:14.3f}  \n"
+                             for s, p in zip(sats, pr)))
+    path = tmp_path_factory.mktemp("rinex") / "day.obs"
+    path.write_text("".join(parts))
+    return path
+
+
+def test_read_rinex_observations_one_day_1hz(benchmark, rinex_day):
+    """A day of 1 Hz RINEX 3 observations read into landnav's Observations (epoch lines in
+    Python, the values' columns by numpy)."""
+    from landnav.io.rinex_obs import read_rinex_obs
+    obs = benchmark.pedantic(read_rinex_obs, args=(rinex_day,), rounds=3, iterations=1)
+    assert len(obs) == 86400 * 20 and np.isfinite(obs.values["C1C"][obs.sat == "G01"]).all()

@@ -81,7 +81,15 @@ def inspect(
     counts = count_lines(info)
     if counts:
         stdout.print(table("records by type", ("type", "count"), [(k, str(v)) for k, v in sorted(counts.items())]))
-    if "rinex" in info:      # a navigation file: records per system, satellites, the header's models
+    if info.get("rinex") == "observations":
+        from landnav.ephemeris import SYSTEMS
+        order = [k for k in SYSTEMS if k in info["records"]] + sorted(set(info["records"]) - set(SYSTEMS))
+        per = ", ".join(f"{info['records'][k]} {SYSTEMS.get(k, k)}" for k in order)
+        stdout.print(f"observations: {per} satellite records of {info['satellites']} satellites; values by code: "
+                     + ", ".join(f"{c} {n}" for c, n in info["codes"].items()), highlight=False, soft_wrap=True)
+        stdout.print(f"epochs: {info['epochs']}", highlight=False, soft_wrap=True)
+        info = {k: v for k, v in info.items() if k != "records"}
+    elif "rinex" in info:      # a navigation file: records per system, satellites, the header's models
         from landnav.ephemeris import SYSTEMS
         per = ", ".join(f"{info['records'][k]} {name}" for k, name in SYSTEMS.items() if k in info["records"])
         stdout.print(f"{info['rinex']}: {per} records of {info['satellites']} satellites; ionosphere "

@@ -45,7 +45,7 @@ def kepler(m: np.ndarray, e: np.ndarray) -> np.ndarray:
     raise InputError("Kepler's equation did not converge (an eccentricity near 1 is no broadcast orbit)")
 
 
-def positions(eph: Ephemerides, t_s: np.ndarray, offset_s: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+def positions(eph: Ephemerides, t_s: np.ndarray, offset_s: float | np.ndarray = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """ECEF positions (m, (n, 3)) and clock offsets (s, (n,)) of record k at time ``t_s[k]``
     (GPS seconds since the GPS epoch; a transmission time) plus ``offset_s``. The offset is
     added after the time since toe is formed: a float of seconds since 1980 resolves 0.24 us

@@ -95,9 +95,16 @@ def inspect_file(path: str | Path, fmt: str = "auto") -> dict:
                          "satellites": int(len(np.unique(e.sat))), "skipped_systems": nav.skipped,
                          "ionosphere": sorted(nav.klobuchar), "leap_seconds": nav.leap_seconds,
                          "toe_span_gps_s": [float(e.toe_s.min()), float(e.toe_s.max())]}
+            elif head[:9].strip().startswith("3") and head[20:21] == "O":
+                from landnav.io.rinex_obs import read_rinex_obs
+                obs = read_rinex_obs(path)
+                systems, n = np.unique([s[0] for s in obs.sat], return_counts=True)
+                info |= {"rinex": "observations", "records": {str(s): int(k) for s, k in zip(systems, n)},
+                         "epochs": _timing(obs.epochs()), "satellites": int(len(np.unique(obs.sat))),
+                         "codes": {c: int(np.isfinite(v).sum()) for c, v in obs.values.items()},
+                         "time_scale": "GPS seconds since 1980-01-06"}
             else:
-                info["note"] = ("a RINEX file of raw GNSS observations: landnav reads RINEX 3 navigation files, not "
-                                "observations, yet")
+                info["note"] = "a RINEX file landnav does not read (RINEX 3 navigation and observation files it reads)"
         elif kind in ("csv", "parquet"):
             from landnav.io.columns import Table
             t = Table(path)

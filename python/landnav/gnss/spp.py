@@ -1,0 +1,270 @@
+"""Single-point positioning: each epoch's receiver position, clock per system, velocity and clock
+drift from code pseudoranges and Doppler, by weighted least squares.
+
+Per satellite: the signal's transmission time from its pseudorange, the satellite's position
+and clock there (``orbits``; its group delay for the signal), the range with the Sagnac term,
+the Klobuchar ionosphere (scaled to the signal's frequency) and the Saastamoinen troposphere.
+Weights follow the signal's C/N0 by the SIGMA-epsilon model (Hartinger and Brunner 1999:
+sigma^2 = 1.61e4 m^2 Hz x 10^(-C/N0 / 10) for L1 C/A, sigma 0.7 m at 45 dB-Hz, 4 m at 30) with
+the atmosphere models' own errors added (RTKLIB's: half the ionosphere delay, 0.3 m of the
+troposphere's zenith at the elevation). None of these was chosen by looking at a drive's errors.
+
+A city's reflected signals are measurements with a bias no weight knows. Each solution is
+tested (its weighted residuals' sum against the chi-square quantile ``1 - FDE_ALPHA`` for its
+degrees of freedom); while it fails, the satellite with the largest standardised residual
+(the residual over its own std in the residual covariance) is excluded and the epoch solved
+again, down to one degree of freedom. An epoch that still fails, or has no degree of freedom
+left, gets no fix. The std of a fix is the solution's covariance, scaled by the residuals'
+a-posteriori variance factor where that exceeds 1 (the weights were too optimistic there).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.stats import chi2
+
+from landnav.ephemeris import Ephemerides, Klobuchar
+from landnav.gnss import atmosphere, geometry, orbits
+from landnav.observations import Observations
+
+C_M_S = 299792458.0
+# the signal each system's fix uses: code, Doppler and C/N0 codes, carrier frequency (Hz)
+SIGNALS = {"G": ("C1C", "D1C", "S1C", 1575.42e6), "E": ("C1C", "D1C", "S1C", 1575.42e6),
+           "C": ("C2I", "D2I", "S2I", 1561.098e6)}
+SIGMA_EPSILON_M2HZ = 1.61e4
+ELEVATION_MASK_RAD = np.radians(15.0)
+FDE_ALPHA = 1e-3
+MAX_ITERATIONS = 10
+
+
+@dataclass
+class EpochFix:
+    """One epoch's solution: ECEF position (m) and its 3x3 covariance, receiver clock (m of
+    range) per system, velocity (m/s) and its covariance (NaN without Doppler), the satellites
+    used and excluded, and the test's statistic."""
+
+    time_s: float
+    ecef_m: np.ndarray
+    cov_m2: np.ndarray
+    clock_m: dict[str, float]
+    used: list[str]
+    excluded: list[str]
+    variance_factor: float
+    velocity_m_s: np.ndarray = field(default_factory=lambda: np.full(3, np.nan))
+    velocity_cov: np.ndarray = field(default_factory=lambda: np.full((3, 3), np.nan))
+
+
+@dataclass
+class _Sat:
+    """What one epoch knows about each satellite it tracks (arrays over the satellites)."""
+
+    sat: np.ndarray
+    system: np.ndarray
+    pr_m: np.ndarray
+    doppler_hz: np.ndarray
+    cn0: np.ndarray
+    freq_hz: np.ndarray
+    pos: np.ndarray
+    vel: np.ndarray
+    clock_s: np.ndarray
+    drift: np.ndarray
+
+
+def satellites(eph: Ephemerides, t_rx: float, sats: np.ndarray, values: dict[str, np.ndarray],
+               rows: np.ndarray) -> _Sat:
+    """The epoch's satellites with a pseudorange and a usable ephemeris, each at its
+    transmission time (t_rx - P / c - satellite clock: the receiver clock is inside P)."""
+    keep, ks, prs, dops, cn0s, freqs = [], [], [], [], [], []
+    for r in rows:
+        s = str(sats[r])
+        sig = SIGNALS.get(s[0])
+        if sig is None:
+            continue
+        pr = values.get(sig[0], np.full(len(sats), np.nan))[r]
+        if not np.isfinite(pr):
+            continue
+        found = orbits.usable(eph, s, t_rx)
+        if found is None:
+            continue
+        keep.append(s)
+        ks.append(found)
+        prs.append(pr)
+        dops.append(values.get(sig[1], np.full(len(sats), np.nan))[r])
+        cn0s.append(values.get(sig[2], np.full(len(sats), np.nan))[r])
+        freqs.append(sig[3])
+    k = np.array(ks, dtype=int)
+    e = eph.select(k)
+    pr_a = np.array(prs, dtype=float)
+    t_tx = t_rx - pr_a / C_M_S
+    _p, clk = orbits.positions(e, np.full(len(k), t_rx), -pr_a / C_M_S)
+    pos, vel, clk, drift = orbits.states(e, t_tx - clk)
+    # the clock for the signal: less the group delay (GPS TGD, BeiDou TGD1, Galileo BGD E5b/E1)
+    clk = clk - np.nan_to_num(e.tgd_s)
+    return _Sat(np.array(keep), np.array([s[0] for s in keep]), pr_a, np.array(dops, dtype=float),
+                np.array(cn0s, dtype=float), np.array(freqs), pos, vel, clk, drift)
+
+
+def _llh(ecef: np.ndarray) -> tuple[float, float, float]:
+    import pymap3d
+    lat, lon, h = pymap3d.ecef2geodetic(*ecef, deg=False)
+    return float(lat), float(lon), float(h)
+
+
+def _sub(s: _Sat, use: np.ndarray) -> _Sat:
+    return _Sat(*(getattr(s, f)[use] for f in ("sat", "system", "pr_m", "doppler_hz", "cn0", "freq_hz", "pos",
+                                                 "vel", "clock_s", "drift")))
+
+
+def _model(s: _Sat, x: np.ndarray, t_rx: float, klob: Klobuchar | None, systems: list[str]
+           ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """At the state ``x`` (x, y, z, a clock per system): the residuals (m), the design matrix,
+    the residuals' variances (m^2) and the elevations. Far from the Earth's surface (the first
+    iteration from its centre) no atmosphere and unit weights."""
+    rng, los = geometry.ranges(s.pos, x[:3])
+    col = np.array([systems.index(c) for c in s.system])
+    H = np.zeros((len(rng), 3 + len(systems)))
+    H[:, :3] = -los
+    H[np.arange(len(rng)), 3 + col] = 1.0
+    if np.linalg.norm(x[:3]) < 6.0e6:
+        el = np.full(len(rng), np.pi / 2)
+        delay = np.zeros(len(rng))
+        var = np.full(len(rng), 100.0)
+    else:
+        lat, lon, h = _llh(x[:3])
+        az, el = geometry.azimuth_elevation(lat, lon, los)
+        iono = (atmosphere.klobuchar_m(klob, lat, lon, az, el, t_rx % 604800.0) if klob is not None
+                else np.zeros(len(rng))) * (atmosphere.L1_HZ / s.freq_hz) ** 2
+        trop = atmosphere.saastamoinen_m(lat, h, el)
+        delay = iono + trop
+        cn0 = np.where(np.isfinite(s.cn0) & (s.cn0 > 0), s.cn0, 30.0)   # unreported: a weak signal's
+        var = SIGMA_EPSILON_M2HZ * 10.0 ** (-cn0 / 10.0) + (0.5 * iono) ** 2 + (0.3 / (np.sin(el) + 0.1)) ** 2
+    v = s.pr_m - (rng + x[3 + col] - C_M_S * s.clock_s + delay)
+    return v, H, var, el
+
+
+def _wls(s: _Sat, x0: np.ndarray, t_rx: float, klob: Klobuchar | None, systems: list[str]
+         ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+    """Gauss-Newton from ``x0``: the state, its covariance, and at it the residuals, their
+    variances and the elevations; None if the geometry is singular or it does not converge."""
+    x = x0.copy()
+    for _ in range(MAX_ITERATIONS):
+        v, H, var, _el = _model(s, x, t_rx, klob, systems)
+        N = H.T @ (H / var[:, None])
+        try:
+            cov = np.linalg.inv(N)
+        except np.linalg.LinAlgError:
+            return None
+        dx = cov @ (H.T @ (v / var))
+        x = x + dx
+        if np.linalg.norm(dx) < 1e-4:
+            v, H, var, el = _model(s, x, t_rx, klob, systems)
+            return x, np.linalg.inv(H.T @ (H / var[:, None])), v, var, el
+    return None
+
+
+def solve_epoch(s: _Sat, t_rx: float, klob: Klobuchar | None, x0: np.ndarray | None = None) -> EpochFix | None:
+    """The epoch's fix (see the module docstring), or None."""
+    x3 = np.zeros(3) if x0 is None else np.asarray(x0, dtype=float)
+    use = np.ones(len(s.sat), dtype=bool)
+    excluded: list[str] = []
+    for _ in range(len(s.sat)):
+        systems = sorted(set(s.system[use]))
+        n = 3 + len(systems)
+        if use.sum() < n + 1:
+            return None
+        sub = _sub(s, use)
+        got = _wls(sub, np.concatenate([x3, np.zeros(len(systems))]), t_rx, klob, systems)
+        if got is None:
+            return None
+        x, cov, v, var, el = got
+        low = el < ELEVATION_MASK_RAD
+        if low.any():          # the mask needs a position: drop the low ones and solve again
+            idx = np.flatnonzero(use)
+            use[idx[low]] = False
+            x3 = x[:3]
+            continue
+        dof = int(use.sum()) - n
+        H = _model(sub, x, t_rx, klob, systems)[1]
+        ssr = float(np.sum(v ** 2 / var))
+        if ssr <= chi2.ppf(1.0 - FDE_ALPHA, dof):
+            factor = ssr / dof
+            clock = {c: float(x[3 + i]) for i, c in enumerate(systems)}
+            return EpochFix(t_rx, x[:3], cov[:3, :3] * max(1.0, factor), clock, list(sub.sat), excluded, factor)
+        if dof < 2:
+            return None
+        # the standardised residuals: each over its std in the residual covariance R - H C H'
+        r_var = var - np.einsum("ij,jk,ik->i", H, cov, H)
+        w = np.abs(v) / np.sqrt(np.maximum(r_var, 1e-6 * var))
+        worst = int(np.argmax(w))
+        idx = np.flatnonzero(use)
+        excluded.append(str(s.sat[idx[worst]]))
+        use[idx[worst]] = False
+        x3 = x[:3]
+    return None
+
+
+DOPPLER_SIGMA_M_S = 0.1        # a 45 dB-Hz signal's range-rate noise; weaker ones by the SIGMA-epsilon ratio
+
+
+def velocity(s: _Sat, fix: EpochFix) -> None:
+    """``fix``'s velocity and clock drift from the used satellites' Doppler (range rate
+    -lambda D against the line of sight, the satellites' own velocity and clock drift, and
+    their part of the Sagnac rate), by weighted least squares with the same test and exclusion
+    as the position; left NaN with fewer than five Dopplers."""
+    use = np.isin(s.sat, fix.used) & np.isfinite(s.doppler_hz)
+    for _ in range(len(s.sat)):
+        if use.sum() < 5:
+            return
+        sub = _sub(s, use)
+        rng, los = geometry.ranges(sub.pos, fix.ecef_m)
+        rate = -C_M_S / sub.freq_hz * sub.doppler_hz
+        sagnac = geometry.OMEGA_E / C_M_S * (sub.vel[:, 0] * fix.ecef_m[1] - sub.vel[:, 1] * fix.ecef_m[0])
+        y = rate - np.einsum("ij,ij->i", los, sub.vel) + C_M_S * sub.drift - sagnac
+        H = np.column_stack([-los, np.ones(len(y))])
+        cn0 = np.where(np.isfinite(sub.cn0) & (sub.cn0 > 0), sub.cn0, 30.0)
+        var = DOPPLER_SIGMA_M_S ** 2 * 10.0 ** ((45.0 - cn0) / 10.0)
+        cov = np.linalg.inv(H.T @ (H / var[:, None]))
+        x = cov @ (H.T @ (y / var))
+        v = y - H @ x
+        dof = int(use.sum()) - 4
+        ssr = float(np.sum(v ** 2 / var))
+        if ssr <= chi2.ppf(1.0 - FDE_ALPHA, dof):
+            fix.velocity_m_s = x[:3]
+            fix.velocity_cov = cov[:3, :3] * max(1.0, ssr / dof)
+            return
+        r_var = var - np.einsum("ij,jk,ik->i", H, cov, H)
+        worst = int(np.argmax(np.abs(v) / np.sqrt(np.maximum(r_var, 1e-6 * var))))
+        use[np.flatnonzero(use)[worst]] = False
+
+
+def solve(obs: Observations, eph: Ephemerides, klob: Klobuchar | None,
+          x0: np.ndarray | None = None) -> tuple[list[EpochFix], dict[str, int]]:
+    """Every epoch of ``obs``: the fixes, and counts
+    (epochs, solved, satellites used and excluded). Each epoch starts from the fix before (or
+    ``x0``, else the Earth's centre)."""
+    fixes: list[EpochFix] = []
+    counts = {"epochs": 0, "solved": 0, "satellites_used": 0, "satellites_excluded": 0, "no_fix": 0}
+    order = np.argsort(obs.time_s, kind="stable")
+    t_all = obs.time_s[order]
+    bounds = np.flatnonzero(np.r_[True, np.diff(t_all) > 0, True])
+    last = None if x0 is None else np.asarray(x0, dtype=float)
+    for a, b in zip(bounds[:-1], bounds[1:]):
+        rows = order[a:b]
+        t = float(t_all[a])
+        counts["epochs"] += 1
+        s = satellites(eph, t, obs.sat, obs.values, rows)
+        fix = solve_epoch(s, t, klob, last) if len(s.sat) else None
+        if fix is None and last is not None:
+            fix = solve_epoch(s, t, klob, None) if len(s.sat) else None     # a bad start: from the centre
+        if fix is None:
+            counts["no_fix"] += 1
+            continue
+        velocity(s, fix)
+        fixes.append(fix)
+        last = fix.ecef_m
+        counts["solved"] += 1
+        counts["satellites_used"] += len(fix.used)
+        counts["satellites_excluded"] += len(fix.excluded)
+    return fixes, counts

@@ -1,0 +1,67 @@
+"""landnav's single-point solution on the UrbanNav Hong Kong drive (u-blox, GPS + BeiDou, a deep
+urban canyon) against its reference, beside RTKLIB's figures on the same 485 s that the data's
+SOURCE.md records. Reads ../shared/data/urbannav-tst-dev (not shipped: its licence is unconfirmed).
+
+    python scripts/spp_city.py
+
+Nothing here was tuned on this drive: the weights, mask and test are those of
+landnav.gnss.spp's docstring, chosen before it was run.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pymap3d
+
+from landnav.gnss import spp
+from landnav.io.rinex_nav import read_rinex_nav
+from landnav.io.rinex_obs import read_rinex_obs
+
+DATA = Path(__file__).parents[2] / "shared" / "data" / "urbannav-tst-dev"
+RTKLIB = [("GPS + BeiDou, chi-square (default)", "140 / 485", 8.1, 16.0, 13.8),
+          ("GPS + BeiDou, + RAIM fault exclusion", "198 / 485", 10.3, 23.7, 17.1),
+          ("GPS + BeiDou, every least-squares fix kept", "485 / 485", 24.0, 44.2, 59.8)]
+
+
+def main() -> None:
+    obs = read_rinex_obs(DATA / "COM3_190428_124409.obs")
+    nav = read_rinex_nav(DATA / "hksc1180.19n", DATA / "hksc1180.19b")
+    fixes, counts = spp.solve(obs, nav.ephemerides, nav.klobuchar.get("GPS"), obs.approx_position_ecef_m)
+    gt = np.loadtxt(DATA / "groundTruth_TST.csv", delimiter=",")
+    gt_t = gt[:, 0] * 604800 + gt[:, 1]
+    ned = np.column_stack(pymap3d.geodetic2ned(gt[:, 2], gt[:, 3], gt[:, 4], gt[0, 2], gt[0, 3], gt[0, 4]))
+    v_gt = np.gradient(ned, gt_t, axis=0)            # the reference's velocity, central differences at 1 Hz
+    h, v, z, dv = [], [], [], []
+    for f in fixes:
+        k = np.flatnonzero(np.abs(gt_t - f.time_s) < 0.01)
+        if not len(k):
+            continue
+        lat, lon, hgt = pymap3d.ecef2geodetic(*f.ecef_m, deg=False)
+        n, e, d = pymap3d.geodetic2ned(np.degrees(lat), np.degrees(lon), hgt, gt[k[0], 2], gt[k[0], 3], gt[k[0], 4])
+        sl, cl, so, co = np.sin(lat), np.cos(lat), np.sin(lon), np.cos(lon)
+        R = np.array([[-sl * co, -sl * so, cl], [-so, co, 0.0], [-cl * co, -cl * so, -sl]])
+        C = R @ f.cov_m2 @ R.T
+        h.append(np.hypot(n, e))
+        v.append(d)
+        if np.isfinite(f.velocity_m_s).all():
+            dv.append(np.hypot(*(R @ f.velocity_m_s - v_gt[k[0]])[:2]))
+        z += [n / np.sqrt(C[0, 0]), e / np.sqrt(C[1, 1])]
+    h, v, z = map(np.asarray, (h, v, z))
+    print(f"whole drive: {counts['solved']} of {counts['epochs']} epochs solved; {counts['satellites_used']} satellites "
+          f"used, {counts['satellites_excluded']} excluded")
+    print("| solution | epochs solved | horizontal RMS (m) | 95 % (m) | vertical RMS (m) |")
+    print("|---|---|---|---|---|")
+    print(f"| landnav (GPS + BeiDou, C/N0 weights, chi-square exclusion) | {len(h)} / 485 | {np.sqrt(np.mean(h ** 2)):.1f} "
+          f"| {np.percentile(h, 95):.1f} | {np.sqrt(np.mean(v ** 2)):.1f} |")
+    for row in RTKLIB:
+        print(f"| RTKLIB 2.4.3 b34, {row[0]} | {row[1]} | {row[2]} | {row[3]} | {row[4]} |")
+    dv = np.asarray(dv)
+    print(f"Doppler velocity at {len(dv)} fixes: horizontal error median {np.median(dv):.2f} m/s, RMS "
+          f"{np.sqrt(np.mean(dv ** 2)):.2f} m/s (against the reference differenced)")
+    print(f"consistency: RMS(z) {np.sqrt(np.mean(z ** 2)):.2f} (honest: near 1), |z| < 2 in {100 * np.mean(np.abs(z) < 2):.0f} %")
+
+
+if __name__ == "__main__":
+    main()
