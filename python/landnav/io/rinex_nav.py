@@ -129,7 +129,7 @@ def _read_one(path: Path) -> tuple[list[dict[str, Any]], dict[str, Klobuchar], i
         i += 1 + n_body
     if damaged:
         warn_counted("navigation records damaged (skipped)", damaged, source=path)
-    k = {("GPS" if s == "GPS" else "BDS"): Klobuchar(*ab) for s, ab in klob.items() if None not in ab}
+    k = {s: Klobuchar(*ab) for s, ab in klob.items() if None not in ab}
     for r in records:
         r["line"] = r.pop("_line")
     return records, k, leap, skipped
