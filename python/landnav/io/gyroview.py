@@ -65,6 +65,14 @@ class GyroviewLog:
     def rate_hz(self) -> float:
         return 1.0 / float(np.median(np.diff(self.time_s)))
 
+    def between(self, a: float, b: float) -> GyroviewLog:
+        """The records at times ``a <= t <= b`` (the log itself when that is all of it)."""
+        keep = (self.time_s >= a - 1e-9) & (self.time_s <= b + 1e-9)
+        if keep.all():
+            return self
+        return GyroviewLog(self.time_s[keep], self.roll_rad[keep], self.pitch_rad[keep], self.yaw_rate_rad_s[keep],
+                           self.f_b[keep], self.source, None if self.lines is None else self.lines[keep])
+
 
 def _split(line: str) -> list[str]:
     if "\t" in line:

@@ -148,15 +148,8 @@ def study_frame(sol: Solution, alignment: dict | None = None) -> np.ndarray:
 
 def _span(log: GyroviewLog, start_s: float, end_s: float) -> GyroviewLog:
     """The log's samples between ``start_s`` and ``end_s`` (0: the log's own start or end)."""
-    keep = np.ones(len(log), dtype=bool)
-    if start_s > 0:
-        keep &= log.time_s >= start_s - 1e-9
-    if end_s > 0:
-        keep &= log.time_s <= end_s + 1e-9
-    if keep.sum() < 10:
+    piece = log.between(start_s if start_s > 0 else -np.inf, end_s if end_s > 0 else np.inf)
+    if len(piece) < 10:
         raise InputError(f"fewer than 10 Gyroview samples between input.start_s {start_s:g} and input.end_s "
                          f"{end_s:g} s", source=log.source)
-    if keep.all():
-        return log
-    return GyroviewLog(log.time_s[keep], log.roll_rad[keep], log.pitch_rad[keep], log.yaw_rate_rad_s[keep],
-                       log.f_b[keep], log.source, None if log.lines is None else log.lines[keep])
+    return piece

@@ -132,12 +132,11 @@ def find_runs(gnss, speed_min_m_s: float = 1.5, pad_s: float = 5.0) -> list[tupl
 
 
 def cut_log(log: GyroviewLog, a: float, b: float, what: str = "run") -> GyroviewLog:
-    k = (log.time_s >= a) & (log.time_s <= b)
-    if k.sum() < 10:
+    piece = log.between(a, b)
+    if len(piece) < 10:
         raise InputError(f"{what} ({a:.1f}..{b:.1f} s) has no Gyroview samples: do the log and the DGPS "
                          "share a time base?", source=log.source)
-    return GyroviewLog(log.time_s[k], log.roll_rad[k], log.pitch_rad[k], log.yaw_rate_rad_s[k], log.f_b[k], log.source,
-                       None if log.lines is None else log.lines[k])
+    return piece
 
 
 def straight_runs(log: GyroviewLog, gnss, speed_min_m_s: float = 1.5, pad_s: float = 5.0,
