@@ -36,3 +36,22 @@ def header(system: str = "M") -> str:
              "GPSB   8.8064D+04  4.9152D+04 -1.3107D+05 -3.2768D+05       IONOSPHERIC CORR",
              f"{'    18':60}LEAP SECONDS", f"{'':60}END OF HEADER"]
     return "\n".join(lines) + "\n"
+
+
+def record_v2(prn: int, when: tuple, el: dict) -> str:
+    """One RINEX 2 GPS record (I2 PRN, a two-digit year, 3X indents)."""
+    y, mo, d, h, mi, s = when
+    rows = [[el["iode"], el["crs"], el["delta_n"], el["m0"]], [el["cuc"], el["e"], el["cus"], el["sqrt_a"]],
+            [el["toe_sow_s"], el["cic"], el["omega0"], el["cis"]], [el["i0"], el["crc"], el["omega"], el["omega_dot"]],
+            [el["idot"], 0.0, el["week"], 0.0], [el["accuracy_m"], el["health"], el["tgd_s"], el["iodc"]],
+            [el["transmit_sow_s"], 4.0]]
+    head = f"{prn:2d} {y % 100:02d} {mo:2d} {d:2d} {h:2d} {mi:2d}{float(s):5.1f}" + "".join(field(el[k]) for k in ("af0", "af1", "af2"))
+    return "\n".join([head] + ["   " + "".join(field(v) for v in r) for r in rows]) + "\n"
+
+
+def header_v2() -> str:
+    lines = [f"{'     2.11':9}{'':11}{'N: GPS NAV DATA':40}RINEX VERSION / TYPE",
+             f"{'    0.9313D-08  0.1490D-07 -0.5960D-07 -0.1192D-06':60}ION ALPHA",
+             f"{'    0.8806D+05  0.4915D+05 -0.1311D+06 -0.3277D+06':60}ION BETA",
+             f"{'    18':60}LEAP SECONDS", f"{'':60}END OF HEADER"]
+    return "\n".join(lines) + "\n"

@@ -114,10 +114,10 @@ def test_damage_is_counted_and_wrong_files_are_one_error(tmp_path, synthetic):
     with pytest.warns(DataWarning, match="navigation records damaged"):
         nav = read_rinex_nav(bad)
     assert len(nav.ephemerides) == 3
-    v2 = tmp_path / "old.n"
-    v2.write_text(f"{'     2.11':9}{'':11}{'N: GPS NAV DATA':40}RINEX VERSION / TYPE\n")
-    with pytest.raises(InputError, match="RINEX 2.11 file"):
-        read_rinex_nav(v2)
+    glonass2 = tmp_path / "old.g"          # RINEX 2's GLONASS navigation type
+    glonass2.write_text(f"{'     2.11':9}{'':11}{'G: GLONASS NAV DATA':40}RINEX VERSION / TYPE\n")
+    with pytest.raises(InputError, match="RINEX 2.11 file of type 'G'"):
+        read_rinex_nav(glonass2)
     with pytest.raises(InputError, match="not a RINEX file"):
         read_rinex_nav(_plain(tmp_path))
 
@@ -204,3 +204,19 @@ def test_a_beidou_headers_leap_seconds_are_gps_minus_utc():
     """The station's BeiDou file says 4 (BDT - UTC, its week a BDT week, no time system named),
     its GPS file 18: both are GPS - UTC 18 s on 2019-04-28."""
     assert read_rinex_nav(HK_NAV[1]).leap_seconds == read_rinex_nav(HK_NAV[0]).leap_seconds == 18
+
+
+def test_a_rinex2_gps_file_reads_as_its_rinex3_twin(tmp_path):
+    """The same GPS record written in RINEX 2.11 and 3.04: the same elements, times and
+    positions; the header's ION ALPHA / BETA as the Klobuchar parameters."""
+    from rinex_nav_text import header_v2, record_v2
+    v2, v3 = tmp_path / "g.19n", tmp_path / "g.rnx"
+    v2.write_text(header_v2() + record_v2(1, WHEN["G01"], GPS))
+    v3.write_text(header("G") + record("G01", WHEN["G01"], GPS))
+    a, b = read_rinex_nav(v2), read_rinex_nav(v3)
+    assert list(a.ephemerides.sat) == ["G01"] and a.leap_seconds == 18
+    assert a.ephemerides.toe_s[0] == b.ephemerides.toe_s[0] and a.ephemerides.toc_s[0] == b.ephemerides.toc_s[0]
+    for k in ("sqrt_a", "e", "m0", "omega0", "tgd_s", "af0", "af1"):
+        assert getattr(a.ephemerides, k)[0] == getattr(b.ephemerides, k)[0], k
+    assert a.klobuchar["GPS"].alpha == (0.9313e-08, 0.1490e-07, -0.5960e-07, -0.1192e-06)
+    assert a.klobuchar["GPS"].beta[3] == -0.3277e6

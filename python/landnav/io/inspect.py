@@ -85,7 +85,7 @@ def inspect_file(path: str | Path, fmt: str = "auto") -> dict:
         elif kind == "rinex":
             with path.open("rb") as f:
                 head = f.readline().decode("ascii", "replace")
-            if head[:9].strip().startswith("3") and head[20:21] == "N":
+            if head[:9].strip().startswith(("2", "3")) and head[20:21] == "N":
                 from landnav.io.rinex_nav import read_rinex_nav
                 nav = read_rinex_nav(path)
                 e = nav.ephemerides
@@ -104,7 +104,8 @@ def inspect_file(path: str | Path, fmt: str = "auto") -> dict:
                          "codes": {c: int(np.isfinite(v).sum()) for c, v in obs.values.items()},
                          "time_scale": "GPS seconds since 1980-01-06"}
             else:
-                info["note"] = "a RINEX file landnav does not read (RINEX 3 navigation and observation files it reads)"
+                info["note"] = ("a RINEX file landnav does not read (it reads RINEX 3 navigation and observation files "
+                                "and RINEX 2 GPS navigation files)")
         elif kind in ("csv", "parquet"):
             from landnav.io.columns import Table
             t = Table(path)

@@ -7,6 +7,8 @@ A record is its epoch line (satellite, time of clock, af0 af1 af2) and seven lin
 fields (4X, 4D19.12; FORTRAN "D" exponents). A record of another system (GLONASS, QZSS, SBAS,
 NavIC) is counted in ``skipped`` (not damage: no warning); a damaged record (a field that is no number, a short record) is
 counted with its line and skipped; a file with no record read is one error naming the file.
+RINEX 2 GPS navigation files are read too (a PRN of two digits, a two-digit year, 3X indents,
+the header's ION ALPHA / ION BETA).
 """
 
 from __future__ import annotations
@@ -75,15 +77,22 @@ def _read_one(path: Path) -> tuple[list[dict[str, Any]], dict[str, Klobuchar], i
     if not lines or "RINEX VERSION / TYPE" not in lines[0]:
         raise InputError("not a RINEX file: its first line has no 'RINEX VERSION / TYPE' label", source=path, line=1)
     version = lines[0][:9].strip()
-    if not version.startswith("3") or lines[0][20] not in "N":
-        raise InputError(f"RINEX {version} file of type {lines[0][20]!r}: landnav reads RINEX 3 navigation files "
-                         "(type N)", source=path, line=1)
+    v2 = version.startswith("2")
+    if not (version.startswith("3") or v2) or lines[0][20:21] != "N":
+        raise InputError(f"RINEX {version} file of type {lines[0][20:21]!r}: landnav reads RINEX 3 navigation files "
+                         "(type N) and RINEX 2 GPS navigation files", source=path, line=1)
     klob: dict[str, list[Any]] = {}
     leap = None
     body = None
     for i, line in enumerate(lines):
         label = line[60:].strip()
-        if label == "IONOSPHERIC CORR" and line[:4] in ("GPSA", "GPSB", "BDSA", "BDSB"):
+        if v2 and label in ("ION ALPHA", "ION BETA"):       # RINEX 2: 2X, 4D12.4
+            try:
+                klob.setdefault("GPS", [None, None])[label == "ION BETA"] = tuple(
+                    _number(line[2 + 12 * k:14 + 12 * k]) for k in range(4))
+            except ValueError:
+                raise InputError(f"{label}: a field is no number", source=path, line=i + 1) from None
+        elif label == "IONOSPHERIC CORR" and line[:4] in ("GPSA", "GPSB", "BDSA", "BDSB"):
             try:
                 klob.setdefault(line[:3], [None, None])["AB".index(line[3])] = tuple(
                     _number(line[5 + 12 * k:17 + 12 * k]) for k in range(4))
@@ -112,6 +121,13 @@ def _read_one(path: Path) -> tuple[list[dict[str, Any]], dict[str, Klobuchar], i
         if not line.strip():
             i += 1
             continue
+        if v2:
+            try:
+                records.append(_record_v2(lines, i))
+            except (ValueError, IndexError):
+                damaged.append(f"line {i + 1}")
+            i += 8
+            continue
         s = line[0]
         n_body = BODY_LINES.get(s)
         if n_body is None:
@@ -137,20 +153,42 @@ def _read_one(path: Path) -> tuple[list[dict[str, Any]], dict[str, Klobuchar], i
 
 def _record(lines: list[str], i: int, n_body: int) -> dict[str, Any]:
     head = lines[i]
-    sat = head[:3].replace(" ", "0")
-    s = sat[0]
     when = dt.datetime(int(head[4:8]), int(head[9:11]), int(head[12:14]), int(head[15:17]), int(head[18:20]),
                        int(head[21:23]), tzinfo=dt.timezone.utc)
-    d = when - GPS_EPOCH
-    toc = float(d.days * 86400 + d.seconds)           # in the system's time, counted from 1980-01-06
-    r: dict[str, Any] = {"sat": sat, "_line": i + 1, "af0": _number(head[23:42]), "af1": _number(head[42:61]),
-               "af2": _number(head[61:80])}
     values = []
     for k in range(1, n_body + 1):
         line = lines[i + k].ljust(80)
         if not line.startswith("    "):
             raise ValueError("a record line without its 4-blank indent")
         values += [_number(line[4 + 19 * j:23 + 19 * j]) for j in range(4)]
+    return _assemble(head[:3].replace(" ", "0"), when, [_number(head[23 + 19 * j:42 + 19 * j]) for j in range(3)],
+                     values, i + 1)
+
+
+def _record_v2(lines: list[str], i: int) -> dict[str, Any]:
+    """A RINEX 2 GPS record: I2 PRN, the epoch (2-digit year: 1980-2079), 3D19.12; then seven
+    lines of 3X, 4D19.12."""
+    head = lines[i].ljust(79)
+    yy = int(head[3:5])
+    sec = float(head[17:22])
+    when = dt.datetime(2000 + yy if yy < 80 else 1900 + yy, int(head[6:8]), int(head[9:11]), int(head[12:14]),
+                       int(head[15:17]), int(sec), tzinfo=dt.timezone.utc)
+    values = []
+    for k in range(1, 8):
+        line = lines[i + k].ljust(79)
+        if line[:3].strip():
+            raise ValueError("a record line without its 3-blank indent")
+        values += [_number(line[3 + 19 * j:22 + 19 * j]) for j in range(4)]
+    return _assemble(f"G{int(head[:2]):02d}", when, [_number(head[22 + 19 * j:41 + 19 * j]) for j in range(3)],
+                     values, i + 1)
+
+
+def _assemble(sat: str, when: dt.datetime, clock: list[float], values: list[float], line: int) -> dict[str, Any]:
+    """A record's fields by name, its toe and toc on the GPS time scale."""
+    s = sat[0]
+    d = when - GPS_EPOCH
+    toc = float(d.days * 86400 + d.seconds)           # in the system's time, counted from 1980-01-06
+    r: dict[str, Any] = {"sat": sat, "_line": line, "af0": clock[0], "af1": clock[1], "af2": clock[2]}
     for name, v in zip(FIELDS[s], values):
         if name is not None:
             r[name] = v
