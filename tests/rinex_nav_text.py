@@ -18,13 +18,18 @@ def field(v: float) -> str:
     return f"{m}D{int(exp):+03d}".rjust(19)
 
 
-def record(sat: str, when: tuple, el: dict) -> str:
-    """One record; ``when`` the time of clock (y, m, d, h, min, s) in the system's time."""
-    y, mo, d, h, mi, s = when
-    rows = [[el["iode"], el["crs"], el["delta_n"], el["m0"]], [el["cuc"], el["e"], el["cus"], el["sqrt_a"]],
+def _orbit(el: dict) -> list[list[float]]:
+    """The seven lines after the epoch line, four fields each (RINEX 2 and 3 alike)."""
+    return [[el["iode"], el["crs"], el["delta_n"], el["m0"]], [el["cuc"], el["e"], el["cus"], el["sqrt_a"]],
             [el["toe_sow_s"], el["cic"], el["omega0"], el["cis"]], [el["i0"], el["crc"], el["omega"], el["omega_dot"]],
             [el["idot"], 0.0, el["week"], 0.0], [el["accuracy_m"], el["health"], el["tgd_s"], el["iodc"]],
             [el["transmit_sow_s"], 4.0]]
+
+
+def record(sat: str, when: tuple, el: dict) -> str:
+    """One record; ``when`` the time of clock (y, m, d, h, min, s) in the system's time."""
+    y, mo, d, h, mi, s = when
+    rows = _orbit(el)
     head = f"{sat} {y:04d} {mo:02d} {d:02d} {h:02d} {mi:02d} {s:02d}" + "".join(field(el[k]) for k in ("af0", "af1", "af2"))
     return "\n".join([head] + ["    " + "".join(field(v) for v in r) for r in rows]) + "\n"
 
@@ -41,10 +46,7 @@ def header(system: str = "M") -> str:
 def record_v2(prn: int, when: tuple, el: dict) -> str:
     """One RINEX 2 GPS record (I2 PRN, a two-digit year, 3X indents)."""
     y, mo, d, h, mi, s = when
-    rows = [[el["iode"], el["crs"], el["delta_n"], el["m0"]], [el["cuc"], el["e"], el["cus"], el["sqrt_a"]],
-            [el["toe_sow_s"], el["cic"], el["omega0"], el["cis"]], [el["i0"], el["crc"], el["omega"], el["omega_dot"]],
-            [el["idot"], 0.0, el["week"], 0.0], [el["accuracy_m"], el["health"], el["tgd_s"], el["iodc"]],
-            [el["transmit_sow_s"], 4.0]]
+    rows = _orbit(el)
     head = f"{prn:2d} {y % 100:02d} {mo:2d} {d:2d} {h:2d} {mi:2d}{float(s):5.1f}" + "".join(field(el[k]) for k in ("af0", "af1", "af2"))
     return "\n".join([head] + ["   " + "".join(field(v) for v in r) for r in rows]) + "\n"
 

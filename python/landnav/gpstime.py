@@ -31,6 +31,22 @@ def leap_seconds_on(date: dt.date) -> int:
 GPS_EPOCH = dt.datetime(1980, 1, 6, tzinfo=dt.timezone.utc)
 GPS_EPOCH_UNIX_S = 315964800.0
 WEEK_S = 604800.0
+BDT_BEHIND_GPS_S = 14.0        # BeiDou time: GPS time less 14 s (they were one on 2006-01-01 00:00 UTC)
+BDT_WEEK0_GPS_WEEK = 1356      # ... and BDT's week 0 is GPS week 1356
+
+
+def _since_epoch(when: dt.datetime) -> tuple[int, int]:
+    """Whole seconds and microseconds from the GPS epoch to ``when`` (its own time scale)."""
+    d = when - GPS_EPOCH
+    return d.days * 86400 + d.seconds, d.microseconds
+
+
+def gps_seconds(when: dt.datetime) -> float:
+    """Seconds since the GPS epoch of a time already on the GPS scale (no leap seconds added),
+    from whole seconds and microseconds: a float of that size resolves 0.24 us, and forming it
+    once keeps that; a timedelta's total_seconds() loses more."""
+    whole, micro = _since_epoch(when)
+    return float(whole) + micro / 1e6
 
 
 def leap_seconds(leap_s: int | None, week: int | None = None, unix_s: float | None = None) -> int:
@@ -48,10 +64,10 @@ def leap_seconds(leap_s: int | None, week: int | None = None, unix_s: float | No
 def gps_seconds_of_week(when: dt.datetime, leap_s: int = LEAP_SECONDS) -> tuple[int, float]:
     """GPS week and seconds of week of a UTC time. In whole seconds and microseconds: a float
     of the seconds since 1980 keeps only 0.2 us (an NMEA time of .438 s became .437999964)."""
-    d = when - GPS_EPOCH
-    whole = d.days * 86400 + d.seconds + int(leap_s)
+    whole, micro = _since_epoch(when)
+    whole += int(leap_s)
     week = whole // int(WEEK_S)
-    return week, float(whole - week * int(WEEK_S)) + d.microseconds / 1e6
+    return week, float(whole - week * int(WEEK_S)) + micro / 1e6
 
 
 def utc_datetime64(week: int, sow_s: ArrayLike, leap_s: int = LEAP_SECONDS) -> np.ndarray:

@@ -81,21 +81,17 @@ def inspect(
     counts = count_lines(info)
     if counts:
         stdout.print(table("records by type", ("type", "count"), [(k, str(v)) for k, v in sorted(counts.items())]))
-    if info.get("rinex") == "observations":
-        from landnav.ephemeris import SYSTEMS
-        order = [k for k in SYSTEMS if k in info["records"]] + sorted(set(info["records"]) - set(SYSTEMS))
-        per = ", ".join(f"{info['records'][k]} {SYSTEMS.get(k, k)}" for k in order)
-        stdout.print(f"observations: {per} satellite records of {info['satellites']} satellites; values by code: "
-                     + ", ".join(f"{c} {n}" for c, n in info["codes"].items()), highlight=False, soft_wrap=True)
-        stdout.print(f"epochs: {info['epochs']}", highlight=False, soft_wrap=True)
-        info = {k: v for k, v in info.items() if k != "records"}
-    elif "rinex" in info:      # a navigation file: records per system, satellites, the header's models
-        from landnav.ephemeris import SYSTEMS
-        per = ", ".join(f"{info['records'][k]} {name}" for k, name in SYSTEMS.items() if k in info["records"])
-        stdout.print(f"{info['rinex']}: {per} records of {info['satellites']} satellites; ionosphere "
-                     f"{', '.join(info['ionosphere']) or 'none'}; leap seconds {info['leap_seconds']}"
-                     + "".join(f"; {n} {k} records skipped" for k, n in info["skipped_systems"].items()),
-                     highlight=False, soft_wrap=True)
+    if "rinex" in info:
+        per = _per_system(info["records"])
+        if info["rinex"] == "observations":
+            stdout.print(f"observations: {per} satellite records of {info['satellites']} satellites; values by code: "
+                         + ", ".join(f"{c} {n}" for c, n in info["codes"].items()), highlight=False, soft_wrap=True)
+            stdout.print(f"epochs: {info['epochs']}", highlight=False, soft_wrap=True)
+        else:      # a navigation file: records per system, satellites, the header's models
+            stdout.print(f"{info['rinex']}: {per} records of {info['satellites']} satellites; ionosphere "
+                         f"{', '.join(info['ionosphere']) or 'none'}; leap seconds {info['leap_seconds']}"
+                         + "".join(f"; {n} {k} records skipped" for k, n in info["skipped_systems"].items()),
+                         highlight=False, soft_wrap=True)
         info = {k: v for k, v in info.items() if k != "records"}
     for key in ("records", "gnss", "imu", "odometer"):
         if key in info:
@@ -109,3 +105,10 @@ def inspect(
         console.print(f"[yellow]restart:[/] {r}", highlight=False)
     for w in info["warnings"]:
         console.print(f"[yellow]warning:[/] {w}", highlight=False)
+
+
+def _per_system(records: dict[str, int]) -> str:
+    """Counts by system ("3 GPS, 1 Galileo, 2 BeiDou"): GPS, Galileo, BeiDou first, others by letter."""
+    from landnav.ephemeris import SYSTEMS
+    order = [k for k in SYSTEMS if k in records] + sorted(set(records) - set(SYSTEMS))
+    return ", ".join(f"{records[k]} {SYSTEMS.get(k, k)}" for k in order)

@@ -10,8 +10,8 @@ from __future__ import annotations
 import numpy as np
 
 from landnav.ephemeris import Klobuchar
+from landnav.gnss.geometry import C_M_S
 
-C_M_S = 299792458.0
 L1_HZ = 1575.42e6
 
 

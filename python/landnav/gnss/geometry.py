@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-C_M_S = 299792458.0
+C_M_S = 299792458.0            # the speed of light, for every module of the package
 OMEGA_E = 7.2921151467e-5      # WGS84 Earth rate (rad/s)
 
 

@@ -16,11 +16,11 @@ import numpy as np
 
 from landnav.ephemeris import Ephemerides
 from landnav.errors import InputError
+from landnav.gnss.geometry import C_M_S, OMEGA_E as WGS84_OMEGA_E
 
-C_M_S = 299792458.0
 # gravity constant (m^3/s^2) and Earth rate (rad/s) of each system's ICD
 MU = {"G": 3.986005e14, "E": 3.986004418e14, "C": 3.986004418e14}
-OMEGA_E = {"G": 7.2921151467e-5, "E": 7.2921151467e-5, "C": 7.292115e-5}
+OMEGA_E = {"G": WGS84_OMEGA_E, "E": WGS84_OMEGA_E, "C": 7.292115e-5}
 MAX_AGE_S = {"G": 4 * 3600.0, "E": 4 * 3600.0, "C": 4 * 3600.0}   # |t - toe| of a usable record
 KEPLER_TOL_RAD = 1e-14
 VELOCITY_STEP_S = 1e-3

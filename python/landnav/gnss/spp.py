@@ -20,16 +20,16 @@ a-posteriori variance factor where that exceeds 1 (the weights were too optimist
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 from scipy.stats import chi2
 
 from landnav.ephemeris import Ephemerides, Klobuchar
 from landnav.gnss import atmosphere, geometry, orbits
+from landnav.gnss.geometry import C_M_S
 from landnav.observations import Observations
 
-C_M_S = 299792458.0
 # the signal each system's fix uses: code, Doppler and C/N0 codes, carrier frequency (Hz)
 SIGNALS = {"G": ("C1C", "D1C", "S1C", 1575.42e6), "E": ("C1C", "D1C", "S1C", 1575.42e6),
            "C": ("C2I", "D2I", "S2I", 1561.098e6)}
@@ -77,12 +77,16 @@ def satellites(eph: Ephemerides, t_rx: float, sats: np.ndarray, values: dict[str
     """The epoch's satellites with a pseudorange and a usable ephemeris, each at its
     transmission time (t_rx - P / c - satellite clock: the receiver clock is inside P)."""
     keep, ks, prs, dops, cn0s, freqs = [], [], [], [], [], []
+
+    def value(code: str, r: int) -> float:
+        a = values.get(code)
+        return float(a[r]) if a is not None else np.nan
     for r in rows:
         s = str(sats[r])
         sig = SIGNALS.get(s[0])
         if sig is None:
             continue
-        pr = values.get(sig[0], np.full(len(sats), np.nan))[r]
+        pr = value(sig[0], r)
         if not np.isfinite(pr):
             continue
         found = orbits.usable(eph, s, t_rx)
@@ -91,8 +95,8 @@ def satellites(eph: Ephemerides, t_rx: float, sats: np.ndarray, values: dict[str
         keep.append(s)
         ks.append(found)
         prs.append(pr)
-        dops.append(values.get(sig[1], np.full(len(sats), np.nan))[r])
-        cn0s.append(values.get(sig[2], np.full(len(sats), np.nan))[r])
+        dops.append(value(sig[1], r))
+        cn0s.append(value(sig[2], r))
         freqs.append(sig[3])
     k = np.array(ks, dtype=int)
     e = eph.select(k)
@@ -113,8 +117,7 @@ def _llh(ecef: np.ndarray) -> tuple[float, float, float]:
 
 
 def _sub(s: _Sat, use: np.ndarray) -> _Sat:
-    return _Sat(*(getattr(s, f)[use] for f in ("sat", "system", "pr_m", "doppler_hz", "cn0", "freq_hz", "pos",
-                                                 "vel", "clock_s", "drift")))
+    return _Sat(*(getattr(s, f.name)[use] for f in fields(_Sat)))
 
 
 def _model(s: _Sat, x: np.ndarray, t_rx: float, klob: Klobuchar | None, systems: list[str]
@@ -145,9 +148,10 @@ def _model(s: _Sat, x: np.ndarray, t_rx: float, klob: Klobuchar | None, systems:
 
 
 def _wls(s: _Sat, x0: np.ndarray, t_rx: float, klob: Klobuchar | None, systems: list[str]
-         ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
-    """Gauss-Newton from ``x0``: the state, its covariance, and at it the residuals, their
-    variances and the elevations; None if the geometry is singular or it does not converge."""
+         ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+    """Gauss-Newton from ``x0``: the state, its covariance, and at it the residuals, the design
+    matrix, the residuals' variances and the elevations; None if the geometry is singular or it
+    does not converge."""
     x = x0.copy()
     for _ in range(MAX_ITERATIONS):
         v, H, var, _el = _model(s, x, t_rx, klob, systems)
@@ -160,7 +164,7 @@ def _wls(s: _Sat, x0: np.ndarray, t_rx: float, klob: Klobuchar | None, systems: 
         x = x + dx
         if np.linalg.norm(dx) < 1e-4:
             v, H, var, el = _model(s, x, t_rx, klob, systems)
-            return x, np.linalg.inv(H.T @ (H / var[:, None])), v, var, el
+            return x, np.linalg.inv(H.T @ (H / var[:, None])), v, H, var, el
     return None
 
 
@@ -178,7 +182,7 @@ def solve_epoch(s: _Sat, t_rx: float, klob: Klobuchar | None, x0: np.ndarray | N
         got = _wls(sub, np.concatenate([x3, np.zeros(len(systems))]), t_rx, klob, systems)
         if got is None:
             return None
-        x, cov, v, var, el = got
+        x, cov, v, H, var, el = got
         low = el < ELEVATION_MASK_RAD
         if low.any():          # the mask needs a position: drop the low ones and solve again
             idx = np.flatnonzero(use)
@@ -186,7 +190,6 @@ def solve_epoch(s: _Sat, t_rx: float, klob: Klobuchar | None, x0: np.ndarray | N
             x3 = x[:3]
             continue
         dof = int(use.sum()) - n
-        H = _model(sub, x, t_rx, klob, systems)[1]
         ssr = float(np.sum(v ** 2 / var))
         if ssr <= chi2.ppf(1.0 - FDE_ALPHA, dof):
             factor = ssr / dof

@@ -21,7 +21,7 @@ import numpy as np
 
 from landnav.ephemeris import ELEMENTS, Ephemerides, Klobuchar, NavigationData
 from landnav.errors import InputError, warn_counted
-from landnav.gpstime import GPS_EPOCH
+from landnav.gpstime import BDT_BEHIND_GPS_S, BDT_WEEK0_GPS_WEEK, WEEK_S, gps_seconds
 
 # the lines of a record after its epoch line, by system (RINEX 3.04 tables A6, A8, A14)
 BODY_LINES = {"G": 7, "E": 7, "C": 7, "J": 7, "I": 7, "R": 3, "S": 3}
@@ -31,9 +31,6 @@ _COMMON = ["iode", "crs", "delta_n", "m0", "cuc", "e", "cus", "sqrt_a", "toe_sow
 FIELDS = {"G": _COMMON + ["accuracy_m", "health", "tgd_s", "iodc", "transmit_sow_s", None],
           "E": _COMMON + ["accuracy_m", "health", "tgd2_s", "tgd_s", "transmit_sow_s", None],
           "C": _COMMON + ["accuracy_m", "health", "tgd_s", "tgd2_s", "transmit_sow_s", "iodc"]}
-BDT_WEEK0_GPS_WEEK = 1356          # BeiDou time began 2006-01-01 00:00:00 UTC, GPS week 1356
-BDT_BEHIND_GPS_S = 14.0
-WEEK_S = 604800
 
 
 def read_rinex_nav(*paths: str | Path) -> NavigationData:
@@ -186,8 +183,7 @@ def _record_v2(lines: list[str], i: int) -> dict[str, Any]:
 def _assemble(sat: str, when: dt.datetime, clock: list[float], values: list[float], line: int) -> dict[str, Any]:
     """A record's fields by name, its toe and toc on the GPS time scale."""
     s = sat[0]
-    d = when - GPS_EPOCH
-    toc = float(d.days * 86400 + d.seconds)           # in the system's time, counted from 1980-01-06
+    toc = gps_seconds(when)           # in the system's time, counted from 1980-01-06
     r: dict[str, Any] = {"sat": sat, "_line": line, "af0": clock[0], "af1": clock[1], "af2": clock[2]}
     for name, v in zip(FIELDS[s], values):
         if name is not None:

@@ -19,11 +19,11 @@ from pathlib import Path
 import numpy as np
 
 from landnav.errors import InputError, warn_counted
-from landnav.gpstime import GPS_EPOCH
+from landnav.gpstime import BDT_BEHIND_GPS_S, gps_seconds
 from landnav.observations import Observations
 
 # the time systems an observation file's epochs can be in, their offset to GPS time (s)
-TIME_SYSTEMS = {"GPS": 0.0, "GAL": 0.0, "BDT": 14.0, "QZS": 0.0, "IRN": 0.0}
+TIME_SYSTEMS = {"GPS": 0.0, "GAL": 0.0, "BDT": BDT_BEHIND_GPS_S, "QZS": 0.0, "IRN": 0.0}
 FIELD = 16           # F14.3 + LLI + SSI
 
 
@@ -141,8 +141,7 @@ def _epoch_time(line: str) -> float:
     whole, _, frac = sec.partition(".")
     when = dt.datetime(int(line[2:6]), int(line[7:9]), int(line[10:12]), int(line[13:15]), int(line[16:18]),
                        int(whole), tzinfo=dt.timezone.utc)
-    d = when - GPS_EPOCH
-    return float(d.days * 86400 + d.seconds) + (float("0." + frac) if frac else 0.0)
+    return gps_seconds(when) + (float("0." + frac) if frac else 0.0)     # the line's 0.1 us, not datetime's 1 us
 
 
 def _columns(lines: list[str], rows: np.ndarray, sats: np.ndarray, epoch: np.ndarray, epoch_t: np.ndarray,

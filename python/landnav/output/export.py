@@ -129,7 +129,8 @@ def write_kml(df: pd.DataFrame, path: Path, name: str) -> Path:
         for a, b in runs_of(free):
             p = out.newpoint(name=f"outage {df.sow_s.iloc[a]:.1f}-{df.sow_s.iloc[b - 1]:.1f} s", coords=[coords[a]])
             p.style.iconstyle.color = "ff0000ff"
-    kml.document.description = "Colour: horizontal std " + ", ".join(f"{c[2]}" for c in classes[:-1 if not np.isnan(std).any() else None])
+    shown = classes if np.isnan(std).any() else STD_CLASSES_M
+    kml.document.description = "Colour: horizontal std " + ", ".join(f"{c[2]}" for c in shown)
     atomic_write_text(path, kml.kml())
     return path
 

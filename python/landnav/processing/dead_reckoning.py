@@ -120,7 +120,7 @@ def solve(log: GyroviewLog, gnss: GnssPositions, cfg: Config, week: int | None =
     nan = np.full((n, 3), np.nan)
     std = StateStd(s.time_s, *[nan] * 7, source="thesis mechanization: no covariance")
     errs = ImuErrors(s.time_s, *[nan] * 4, source="thesis mechanization: no IMU error states")
-    none = Updates(*(np.zeros(0, dtype=d) for d in (float, str, int, float, float, float, float, float, bool, bool)))
+    none = Updates.empty()
     initial = NavState(float(s.time_s[k0]), float(lat[k0]), float(lon[k0]), float(h[k0]), rows[k0, 3:6], rows[k0, 6:9])
     alignment = {"from": "the first standstill and the DGPS track (processing/alignment.py align_at_rest)",
                  "study_frame_heading_deg": float(np.degrees(psi0)), "study_frame_origin_s": float(s.time_s[k0]),

@@ -43,6 +43,11 @@ class Updates:
     forced: np.ndarray
 
     @classmethod
+    def empty(cls) -> Updates:
+        """No update at all (an engine that makes none: thesis mode)."""
+        return cls.from_engine(np.zeros((0, len(UPDATE_COLUMNS))))
+
+    @classmethod
     def from_engine(cls, rows: np.ndarray) -> Updates:
         """From the engine's updates rows (the columns of ``_core.UPDATE_COLUMNS``)."""
         col = {name: rows[:, i] for name, i in UPDATE_COLUMNS.items()}
