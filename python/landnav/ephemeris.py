@@ -100,3 +100,30 @@ class NavigationData:
     klobuchar: dict[str, Klobuchar]
     leap_seconds: int | None
     skipped: dict[str, int]
+
+
+def merged(*navs: NavigationData) -> NavigationData:
+    """Several sets of navigation data as one: the records of all, in (satellite, toe) order, a
+    record given twice kept once; the first set's ionosphere parameters and leap seconds where
+    two give them."""
+    parts = [n.ephemerides for n in navs]
+    sat = np.concatenate([e.sat.astype(str) for e in parts])
+    toe = np.concatenate([e.toe_s for e in parts])
+    toc = np.concatenate([e.toc_s for e in parts])
+    el = {k: np.concatenate([e.elements[k] for e in parts]) for k in ELEMENTS}
+    order = np.lexsort((el["iode"], toc, toe, sat))
+    keep = [int(i) for j, i in enumerate(order)
+            if j == 0 or (sat[i], toe[i], toc[i], el["iode"][i]) != (sat[order[j - 1]], toe[order[j - 1]],
+                                                                   toc[order[j - 1]], el["iode"][order[j - 1]])]
+    lines = [e.lines if e.lines is not None else np.full(len(e), -1) for e in parts]
+    eph = Ephemerides(sat[keep], toc[keep], toe[keep], {k: v[keep] for k, v in el.items()},
+                      ", ".join(dict.fromkeys(e.source for e in parts)), np.concatenate(lines)[keep])
+    klob: dict[str, Klobuchar] = {}
+    skipped: dict[str, int] = {}
+    for n in reversed(navs):
+        klob |= n.klobuchar
+    for n in navs:
+        for s, k in n.skipped.items():
+            skipped[s] = skipped.get(s, 0) + k
+    leap = next((n.leap_seconds for n in navs if n.leap_seconds is not None), None)
+    return NavigationData(eph, klob, leap, skipped)

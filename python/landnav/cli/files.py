@@ -81,6 +81,16 @@ def inspect(
     counts = count_lines(info)
     if counts:
         stdout.print(table("records by type", ("type", "count"), [(k, str(v)) for k, v in sorted(counts.items())]))
+    if "raw_gnss" in info:
+        stdout.print(f"observations: {_per_system(info['records'])} satellite records of {info['satellites']} "
+                     "satellites; values by code: " + ", ".join(f"{c} {n}" for c, n in info["codes"].items()),
+                     highlight=False, soft_wrap=True)
+        stdout.print(f"epochs: {info['epochs']}", highlight=False, soft_wrap=True)
+        stdout.print(f"ephemerides decoded: {', '.join(info['ephemerides']) or 'none'}; ionosphere "
+                     f"{', '.join(info['ionosphere']) or 'none'}; leap seconds {info['leap_seconds']}",
+                     highlight=False, soft_wrap=True)
+        stdout.print(table("the log", ("what", "count"), [(k.replace("_", " "), str(v)) for k, v in info["counts"].items()]))
+        info = {k: v for k, v in info.items() if k != "records"}
     if "rinex" in info:
         per = _per_system(info["records"])
         if info["rinex"] == "observations":
@@ -111,4 +121,55 @@ def _per_system(records: dict[str, int]) -> str:
     """Counts by system ("3 GPS, 1 Galileo, 2 BeiDou"): GPS, Galileo, BeiDou first, others by letter."""
     from landnav.ephemeris import SYSTEMS
     order = [k for k in SYSTEMS if k in records] + sorted(set(records) - set(SYSTEMS))
-    return ", ".join(f"{records[k]} {SYSTEMS.get(k, k)}" for k in order)
+    names = SYSTEMS | {"R": "GLONASS", "J": "QZSS", "S": "SBAS", "I": "NavIC"}
+    return ", ".join(f"{records[k]} {names.get(k, k)}" for k in order)
+
+
+@app.command()
+def spp(
+    observations: Annotated[Path, typer.Argument(help="raw GNSS observations: RINEX 3 observation file or the phone's .nex")],
+    out: Annotated[Path, typer.Option(help="output folder: gnss.txt (KF-GINS GNSS with velocity), epochs.csv, summary.json")],
+    nav: Annotated[Optional[list[Path]], typer.Option(help="RINEX navigation file (GPS, Galileo, BeiDou); repeat for several. "
+                                                           "Optional where the file carries its own (.nex)")] = None,
+    date: Annotated[Optional[str], typer.Option(help="YYYY-MM-DD near the recording: dates a .nex's ten-bit broadcast week "
+                                                     "(default today: right for recordings of the last ten years)")] = None,
+) -> None:
+    """Single-point fixes from raw GNSS: per epoch weighted least squares on the code pseudoranges
+    (C/N0 weights, Klobuchar and Saastamoinen, a clock per system), chi-square fault exclusion, velocity
+    from Doppler. OUT/gnss.txt is what `landnav process --gnss` takes."""
+    import datetime as dt
+    import warnings
+
+    from landnav.gnss import spp as single_point
+    from landnav.gpstime import GPS_EPOCH
+    from landnav.io.raw_gnss import read_raw_gnss
+    from landnav.output.fixes import write_fixes
+
+    folder = out_folder(out, "gnss.txt, epochs.csv and summary.json")
+    pivot = None
+    if date is not None:
+        try:
+            pivot = (dt.datetime.fromisoformat(date).replace(tzinfo=dt.timezone.utc) - GPS_EPOCH).days // 7
+        except ValueError:
+            fail(InputError(f"--date {date!r}: expected YYYY-MM-DD"))
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            raw = read_raw_gnss(observations, nav or [], pivot)
+            klob_from = "GPS" if "GPS" in raw.navigation.klobuchar else next(iter(raw.navigation.klobuchar), None)
+            fixes, counts = single_point.solve(raw.observations, raw.navigation.ephemerides,
+                                               raw.navigation.klobuchar.get(klob_from) if klob_from else None,
+                                               raw.observations.approx_position_ecef_m)
+        if not fixes:
+            raise InputError(f"no epoch could be solved ({counts['epochs']} epochs, none with enough satellites "
+                             "that have an ephemeris)", source=observations)
+        paths = write_fixes(folder, fixes, counts, raw.sources | {"reader_counts": raw.counts}, klob_from)
+    except InputError as e:
+        fail(e)
+    for w in caught:
+        console.print(f"[yellow]warning:[/] {w.message}", highlight=False)
+    c = counts
+    stdout.print(f"{c['solved']} of {c['epochs']} epochs solved ({c['no_fix']} without a fix); satellites used "
+                 f"{c['satellites_used']}, excluded {c['satellites_excluded']}", highlight=False, soft_wrap=True)
+    for k, p in paths.items():
+        stdout.print(f"  {k}: {p}", highlight=False)

@@ -63,6 +63,7 @@ HEAD_BYTES = 4096     # what content detection reads of a file
 def content_format(path: Path) -> str | None:
     """The format a file's content shows, whatever its name: "ubx" (the sync bytes B5 62 of a
     frame in its head: a receiver's log may open with text), "parquet" (its magic PAR1),
+    "nex" (the phone's raw GNSS log: messages that start with "NE" and chain by their lengths),
     "rinex" (its header's "RINEX VERSION / TYPE"), "nmea" (its first data line, after blank
     and ``#`` comment lines, a ``$`` or ``!`` sentence), or None (a text table: KF-GINS, a
     Gyroview log or a CSV, told apart by their first lines)."""
@@ -75,6 +76,8 @@ def content_format(path: Path) -> str | None:
         raise InputError(f"cannot read the file: {e.strerror}", source=path) from None
     if head.startswith(b"PAR1"):
         return "parquet"
+    if _nex_head(head):
+        return "nex"
     if b"\xb5\x62" in head:
         return "ubx"
     text = head.decode("ascii", errors="replace").lstrip("\ufeff")
@@ -88,13 +91,25 @@ def content_format(path: Path) -> str | None:
     return None
 
 
+def _nex_head(head: bytes) -> bool:
+    """Whether ``head`` opens with .nex messages: "NE", a CRC type of 0, and the next message
+    (if within the head) where the length says."""
+    i = 0
+    while i + 9 <= len(head):
+        if head[i:i + 2] != b"NE" or head[i + 4] != 0:
+            return False
+        i += 9 + int.from_bytes(head[i + 5:i + 9], "little")
+    return i > 0
+
+
 def _format(path: Path, declared: str, mapped: bool, imu: bool = False) -> str:
     if declared != "auto":
         return declared
     found = content_format(path)
-    if found == "rinex":
-        raise InputError("a RINEX file (raw GNSS observations or navigation data): landnav reads receivers' fixes, "
-                         "not raw observations, yet", source=path)
+    if found in ("rinex", "nex"):
+        raise InputError(f"a {'RINEX' if found == 'rinex' else '.nex'} file of raw GNSS data: a run takes "
+                         "receivers' fixes; make them with `landnav spp FILE --out DIR` and give DIR/gnss.txt",
+                         source=path)
     if found is not None:
         return found
     if mapped and (path.suffix.lower() == ".csv" or _table_header(path)):

@@ -15,7 +15,7 @@ from landnav.errors import InputError
 
 def sniff(path: Path) -> str:
     """The format from the content (:func:`landnav.io.formats.content_format`: ubx, nmea,
-    parquet, rinex), else from the first lines: gyroview, csv (a header of names), kfgins_imu
+    parquet, rinex, nex), else from the first lines: gyroview, csv (a header of names), kfgins_imu
     or kfgins_gnss (7 or 13 numbers a line: GNSS when a latitude, longitude or height column
     exceeds 1, which increments in rad and m/s never do)."""
     from landnav.io.formats import HEAD_BYTES, _gyroview_header, _table_header, content_format
@@ -106,6 +106,17 @@ def inspect_file(path: str | Path, fmt: str = "auto") -> dict:
             else:
                 info["note"] = ("a RINEX file landnav does not read (it reads RINEX 3 navigation and observation files "
                                 "and RINEX 2 GPS navigation files)")
+        elif kind == "nex":
+            from landnav.io.nex import read_nex
+            log = read_nex(path)
+            obs, e = log.observations, log.navigation.ephemerides
+            systems, n = np.unique([s[0] for s in obs.sat], return_counts=True)
+            info |= {"raw_gnss": "the phone's raw GNSS log (.nex)", "counts": log.counts,
+                     "records": {str(s): int(k) for s, k in zip(systems, n)}, "epochs": _timing(obs.epochs()),
+                     "satellites": int(len(np.unique(obs.sat))),
+                     "codes": {c: int(np.isfinite(v).sum()) for c, v in obs.values.items()},
+                     "ephemerides": sorted(set(e.sat.astype(str))), "ionosphere": sorted(log.navigation.klobuchar),
+                     "leap_seconds": log.navigation.leap_seconds, "time_scale": "GPS seconds since 1980-01-06"}
         elif kind in ("csv", "parquet"):
             from landnav.io.columns import Table
             t = Table(path)

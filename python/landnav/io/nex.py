@@ -1,0 +1,227 @@
+"""The phone's ``.nex`` raw GNSS log ("Navigation Sensor Data Exchange", open-aided-navigation's
+Android logger): per epoch every signal's pseudorange, range rate and C/N0, and the satellites'
+navigation messages, from which the GPS ephemerides and Klobuchar parameters are decoded
+(``gps_lnav``).
+
+A message is ``NE``, group (u8), type (u8), CRC type (u8), payload length (u32 LE) and the
+payload; only CRC type 0 (none) exists. Group 2 type 0 is one raw epoch: byte 0 the number of
+measurements, bytes 1-8 the time tag (u64, ns), byte 17 flags (bit 0 the tag is valid, bit 2
+the receiver set its clock here), then 44-byte measurements (constellation as Android numbers
+it, satellite id, pseudorange f64 m, range rate f64 m/s, carrier phase f64, their stds f32,
+C/N0 u8 dB-Hz, carrier frequency f32 Hz, flags u8: bit 0 pseudorange valid, bit 1 range rate
+valid, bit 3 frequency given). Group 2 type 1 is one navigation message: satellite id (i32),
+its kind (u8; 1 is a GPS L1 C/A subframe of ten 32-bit big-endian words) and the data.
+
+Time: before the receiver first sets its clock (the flag) the tags count its own time since it
+started; those epochs are skipped and counted. From there on a tag is the GPS time of week,
+dated by the week of the file's own ephemerides. Stray bytes between messages, a cut last
+message and unusable measurements are counted warnings.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import struct
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from landnav.ephemeris import ELEMENTS, Ephemerides, Klobuchar, NavigationData
+from landnav.errors import InputError, warn_counted, warn_data
+from landnav.gpstime import GPS_EPOCH, WEEK_S
+from landnav.io.gps_lnav import LnavCollector
+from landnav.observations import Observations
+
+SYNC = b"NE"
+HEADER = 9
+MEASUREMENT = np.dtype({"names": ["constellation", "svid", "pr", "rr", "cp", "pr_std", "rr_std", "cp_std", "cn0",
+                                  "freq", "flags"],
+                        "formats": ["u1", "u1", "<f8", "<f8", "<f8", "<f4", "<f4", "<f4", "u1", "<f4", "u1"],
+                        "offsets": [0, 1, 2, 10, 18, 26, 30, 34, 38, 39, 43], "itemsize": 44})
+# Android's constellation numbers to RINEX system letters
+SYSTEM = {1: "G", 2: "S", 3: "R", 4: "J", 5: "C", 6: "E", 7: "I"}
+# the RINEX code of a signal by system and carrier (MHz, rounded): pseudorange code; Doppler and
+# C/N0 take its band and attribute
+CODES = {("G", 1575): "C1C", ("G", 1176): "C5Q", ("E", 1575): "C1C", ("E", 1176): "C5Q", ("C", 1561): "C2I",
+         ("C", 1176): "C5P", ("J", 1575): "C1C", ("J", 1176): "C5Q", ("S", 1575): "C1C", ("I", 1176): "C5A"}
+
+
+@dataclass
+class NexLog:
+    """A .nex file read: the observations, the navigation data its subframes gave, and counts."""
+
+    observations: Observations
+    navigation: NavigationData
+    counts: dict[str, int]
+
+
+def _frames(data: bytes, path: Path) -> tuple[list[tuple[int, int, int, int]], list[str]]:
+    """(group, type, payload start, payload length) of every message, and the damage found."""
+    out, damage = [], []
+    i, n = 0, len(data)
+    while i < n:
+        if data[i:i + 2] != SYNC:
+            j = data.find(SYNC, i + 1)
+            j = n if j < 0 else j
+            damage.append(f"{j - i} stray bytes at byte {i}")
+            i = j
+            continue
+        if i + HEADER > n:
+            damage.append(f"a cut message header at byte {i}")
+            break
+        group, kind, crc = data[i + 2], data[i + 3], data[i + 4]
+        length = struct.unpack_from("<I", data, i + 5)[0]
+        if crc != 0:
+            raise InputError(f"a message with CRC type {crc} at byte {i}: landnav knows only type 0", source=path)
+        if i + HEADER + length > n:
+            damage.append(f"a message cut at byte {i}")
+            break
+        out.append((group, kind, i + HEADER, length))
+        i += HEADER + length
+    return out, damage
+
+
+def _week_now() -> int:
+    return int((dt.datetime.now(dt.timezone.utc) - GPS_EPOCH).days // 7)
+
+
+def read_nex(path: str | Path, pivot_week: int | None = None) -> NexLog:
+    """The observations and navigation data of a .nex file (see the module docstring).
+    ``pivot_week``: a GPS week near the recording, to resolve the broadcast ten-bit week
+    (default: this week; right for recordings of the last ten years)."""
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        raise InputError("file not found", source=path) from None
+    if not data.startswith(SYNC):
+        raise InputError("not a .nex log: it does not start with a message's sync bytes 'NE'", source=path)
+    frames, damage = _frames(data, path)
+    lnav = LnavCollector(_week_now() if pivot_week is None else pivot_week)
+    other_nav: dict[int, int] = {}
+    epochs: list[tuple[int, int, int]] = []            # (payload start, count, flags)
+    tags: list[int] = []
+    for group, kind, start, length in frames:
+        if group == 2 and kind == 0:
+            if length < 18:
+                damage.append(f"a raw epoch of {length} bytes at byte {start - HEADER}")
+                continue
+            count = data[start]
+            if length < 18 + 44 * count:
+                damage.append(f"a raw epoch shorter than its {count} measurements at byte {start - HEADER}")
+                continue
+            epochs.append((start, count, data[start + 17]))
+            tags.append(struct.unpack_from("<Q", data, start + 1)[0])
+        elif group == 2 and kind == 1 and length >= 5:
+            svid, nav_kind = struct.unpack_from("<iB", data, start)
+            if nav_kind == 1 and length >= 45:
+                lnav.add(svid, list(struct.unpack_from(">10I", data, start + 5)))
+            else:
+                other_nav[nav_kind] = other_nav.get(nav_kind, 0) + 1
+    if damage:
+        warn_counted("damaged places (skipped)", damage, source=path)
+    nav = _navigation(lnav, path)
+    obs, counts = _observations(data, epochs, tags, nav.ephemerides, path)
+    counts |= {"messages": len(frames), "gps_subframes_failed_parity": lnav.bad_parity,
+               "ephemerides": len(nav.ephemerides)}
+    counts |= {f"navigation_messages_of_kind_{k}_not_decoded": v for k, v in sorted(other_nav.items())}
+    if lnav.bad_parity:
+        warn_data(f"{lnav.bad_parity} GPS subframes failed their parity check (not used)", source=path)
+    return NexLog(obs, nav, counts)
+
+
+def _navigation(lnav: LnavCollector, path: Path) -> NavigationData:
+    recs = sorted(lnav.records, key=lambda r: (r["sat"], r["toe_s"]))
+    eph = Ephemerides(np.array([r["sat"] for r in recs], dtype=str), np.array([r["toc_s"] for r in recs]),
+                      np.array([r["toe_s"] for r in recs]),
+                      {k: np.array([r[k] for r in recs], dtype=float) for k in ELEMENTS}, str(path))
+    klob = {"GPS": Klobuchar(*lnav.klobuchar)} if lnav.klobuchar is not None else {}
+    return NavigationData(eph, klob, lnav.leap_seconds, {})
+
+
+def _observations(data: bytes, epochs: list[tuple[int, int, int]], tags: list[int], eph: Ephemerides,
+                  path: Path) -> tuple[Observations, dict[str, int]]:
+    counts = {"epochs": len(epochs), "epochs_before_gps_time": 0, "epochs_tag_invalid": 0, "measurements": 0,
+              "measurements_not_read": 0}
+    set_at = [k for k, (_s, _c, f) in enumerate(epochs) if f & 4]
+    first = set_at[0] if set_at else 0
+    counts["epochs_before_gps_time"] = first
+    if len(eph) == 0 and len(epochs) > first:
+        raise InputError("no complete GPS ephemeris (subframes 1-3) in the log to date its epochs by", source=path)
+    ref_week = int(eph.week[0]) if len(eph) else 0
+    ref_sow = float(eph.transmit_sow_s[0]) if len(eph) else 0.0
+    t_rows: list[float] = []
+    sat_rows: list[str] = []
+    code_rows: list[str] = []
+    pr_rows: list[float] = []
+    dop_rows: list[float] = []
+    cn0_rows: list[float] = []
+    not_read: list[str] = []
+    for k in range(first, len(epochs)):
+        start, count, flags = epochs[k]
+        if not flags & 1:
+            counts["epochs_tag_invalid"] += 1
+            continue
+        sow = tags[k] * 1e-9
+        if sow >= WEEK_S:
+            counts["epochs_tag_invalid"] += 1
+            continue
+        week = ref_week + int(round((ref_sow - sow) / WEEK_S))
+        m = np.frombuffer(data, MEASUREMENT, count, start + 18)
+        counts["measurements"] += count
+        for r in m:
+            system = SYSTEM.get(int(r["constellation"]))
+            code = _code(system, float(r["freq"])) if system and r["flags"] & 8 else None
+            name = _sat_name(system, int(r["svid"])) if code else None
+            if name is None or code is None:
+                not_read.append(f"byte {start - HEADER}: constellation {r['constellation']} satellite {r['svid']}")
+                continue
+            t_rows.append(week * WEEK_S + sow)
+            sat_rows.append(name)
+            code_rows.append(code)
+            lam = 299792458.0 / float(r["freq"])
+            pr_rows.append(float(r["pr"]) if r["flags"] & 1 else np.nan)
+            dop_rows.append(-float(r["rr"]) / lam if r["flags"] & 2 else np.nan)
+            cn0_rows.append(float(r["cn0"]))
+    counts["measurements_not_read"] = len(not_read)
+    if not_read:
+        warn_counted("measurements of a system, satellite or band landnav does not name (skipped)", not_read,
+                     source=path)
+    return _assemble(t_rows, sat_rows, code_rows, pr_rows, dop_rows, cn0_rows, str(path)), counts
+
+
+def _code(system: str, freq_hz: float) -> str | None:
+    """The RINEX pseudorange code of a signal; GLONASS's G1 band by its FDMA channels
+    (1598.0625-1605.375 MHz)."""
+    if system == "R":
+        return "C1C" if 1597.5e6 < freq_hz < 1606.0e6 else None
+    return CODES.get((system, int(round(freq_hz / 1e6))))
+
+
+def _sat_name(system: str | None, svid: int) -> str | None:
+    """The RINEX name of Android's (constellation, svid); None where it names no satellite
+    (a GLONASS signal known only by its frequency channel)."""
+    if system == "J":
+        svid -= 192
+    elif system == "S":
+        svid -= 100
+    elif system == "R" and svid > 24:
+        return None
+    return f"{system}{svid:02d}" if 0 < svid < 100 else None
+
+
+def _assemble(t: list[float], sat: list[str], code: list[str], pr: list[float], dop: list[float],
+              cn0: list[float], source: str) -> Observations:
+    """One row per (epoch, satellite); a satellite tracked on two bands gets both codes in its row."""
+    keys = sorted({(tt, s) for tt, s in zip(t, sat)})
+    row = {key: i for i, key in enumerate(keys)}
+    n = len(keys)
+    values: dict[str, np.ndarray] = {}
+    for tt, s, c, p, d, q in zip(t, sat, code, pr, dop, cn0):
+        i = row[(tt, s)]
+        for name, v in ((c, p), ("D" + c[1:], d), ("S" + c[1:], q)):
+            values.setdefault(name, np.full(n, np.nan))[i] = v
+    return Observations(np.array([k[0] for k in keys], dtype=float), np.array([k[1] for k in keys], dtype=str),
+                        values, {c: np.zeros(n, dtype=np.int8) for c in values if c[0] == "L"},
+                        np.zeros(n, dtype=np.int8), source)

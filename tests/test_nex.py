@@ -1,0 +1,217 @@
+"""The phone's raw GNSS log (.nex): its framing, time tags and measurements, the GPS subframes
+decoded into ephemerides (against cssrlib's decoder, a test-only oracle), the parity check in
+both of the ways receivers hand words over, and the single-point fixes it gives against the
+phone's own fixes. The log is the first 120 s of a real drive (tests/data/nex, MIT)."""
+
+import json
+import os
+import struct
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pymap3d
+import pytest
+from typer.testing import CliRunner
+
+from landnav.cli import app
+from landnav.ephemeris import merged
+from landnav.errors import DataWarning, InputError
+from landnav.io import gps_lnav, read_gnss
+from landnav.io.formats import content_format
+from landnav.io.nex import _frames, read_nex
+
+DATA = Path(__file__).parent / "data" / "nex"
+NEX = DATA / "city-start.nex"
+C_M_S = 299792458.0
+
+
+@pytest.fixture(scope="module")
+def log():
+    with pytest.warns(DataWarning):
+        return read_nex(NEX)
+
+
+def _subframes(path=NEX):
+    """(prn, the ten words) of every GPS subframe message in the log."""
+    data = path.read_bytes()
+    frames, _ = _frames(data, path)
+    return [(struct.unpack_from("<i", data, s)[0], list(struct.unpack_from(">10I", data, s + 5)))
+            for g, k, s, n in frames if (g, k) == (2, 1) and data[s + 4] == 1]
+
+
+def test_the_log_is_found_by_its_content_and_its_epochs_are_gps_time(log, tmp_path):
+    renamed = tmp_path / "whatever.bin"
+    renamed.write_bytes(NEX.read_bytes())
+    assert content_format(renamed) == "nex"
+    c = log.counts
+    # SOURCE.md: 13 epochs on the receiver's own clock, then 1 s steps of GPS time, week 2132
+    assert c["epochs"] == 133 and c["epochs_before_gps_time"] == 13
+    t = log.observations.epochs()
+    assert len(t) == 120 and np.allclose(np.diff(t), 1.0, atol=1e-9)
+    assert int(t[0] // 604800) == 2132 and t[0] % 604800 == pytest.approx(570505.926289524, abs=1e-6)
+    assert set(s[0] for s in log.observations.sat) == {"G", "E", "C", "R"}
+
+
+def test_doppler_is_the_pseudorange_rate(log):
+    """Independent of any model: over 1 s a satellite's pseudorange changes by its range rate,
+    and the range rate is -lambda D. The receiver clock drifts the same for all, so compare the
+    differences between satellites."""
+    o = log.observations
+    lam = C_M_S / 1575.42e6
+    gps = np.flatnonzero(np.char.startswith(o.sat.astype(str), "G") & np.isfinite(o.values["C1C"]))
+    rate, dpr = [], []
+    by = {(round(o.time_s[i], 3), o.sat[i]): i for i in gps}
+    for (t, s), i in by.items():
+        j = by.get((round(t + 1.0, 3), s))
+        if j is not None:
+            dpr.append(o.values["C1C"][j] - o.values["C1C"][i])
+            rate.append(-lam * 0.5 * (o.values["D1C"][i] + o.values["D1C"][j]))
+    diff = np.asarray(dpr) - np.asarray(rate)
+    assert len(diff) > 300
+    # the common clock drift removed, the rest is code noise over 1 s: metres, not the hundreds
+    # of m/s a sign or wavelength error leaves
+    assert np.median(np.abs(diff - np.median(diff))) < 2.0
+    assert np.median(np.abs(np.asarray(rate))) > 100.0
+
+
+def _cssrlib():
+    try:
+        from cssrlib.rawnav import RawNav  # noqa: F401
+    except ImportError:
+        if os.environ.get("LANDNAV_REQUIRE_ORACLES"):
+            raise
+        pytest.skip("cssrlib (the test-only oracle) is not installed: pip install --no-deps cssrlib bitstruct crccheck")
+
+
+def test_ephemerides_decode_as_cssrlib_decodes_them(log):
+    """Every record from subframes 1-3 equals cssrlib's decode_gps_lnav of the same messages."""
+    _cssrlib()
+    from cssrlib.gnss import prn2sat, uGNSS
+    from cssrlib.rawnav import RawNav
+    rn = RawNav()
+    theirs = {}
+    for prn, words in _subframes():
+        e = rn.decode_gps_lnav(2132, None, prn2sat(uGNSS.GPS, prn), b"".join(struct.pack(">I", w) for w in words))
+        if e is not None:
+            theirs[(f"G{prn:02d}", e.toes, e.iode)] = e
+    ours = log.navigation.ephemerides
+    assert len(ours) == len(theirs) == 7
+    for k in range(len(ours)):
+        e = theirs[(str(ours.sat[k]), ours.toe_sow_s[k], ours.iode[k])]
+        pairs = {"sqrt_a": np.sqrt(e.A), "e": e.e, "m0": e.M0, "delta_n": e.deln, "omega0": e.OMG0, "i0": e.i0,
+                 "omega": e.omg, "omega_dot": e.OMGd, "idot": e.idot, "cuc": e.cuc, "cus": e.cus, "crc": e.crc,
+                 "crs": e.crs, "cic": e.cic, "cis": e.cis, "af0": e.af0, "af1": e.af1, "af2": e.af2, "tgd_s": e.tgd,
+                 "iodc": e.iodc, "health": e.svh, "week": e.week}
+        for name, v in pairs.items():
+            assert getattr(ours, name)[k] == pytest.approx(v, rel=1e-12, abs=1e-15), name
+    assert log.navigation.leap_seconds == 18       # subframe 4 page 18 in November 2020
+
+
+def test_parity_holds_either_way_words_are_handed_over_and_catches_one_bit():
+    """The phone gives words with the D30* inversion undone (parity bits too); a receiver that
+    gives them as transmitted has the data of words after a D30 = 1 inverted. Both decode to the
+    same bits; one flipped bit fails."""
+    checked = 0
+    for _prn, words in _subframes():
+        bits = gps_lnav.data_bits(words)
+        if bits is None:
+            continue
+        transmitted, d30 = [], 0
+        for w in words:
+            w &= 0x3FFFFFFF
+            t = w ^ 0x3FFFFFFF if d30 else w
+            transmitted.append(t)
+            d30 = t & 1
+        assert gps_lnav.data_bits(transmitted) == bits
+        for k in (0, 4, 9):
+            for b in (6, 17, 29):
+                bad = list(words)
+                bad[k] ^= 1 << b
+                assert gps_lnav.data_bits(bad) is None
+        checked += 1
+    assert checked > 100
+
+
+def test_the_ten_bit_week_resolves_near_its_pivot():
+    assert gps_lnav.resolve_week(2132 % 1024, 2400) == 2132
+    assert gps_lnav.resolve_week(2132 % 1024, 1700) == 2132
+    assert gps_lnav.resolve_week(1000, 2050) == 2024
+    assert gps_lnav.resolve_week(2132 % 1024, 1400) == 1108
+
+
+def test_damage_is_counted_and_a_wrong_file_is_one_error(tmp_path):
+    data = NEX.read_bytes()
+    cut = tmp_path / "cut.nex"
+    cut.write_bytes(data[:-100])
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        log = read_nex(cut)
+    assert any("1 damaged places (skipped): a message cut at byte" in str(w.message) for w in caught)
+    assert log.counts["epochs"] == 132
+    stray = tmp_path / "stray.nex"
+    frames, _ = _frames(data, NEX)
+    at = frames[500][2] - 9
+    stray.write_bytes(data[:at] + b"\x00\x01\x02" + data[at:])
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        assert len(read_nex(stray).observations) == len(read_nex(NEX).observations)
+    assert any(f"1 damaged places (skipped): 3 stray bytes at byte {at}" in str(w.message) for w in caught)
+    other = tmp_path / "other.nex"
+    other.write_bytes(b"hello")
+    with pytest.raises(InputError, match="not a .nex log"):
+        read_nex(other)
+    crc = tmp_path / "crc.nex"
+    crc.write_bytes(data[:4] + b"\x01" + data[5:])
+    with pytest.raises(InputError, match="CRC type 1"):
+        read_nex(crc)
+
+
+def test_merged_navigation_keeps_each_record_once(log):
+    nav = log.navigation
+    both = merged(nav, nav)
+    assert len(both.ephemerides) == len(nav.ephemerides)
+    assert both.klobuchar == nav.klobuchar and both.leap_seconds == 18
+
+
+def test_spp_command_gives_fixes_near_the_phones_own(tmp_path):
+    """The fixes from the log's own measurements and ephemerides against the phone's fixes over
+    the same 120 s (the car stands still). A wrong decode, time base or sign moves a fix by
+    hundreds of metres (the tag taken as true time: 78 m); 15 m is five times the phone's own
+    stated median accuracy. The velocity is zero: the solution's stds must not be smaller than
+    its errors there (RMS of v / std at most 1 plus its chi-square sampling band)."""
+    out = tmp_path / "spp"
+    r = CliRunner().invoke(app, ["spp", str(NEX), "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    assert "120 of 120 epochs solved" in r.output
+    g = read_gnss(out / "gnss.txt")
+    assert len(g) == 120 and g.v_n is not None
+    phone = np.genfromtxt(DATA / "city-start_GNSS.csv", delimiter=";", skip_header=1)[:, :11]
+    sow = (phone[:, 1] / 1e3 + 18 - 315964800) % 604800
+    j = np.array([np.argmin(np.abs(sow - t)) for t in g.time_s])
+    assert np.abs(g.time_s - sow[j]).max() < 1e-3      # the clock offset taken out: fixes on whole seconds
+    n, e, _d = pymap3d.geodetic2ned(np.degrees(g.lat_rad), np.degrees(g.lon_rad), g.height_m, phone[j, 2],
+                                    phone[j, 3], phone[j, 4])
+    assert np.median(np.hypot(n, e)) < 5 * np.median(phone[j, 7])
+    z = g.v_n[:, :2] / g.v_std_ned[:, :2]
+    assert np.sqrt(np.mean(z ** 2)) < 1.0 + 3.0 / np.sqrt(2 * z.size)
+    s = json.loads((out / "summary.json").read_text())
+    assert s["counts"]["solved"] == 120 and s["gps_week"] == 2132
+    assert s["satellites_used_by_system"]["G"] == s["counts"]["satellites_used"]
+    assert s["inputs"]["reader_counts"]["city-start.nex"]["ephemerides"] == 7
+    assert (out / "epochs.csv").read_text().splitlines()[0] == "gps_s,used,excluded,excluded_satellites,variance_factor"
+
+
+def test_a_run_given_raw_gnss_says_to_make_fixes_first(tmp_path):
+    from landnav.config import defaults
+    from landnav.io.formats import file_readers
+    _imu, gnss, _kinds, _notes = file_readers(defaults(readers_only=True))
+    with pytest.raises(InputError, match="landnav spp"):
+        gnss(NEX)
+
+
+def test_inspect_describes_the_log():
+    r = CliRunner().invoke(app, ["inspect", str(NEX)])
+    assert r.exit_code == 0, r.output
+    assert "ephemerides decoded: G05, G07, G13, G15, G18, G28, G30" in r.output
+    assert "GLONASS" in r.output
