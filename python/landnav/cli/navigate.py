@@ -27,6 +27,8 @@ def simulate(
     start: Annotated[str, typer.Option(help="start position lat,lon (deg),height (m)")] = "45,10,100",
     heading: Annotated[float, typer.Option(help="initial heading (deg from north)")] = 30.0,
     also: Annotated[Optional[str], typer.Option(help="also write the drive as receiver logs: ubx (drive.ubx: NAV-PVT + ESF-MEAS), nmea (gnss.nmea), csv (imu.csv: a logger's IMU table, deg/s and g, axes forward,left,up)")] = None,
+    raw_gnss: Annotated[Optional[str], typer.Option(help="also raw GNSS from generated constellations, these systems (GEC: GPS, Galileo, BeiDou): obs.rnx, nav.rnx, raw_truth.csv")] = None,
+    scene: Annotated[Optional[list[str]], typer.Option(help="with --raw-gnss: KIND:START:END (s from the start), KIND orchard, city (reflections) or tunnel; repeatable")] = None,
 ) -> None:
     """Simulate a drive: exact IMU increments with a grade's errors, GNSS fixes, and the truth."""
     from landnav import sim
@@ -40,8 +42,20 @@ def simulate(
                                outages_s=spans(",".join(outage or []), "--outage") or [], n_outliers=outliers,
                                start=floats(start, 3, "--start"), heading_deg=heading, duration_s=duration,
                                progress=lambda k: p.advance(task, k))
+            raw = eph = None
+            if raw_gnss is not None:
+                from landnav.sim.raw_gnss import scenes_from
+                bad = set(raw_gnss) - set("GEC")
+                if bad or not raw_gnss:
+                    raise InputError(f"--raw-gnss {raw_gnss!r}: letters of G (GPS), E (Galileo), C (BeiDou)")
+                p.update(task, description="raw GNSS")
+                res, raw, eph = sim.with_raw_gnss(res, raw_gnss, scenes_from(scene), seed)
+            elif scene:
+                raise InputError("--scene needs --raw-gnss")
             p.update(task, description="writing files")
             paths = sim.write(res, out) | sim.write_receiver_logs(res, out, also or "")
+            if raw is not None:
+                paths |= sim.write_raw_gnss(raw, eph, out)
     except (ValueError, InputError) as e:
         fail(e)
     info = res.info

@@ -34,6 +34,8 @@ from landnav.observations import Observations
 SIGNALS = {"G": ("C1C", "D1C", "S1C", 1575.42e6), "E": ("C1C", "D1C", "S1C", 1575.42e6),
            "C": ("C2I", "D2I", "S2I", 1561.098e6)}
 SIGMA_EPSILON_M2HZ = 1.61e4
+IONO_MISS = 0.5                # the share of the Klobuchar delay it misses (1 sigma; RTKLIB's)
+TROP_ZENITH_M = 0.3            # the troposphere model's error at the zenith (m; RTKLIB's)
 ELEVATION_MASK_RAD = np.radians(15.0)
 FDE_ALPHA = 1e-3
 MAX_ITERATIONS = 10
@@ -142,7 +144,7 @@ def _model(s: _Sat, x: np.ndarray, t_rx: float, klob: Klobuchar | None, systems:
         trop = atmosphere.saastamoinen_m(lat, h, el)
         delay = iono + trop
         cn0 = np.where(np.isfinite(s.cn0) & (s.cn0 > 0), s.cn0, 30.0)   # unreported: a weak signal's
-        var = SIGMA_EPSILON_M2HZ * 10.0 ** (-cn0 / 10.0) + (0.5 * iono) ** 2 + (0.3 / (np.sin(el) + 0.1)) ** 2
+        var = SIGMA_EPSILON_M2HZ * 10.0 ** (-cn0 / 10.0) + (IONO_MISS * iono) ** 2 + (TROP_ZENITH_M / (np.sin(el) + 0.1)) ** 2
     v = s.pr_m - (rng + x[3 + col] - C_M_S * s.clock_s + delay)
     return v, H, var, el
 

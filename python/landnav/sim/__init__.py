@@ -28,7 +28,7 @@ from landnav.sim.scenarios import SCENARIOS
 from landnav.sim.sensors import GRADES, Grade, SensorRealisation, apply_errors, grade as get_grade
 from landnav.sim.truth import true_increments, true_trajectory
 
-__all__ = ["simulate", "scenario_span_s", "static_imu", "write", "Simulation", "GRADES", "SCENARIOS", "Grade", "Profile", "Segment"]
+__all__ = ["simulate", "with_raw_gnss", "write_raw_gnss", "scenario_span_s", "static_imu", "write", "Simulation", "GRADES", "SCENARIOS", "Grade", "Profile", "Segment"]
 
 DEFAULT_START = (45.0, 10.0, 100.0)   # lat (deg), lon (deg), ellipsoidal height (m)
 DEFAULT_WEEK = 2345
@@ -111,6 +111,45 @@ def simulate(scenario: str | Sequence[Segment] = "city", grade: str | Grade = "r
         "sensor_errors": real.summary(), "segments": profile.describe(),
     }
     return Simulation(imu, gnss, truth, imu_errors, real, info)
+
+
+def with_raw_gnss(res: Simulation, systems: str = "GEC", scenes: Sequence = (), seed: int = 1):
+    """The drive's raw GNSS (``sim.raw_gnss``) from a generated Walker constellation, and the
+    drive with its receiver fixes left out where fewer than four satellites were received (a
+    receiver gives no fix there). Returns (simulation, RawSimulation, Ephemerides)."""
+    from landnav.sim.constellation import walker
+    from landnav.sim.raw_gnss import satellites_seen, simulate_raw
+    t0 = res.truth.week * 604800.0 + res.truth.time_s[0]
+    eph = walker(systems, t0, t0 + res.truth.time_s[-1] - res.truth.time_s[0], np.random.default_rng(seed + 7919))
+    raw = simulate_raw(res.truth, eph, seed=seed, lever_b=tuple(res.info["lever_arm_b_m"]), scenes=list(scenes),
+                       systems=systems, rate_hz=res.info["gnss_rate_hz"])
+    seen = satellites_seen(raw)
+    fix_t = res.truth.week * 604800.0 + res.gnss.time_s
+    n_at = np.interp(fix_t, raw.epoch_gps_s, seen, left=0, right=0)
+    keep = n_at >= 4
+    g = res.gnss
+    gnss = GnssPositions(g.time_s[keep], g.lat_rad[keep], g.lon_rad[keep], g.height_m[keep], g.std_ned_m[keep],
+                         source=g.source)
+    info = dict(res.info) | {"raw_gnss": raw.info | {"fixes_without_four_satellites": int((~keep).sum()),
+                                                       "satellites_per_epoch_median": float(np.median(seen))}}
+    return Simulation(res.imu, gnss, res.truth, res.imu_errors, res.sensors, info), raw, eph
+
+
+def write_raw_gnss(raw, eph, out_dir: str | Path) -> dict[str, Path]:
+    """``obs.rnx`` and ``nav.rnx`` (RINEX 3.04) and ``raw_truth.csv`` (per epoch: true GPS
+    seconds since 1980-01-06, the antenna's ECEF position and velocity, the receiver clock in m
+    and its drift in m/s, satellites received)."""
+    from landnav.io.rinex_write import write_rinex_nav, write_rinex_obs
+    from landnav.sim.raw_gnss import KLOBUCHAR, satellites_seen
+    out = Path(out_dir)
+    paths = {"observations": out / "obs.rnx", "navigation": out / "nav.rnx", "raw_truth": out / "raw_truth.csv"}
+    write_rinex_obs(paths["observations"], raw.observations, "landnav simulate")
+    write_rinex_nav(paths["navigation"], eph, {"GPS": KLOBUCHAR}, 18, "landnav simulate")
+    rows = np.column_stack([raw.epoch_gps_s, raw.antenna_ecef_m, raw.antenna_velocity_ecef_m_s, raw.clock_m,
+                            raw.drift_m_s, satellites_seen(raw)])
+    np.savetxt(paths["raw_truth"], rows, delimiter=",", fmt=["%.6f"] + ["%.4f"] * 3 + ["%.5f"] * 3 + ["%.4f", "%.5f", "%d"],
+               header="gps_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,clock_m,drift_m_s,satellites", comments="")
+    return paths
 
 
 def static_imu(grade: str | Grade, duration_s: float, seed: int = 1, *, rate_hz: float = 200.0,
