@@ -33,7 +33,7 @@ def main() -> None:
     gt_t = gt[:, 0] * 604800 + gt[:, 1]
     ned = np.column_stack(pymap3d.geodetic2ned(gt[:, 2], gt[:, 3], gt[:, 4], gt[0, 2], gt[0, 3], gt[0, 4]))
     v_gt = np.gradient(ned, gt_t, axis=0)            # the reference's velocity, central differences at 1 Hz
-    h, v, z, dv = [], [], [], []
+    h, v, z, dv, zv = [], [], [], [], []
     for f in fixes:
         k = np.flatnonzero(np.abs(gt_t - f.time_s) < 0.01)
         if not len(k):
@@ -46,7 +46,9 @@ def main() -> None:
         h.append(np.hypot(n, e))
         v.append(d)
         if np.isfinite(f.velocity_m_s).all():
-            dv.append(np.hypot(*(R @ f.velocity_m_s - v_gt[k[0]])[:2]))
+            ev = R @ f.velocity_m_s - v_gt[k[0]]
+            dv.append(np.hypot(*ev[:2]))
+            zv += list(ev[:2] / np.sqrt(np.diag(R @ f.velocity_cov @ R.T)[:2]))
         z += [n / np.sqrt(C[0, 0]), e / np.sqrt(C[1, 1])]
     h, v, z = map(np.asarray, (h, v, z))
     print(f"whole drive: {counts['solved']} of {counts['epochs']} epochs solved; {counts['satellites_used']} satellites "
@@ -59,7 +61,8 @@ def main() -> None:
         print(f"| RTKLIB 2.4.3 b34, {row[0]} | {row[1]} | {row[2]} | {row[3]} | {row[4]} |")
     dv = np.asarray(dv)
     print(f"Doppler velocity at {len(dv)} fixes: horizontal error median {np.median(dv):.2f} m/s, RMS "
-          f"{np.sqrt(np.mean(dv ** 2)):.2f} m/s (against the reference differenced)")
+          f"{np.sqrt(np.mean(dv ** 2)):.2f} m/s (against the reference differenced); RMS(z) "
+          f"{np.sqrt(np.mean(np.square(zv))):.2f}, |z| < 2 in {100 * np.mean(np.abs(zv) < 2):.0f} %")
     print(f"consistency: RMS(z) {np.sqrt(np.mean(z ** 2)):.2f} (honest: near 1), |z| < 2 in {100 * np.mean(np.abs(z) < 2):.0f} %")
 
 
