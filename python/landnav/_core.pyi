@@ -121,6 +121,11 @@ def usable_cores() -> int:
 def text_thread_cap() -> int | None:
     """LANDNAV_THREADS as the core reads it (the cap on its text threads), or None."""
 
+def ubx_frames(data: bytes) -> dict[str, Any]:
+    """The UBX messages in ``data`` (landnav_core::ubx_frames): arrays ``start`` (of each frame),
+    ``class``, ``id``, ``length`` (of its payload) and the counts ``other_bytes``,
+    ``bad_checksum``, ``truncated``, ``damaged_at``."""
+
 # the engine's layouts (see landnav.processing.states)
 N_STATES: int
 STATE_BLOCKS: list[tuple[str, int]]

@@ -127,10 +127,10 @@ def _per_system(records: dict[str, int]) -> str:
 
 @app.command()
 def spp(
-    observations: Annotated[Path, typer.Argument(help="raw GNSS observations: RINEX 3 observation file or the phone's .nex")],
+    observations: Annotated[Path, typer.Argument(help="raw GNSS observations: a RINEX 3 observation file, a u-blox log with RXM-RAWX, or the phone's .nex")],
     out: Annotated[Path, typer.Option(help="output folder: gnss.txt (KF-GINS GNSS with velocity), epochs.csv, summary.json")],
     nav: Annotated[Optional[list[Path]], typer.Option(help="RINEX navigation file (GPS, Galileo, BeiDou); repeat for several. "
-                                                           "Optional where the file carries its own (.nex)")] = None,
+                                                           "Optional where the file carries its own (a .nex, RXM-SFRBX)")] = None,
     date: Annotated[Optional[str], typer.Option(help="YYYY-MM-DD near the recording: dates a .nex's ten-bit broadcast week "
                                                      "(default today: right for recordings of the last ten years)")] = None,
 ) -> None:

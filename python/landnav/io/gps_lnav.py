@@ -19,6 +19,8 @@ from typing import Any
 
 import numpy as np
 
+from landnav.ephemeris import ELEMENTS, Ephemerides, Klobuchar, NavigationData
+
 PREAMBLE = 0x8B
 SC = np.pi          # semicircles to radians, as IS-GPS-200 defines pi for this
 # URA index to the accuracy in metres (IS-GPS-200 20.3.3.3.1.3: the upper bound of each range)
@@ -145,6 +147,16 @@ class LnavCollector:
     _last: dict[tuple[int, int], dict[str, Any]] = field(default_factory=dict)
     _seen: set[tuple[Any, ...]] = field(default_factory=set)
 
+    def navigation(self, source: str) -> NavigationData:
+        """The ephemerides collected (in satellite, toe order), the Klobuchar parameters and
+        leap seconds of subframe 4 page 18 where one came."""
+        recs = sorted(self.records, key=lambda r: (r["sat"], r["toe_s"]))
+        eph = Ephemerides(np.array([r["sat"] for r in recs], dtype=str), np.array([r["toc_s"] for r in recs]),
+                          np.array([r["toe_s"] for r in recs]),
+                          {k: np.array([r[k] for r in recs], dtype=float) for k in ELEMENTS}, source)
+        klob = {"GPS": Klobuchar(*self.klobuchar)} if self.klobuchar is not None else {}
+        return NavigationData(eph, klob, self.leap_seconds, {})
+
     def add(self, prn: int, words: list[int]) -> None:
         bits = data_bits(words)
         if bits is None or _u(bits, 0, 8) != PREAMBLE:
@@ -180,3 +192,89 @@ class LnavCollector:
             **{k: float(s1[k]) for k in ("af0", "af1", "af2", "health", "tgd_s", "iodc")},
             **{k: float(s2[k]) for k in ("iode", "crs", "delta_n", "m0", "cuc", "e", "cus", "sqrt_a", "toe_sow_s")},
             **{k: float(s3[k]) for k in ("cic", "omega0", "cis", "i0", "crc", "omega", "omega_dot", "idot")}})
+
+
+# the fields of subframes 1-3 by (start, bits, scale, signed) as decode reads them; split fields
+# (M0, e, sqrt A, omega0, i0, omega) are single 32-bit fields in the 24-bit packed layout
+_LAYOUT = {
+    1: {"week10": (48, 10, 1.0, False), "ura": (60, 4, 1.0, False), "health": (64, 6, 1.0, False),
+        "iodc_msb": (70, 2, 1.0, False), "tgd_s": (160, 8, 2.0 ** -31, True), "iodc_lsb": (168, 8, 1.0, False),
+        "toc_sow_s": (176, 16, 16.0, False), "af2": (192, 8, 2.0 ** -55, True), "af1": (200, 16, 2.0 ** -43, True),
+        "af0": (216, 22, 2.0 ** -31, True)},
+    2: {"iode": (48, 8, 1.0, False), "crs": (56, 16, 2.0 ** -5, True), "delta_n": (72, 16, 2.0 ** -43 * SC, True),
+        "m0": (88, 32, 2.0 ** -31 * SC, True), "cuc": (120, 16, 2.0 ** -29, True), "e": (136, 32, 2.0 ** -33, False),
+        "cus": (168, 16, 2.0 ** -29, True), "sqrt_a": (184, 32, 2.0 ** -19, False), "toe_sow_s": (216, 16, 16.0, False)},
+    3: {"cic": (48, 16, 2.0 ** -29, True), "omega0": (64, 32, 2.0 ** -31 * SC, True), "cis": (96, 16, 2.0 ** -29, True),
+        "i0": (112, 32, 2.0 ** -31 * SC, True), "crc": (144, 16, 2.0 ** -5, True), "omega": (160, 32, 2.0 ** -31 * SC, True),
+        "omega_dot": (192, 24, 2.0 ** -43 * SC, True), "iode": (216, 8, 1.0, False),
+        "idot": (224, 14, 2.0 ** -43 * SC, True)}}
+
+
+def _put(bits: int, start: int, n: int, value: int) -> int:
+    mask = (1 << n) - 1
+    return bits | ((value & mask) << (240 - start - n))
+
+
+def _words(bits: int) -> list[int]:
+    """Ten transmitted 30-bit words (each in the low 30 bits of a 32-bit word) of 240 data
+    bits, with their parity and the D30* inversion, and the last word's t bits solved so that
+    it ends in 00 as the ICD requires."""
+    out, d29, d30 = [], 0, 0
+    for k in range(10):
+        d = (bits >> (24 * (9 - k))) & 0xFFFFFF
+        if k in (1, 9):          # the HOW and word 10: bits 23-24 are chosen for D29 = D30 = 0
+            for t in range(4):
+                dd = (d & ~0x3) | t
+                if _parity(dd, d29, d30) & 0x3 == 0:
+                    d = dd
+                    break
+        p = _parity(d, d29, d30)
+        w = ((d ^ 0xFFFFFF if d30 else d) << 6) | p
+        out.append(w)
+        d29, d30 = (p >> 1) & 1, p & 1
+    return out
+
+
+def field_mask(sid: int) -> int:
+    """The data bits of subframe ``sid`` that :func:`encode` sets from a record (preamble,
+    subframe ID and the fields; not the TLM message, the HOW's time, reserved bits or t bits)."""
+    m = _put(_put(0, 0, 8, 0xFF), 43, 3, 7)
+    for start, n, _scale, _signed in _LAYOUT[sid].values():
+        m = _put(m, start, n, (1 << n) - 1)
+    return m
+
+
+def encode(record: dict[str, float], tow_s: float) -> list[list[int]]:
+    """Subframes 1, 2 and 3 of an ephemeris record (``Ephemerides`` field names, toe and toc as
+    seconds of the GPS week; ``week`` the full GPS week) sent from ``tow_s`` (a multiple of
+    30 s: the frame's start), as ten transmitted words each. The inverse of :func:`decode` to
+    the broadcast resolution (tested)."""
+    ura = int(np.searchsorted(np.asarray(URA_M[:15]), float(record.get("accuracy_m", 2.4)) - 1e-9))
+    values = dict(record) | {"week10": int(record["week"]) % 1024, "ura": min(ura, 15),
+                             "iodc_msb": int(record["iodc"]) >> 8, "iodc_lsb": int(record["iodc"]) & 0xFF,
+                             "toc_sow_s": record["toc_sow_s"]}
+    frames = []
+    for sid in (1, 2, 3):
+        bits = _put(0, 0, 8, PREAMBLE)
+        how_tow = int(round((tow_s + 6.0 * sid) / 6.0))
+        bits = _put(bits, 24, 17, how_tow)
+        bits = _put(bits, 43, 3, sid)
+        for name, (start, n, scale, _signed) in _LAYOUT[sid].items():
+            bits = _put(bits, start, n, int(round(float(values[name]) / scale)))
+        frames.append(_words(bits))
+    return frames
+
+
+def encode_klobuchar(alpha: tuple[float, ...], beta: tuple[float, ...], leap_s: int, tow_s: float) -> list[int]:
+    """Subframe 4 page 18 (SV ID 56): the Klobuchar parameters and the leap seconds."""
+    bits = _put(0, 0, 8, PREAMBLE)
+    bits = _put(bits, 24, 17, int(round((tow_s + 24.0) / 6.0)))
+    bits = _put(bits, 43, 3, 4)
+    bits = _put(bits, 48, 2, 1)
+    bits = _put(bits, 50, 6, 56)
+    for k, (scale, start) in enumerate(((2.0 ** -30, 56), (2.0 ** -27, 64), (2.0 ** -24, 72), (2.0 ** -24, 80))):
+        bits = _put(bits, start, 8, int(round(alpha[k] / scale)))
+    for k, (scale, start) in enumerate(((2.0 ** 11, 88), (2.0 ** 14, 96), (2.0 ** 16, 104), (2.0 ** 16, 112))):
+        bits = _put(bits, start, 8, int(round(beta[k] / scale)))
+    bits = _put(bits, 192, 8, leap_s)
+    return _words(bits)

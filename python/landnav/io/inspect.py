@@ -68,12 +68,21 @@ def inspect_file(path: str | Path, fmt: str = "auto") -> dict:
                      "skipped": {k: len(v) for k, v in log.skipped.items()},
                      "restarts": [f"line {ln}: {a:.3f} s -> {b:.3f} s" for ln, a, b in log.restarts]}
         elif kind == "ubx":
-            from landnav.io.ubx import read_ubx
-            u = read_ubx(path)
-            info |= {"messages": u.counts, "gps_week": u.week, "time_scale": "GPS seconds of week"}
-            for name, data in (("gnss", u.gnss), ("imu", u.imu), ("odometer", u.odometer)):
-                if data is not None:
-                    info[name] = _timing(np.asarray(data.time_s))
+            from landnav import _core
+            fr = _core.ubx_frames(path.read_bytes())
+            has_raw = bool(np.any((fr["class"] == 0x02) & (fr["id"] == 0x15)))
+            has_fix = bool(np.any(((fr["class"] == 0x01) & (fr["id"] == 0x07)) | (fr["class"] == 0x10)))
+            if has_fix or not has_raw:
+                from landnav.io.ubx import read_ubx
+                u = read_ubx(path)
+                info |= {"messages": u.counts, "gps_week": u.week, "time_scale": "GPS seconds of week"}
+                for name, data in (("gnss", u.gnss), ("imu", u.imu), ("odometer", u.odometer)):
+                    if data is not None:
+                        info[name] = _timing(np.asarray(data.time_s))
+            if has_raw:
+                from landnav.io.ubx_raw import read_ubx_raw
+                info |= _raw_log(read_ubx_raw(path), "a u-blox log's raw GNSS (RXM-RAWX, RXM-SFRBX)")
+                info.setdefault("time_scale", "GPS seconds since 1980-01-06 (raw GNSS)")
         elif kind == "gyroview":
             from landnav.io.gyroview import read_gyroview_blocks
             blocks = read_gyroview_blocks(path)
@@ -108,15 +117,8 @@ def inspect_file(path: str | Path, fmt: str = "auto") -> dict:
                                 "and RINEX 2 GPS navigation files)")
         elif kind == "nex":
             from landnav.io.nex import read_nex
-            log = read_nex(path)
-            obs, e = log.observations, log.navigation.ephemerides
-            systems, n = np.unique([s[0] for s in obs.sat], return_counts=True)
-            info |= {"raw_gnss": "the phone's raw GNSS log (.nex)", "counts": log.counts,
-                     "records": {str(s): int(k) for s, k in zip(systems, n)}, "epochs": _timing(obs.epochs()),
-                     "satellites": int(len(np.unique(obs.sat))),
-                     "codes": {c: int(np.isfinite(v).sum()) for c, v in obs.values.items()},
-                     "ephemerides": sorted(set(e.sat.astype(str))), "ionosphere": sorted(log.navigation.klobuchar),
-                     "leap_seconds": log.navigation.leap_seconds, "time_scale": "GPS seconds since 1980-01-06"}
+            info |= _raw_log(read_nex(path), "the phone's raw GNSS log (.nex)") | {
+                "time_scale": "GPS seconds since 1980-01-06"}
         elif kind in ("csv", "parquet"):
             from landnav.io.columns import Table
             t = Table(path)
@@ -127,6 +129,18 @@ def inspect_file(path: str | Path, fmt: str = "auto") -> dict:
     info["warnings"] = [str(w.message) for w in caught]
     info["warning_count"] = len(caught)
     return info
+
+
+def _raw_log(log, what: str) -> dict:
+    """A raw GNSS log's description: observations per system and code, epochs, the ephemerides
+    and ionosphere it decoded, the reader's counts."""
+    obs, e = log.observations, log.navigation.ephemerides
+    systems, n = np.unique([s[0] for s in obs.sat], return_counts=True)
+    return {"raw_gnss": what, "counts": log.counts, "records": {str(s): int(k) for s, k in zip(systems, n)},
+            "epochs": _timing(obs.epochs()), "satellites": int(len(np.unique(obs.sat))),
+            "codes": {c: int(np.isfinite(v).sum()) for c, v in obs.values.items()},
+            "ephemerides": sorted(set(e.sat.astype(str))), "ionosphere": sorted(log.navigation.klobuchar),
+            "leap_seconds": log.navigation.leap_seconds}
 
 
 def count_lines(info: dict) -> Counter:

@@ -22,15 +22,15 @@ from __future__ import annotations
 
 import datetime as dt
 import struct
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from landnav.ephemeris import ELEMENTS, Ephemerides, Klobuchar, NavigationData
+from landnav.ephemeris import Ephemerides
 from landnav.errors import InputError, warn_counted, warn_data
 from landnav.gpstime import GPS_EPOCH, WEEK_S
 from landnav.io.gps_lnav import LnavCollector
+from landnav.io.raw_log import RawLog, observations_from_rows
 from landnav.observations import Observations
 
 SYNC = b"NE"
@@ -45,15 +45,6 @@ SYSTEM = {1: "G", 2: "S", 3: "R", 4: "J", 5: "C", 6: "E", 7: "I"}
 # C/N0 take its band and attribute
 CODES = {("G", 1575): "C1C", ("G", 1176): "C5Q", ("E", 1575): "C1C", ("E", 1176): "C5Q", ("C", 1561): "C2I",
          ("C", 1176): "C5P", ("J", 1575): "C1C", ("J", 1176): "C5Q", ("S", 1575): "C1C", ("I", 1176): "C5A"}
-
-
-@dataclass
-class NexLog:
-    """A .nex file read: the observations, the navigation data its subframes gave, and counts."""
-
-    observations: Observations
-    navigation: NavigationData
-    counts: dict[str, int]
 
 
 def _frames(data: bytes, path: Path) -> tuple[list[tuple[int, int, int, int]], list[str]]:
@@ -86,7 +77,7 @@ def _week_now() -> int:
     return int((dt.datetime.now(dt.timezone.utc) - GPS_EPOCH).days // 7)
 
 
-def read_nex(path: str | Path, pivot_week: int | None = None) -> NexLog:
+def read_nex(path: str | Path, pivot_week: int | None = None) -> RawLog:
     """The observations and navigation data of a .nex file (see the module docstring).
     ``pivot_week``: a GPS week near the recording, to resolve the broadcast ten-bit week
     (default: this week; right for recordings of the last ten years)."""
@@ -121,23 +112,14 @@ def read_nex(path: str | Path, pivot_week: int | None = None) -> NexLog:
                 other_nav[nav_kind] = other_nav.get(nav_kind, 0) + 1
     if damage:
         warn_counted("damaged places (skipped)", damage, source=path)
-    nav = _navigation(lnav, path)
+    nav = lnav.navigation(str(path))
     obs, counts = _observations(data, epochs, tags, nav.ephemerides, path)
     counts |= {"messages": len(frames), "gps_subframes_failed_parity": lnav.bad_parity,
                "ephemerides": len(nav.ephemerides)}
     counts |= {f"navigation_messages_of_kind_{k}_not_decoded": v for k, v in sorted(other_nav.items())}
     if lnav.bad_parity:
         warn_data(f"{lnav.bad_parity} GPS subframes failed their parity check (not used)", source=path)
-    return NexLog(obs, nav, counts)
-
-
-def _navigation(lnav: LnavCollector, path: Path) -> NavigationData:
-    recs = sorted(lnav.records, key=lambda r: (r["sat"], r["toe_s"]))
-    eph = Ephemerides(np.array([r["sat"] for r in recs], dtype=str), np.array([r["toc_s"] for r in recs]),
-                      np.array([r["toe_s"] for r in recs]),
-                      {k: np.array([r[k] for r in recs], dtype=float) for k in ELEMENTS}, str(path))
-    klob = {"GPS": Klobuchar(*lnav.klobuchar)} if lnav.klobuchar is not None else {}
-    return NavigationData(eph, klob, lnav.leap_seconds, {})
+    return RawLog(obs, nav, counts)
 
 
 def _observations(data: bytes, epochs: list[tuple[int, int, int]], tags: list[int], eph: Ephemerides,
@@ -188,7 +170,7 @@ def _observations(data: bytes, epochs: list[tuple[int, int, int]], tags: list[in
     if not_read:
         warn_counted("measurements of a system, satellite or band landnav does not name (skipped)", not_read,
                      source=path)
-    return _assemble(t_rows, sat_rows, code_rows, pr_rows, dop_rows, cn0_rows, str(path)), counts
+    return observations_from_rows(t_rows, sat_rows, code_rows, pr_rows, dop_rows, cn0_rows, str(path)), counts
 
 
 def _code(system: str, freq_hz: float) -> str | None:
@@ -209,19 +191,3 @@ def _sat_name(system: str | None, svid: int) -> str | None:
     elif system == "R" and svid > 24:
         return None
     return f"{system}{svid:02d}" if 0 < svid < 100 else None
-
-
-def _assemble(t: list[float], sat: list[str], code: list[str], pr: list[float], dop: list[float],
-              cn0: list[float], source: str) -> Observations:
-    """One row per (epoch, satellite); a satellite tracked on two bands gets both codes in its row."""
-    keys = sorted({(tt, s) for tt, s in zip(t, sat)})
-    row = {key: i for i, key in enumerate(keys)}
-    n = len(keys)
-    values: dict[str, np.ndarray] = {}
-    for tt, s, c, p, d, q in zip(t, sat, code, pr, dop, cn0):
-        i = row[(tt, s)]
-        for name, v in ((c, p), ("D" + c[1:], d), ("S" + c[1:], q)):
-            values.setdefault(name, np.full(n, np.nan))[i] = v
-    return Observations(np.array([k[0] for k in keys], dtype=float), np.array([k[1] for k in keys], dtype=str),
-                        values, {c: np.zeros(n, dtype=np.int8) for c in values if c[0] == "L"},
-                        np.zeros(n, dtype=np.int8), source)

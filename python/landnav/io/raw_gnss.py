@@ -1,6 +1,7 @@
 """Raw GNSS inputs by content, whatever their names: observations from a RINEX 3 observation
-file or the phone's .nex, navigation data from RINEX navigation files and from the observation
-file itself where it carries its own (a .nex's subframes), merged."""
+file, a u-blox log's RXM-RAWX or the phone's .nex, navigation data from RINEX navigation files
+and from the observation file itself where it carries its own (RXM-SFRBX, a .nex's subframes),
+merged."""
 
 from __future__ import annotations
 
@@ -45,13 +46,21 @@ def read_raw_gnss(obs_path: str | Path, nav_paths: Sequence[str | Path] = (),
         counts[obs_path.name] = log.counts
         if len(log.navigation.ephemerides):
             navs.append(log.navigation)
+    elif fmt == "ubx":
+        from landnav.io.ubx_raw import read_ubx_raw
+        log = read_ubx_raw(obs_path)
+        obs = log.observations
+        counts[obs_path.name] = log.counts
+        if len(log.navigation.ephemerides):
+            navs.append(log.navigation)
     elif fmt == "rinex" and _rinex_type(obs_path) == "O":
         from landnav.io.rinex_obs import read_rinex_obs
         obs = read_rinex_obs(obs_path)
     elif fmt == "rinex":
         raise InputError("a RINEX navigation file: give it as --nav, and the observations as the file", source=obs_path)
     else:
-        raise InputError("not a raw GNSS observation file landnav reads (RINEX 3 observations or the phone's .nex)"
+        raise InputError("not a raw GNSS observation file landnav reads (RINEX 3 observations, a u-blox log with "
+                         "RXM-RAWX, or the phone's .nex)"
                          + (f"; its content is {fmt}" if fmt else ""), source=obs_path)
     from landnav.io.rinex_nav import read_rinex_nav
     for p in nav_paths:

@@ -86,8 +86,8 @@ def write_rinex_nav(path: str | Path, eph: Ephemerides, klobuchar: dict[str, Klo
     BeiDou's in BDT (its time of clock 14 s earlier)."""
     head = [_label(f"{'3.04':>9}{'':11}{'N: GNSS NAV DATA':20}{'M: MIXED':20}", "RINEX VERSION / TYPE"),
             _label(f"{program:20}{'':20}{'':20}", "PGM / RUN BY / DATE")]
-    for name, k in (klobuchar or {}).items():
-        for part, vals in (("A", k.alpha), ("B", k.beta)):
+    for name, kl in (klobuchar or {}).items():
+        for part, vals in (("A", kl.alpha), ("B", kl.beta)):
             head.append(_label(f"{name}{part} " + "".join(f"{v:12.4E}".replace("E", "D") for v in vals),
                                "IONOSPHERIC CORR"))
     if leap_seconds is not None:

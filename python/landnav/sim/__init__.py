@@ -136,14 +136,18 @@ def with_raw_gnss(res: Simulation, systems: str = "GEC", scenes: Sequence = (), 
 
 
 def write_raw_gnss(raw, eph, out_dir: str | Path) -> dict[str, Path]:
-    """``obs.rnx`` and ``nav.rnx`` (RINEX 3.04) and ``raw_truth.csv`` (per epoch: true GPS
+    """``obs.rnx`` and ``nav.rnx`` (RINEX 3.04), ``raw.ubx`` (the same as a u-blox receiver's
+    RXM-RAWX and RXM-SFRBX: GPS ephemerides only) and ``raw_truth.csv`` (per epoch: true GPS
     seconds since 1980-01-06, the antenna's ECEF position and velocity, the receiver clock in m
     and its drift in m/s, satellites received)."""
     from landnav.io.rinex_write import write_rinex_nav, write_rinex_obs
     from landnav.sim.raw_gnss import KLOBUCHAR, satellites_seen
     out = Path(out_dir)
-    paths = {"observations": out / "obs.rnx", "navigation": out / "nav.rnx", "raw_truth": out / "raw_truth.csv"}
+    from landnav.io.ubx_raw import write_ubx_raw
+    paths = {"observations": out / "obs.rnx", "navigation": out / "nav.rnx", "raw_ubx": out / "raw.ubx",
+             "raw_truth": out / "raw_truth.csv"}
     write_rinex_obs(paths["observations"], raw.observations, "landnav simulate")
+    write_ubx_raw(paths["raw_ubx"], raw.observations, eph, KLOBUCHAR, 18)
     write_rinex_nav(paths["navigation"], eph, {"GPS": KLOBUCHAR}, 18, "landnav simulate")
     rows = np.column_stack([raw.epoch_gps_s, raw.antenna_ecef_m, raw.antenna_velocity_ecef_m_s, raw.clock_m,
                             raw.drift_m_s, satellites_seen(raw)])

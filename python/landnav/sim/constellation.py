@@ -58,7 +58,8 @@ def walker(systems: str, t0_gps_s: float, t1_gps_s: float, rng: np.random.Genera
                              "sqrt_a": np.sqrt(radius), "toe_sow_s": sow, "week": float(wk),
                              "af0": af0 + af1 * (toe - t0_gps_s), "af1": af1,
                              "tgd_s": tgd, "iode": float(int(toe // ISSUE_S) % 256),
-                             "iodc": np.nan if sys == "E" else 0.0})     # Galileo broadcasts no IODC
+                             # GPS's IODC ends in the IODE (IS-GPS-200 20.3.4.4); Galileo broadcasts none
+                             "iodc": np.nan if sys == "E" else float(int(toe // ISSUE_S) % 256)})
     defaults = {k: 0.0 for k in ELEMENTS} | {"accuracy_m": 2.0, "tgd2_s": np.nan, "iodc": 0.0, "transmit_sow_s": 0.0}
     recs = [defaults | r for r in rows]
     return Ephemerides(np.array([r["sat"] for r in recs]), np.array([r["toc_s"] for r in recs], dtype=float),
