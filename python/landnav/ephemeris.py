@@ -92,14 +92,16 @@ class Klobuchar:
 
 @dataclass(frozen=True)
 class NavigationData:
-    """What a navigation file holds: the ephemerides, the ionosphere parameters by system
-    ("GPS", "BDS"), GPS - UTC in seconds where the header gives it, and counts of the records
-    not read (by system)."""
+    """What a navigation file holds: the Keplerian ephemerides (GPS, Galileo, BeiDou), the
+    ionosphere parameters by system ("GPS", "BDS"), GPS - UTC in seconds where the header gives
+    it, counts of the records not read (by system), and GLONASS's ephemerides where there are
+    any."""
 
     ephemerides: Ephemerides
     klobuchar: dict[str, Klobuchar]
     leap_seconds: int | None
     skipped: dict[str, int]
+    glonass: GlonassEphemerides | None = None
 
 
 def merged(*navs: NavigationData) -> NavigationData:
@@ -126,4 +128,66 @@ def merged(*navs: NavigationData) -> NavigationData:
         for s, k in n.skipped.items():
             skipped[s] = skipped.get(s, 0) + k
     leap = next((n.leap_seconds for n in navs if n.leap_seconds is not None), None)
-    return NavigationData(eph, klob, leap, skipped)
+    glo = [n.glonass for n in navs if n.glonass is not None and len(n.glonass)]
+    glonass = None
+    if glo:
+        g_sat = np.concatenate([g.sat.astype(str) for g in glo])
+        g_toe = np.concatenate([g.toe_s for g in glo])
+        c = {f: np.concatenate([getattr(g, f) for g in glo]) for f in
+             ("pos_m", "vel_m_s", "acc_m_s2", "tau_n_s", "gamma_n", "channel", "health")}
+        both = GlonassEphemerides(g_sat, g_toe, c["pos_m"], c["vel_m_s"], c["acc_m_s2"], c["tau_n_s"], c["gamma_n"],
+                                  c["channel"], c["health"], ", ".join(dict.fromkeys(g.source for g in glo)))
+        order = np.lexsort((g_toe, g_sat))
+        first = [int(i) for j, i in enumerate(order)
+                 if j == 0 or (g_sat[i], g_toe[i]) != (g_sat[order[j - 1]], g_toe[order[j - 1]])]
+        glonass = both.select(np.array(first, dtype=int))
+    return NavigationData(eph, klob, leap, skipped, glonass)
+
+
+@dataclass(frozen=True, eq=False)
+class GlonassEphemerides:
+    """GLONASS broadcast ephemerides (ICD GLONASS 5.1, 4.4): per record the satellite's PZ-90
+    position, velocity and luni-solar acceleration at ``toe_s``, its clock (``tau_n_s``,
+    ``gamma_n``: offset -tau_n + gamma_n (t - toe)), its FDMA frequency channel and health.
+
+    Attributes
+    ----------
+    sat : ndarray of str, shape (n,)
+        "R01" ... by orbital slot.
+    toe_s : ndarray, shape (n,)
+        GPS seconds since the GPS epoch (the broadcast UTC(SU) time moved onto GPS time).
+    pos_m, vel_m_s, acc_m_s2 : ndarray, shape (n, 3)
+    tau_n_s, gamma_n, channel, health : ndarray, shape (n,)
+    """
+
+    sat: np.ndarray
+    toe_s: np.ndarray
+    pos_m: np.ndarray
+    vel_m_s: np.ndarray
+    acc_m_s2: np.ndarray
+    tau_n_s: np.ndarray
+    gamma_n: np.ndarray
+    channel: np.ndarray
+    health: np.ndarray
+    source: str = "<array>"
+    lines: np.ndarray | None = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        n = len(self.sat)
+        for name in ("toe_s", "pos_m", "vel_m_s", "acc_m_s2", "tau_n_s", "gamma_n", "channel", "health"):
+            if len(getattr(self, name)) != n:
+                raise InputError(f"{name} has {len(getattr(self, name))} records, sat has {n}", source=self.source)
+
+    def __len__(self) -> int:
+        return len(self.sat)
+
+    def select(self, keep: np.ndarray) -> GlonassEphemerides:
+        return GlonassEphemerides(self.sat[keep], self.toe_s[keep], self.pos_m[keep], self.vel_m_s[keep],
+                                  self.acc_m_s2[keep], self.tau_n_s[keep], self.gamma_n[keep], self.channel[keep],
+                                  self.health[keep], self.source, None if self.lines is None else self.lines[keep])
+
+    @staticmethod
+    def empty(source: str = "<array>") -> GlonassEphemerides:
+        z = np.zeros(0)
+        return GlonassEphemerides(np.zeros(0, dtype=str), z, np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)), z, z,
+                                  np.zeros(0, dtype=int), z, source)

@@ -159,7 +159,7 @@ def spp(
             klob_from = "GPS" if "GPS" in raw.navigation.klobuchar else next(iter(raw.navigation.klobuchar), None)
             fixes, counts = single_point.solve(raw.observations, raw.navigation.ephemerides,
                                                raw.navigation.klobuchar.get(klob_from) if klob_from else None,
-                                               raw.observations.approx_position_ecef_m)
+                                               raw.observations.approx_position_ecef_m, raw.navigation.glonass)
         if not fixes:
             raise InputError(f"no epoch could be solved ({counts['epochs']} epochs, none with enough satellites "
                              "that have an ephemeris)", source=observations)

@@ -30,14 +30,15 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 from scipy.stats import chi2
 
-from landnav.ephemeris import Ephemerides, Klobuchar
+from landnav.ephemeris import Ephemerides, GlonassEphemerides, Klobuchar
 from landnav.gnss import atmosphere, geometry, orbits
+from landnav.gnss import glonass as glonass_orbits
 from landnav.gnss.geometry import C_M_S
 from landnav.observations import Observations
 
 # the signal each system's fix uses: code, Doppler and C/N0 codes, carrier frequency (Hz)
 SIGNALS = {"G": ("C1C", "D1C", "S1C", 1575.42e6), "E": ("C1C", "D1C", "S1C", 1575.42e6),
-           "C": ("C2I", "D2I", "S2I", 1561.098e6)}
+           "C": ("C2I", "D2I", "S2I", 1561.098e6), "R": ("C1C", "D1C", "S1C", 1602.0e6)}   # GLONASS: by channel
 SIGMA_EPSILON_M2HZ = 1.61e4
 IONO_MISS = 0.5                # the share of the Klobuchar delay it misses (1 sigma; RTKLIB's)
 TROP_ZENITH_M = 0.3            # the troposphere model's error at the zenith (m; RTKLIB's)
@@ -82,9 +83,10 @@ class _Sat:
 
 
 def satellites(eph: Ephemerides, t_rx: float, sats: np.ndarray, values: dict[str, np.ndarray],
-               rows: np.ndarray) -> _Sat:
+               rows: np.ndarray, glonass: GlonassEphemerides | None = None) -> _Sat:
     """The epoch's satellites with a pseudorange and a usable ephemeris, each at its
-    transmission time (t_rx - P / c - satellite clock: the receiver clock is inside P)."""
+    transmission time (t_rx - P / c - satellite clock: the receiver clock is inside P);
+    GLONASS's where ``glonass`` has records, on their FDMA channel's frequency."""
     keep, ks, prs, dops, cn0s, freqs = [], [], [], [], [], []
 
     def value(code: str, r: int) -> float:
@@ -98,7 +100,10 @@ def satellites(eph: Ephemerides, t_rx: float, sats: np.ndarray, values: dict[str
         pr = value(sig[0], r)
         if not np.isfinite(pr):
             continue
-        found = orbits.usable(eph, s, t_rx)
+        if s[0] == "R":
+            found = glonass_orbits.usable(glonass, s, t_rx) if glonass is not None else None
+        else:
+            found = orbits.usable(eph, s, t_rx)
         if found is None:
             continue
         keep.append(s)
@@ -106,17 +111,28 @@ def satellites(eph: Ephemerides, t_rx: float, sats: np.ndarray, values: dict[str
         prs.append(pr)
         dops.append(value(sig[1], r))
         cn0s.append(value(sig[2], r))
-        freqs.append(sig[3])
+        freqs.append(sig[3] if s[0] != "R" or glonass is None else
+                     float(glonass_orbits.frequency_hz(glonass.channel[found])))
+    sys_ = np.array([s[0] for s in keep], dtype=str)
     k = np.array(ks, dtype=int)
-    e = eph.select(k)
     pr_a = np.array(prs, dtype=float)
-    t_tx = t_rx - pr_a / C_M_S
-    _p, clk = orbits.positions(e, np.full(len(k), t_rx), -pr_a / C_M_S)
-    pos, vel, clk, drift = orbits.states(e, t_tx - clk)
-    # the clock for the signal: less the group delay (GPS TGD, BeiDou TGD1, Galileo BGD E5b/E1)
-    clk = clk - np.nan_to_num(e.tgd_s)
-    return _Sat(np.array(keep), np.array([s[0] for s in keep]), pr_a, np.array(dops, dtype=float),
-                np.array(cn0s, dtype=float), np.array(freqs), pos, vel, clk, drift)
+    n = len(keep)
+    pos, vel = np.zeros((n, 3)), np.zeros((n, 3))
+    clk, drift = np.zeros(n), np.zeros(n)
+    kep = sys_ != "R"
+    if kep.any():
+        e = eph.select(k[kep])
+        _p, c0 = orbits.positions(e, np.full(int(kep.sum()), t_rx), -pr_a[kep] / C_M_S)
+        p_, v_, c_, d_ = orbits.states(e, t_rx - pr_a[kep] / C_M_S - c0)
+        # the clock for the signal: less the group delay (GPS TGD, BeiDou TGD1, Galileo BGD E5b/E1)
+        pos[kep], vel[kep], clk[kep], drift[kep] = p_, v_, c_ - np.nan_to_num(e.tgd_s), d_
+    if (~kep).any() and glonass is not None:
+        g = glonass.select(k[~kep])
+        t_tx = t_rx - pr_a[~kep] / C_M_S
+        _p, _v, c0, _d = glonass_orbits.states(g, t_tx)
+        pos[~kep], vel[~kep], clk[~kep], drift[~kep] = glonass_orbits.states(g, t_tx - c0)
+    return _Sat(np.array(keep, dtype=str), sys_, pr_a, np.array(dops, dtype=float), np.array(cn0s, dtype=float),
+                np.array(freqs, dtype=float), pos, vel, clk, drift)
 
 
 def _llh(ecef: np.ndarray) -> tuple[float, float, float]:
@@ -257,7 +273,8 @@ def velocity(s: _Sat, fix: EpochFix) -> None:
 
 
 def solve(obs: Observations, eph: Ephemerides, klob: Klobuchar | None,
-          x0: np.ndarray | None = None) -> tuple[list[EpochFix], dict[str, int]]:
+          x0: np.ndarray | None = None, glonass: GlonassEphemerides | None = None
+          ) -> tuple[list[EpochFix], dict[str, int]]:
     """Every epoch of ``obs``: the fixes, and counts
     (epochs, solved, satellites used and excluded). Each epoch starts from the fix before (or
     ``x0``, else the Earth's centre)."""
@@ -271,7 +288,7 @@ def solve(obs: Observations, eph: Ephemerides, klob: Klobuchar | None,
         rows = order[a:b]
         t = float(t_all[a])
         counts["epochs"] += 1
-        s = satellites(eph, t, obs.sat, obs.values, rows)
+        s = satellites(eph, t, obs.sat, obs.values, rows, glonass)
         fix = solve_epoch(s, t, klob, last) if len(s.sat) else None
         if fix is None and last is not None:
             fix = solve_epoch(s, t, klob, None) if len(s.sat) else None     # a bad start: from the centre

@@ -99,11 +99,15 @@ def inspect_file(path: str | Path, fmt: str = "auto") -> dict:
                 nav = read_rinex_nav(path)
                 e = nav.ephemerides
                 systems, n = np.unique(e.system, return_counts=True)
-                info |= {"rinex": "navigation (broadcast ephemerides)",
-                         "records": {str(s): int(k) for s, k in zip(systems, n)},
-                         "satellites": int(len(np.unique(e.sat))), "skipped_systems": nav.skipped,
+                records = {str(s): int(k) for s, k in zip(systems, n)}
+                glo = nav.glonass.sat.astype(str) if nav.glonass is not None else np.zeros(0, dtype=str)
+                if len(glo):
+                    records["R"] = len(glo)
+                info |= {"rinex": "navigation (broadcast ephemerides)", "records": records,
+                         "satellites": int(len(np.unique(e.sat))) + len(set(glo)), "skipped_systems": nav.skipped,
                          "ionosphere": sorted(nav.klobuchar), "leap_seconds": nav.leap_seconds,
-                         "toe_span_gps_s": [float(e.toe_s.min()), float(e.toe_s.max())]}
+                         "toe_span_gps_s": [float(np.min(np.r_[e.toe_s, nav.glonass.toe_s if len(glo) else []])),
+                                            float(np.max(np.r_[e.toe_s, nav.glonass.toe_s if len(glo) else []]))]}
             elif head[:9].strip().startswith("3") and head[20:21] == "O":
                 from landnav.io.rinex_obs import read_rinex_obs
                 obs = read_rinex_obs(path)

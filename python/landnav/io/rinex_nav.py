@@ -4,8 +4,9 @@ Several files (one per system, as stations write them) merge into one set. The l
 GPS - UTC (a BeiDou header's BDT - UTC plus 14 s).
 
 A record is its epoch line (satellite, time of clock, af0 af1 af2) and seven lines of four
-fields (4X, 4D19.12; FORTRAN "D" exponents). A record of another system (GLONASS, QZSS, SBAS,
-NavIC) is counted in ``skipped`` (not damage: no warning); a damaged record (a field that is no number, a short record) is
+fields (4X, 4D19.12; FORTRAN "D" exponents); a GLONASS record its epoch line and three lines of
+the state (four from RINEX 3.05), its UTC time moved onto GPS time. A record of another system
+(QZSS, SBAS, NavIC) is counted in ``skipped`` (not damage: no warning); a damaged record (a field that is no number, a short record) is
 counted with its line and skipped; a file with no record read is one error naming the file.
 RINEX 2 GPS navigation files are read too (a PRN of two digits, a two-digit year, 3X indents,
 the header's ION ALPHA / ION BETA).
@@ -19,9 +20,9 @@ from typing import Any
 
 import numpy as np
 
-from landnav.ephemeris import ELEMENTS, Ephemerides, Klobuchar, NavigationData
+from landnav.ephemeris import ELEMENTS, Ephemerides, GlonassEphemerides, Klobuchar, NavigationData
 from landnav.errors import InputError, warn_counted
-from landnav.gpstime import BDT_BEHIND_GPS_S, BDT_WEEK0_GPS_WEEK, WEEK_S, gps_seconds
+from landnav.gpstime import BDT_BEHIND_GPS_S, BDT_WEEK0_GPS_WEEK, WEEK_S, gps_seconds, leap_seconds_on
 
 # the lines of a record after its epoch line, by system (RINEX 3.04 tables A6, A8, A14)
 BODY_LINES = {"G": 7, "E": 7, "C": 7, "J": 7, "I": 7, "R": 3, "S": 3}
@@ -37,9 +38,11 @@ def read_rinex_nav(*paths: str | Path) -> NavigationData:
     """The ephemerides of one or more navigation files, merged (in time order per satellite;
     a record repeated in two files is kept once)."""
     parts = [_read_one(Path(p)) for p in paths]
-    recs = [r for p in parts for r in p[0]]
-    if not recs:
-        raise InputError("no GPS, Galileo or BeiDou ephemeris in the navigation file(s)", source=", ".join(map(str, paths)))
+    glo = [g for p in parts for r in p[0] if "glonass" in r for g in r["glonass"]]
+    recs = [r for p in parts for r in p[0] if "glonass" not in r]
+    if not recs and not glo:
+        raise InputError("no GPS, Galileo, BeiDou or GLONASS ephemeris in the navigation file(s)",
+                         source=", ".join(map(str, paths)))
     seen, unique = set(), []
     for r in sorted(recs, key=lambda r: (r["sat"], r["toe_s"], r["toc_s"])):
         key = (r["sat"], r["toe_s"], r["toc_s"], r["iode"])
@@ -54,11 +57,20 @@ def read_rinex_nav(*paths: str | Path) -> NavigationData:
         leap = leap if leap is not None else ls
         for s, n in sk.items():
             skipped[s] = skipped.get(s, 0) + n
-    eph = Ephemerides(np.array([r["sat"] for r in unique]), np.array([r["toc_s"] for r in unique]),
+    eph = Ephemerides(np.array([r["sat"] for r in unique], dtype=str), np.array([r["toc_s"] for r in unique]),
                       np.array([r["toe_s"] for r in unique]),
                       {k: np.array([r.get(k, np.nan) for r in unique], dtype=float) for k in ELEMENTS},
                       ", ".join(map(str, paths)), np.array([r["line"] for r in unique]))
-    return NavigationData(eph, klob, leap, skipped)
+    glonass = None
+    if glo:
+        glo = list({(r["sat"], r["toe_s"]): r for r in sorted(glo, key=lambda r: (r["sat"], r["toe_s"]))}.values())
+        col = {k: np.array([r[k] for r in glo], dtype=float) for k in ("pos_m", "vel_m_s", "acc_m_s2", "tau_n_s",
+                                                                        "gamma_n", "health")}
+        glonass = GlonassEphemerides(np.array([r["sat"] for r in glo]), np.array([r["toe_s"] for r in glo]),
+                                     col["pos_m"], col["vel_m_s"], col["acc_m_s2"], col["tau_n_s"], col["gamma_n"],
+                                     np.array([r["channel"] for r in glo], dtype=int), col["health"],
+                                     ", ".join(map(str, paths)), np.array([r["line"] for r in glo]))
+    return NavigationData(eph, klob, leap, skipped, glonass)
 
 
 def _number(text: str) -> float:
@@ -110,8 +122,11 @@ def _read_one(path: Path) -> tuple[list[dict[str, Any]], dict[str, Klobuchar], i
     if body is None:
         raise InputError("no END OF HEADER line", source=path)
     records: list[dict[str, Any]] = []
+    glonass: list[dict[str, Any]] = []
     skipped: dict[str, int] = {}
     damaged: list[str] = []
+    # RINEX 3.05 gives GLONASS a fourth line (status, L1-L2 delay, URA, health flags)
+    r_lines = 4 if not v2 and _version_at_least(version, 3.05) else 3
     i = body
     while i < len(lines):
         line = lines[i]
@@ -126,10 +141,17 @@ def _read_one(path: Path) -> tuple[list[dict[str, Any]], dict[str, Klobuchar], i
             i += 8
             continue
         s = line[0]
-        n_body = BODY_LINES.get(s)
+        n_body = r_lines if s == "R" else BODY_LINES.get(s)
         if n_body is None:
             damaged.append(f"line {i + 1}")
             i += 1
+            continue
+        if s == "R":
+            try:
+                glonass.append(_glonass_record(lines, i, leap))
+            except (ValueError, IndexError):
+                damaged.append(f"line {i + 1}")
+            i += 1 + n_body
             continue
         if s not in FIELDS:
             skipped[s] = skipped.get(s, 0) + 1
@@ -143,9 +165,43 @@ def _read_one(path: Path) -> tuple[list[dict[str, Any]], dict[str, Klobuchar], i
     if damaged:
         warn_counted("navigation records damaged (skipped)", damaged, source=path)
     k = {s: Klobuchar(*ab) for s, ab in klob.items() if None not in ab}
-    for r in records:
+    for r in records + glonass:
         r["line"] = r.pop("_line")
+    if glonass:
+        records.append({"glonass": glonass})
     return records, k, leap, skipped
+
+
+def _version_at_least(version: str, v: float) -> bool:
+    try:
+        return float(version) >= v - 1e-9
+    except ValueError:
+        return False
+
+
+def _glonass_record(lines: list[str], i: int, leap: int | None) -> dict[str, Any]:
+    """A RINEX 3 GLONASS record (table A10): the epoch line (slot, time of ephemeris in UTC,
+    -tau_n, gamma_n, frame time) and the X, Y, Z lines (km, km/s, km/s^2, then health, the
+    frequency channel, the age). The time moves onto GPS time by the leap seconds of the header,
+    else of its date."""
+    head = lines[i]
+    when = dt.datetime(int(head[4:8]), int(head[9:11]), int(head[12:14]), int(head[15:17]), int(head[18:20]),
+                       int(head[21:23]), tzinfo=dt.timezone.utc)
+    clock = [_number(head[23 + 19 * j:42 + 19 * j]) for j in range(3)]
+    rows = []
+    for k in range(1, 4):
+        line = lines[i + k].ljust(80)
+        if not line.startswith("    "):
+            raise ValueError("a record line without its 4-blank indent")
+        rows.append([_number(line[4 + 19 * j:23 + 19 * j]) for j in range(4)])
+    ls = leap if leap is not None else leap_seconds_on(when.date())
+    m = np.array(rows, dtype=float)
+    if not np.isfinite(m[:, :3]).all() or not np.isfinite(clock[:2]).all():
+        raise ValueError("a state or clock field missing")
+    channel = int(m[1, 3])
+    return {"sat": head[:3].replace(" ", "0"), "_line": i + 1, "toe_s": gps_seconds(when) + ls,
+            "pos_m": m[:, 0] * 1e3, "vel_m_s": m[:, 1] * 1e3, "acc_m_s2": m[:, 2] * 1e3, "tau_n_s": -clock[0],
+            "gamma_n": clock[1], "channel": channel - 256 if channel > 128 else channel, "health": m[0, 3]}
 
 
 def _record(lines: list[str], i: int, n_body: int) -> dict[str, Any]:
