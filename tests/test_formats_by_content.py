@@ -77,7 +77,7 @@ def test_the_old_uere_key_is_taken_with_a_warning(tmp_path):
 
 def test_rinex_is_named_not_misread(tmp_path):
     """A RINEX observation file is read as RINEX, not as a table landnav failed to parse: a cut
-    header is one error saying what is missing, RINEX 2 is named, and convert (which writes
+    header is one error saying what is missing (RINEX 2 as 3), and convert (which writes
     receivers' fixes) says it is raw GNSS."""
     f = tmp_path / "site0010.21o"
     f.write_text(f"{'     3.04           OBSERVATION DATA    M':60}RINEX VERSION / TYPE\n")
@@ -85,7 +85,8 @@ def test_rinex_is_named_not_misread(tmp_path):
         inspect_file(f)
     old = tmp_path / "site0010.99o"
     old.write_text(f"{'     2.11           OBSERVATION DATA    M':60}RINEX VERSION / TYPE\n")
-    assert inspect_file(old)["format"] == "rinex" and "does not read" in inspect_file(old)["note"]
+    with pytest.raises(InputError, match="no END OF HEADER line"):
+        inspect_file(old)
     r = CliRunner().invoke(app, ["convert", str(f), "--kind", "gnss", "--out", str(tmp_path / "g")])
     assert r.exit_code == 2 and "a RINEX file" in r.output
 

@@ -39,6 +39,8 @@ from landnav.observations import Observations
 # the signal each system's fix uses: code, Doppler and C/N0 codes, carrier frequency (Hz)
 SIGNALS = {"G": ("C1C", "D1C", "S1C", 1575.42e6), "E": ("C1C", "D1C", "S1C", 1575.42e6),
            "C": ("C2I", "D2I", "S2I", 1561.098e6), "R": ("C1C", "D1C", "S1C", 1602.0e6)}   # GLONASS: by channel
+# the same signal under another attribute: Galileo E1 as B+C combined (RINEX 2 files, some receivers)
+ALTERNATES = {"E": (("C1X", "D1X", "S1X"),)}
 SIGMA_EPSILON_M2HZ = 1.61e4
 IONO_MISS = 0.5                # the share of the Klobuchar delay it misses (1 sigma; RTKLIB's)
 TROP_ZENITH_M = 0.3            # the troposphere model's error at the zenith (m; RTKLIB's)
@@ -98,6 +100,10 @@ def satellites(eph: Ephemerides, t_rx: float, sats: np.ndarray, values: dict[str
         if sig is None:
             continue
         pr = value(sig[0], r)
+        for alt in ALTERNATES.get(s[0], ()):
+            if not np.isfinite(pr):
+                sig = (*alt, sig[3])
+                pr = value(sig[0], r)
         if not np.isfinite(pr):
             continue
         if s[0] == "R":

@@ -108,17 +108,21 @@ def inspect_file(path: str | Path, fmt: str = "auto") -> dict:
                          "ionosphere": sorted(nav.klobuchar), "leap_seconds": nav.leap_seconds,
                          "toe_span_gps_s": [float(np.min(np.r_[e.toe_s, nav.glonass.toe_s if len(glo) else []])),
                                             float(np.max(np.r_[e.toe_s, nav.glonass.toe_s if len(glo) else []]))]}
-            elif head[:9].strip().startswith("3") and head[20:21] == "O":
-                from landnav.io.rinex_obs import read_rinex_obs
-                obs = read_rinex_obs(path)
+            elif head[:9].strip().startswith(("2", "3")) and head[20:21] == "O":
+                if head[:9].strip().startswith("2"):
+                    from landnav.io.rinex2_obs import read_rinex2_obs
+                    obs = read_rinex2_obs(path)
+                else:
+                    from landnav.io.rinex_obs import read_rinex_obs
+                    obs = read_rinex_obs(path)
                 systems, n = np.unique([s[0] for s in obs.sat], return_counts=True)
                 info |= {"rinex": "observations", "records": {str(s): int(k) for s, k in zip(systems, n)},
                          "epochs": _timing(obs.epochs()), "satellites": int(len(np.unique(obs.sat))),
                          "codes": {c: int(np.isfinite(v).sum()) for c, v in obs.values.items()},
                          "time_scale": "GPS seconds since 1980-01-06"}
             else:
-                info["note"] = ("a RINEX file landnav does not read (it reads RINEX 3 navigation and observation files "
-                                "and RINEX 2 GPS navigation files)")
+                info["note"] = ("a RINEX file landnav does not read (it reads RINEX 2 and 3 observation and navigation "
+                                "files)")
         elif kind == "nex":
             from landnav.io.nex import read_nex
             info |= _raw_log(read_nex(path), "the phone's raw GNSS log (.nex)") | {

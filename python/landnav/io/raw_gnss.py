@@ -31,6 +31,11 @@ def _rinex_type(path: Path) -> str:
     return head[20:21]
 
 
+def _rinex_version(path: Path) -> str:
+    with path.open("rb") as f:
+        return f.readline().decode("ascii", "replace")[:9].strip()
+
+
 def read_raw_gnss(obs_path: str | Path, nav_paths: Sequence[str | Path] = (),
                   pivot_week: int | None = None) -> RawGnss:
     """The observations of ``obs_path`` and every navigation file's data merged with its own.
@@ -54,8 +59,12 @@ def read_raw_gnss(obs_path: str | Path, nav_paths: Sequence[str | Path] = (),
         if len(log.navigation.ephemerides):
             navs.append(log.navigation)
     elif fmt == "rinex" and _rinex_type(obs_path) == "O":
-        from landnav.io.rinex_obs import read_rinex_obs
-        obs = read_rinex_obs(obs_path)
+        if _rinex_version(obs_path).startswith("2"):
+            from landnav.io.rinex2_obs import read_rinex2_obs
+            obs = read_rinex2_obs(obs_path)
+        else:
+            from landnav.io.rinex_obs import read_rinex_obs
+            obs = read_rinex_obs(obs_path)
     elif fmt == "rinex":
         raise InputError("a RINEX navigation file: give it as --nav, and the observations as the file", source=obs_path)
     else:
