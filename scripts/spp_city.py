@@ -33,7 +33,7 @@ def main() -> None:
     gt_t = gt[:, 0] * 604800 + gt[:, 1]
     ned = np.column_stack(pymap3d.geodetic2ned(gt[:, 2], gt[:, 3], gt[:, 4], gt[0, 2], gt[0, 3], gt[0, 4]))
     v_gt = np.gradient(ned, gt_t, axis=0)            # the reference's velocity, central differences at 1 Hz
-    h, v, z, dv, zv = [], [], [], [], []
+    h, v, z, dv, zv, sd = [], [], [], [], [], []
     for f in fixes:
         k = np.flatnonzero(np.abs(gt_t - f.time_s) < 0.01)
         if not len(k):
@@ -44,6 +44,7 @@ def main() -> None:
         R = np.array([[-sl * co, -sl * so, cl], [-so, co, 0.0], [-cl * co, -cl * so, -sl]])
         C = R @ f.cov_m2 @ R.T
         h.append(np.hypot(n, e))
+        sd.append(np.sqrt(C[0, 0] + C[1, 1]))
         v.append(d)
         if np.isfinite(f.velocity_m_s).all():
             ev = R @ f.velocity_m_s - v_gt[k[0]]
@@ -59,6 +60,14 @@ def main() -> None:
           f"| {np.percentile(h, 95):.1f} | {np.sqrt(np.mean(v ** 2)):.1f} |")
     for row in RTKLIB:
         print(f"| RTKLIB 2.4.3 b34, {row[0]} | {row[1]} | {row[2]} | {row[3]} | {row[4]} |")
+    # at RTKLIB's availability: landnav's fixes with the smallest horizontal std it states (no truth used)
+    order = np.argsort(np.asarray(sd))
+    print("\nAt equal availability, landnav's fixes ranked by their own horizontal std:")
+    print("| epochs kept | landnav horizontal RMS (m) | 95 % (m) | RTKLIB at that availability |")
+    print("|---|---|---|---|")
+    for m, rtk in ((140, "8.1 / 16.0 (chi-square)"), (198, "10.3 / 23.7 (RAIM)")):
+        sel = h[order[:m]]
+        print(f"| {m} | {np.sqrt(np.mean(sel ** 2)):.1f} | {np.percentile(sel, 95):.1f} | {rtk} |")
     dv = np.asarray(dv)
     print(f"Doppler velocity at {len(dv)} fixes: horizontal error median {np.median(dv):.2f} m/s, RMS "
           f"{np.sqrt(np.mean(dv ** 2)):.2f} m/s (against the reference differenced); RMS(z) "

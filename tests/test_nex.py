@@ -200,6 +200,13 @@ def test_spp_command_gives_fixes_near_the_phones_own(tmp_path):
     assert s["satellites_used_by_system"]["G"] == s["counts"]["satellites_used"]
     assert s["inputs"]["reader_counts"]["city-start.nex"]["ephemerides"] == 7
     assert (out / "epochs.csv").read_text().splitlines()[0] == "gps_s,used,excluded,excluded_satellites,variance_factor"
+    # only the fixes whose own horizontal std is at most 3 m
+    r = CliRunner().invoke(app, ["spp", str(NEX), "--out", str(tmp_path / "kept"), "--max-horizontal-std", "3"])
+    assert r.exit_code == 0, r.output
+    kept = read_gnss(tmp_path / "kept" / "gnss.txt")
+    left = json.loads((tmp_path / "kept" / "summary.json").read_text())["counts"]["above_max_horizontal_std"]
+    assert np.all(np.hypot(kept.std_ned_m[:, 0], kept.std_ned_m[:, 1]) <= 3.0 + 1e-6) and len(kept) + left == 120
+    assert left == int(np.sum(np.hypot(g.std_ned_m[:, 0], g.std_ned_m[:, 1]) > 3.0))
 
 
 def test_a_run_given_raw_gnss_says_to_make_fixes_first(tmp_path):

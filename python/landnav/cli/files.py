@@ -133,6 +133,8 @@ def spp(
                                                            "Optional where the file carries its own (a .nex, RXM-SFRBX)")] = None,
     date: Annotated[Optional[str], typer.Option(help="YYYY-MM-DD near the recording: dates a .nex's ten-bit broadcast week "
                                                      "(default today: right for recordings of the last ten years)")] = None,
+    max_horizontal_std: Annotated[Optional[float], typer.Option(help="keep only fixes whose horizontal std (m) is at most this "
+                                                                     "(default: all; a filter weights them by their std)")] = None,
 ) -> None:
     """Single-point fixes from raw GNSS: per epoch weighted least squares on the code pseudoranges
     (C/N0 weights, Klobuchar and Saastamoinen, a clock per system), chi-square fault exclusion, velocity
@@ -160,6 +162,11 @@ def spp(
             fixes, counts = single_point.solve(raw.observations, raw.navigation.ephemerides,
                                                raw.navigation.klobuchar.get(klob_from) if klob_from else None,
                                                raw.observations.approx_position_ecef_m, raw.navigation.glonass)
+        if max_horizontal_std is not None:
+            from landnav.gnss.fixes import horizontal_std_m
+            kept = [f for f in fixes if horizontal_std_m(f) <= max_horizontal_std]
+            counts["above_max_horizontal_std"] = len(fixes) - len(kept)
+            fixes = kept
         if not fixes:
             raise InputError(f"no epoch could be solved ({counts['epochs']} epochs, none with enough satellites "
                              "that have an ephemeris)", source=observations)
@@ -170,6 +177,8 @@ def spp(
         console.print(f"[yellow]warning:[/] {w.message}", highlight=False)
     c = counts
     stdout.print(f"{c['solved']} of {c['epochs']} epochs solved ({c['no_fix']} without a fix); satellites used "
-                 f"{c['satellites_used']}, excluded {c['satellites_excluded']}", highlight=False, soft_wrap=True)
+                 f"{c['satellites_used']}, excluded {c['satellites_excluded']}"
+                 + (f"; {c['above_max_horizontal_std']} fixes above --max-horizontal-std left out"
+                    if "above_max_horizontal_std" in c else ""), highlight=False, soft_wrap=True)
     for k, p in paths.items():
         stdout.print(f"  {k}: {p}", highlight=False)

@@ -25,6 +25,14 @@ def fix_time_s(f: EpochFix) -> float:
     return f.time_s - clock / C_M_S
 
 
+def horizontal_std_m(f: EpochFix) -> float:
+    """sqrt(std_north^2 + std_east^2) of a fix (m)."""
+    lat, lon, _h = pymap3d.ecef2geodetic(*f.ecef_m, deg=False)
+    R = c_en(np.array([lat]), np.array([lon]))[0]
+    c = R @ f.cov_m2 @ R.T
+    return float(np.sqrt(c[0, 0] + c[1, 1]))
+
+
 def c_en(lat_rad: np.ndarray, lon_rad: np.ndarray) -> np.ndarray:
     """ECEF-to-NED rotations, shape (n, 3, 3)."""
     sl, cl, so, co = np.sin(lat_rad), np.cos(lat_rad), np.sin(lon_rad), np.cos(lon_rad)
