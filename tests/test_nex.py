@@ -95,7 +95,8 @@ def test_ephemerides_decode_as_cssrlib_decodes_them(log):
         e = rn.decode_gps_lnav(2132, None, prn2sat(uGNSS.GPS, prn), b"".join(struct.pack(">I", w) for w in words))
         if e is not None:
             theirs[(f"G{prn:02d}", e.toes, e.iode)] = e
-    ours = log.navigation.ephemerides
+    every = log.navigation.ephemerides
+    ours = every.select(np.char.startswith(every.sat.astype(str), "G"))
     assert len(ours) == len(theirs) == 7
     for k in range(len(ours)):
         e = theirs[(str(ours.sat[k]), ours.toe_sow_s[k], ours.iode[k])]
@@ -106,6 +107,43 @@ def test_ephemerides_decode_as_cssrlib_decodes_them(log):
         for name, v in pairs.items():
             assert getattr(ours, name)[k] == pytest.approx(v, rel=1e-12, abs=1e-15), name
     assert log.navigation.leap_seconds == 18       # subframe 4 page 18 in November 2020
+
+
+def test_beidou_ephemerides_decode_as_cssrlib_decodes_them(log):
+    """BeiDou D1 subframes 1-3 (kind 4 messages) against cssrlib's decode_bds_d1 of the same
+    words; the BeiDou pseudoranges without the 14 s of BDT against GPS time are ranges."""
+    _cssrlib()
+    from cssrlib.gnss import prn2sat, uGNSS
+    from cssrlib.rawnav import RawNav
+    data = NEX.read_bytes()
+    frames, _ = _frames(data, NEX)
+    rn = RawNav()
+    theirs = {}
+    for g, k, s, _n in frames:
+        if (g, k) != (2, 1) or data[s + 4] != 4:
+            continue
+        prn = struct.unpack_from("<i", data, s)[0]
+        words = [w & 0x3FFFFFFF for w in struct.unpack_from(">10I", data, s + 5)]
+        stream = 0
+        for w in words:
+            stream = (stream << 30) | w
+        e = rn.decode_bds_d1(2132 - 1356, None, prn2sat(uGNSS.BDS, prn), (stream << 20).to_bytes(40, "big"))
+        if e is not None:      # cssrlib checks no parity: a damaged subframe 1 decodes too, keyed apart by its AODE
+            theirs[(f"C{prn:02d}", e.toes, e.iode)] = e
+    ours = log.navigation.ephemerides
+    bds = np.flatnonzero(np.char.startswith(ours.sat.astype(str), "C"))
+    assert len(bds) == 6
+    for k in bds:
+        e = theirs[(str(ours.sat[k]), ours.toe_sow_s[k], ours.iode[k])]
+        pairs = {"sqrt_a": np.sqrt(e.A), "e": e.e, "m0": e.M0, "delta_n": e.deln, "omega0": e.OMG0, "i0": e.i0,
+                 "omega": e.omg, "omega_dot": e.OMGd, "idot": e.idot, "cuc": e.cuc, "cus": e.cus, "crc": e.crc,
+                 "crs": e.crs, "cic": e.cic, "cis": e.cis, "af0": e.af0, "af1": e.af1, "af2": e.af2, "tgd_s": e.tgd,
+                 "tgd2_s": e.tgd_b, "iode": e.iode, "health": e.svh, "week": e.week}
+        for name, v in pairs.items():
+            assert getattr(ours, name)[k] == pytest.approx(v, rel=1e-12, abs=1e-15), name
+    assert "BDS" in log.navigation.klobuchar
+    c = log.observations.values["C2I"]
+    assert np.nanmax(c) < 2.5e7 and log.counts["beidou_pseudoranges_less_14_s"] == np.isfinite(c).sum()
 
 
 def test_parity_holds_either_way_words_are_handed_over_and_catches_one_bit():
@@ -131,6 +169,26 @@ def test_parity_holds_either_way_words_are_handed_over_and_catches_one_bit():
                 assert gps_lnav.data_bits(bad) is None
         checked += 1
     assert checked > 100
+
+
+def test_beidou_parity_catches_one_bit():
+    from landnav.io import bds_d1
+    data = NEX.read_bytes()
+    frames, _ = _frames(data, NEX)
+    checked = 0
+    for g, k, s, _n in frames:
+        if (g, k) != (2, 1) or data[s + 4] != 4:
+            continue
+        words = list(struct.unpack_from(">10I", data, s + 5))
+        if bds_d1.frame_bits(words) is None:
+            continue
+        for j in (0, 3, 9):
+            for b in (0, 13, 29):
+                bad = list(words)
+                bad[j] ^= 1 << b
+                assert bds_d1.frame_bits(bad) is None or (j == 0 and b >= 15)   # word 1's first 15 bits are uncoded
+        checked += 1
+    assert checked > 50
 
 
 def test_the_ten_bit_week_resolves_near_its_pivot():
@@ -197,8 +255,9 @@ def test_spp_command_gives_fixes_near_the_phones_own(tmp_path):
     assert np.sqrt(np.mean(z ** 2)) < 1.0 + 3.0 / np.sqrt(2 * z.size)
     s = json.loads((out / "summary.json").read_text())
     assert s["counts"]["solved"] == 120 and s["gps_week"] == 2132
-    assert s["satellites_used_by_system"]["G"] == s["counts"]["satellites_used"]
-    assert s["inputs"]["reader_counts"]["city-start.nex"]["ephemerides"] == 7
+    used = s["satellites_used_by_system"]
+    assert set(used) == {"G", "C"} and used["G"] + used["C"] == s["counts"]["satellites_used"]
+    assert s["inputs"]["reader_counts"]["city-start.nex"]["ephemerides"] == 13
     assert (out / "epochs.csv").read_text().splitlines()[0] == "gps_s,used,excluded,excluded_satellites,variance_factor"
     # only the fixes whose own horizontal std is at most 3 m
     r = CliRunner().invoke(app, ["spp", str(NEX), "--out", str(tmp_path / "kept"), "--max-horizontal-std", "3"])
@@ -220,5 +279,5 @@ def test_a_run_given_raw_gnss_says_to_make_fixes_first(tmp_path):
 def test_inspect_describes_the_log():
     r = CliRunner().invoke(app, ["inspect", str(NEX)])
     assert r.exit_code == 0, r.output
-    assert "ephemerides decoded: G05, G07, G13, G15, G18, G28, G30" in r.output
+    assert "ephemerides decoded: C10, C14, C24, C25, C26, C33, G05, G07, G13, G15, G18, G28, G30" in r.output
     assert "GLONASS" in r.output

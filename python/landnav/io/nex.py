@@ -1,7 +1,7 @@
 """The phone's ``.nex`` raw GNSS log ("Navigation Sensor Data Exchange", open-aided-navigation's
 Android logger): per epoch every signal's pseudorange, range rate and C/N0, and the satellites'
-navigation messages, from which the GPS ephemerides and Klobuchar parameters are decoded
-(``gps_lnav``).
+navigation messages, from which the GPS and BeiDou (MEO, IGSO) ephemerides and Klobuchar
+parameters are decoded (``gps_lnav``, ``bds_d1``).
 
 A message is ``NE``, group (u8), type (u8), CRC type (u8), payload length (u32 LE) and the
 payload; only CRC type 0 (none) exists. Group 2 type 0 is one raw epoch: byte 0 the number of
@@ -10,12 +10,16 @@ the receiver set its clock here), then 44-byte measurements (constellation as An
 it, satellite id, pseudorange f64 m, range rate f64 m/s, carrier phase f64, their stds f32,
 C/N0 u8 dB-Hz, carrier frequency f32 Hz, flags u8: bit 0 pseudorange valid, bit 1 range rate
 valid, bit 3 frequency given). Group 2 type 1 is one navigation message: satellite id (i32),
-its kind (u8; 1 is a GPS L1 C/A subframe of ten 32-bit big-endian words) and the data.
+its kind (u8; 1 a GPS L1 C/A subframe, 4 a BeiDou D1/D2 subframe, each ten 32-bit big-endian
+words; 2 a GLONASS string and 3 a Galileo I/NAV page, counted, not decoded yet) and the data.
 
 Time: before the receiver first sets its clock (the flag) the tags count its own time since it
 started; those epochs are skipped and counted. From there on a tag is the GPS time of week,
-dated by the week of the file's own ephemerides. Stray bytes between messages, a cut last
-message and unusable measurements are counted warnings.
+dated by the week of the file's own ephemerides. BeiDou's pseudoranges are the reception time
+in GPS time less the transmission time in BDT: 14 s (4197 km) more than the range with the
+clocks; that is taken off (counted in ``beidou_pseudoranges_less_14_s``), so that every
+pseudorange is c times a travel time with the receiver's clock. Stray bytes between messages, a
+cut last message and unusable measurements are counted warnings.
 """
 
 from __future__ import annotations
@@ -29,11 +33,14 @@ import numpy as np
 from landnav.ephemeris import Ephemerides
 from landnav.errors import InputError, warn_counted, warn_data
 from landnav.gpstime import GPS_EPOCH, WEEK_S
+from landnav.ephemeris import merged
+from landnav.io.bds_d1 import D1Collector
 from landnav.io.gps_lnav import LnavCollector
 from landnav.io.raw_log import RawLog, observations_from_rows
 from landnav.observations import Observations
 
 SYNC = b"NE"
+BDT_PR_OFFSET_M = 299792458.0 * 14.0       # BDT is 14 s behind GPS time
 HEADER = 9
 MEASUREMENT = np.dtype({"names": ["constellation", "svid", "pr", "rr", "cp", "pr_std", "rr_std", "cp_std", "cn0",
                                   "freq", "flags"],
@@ -90,6 +97,7 @@ def read_nex(path: str | Path, pivot_week: int | None = None) -> RawLog:
         raise InputError("not a .nex log: it does not start with a message's sync bytes 'NE'", source=path)
     frames, damage = _frames(data, path)
     lnav = LnavCollector(_week_now() if pivot_week is None else pivot_week)
+    d1 = D1Collector()
     other_nav: dict[int, int] = {}
     epochs: list[tuple[int, int, int]] = []            # (payload start, count, flags)
     tags: list[int] = []
@@ -108,17 +116,22 @@ def read_nex(path: str | Path, pivot_week: int | None = None) -> RawLog:
             svid, nav_kind = struct.unpack_from("<iB", data, start)
             if nav_kind == 1 and length >= 45:
                 lnav.add(svid, list(struct.unpack_from(">10I", data, start + 5)))
+            elif nav_kind == 4 and length >= 45:
+                d1.add(svid, list(struct.unpack_from(">10I", data, start + 5)))
             else:
                 other_nav[nav_kind] = other_nav.get(nav_kind, 0) + 1
     if damage:
         warn_counted("damaged places (skipped)", damage, source=path)
-    nav = lnav.navigation(str(path))
+    gps, bds = lnav.navigation(str(path)), d1.navigation(str(path))
+    nav = merged(gps, bds) if len(bds.ephemerides) else gps
     obs, counts = _observations(data, epochs, tags, nav.ephemerides, path)
     counts |= {"messages": len(frames), "gps_subframes_failed_parity": lnav.bad_parity,
+               "beidou_subframes_failed_parity": d1.bad_parity, "beidou_geo_d2_not_decoded": d1.geo_not_decoded,
                "ephemerides": len(nav.ephemerides)}
     counts |= {f"navigation_messages_of_kind_{k}_not_decoded": v for k, v in sorted(other_nav.items())}
-    if lnav.bad_parity:
-        warn_data(f"{lnav.bad_parity} GPS subframes failed their parity check (not used)", source=path)
+    if lnav.bad_parity or d1.bad_parity:
+        warn_data(f"{lnav.bad_parity} GPS and {d1.bad_parity} BeiDou subframes failed their parity check (not used)",
+                  source=path)
     return RawLog(obs, nav, counts)
 
 
@@ -131,8 +144,9 @@ def _observations(data: bytes, epochs: list[tuple[int, int, int]], tags: list[in
     counts["epochs_before_gps_time"] = first
     if len(eph) == 0 and len(epochs) > first:
         raise InputError("no complete GPS ephemeris (subframes 1-3) in the log to date its epochs by", source=path)
-    ref_week = int(eph.week[0]) if len(eph) else 0
-    ref_sow = float(eph.transmit_sow_s[0]) if len(eph) else 0.0
+    # the week of the epochs from the ephemerides' own (GPS-scale) times of ephemeris, hours from them
+    ref_week = int(eph.toe_s[0] // WEEK_S) if len(eph) else 0
+    ref_sow = float(eph.toe_s[0] - ref_week * WEEK_S) if len(eph) else 0.0
     t_rows: list[float] = []
     sat_rows: list[str] = []
     code_rows: list[str] = []
@@ -163,7 +177,11 @@ def _observations(data: bytes, epochs: list[tuple[int, int, int]], tags: list[in
             sat_rows.append(name)
             code_rows.append(code)
             lam = 299792458.0 / float(r["freq"])
-            pr_rows.append(float(r["pr"]) if r["flags"] & 1 else np.nan)
+            pr = float(r["pr"]) if r["flags"] & 1 else np.nan
+            if system == "C" and pr > BDT_PR_OFFSET_M / 2:
+                pr -= BDT_PR_OFFSET_M          # received in GPS time, sent in BDT (see the module docstring)
+                counts["beidou_pseudoranges_less_14_s"] = counts.get("beidou_pseudoranges_less_14_s", 0) + 1
+            pr_rows.append(pr)
             dop_rows.append(-float(r["rr"]) / lam if r["flags"] & 2 else np.nan)
             cn0_rows.append(float(r["cn0"]))
     counts["measurements_not_read"] = len(not_read)

@@ -1,0 +1,148 @@
+"""BeiDou D1 navigation message subframes (BeiDou B1I ICD 3.0, 5.2): the ephemeris, clock and
+Klobuchar parameters of subframes 1-3 of a MEO or IGSO satellite, from ten 30-bit words (each in
+the low 30 bits of a 32-bit word, de-interleaved: 22 information bits, then the two BCH(15,11)
+parity nibbles; word 1 15 plain bits and one codeword), as Android hands them over.
+
+Each codeword's parity is checked (generator x^4 + x + 1); a subframe with a failed word is not
+used (counted). An ephemeris is kept where subframes 1, 2 and 3 of one frame arrived (their
+seconds of week 6 s apart). Times are BDT: 14 s behind GPS time, week 0 at GPS week 1356. GEO
+satellites (PRN 1-5, 59-63) send D2, which is counted and not decoded yet.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from landnav.ephemeris import ELEMENTS, Ephemerides, Klobuchar, NavigationData
+from landnav.gpstime import BDT_BEHIND_GPS_S, BDT_WEEK0_GPS_WEEK, WEEK_S
+from landnav.io.gps_lnav import URA_M
+
+PREAMBLE = 0x712
+SC = np.pi
+BITS = 300
+
+
+def _parity(info11: int) -> int:
+    r = info11 << 4
+    for i in range(14, 3, -1):
+        if r >> i & 1:
+            r ^= 0b10011 << (i - 4)
+    return r & 0xF
+
+
+def frame_bits(words: list[int]) -> int | None:
+    """The 300 bits of a subframe (parity bits in place) as one integer; None if a codeword's
+    parity fails."""
+    out = 0
+    for k, w in enumerate(words):
+        w &= 0x3FFFFFFF
+        if k == 0:
+            ok = _parity((w >> 4) & 0x7FF) == (w & 0xF)
+        else:
+            ok = _parity((w >> 19) & 0x7FF) == (w >> 4) & 0xF and _parity((w >> 8) & 0x7FF) == w & 0xF
+        if not ok:
+            return None
+        out = (out << 30) | w
+    return out
+
+
+def _u(bits: int, *parts: tuple[int, int]) -> int:
+    """An unsigned field made of (start, length) parts, most significant first."""
+    v = 0
+    for start, n in parts:
+        v = (v << n) | ((bits >> (BITS - start - n)) & ((1 << n) - 1))
+    return v
+
+
+def _s(bits: int, *parts: tuple[int, int]) -> int:
+    n = sum(p[1] for p in parts)
+    v = _u(bits, *parts)
+    return v - (1 << n) if v >> (n - 1) else v
+
+
+def decode(bits: int) -> dict[str, Any]:
+    """The fields of D1 subframe 1, 2 or 3 (SI units, radians) with ``"id"`` and ``"sow"``."""
+    sid = _u(bits, (15, 3))
+    f: dict[str, Any] = {"id": sid, "sow": float(_u(bits, (18, 8), (30, 12)))}
+    if sid == 1:
+        f |= {"health": _u(bits, (42, 1)), "aodc": _u(bits, (43, 5)), "urai": _u(bits, (48, 4)),
+              "week": _u(bits, (60, 13)), "toc": _u(bits, (73, 9), (90, 8)) * 8.0,
+              "tgd1": _s(bits, (98, 10)) * 1e-10, "tgd2": _s(bits, (108, 4), (120, 6)) * 1e-10,
+              "alpha": (_s(bits, (126, 8)) * 2.0 ** -30, _s(bits, (134, 8)) * 2.0 ** -27,
+                        _s(bits, (150, 8)) * 2.0 ** -24, _s(bits, (158, 8)) * 2.0 ** -24),
+              "beta": (_s(bits, (166, 6), (180, 2)) * 2.0 ** 11, _s(bits, (182, 8)) * 2.0 ** 14,
+                       _s(bits, (190, 8)) * 2.0 ** 16, _s(bits, (198, 4), (210, 4)) * 2.0 ** 16),
+              "af2": _s(bits, (214, 11)) * 2.0 ** -66, "af0": _s(bits, (225, 7), (240, 17)) * 2.0 ** -33,
+              "af1": _s(bits, (257, 5), (270, 17)) * 2.0 ** -50, "aode": _u(bits, (287, 5))}
+    elif sid == 2:
+        f |= {"delta_n": _s(bits, (42, 10), (60, 6)) * 2.0 ** -43 * SC, "cuc": _s(bits, (66, 16), (90, 2)) * 2.0 ** -31,
+              "m0": _s(bits, (92, 20), (120, 12)) * 2.0 ** -31 * SC, "e": _u(bits, (132, 10), (150, 22)) * 2.0 ** -33,
+              "cus": _s(bits, (180, 18)) * 2.0 ** -31, "crc": _s(bits, (198, 4), (210, 14)) * 2.0 ** -6,
+              "crs": _s(bits, (224, 8), (240, 10)) * 2.0 ** -6, "sqrt_a": _u(bits, (250, 12), (270, 20)) * 2.0 ** -19,
+              "toe_msb": _u(bits, (290, 2))}
+    elif sid == 3:
+        f |= {"toe_lsb": _u(bits, (42, 10), (60, 5)), "i0": _s(bits, (65, 17), (90, 15)) * 2.0 ** -31 * SC,
+              "cic": _s(bits, (105, 7), (120, 11)) * 2.0 ** -31,
+              "omega_dot": _s(bits, (131, 11), (150, 13)) * 2.0 ** -43 * SC,
+              "cis": _s(bits, (163, 9), (180, 9)) * 2.0 ** -31, "idot": _s(bits, (189, 13), (210, 1)) * 2.0 ** -43 * SC,
+              "omega0": _s(bits, (211, 21), (240, 11)) * 2.0 ** -31 * SC,
+              "omega": _s(bits, (251, 11), (270, 21)) * 2.0 ** -31 * SC}
+    return f
+
+
+@dataclass
+class D1Collector:
+    """Subframes in, ephemerides out: subframes 1-3 of one frame of one satellite make a record."""
+
+    records: list[dict[str, Any]] = field(default_factory=list)
+    klobuchar: tuple[tuple[float, ...], tuple[float, ...]] | None = None
+    bad_parity: int = 0
+    geo_not_decoded: int = 0
+    _last: dict[tuple[int, int], dict[str, Any]] = field(default_factory=dict)
+    _seen: set[tuple[Any, ...]] = field(default_factory=set)
+
+    def add(self, prn: int, words: list[int]) -> None:
+        if prn <= 5 or prn >= 59:
+            self.geo_not_decoded += 1
+            return
+        bits = frame_bits(words)
+        if bits is None or _u(bits, (0, 11)) != PREAMBLE:
+            self.bad_parity += 1
+            return
+        f = decode(bits)
+        sid = int(f["id"])
+        if sid not in (1, 2, 3):
+            return
+        self._last[(prn, sid)] = f
+        s1, s2, s3 = (self._last.get((prn, k)) for k in (1, 2, 3))
+        if s1 is None or s2 is None or s3 is None or not (s2["sow"] - s1["sow"] == 6.0 == s3["sow"] - s2["sow"]):
+            return
+        self.klobuchar = (s1["alpha"], s1["beta"])
+        toe = ((int(s2["toe_msb"]) << 15) | int(s3["toe_lsb"])) * 8.0
+        week = int(s1["week"])
+        toe_week = week + int(round((s1["sow"] - toe) / WEEK_S))
+        toc_week = week + int(round((s1["sow"] - s1["toc"]) / WEEK_S))
+        key = (prn, toe_week, toe, s1["aode"])
+        if key in self._seen:
+            return
+        self._seen.add(key)
+        gps = BDT_WEEK0_GPS_WEEK * WEEK_S + BDT_BEHIND_GPS_S
+        self.records.append({
+            "sat": f"C{prn:02d}", "toe_s": gps + toe_week * WEEK_S + toe, "toc_s": gps + toc_week * WEEK_S + s1["toc"],
+            "toe_sow_s": toe, "week": float(toe_week), "accuracy_m": URA_M[min(int(s1["urai"]), 15)],
+            "health": float(s1["health"]), "tgd_s": s1["tgd1"], "tgd2_s": s1["tgd2"], "iodc": float(s1["aodc"]),
+            "iode": float(s1["aode"]), "transmit_sow_s": s1["sow"],
+            **{k: float(s1[k]) for k in ("af0", "af1", "af2")},
+            **{k: float(s2[k]) for k in ("delta_n", "cuc", "m0", "e", "cus", "crc", "crs", "sqrt_a")},
+            **{k: float(s3[k]) for k in ("i0", "cic", "omega_dot", "cis", "idot", "omega0", "omega")}})
+
+    def navigation(self, source: str) -> NavigationData:
+        recs = sorted(self.records, key=lambda r: (r["sat"], r["toe_s"]))
+        eph = Ephemerides(np.array([r["sat"] for r in recs], dtype=str), np.array([r["toc_s"] for r in recs]),
+                          np.array([r["toe_s"] for r in recs]),
+                          {k: np.array([r[k] for r in recs], dtype=float) for k in ELEMENTS}, source)
+        klob = {"BDS": Klobuchar(*self.klobuchar)} if self.klobuchar is not None else {}  # type: ignore[arg-type]
+        return NavigationData(eph, klob, None, {})
