@@ -171,6 +171,45 @@ def test_parity_holds_either_way_words_are_handed_over_and_catches_one_bit():
     assert checked > 100
 
 
+def test_galileo_ephemerides_decode_as_cssrlib_decodes_them(log):
+    """Galileo I/NAV pages (kind 3, 29 bytes: cssrlib's 240-bit page less its last byte) against
+    cssrlib's decode_gal_inav; every page's CRC-24Q passes, and one flipped bit fails it."""
+    _cssrlib()
+    from cssrlib.gnss import prn2sat, uGNSS
+    from cssrlib.rawnav import RawNav
+    from landnav.io import gal_inav
+    data = NEX.read_bytes()
+    frames, _ = _frames(data, NEX)
+    rn = RawNav()
+    theirs = {}
+    pages = 0
+    for g, k, s, _n in frames:
+        if (g, k) != (2, 1) or data[s + 4] != 3:
+            continue
+        prn = struct.unpack_from("<i", data, s)[0]
+        page = data[s + 5:s + 34]
+        assert gal_inav.word(page) is not None
+        flipped = bytearray(page)
+        flipped[7] ^= 0x10
+        assert gal_inav.word(bytes(flipped)) is None
+        pages += 1
+        e = rn.decode_gal_inav(2132, None, prn2sat(uGNSS.GAL, prn), 0, page + b"\x00")
+        if e is not None:
+            theirs[(f"E{prn:02d}", e.toes, e.iode)] = e
+    assert pages == 312
+    ours = log.navigation.ephemerides
+    gal = np.flatnonzero(np.char.startswith(ours.sat.astype(str), "E"))
+    assert len(gal) == 6
+    for k in gal:
+        e = theirs[(str(ours.sat[k]), ours.toe_sow_s[k], ours.iode[k])]
+        pairs = {"sqrt_a": np.sqrt(e.A), "e": e.e, "m0": e.M0, "delta_n": e.deln, "omega0": e.OMG0, "i0": e.i0,
+                 "omega": e.omg, "omega_dot": e.OMGd, "idot": e.idot, "cuc": e.cuc, "cus": e.cus, "crc": e.crc,
+                 "crs": e.crs, "cic": e.cic, "cis": e.cis, "af0": e.af0, "af1": e.af1, "af2": e.af2,
+                 "tgd_s": e.tgd_b, "tgd2_s": e.tgd, "health": e.svh, "week": e.week}
+        for name, v in pairs.items():
+            assert getattr(ours, name)[k] == pytest.approx(v, rel=1e-12, abs=1e-15), name
+
+
 def test_beidou_parity_catches_one_bit():
     from landnav.io import bds_d1
     data = NEX.read_bytes()
@@ -257,7 +296,7 @@ def test_spp_command_gives_fixes_near_the_phones_own(tmp_path):
     assert s["counts"]["solved"] == 120 and s["gps_week"] == 2132
     used = s["satellites_used_by_system"]
     assert set(used) == {"G", "C"} and used["G"] + used["C"] == s["counts"]["satellites_used"]
-    assert s["inputs"]["reader_counts"]["city-start.nex"]["ephemerides"] == 13
+    assert s["inputs"]["reader_counts"]["city-start.nex"]["ephemerides"] == 19
     assert (out / "epochs.csv").read_text().splitlines()[0] == "gps_s,used,excluded,excluded_satellites,variance_factor"
     # only the fixes whose own horizontal std is at most 3 m
     r = CliRunner().invoke(app, ["spp", str(NEX), "--out", str(tmp_path / "kept"), "--max-horizontal-std", "3"])
@@ -279,5 +318,6 @@ def test_a_run_given_raw_gnss_says_to_make_fixes_first(tmp_path):
 def test_inspect_describes_the_log():
     r = CliRunner().invoke(app, ["inspect", str(NEX)])
     assert r.exit_code == 0, r.output
-    assert "ephemerides decoded: C10, C14, C24, C25, C26, C33, G05, G07, G13, G15, G18, G28, G30" in r.output
+    assert ("ephemerides decoded: C10, C14, C24, C25, C26, C33, E03, E05, E09, E24, E25, E31, G05, G07, G13, G15, "
+            "G18, G28, G30") in r.output
     assert "GLONASS" in r.output

@@ -1,7 +1,7 @@
 """The phone's ``.nex`` raw GNSS log ("Navigation Sensor Data Exchange", open-aided-navigation's
 Android logger): per epoch every signal's pseudorange, range rate and C/N0, and the satellites'
-navigation messages, from which the GPS and BeiDou (MEO, IGSO) ephemerides and Klobuchar
-parameters are decoded (``gps_lnav``, ``bds_d1``).
+navigation messages, from which the GPS, Galileo and BeiDou (MEO, IGSO) ephemerides and the
+Klobuchar parameters are decoded (``gps_lnav``, ``gal_inav``, ``bds_d1``).
 
 A message is ``NE``, group (u8), type (u8), CRC type (u8), payload length (u32 LE) and the
 payload; only CRC type 0 (none) exists. Group 2 type 0 is one raw epoch: byte 0 the number of
@@ -11,7 +11,8 @@ it, satellite id, pseudorange f64 m, range rate f64 m/s, carrier phase f64, thei
 C/N0 u8 dB-Hz, carrier frequency f32 Hz, flags u8: bit 0 pseudorange valid, bit 1 range rate
 valid, bit 3 frequency given). Group 2 type 1 is one navigation message: satellite id (i32),
 its kind (u8; 1 a GPS L1 C/A subframe, 4 a BeiDou D1/D2 subframe, each ten 32-bit big-endian
-words; 2 a GLONASS string and 3 a Galileo I/NAV page, counted, not decoded yet) and the data.
+words; 3 a Galileo I/NAV page of 29 bytes; 2 a GLONASS string, counted, not decoded yet) and
+the data.
 
 Time: before the receiver first sets its clock (the flag) the tags count its own time since it
 started; those epochs are skipped and counted. From there on a tag is the GPS time of week,
@@ -35,6 +36,7 @@ from landnav.errors import InputError, warn_counted, warn_data
 from landnav.gpstime import GPS_EPOCH, WEEK_S
 from landnav.ephemeris import merged
 from landnav.io.bds_d1 import D1Collector
+from landnav.io.gal_inav import InavCollector
 from landnav.io.gps_lnav import LnavCollector
 from landnav.io.raw_log import RawLog, observations_from_rows
 from landnav.observations import Observations
@@ -98,6 +100,7 @@ def read_nex(path: str | Path, pivot_week: int | None = None) -> RawLog:
     frames, damage = _frames(data, path)
     lnav = LnavCollector(_week_now() if pivot_week is None else pivot_week)
     d1 = D1Collector()
+    inav = InavCollector()
     other_nav: dict[int, int] = {}
     epochs: list[tuple[int, int, int]] = []            # (payload start, count, flags)
     tags: list[int] = []
@@ -118,15 +121,18 @@ def read_nex(path: str | Path, pivot_week: int | None = None) -> RawLog:
                 lnav.add(svid, list(struct.unpack_from(">10I", data, start + 5)))
             elif nav_kind == 4 and length >= 45:
                 d1.add(svid, list(struct.unpack_from(">10I", data, start + 5)))
+            elif nav_kind == 3 and length >= 34:
+                inav.add(svid, data[start + 5:start + 34])
             else:
                 other_nav[nav_kind] = other_nav.get(nav_kind, 0) + 1
     if damage:
         warn_counted("damaged places (skipped)", damage, source=path)
-    gps, bds = lnav.navigation(str(path)), d1.navigation(str(path))
-    nav = merged(gps, bds) if len(bds.ephemerides) else gps
+    parts = [lnav.navigation(str(path)), d1.navigation(str(path)), inav.navigation(str(path))]
+    nav = merged(*[p for p in parts if len(p.ephemerides)] or parts[:1])
     obs, counts = _observations(data, epochs, tags, nav.ephemerides, path)
     counts |= {"messages": len(frames), "gps_subframes_failed_parity": lnav.bad_parity,
                "beidou_subframes_failed_parity": d1.bad_parity, "beidou_geo_d2_not_decoded": d1.geo_not_decoded,
+               "galileo_pages_failed_crc": inav.bad_crc,
                "ephemerides": len(nav.ephemerides)}
     counts |= {f"navigation_messages_of_kind_{k}_not_decoded": v for k, v in sorted(other_nav.items())}
     if lnav.bad_parity or d1.bad_parity:
