@@ -304,3 +304,41 @@ def test_read_rinex_observations_one_day_1hz(benchmark, rinex_day):
     from landnav.io.rinex_obs import read_rinex_obs
     obs = benchmark.pedantic(read_rinex_obs, args=(rinex_day,), rounds=3, iterations=1)
     assert len(obs) == 86400 * 20 and np.isfinite(obs.values["C1C"][obs.sat == "G01"]).all()
+
+
+@pytest.fixture(scope="module")
+def raw_city():
+    """The simulated city drive's raw GNSS: 20 min at 1 Hz, GPS + Galileo + BeiDou, 24 satellites
+    an epoch, a city canyon over the middle 10 minutes."""
+    from landnav.sim.constellation import walker
+    from landnav.sim.raw_gnss import city_canyon, simulate_raw
+    s = sim.simulate("city", "tactical", seed=1, rate_hz=50)
+    t0 = s.truth.week * 604800.0 + s.truth.time_s[0]
+    eph = walker("GEC", t0, t0 + s.truth.time_s[-1] - s.truth.time_s[0], np.random.default_rng(2))
+    return simulate_raw(s.truth, eph, seed=3, scenes=[city_canyon(300, 900)]), eph
+
+
+def test_spp_simulated_city_20_min(benchmark, raw_city):
+    """Single-point fixes of the simulated 20-minute city drive (1157 epochs, GPS + Galileo + BeiDou, 15-26 satellites an epoch): Doppler smoothing, per epoch weighted least squares with chi-square exclusion, Doppler velocity."""
+    from landnav.gnss import spp
+    from landnav.sim.raw_gnss import KLOBUCHAR
+    raw, eph = raw_city
+    fixes, counts = benchmark.pedantic(spp.solve, args=(raw.observations, eph, KLOBUCHAR), rounds=3, iterations=1)
+    assert counts["solved"] > 1100
+    benchmark.extra_info["epochs"] = counts["epochs"]
+
+
+def test_read_phone_nex_city_drive(benchmark):
+    """The phone's 26-minute raw GNSS log (.nex, 2.9 MB, 9283 messages): framing, 58 000 measurements, GPS, Galileo and BeiDou subframes decoded."""
+    from landnav.io.nex import read_nex
+    path = SHARED / "nsr-phone-drives" / "20201121_152755_city" / "20201121_152755_GNSS_raw.nex"
+    if not path.exists():
+        pytest.skip("../shared/data is not here")
+    import warnings
+
+    def read():
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return read_nex(path)
+    log = benchmark.pedantic(read, rounds=3, iterations=1)
+    assert log.counts["epochs"] == 1579

@@ -29,6 +29,7 @@ def main() -> None:
     obs = read_rinex_obs(DATA / "COM3_190428_124409.obs")
     nav = read_rinex_nav(DATA / "hksc1180.19n", DATA / "hksc1180.19b")
     fixes, counts = spp.solve(obs, nav.ephemerides, nav.klobuchar.get("GPS"), obs.approx_position_ecef_m)
+    plain, _c = spp.solve(obs, nav.ephemerides, nav.klobuchar.get("GPS"), obs.approx_position_ecef_m, smooth_s=0.0)
     gt = np.loadtxt(DATA / "groundTruth_TST.csv", delimiter=",")
     gt_t = gt[:, 0] * 604800 + gt[:, 1]
     ned = np.column_stack(pymap3d.geodetic2ned(gt[:, 2], gt[:, 3], gt[:, 4], gt[0, 2], gt[0, 3], gt[0, 4]))
@@ -73,6 +74,15 @@ def main() -> None:
           f"{np.sqrt(np.mean(dv ** 2)):.2f} m/s (against the reference differenced); RMS(z) "
           f"{np.sqrt(np.mean(np.square(zv))):.2f}, |z| < 2 in {100 * np.mean(np.abs(zv) < 2):.0f} %")
     print(f"consistency: RMS(z) {np.sqrt(np.mean(z ** 2)):.2f} (honest: near 1), |z| < 2 in {100 * np.mean(np.abs(z) < 2):.0f} %")
+    gt_set = {round(t, 2): k for k, t in enumerate(gt_t)}
+    hp = []
+    for f in plain:
+        k = gt_set.get(round(f.time_s, 2))
+        if k is not None:
+            lat, lon, hgt = pymap3d.ecef2geodetic(*f.ecef_m)
+            n, e, _d = pymap3d.geodetic2ned(lat, lon, hgt, gt[k, 2], gt[k, 3], gt[k, 4])
+            hp.append(np.hypot(n, e))
+    print(f"without the Doppler smoothing: {len(hp)} fixes, horizontal RMS {np.sqrt(np.mean(np.square(hp))):.1f} m")
 
 
 if __name__ == "__main__":

@@ -39,9 +39,15 @@ def main() -> None:
     phone = np.genfromtxt(DRIVE / "20201121_152755_GNSS.csv", delimiter=";", skip_header=1)[:, :11]
     sow = (phone[:, 1] / 1e3 + 18 - 315964800) % 604800
     eph = log.navigation.ephemerides
+    for smooth in (spp.smoothing.WINDOW_S, 0.0):
+        print(f"\ncode Doppler-smoothed over {smooth:.0f} s" if smooth else "\ncode not smoothed")
+        _table(log, eph, phone, sow, smooth)
+
+
+def _table(log, eph, phone, sow, smooth: float) -> None:
     runs = {}
     for name, keep in (("GPS", np.char.startswith(eph.sat.astype(str), "G")), ("GPS + BeiDou", np.ones(len(eph), bool))):
-        f, c = spp.solve(log.observations, eph.select(keep), log.navigation.klobuchar["GPS"])
+        f, c = spp.solve(log.observations, eph.select(keep), log.navigation.klobuchar["GPS"], smooth_s=smooth)
         runs[name] = (_against_phone(f, phone, sow), c, f)
     common = sorted(set(runs["GPS"][0]) & set(runs["GPS + BeiDou"][0]))
     print(f"{len(log.observations.epochs())} raw epochs; the phone's own fixes: {len(phone)}")

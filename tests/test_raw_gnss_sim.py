@@ -29,8 +29,9 @@ def drive():
     return s, walker("GEC", t0, t0 + s.truth.time_s[-1] - s.truth.time_s[0], np.random.default_rng(2))
 
 
-def _solve(r, eph):
-    f, _c = spp.solve(r.observations, eph, rg.KLOBUCHAR)
+def _solve(r, eph, smooth_s=0.0):
+    """The single-point fixes, the code unsmoothed unless asked (the estimator's own tests)."""
+    f, _c = spp.solve(r.observations, eph, rg.KLOBUCHAR, smooth_s=smooth_s)
     k = np.searchsorted(r.epoch_gps_s, np.round([fx.fix_time_s(x) for x in f], 3))
     return f, k
 
@@ -78,6 +79,26 @@ def test_white_noise_matches_the_solutions_std(drive, monkeypatch):
         assert lo < np.mean(z2[:, axis]) < hi, axis
     # the std written is never below that (the inflation where the residuals say more)
     assert np.all(factor >= 1.0) and np.any(factor > 1.0)
+
+
+def test_doppler_smoothing_averages_the_code_noise_down(drive):
+    """White code noise only: smoothing over 100 s (Doppler noise 0.03 m/s) leaves the horizontal
+    error at most half the unsmoothed (the noise of n epochs averaged falls as 1/sqrt(n); the
+    first epochs of each track are less smoothed), and without noise it moves no fix by more
+    than 0.5 m: the range change is the Doppler integrated by trapezoids at 1 Hz, whose error
+    is the range's third derivative times dt^3 / 12 (decimetres under the braking car's jerk),
+    against metres of code noise removed."""
+    s, eph = drive
+    r = rg.simulate_raw(s.truth, eph, seed=8, errors=rg.RawErrors(0.0, 0.0, (0.0, 0.0), True, True))
+    rms = []
+    for smooth in (0.0, 100.0):
+        f, k = _solve(r, eph, smooth)
+        dn, _R = _ned(f, r, k)
+        rms.append(np.sqrt(np.mean(dn[60:, 0] ** 2 + dn[60:, 1] ** 2)))
+    assert rms[1] < 0.5 * rms[0]
+    exact = rg.simulate_raw(s.truth, eph, seed=8, errors=rg.RawErrors(0.0, 0.0, (0.0, 0.0), False, True))
+    f, k = _solve(exact, eph, 100.0)
+    assert np.abs(np.array([x.ecef_m for x in f]) - exact.antenna_ecef_m[k]).max() < 0.5
 
 
 def test_the_clock_walks_as_its_allan_coefficients_say(drive):

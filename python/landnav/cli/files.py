@@ -133,6 +133,7 @@ def spp(
                                                            "Optional where the file carries its own (a .nex, RXM-SFRBX)")] = None,
     date: Annotated[Optional[str], typer.Option(help="YYYY-MM-DD near the recording: dates a .nex's ten-bit broadcast week "
                                                      "(default today: right for recordings of the last ten years)")] = None,
+    smooth: Annotated[float, typer.Option(help="Doppler-smoothing window of the code pseudoranges (s); 0: none")] = 100.0,
     max_horizontal_std: Annotated[Optional[float], typer.Option(help="keep only fixes whose horizontal std (m) is at most this "
                                                                      "(default: all; a filter weights them by their std)")] = None,
 ) -> None:
@@ -161,7 +162,8 @@ def spp(
             klob_from = "GPS" if "GPS" in raw.navigation.klobuchar else next(iter(raw.navigation.klobuchar), None)
             fixes, counts = single_point.solve(raw.observations, raw.navigation.ephemerides,
                                                raw.navigation.klobuchar.get(klob_from) if klob_from else None,
-                                               raw.observations.approx_position_ecef_m, raw.navigation.glonass)
+                                               raw.observations.approx_position_ecef_m, raw.navigation.glonass,
+                                               smooth_s=smooth)
         if max_horizontal_std is not None:
             from landnav.gnss.fixes import horizontal_std_m
             kept = [f for f in fixes if horizontal_std_m(f) <= max_horizontal_std]

@@ -76,6 +76,7 @@ def summary(fixes: list[EpochFix], counts: dict[str, int], klobuchar_from: str |
     return {"counts": counts, "satellites_used_by_system": dict(sorted(per_system.items())),
             "signals": {k: v[0] for k, v in spp.SIGNALS.items()},
             "models": {"ionosphere": f"Klobuchar ({klobuchar_from})" if klobuchar_from else "none (no parameters)",
+                       "code_smoothing": "Doppler-smoothed (Hatch filter)" if "code_smoothed" in counts else "none",
                        "troposphere": "Saastamoinen, standard atmosphere",
                        "weights": "SIGMA-epsilon by C/N0 with the models' errors",
                        "exclusion": f"chi-square at 1 - {spp.FDE_ALPHA}, worst standardised residual out",

@@ -31,7 +31,7 @@ import numpy as np
 from scipy.stats import chi2
 
 from landnav.ephemeris import Ephemerides, GlonassEphemerides, Klobuchar
-from landnav.gnss import atmosphere, geometry, orbits
+from landnav.gnss import atmosphere, geometry, orbits, smoothing
 from landnav.gnss import glonass as glonass_orbits
 from landnav.gnss.geometry import C_M_S
 from landnav.observations import Observations
@@ -279,13 +279,17 @@ def velocity(s: _Sat, fix: EpochFix) -> None:
 
 
 def solve(obs: Observations, eph: Ephemerides, klob: Klobuchar | None,
-          x0: np.ndarray | None = None, glonass: GlonassEphemerides | None = None
-          ) -> tuple[list[EpochFix], dict[str, int]]:
-    """Every epoch of ``obs``: the fixes, and counts
-    (epochs, solved, satellites used and excluded). Each epoch starts from the fix before (or
+          x0: np.ndarray | None = None, glonass: GlonassEphemerides | None = None,
+          smooth_s: float = smoothing.WINDOW_S) -> tuple[list[EpochFix], dict[str, int]]:
+    """Every epoch of ``obs``: the fixes, and counts (epochs, solved, satellites used and
+    excluded, code values Doppler-smoothed). The pseudoranges are Doppler-smoothed over
+    ``smooth_s`` first (``gnss.smoothing``; 0: not). Each epoch starts from the fix before (or
     ``x0``, else the Earth's centre)."""
     fixes: list[EpochFix] = []
     counts = {"epochs": 0, "solved": 0, "satellites_used": 0, "satellites_excluded": 0, "no_fix": 0}
+    if smooth_s > 0:
+        obs, sm = smoothing.doppler_smoothed(obs, smooth_s)
+        counts |= {"code_smoothed": sm["smoothed"], "smoothing_restarts": sm["restarts"]}
     order = np.argsort(obs.time_s, kind="stable")
     t_all = obs.time_s[order]
     bounds = np.flatnonzero(np.r_[True, np.diff(t_all) > 0, True])
