@@ -2,13 +2,13 @@
 channel), orbits integrated against cssrlib's (a test-only oracle) and against the closed form
 of a Keplerian circle, and the single-point solution with GLONASS satellites in it."""
 
-import os
 
 import numpy as np
 import pytest
 
 from landnav.gnss import glonass
 from landnav.io.rinex_nav import read_rinex_nav
+from oracles import require_cssrlib
 from rinex_nav_text import field
 
 OMEGA = glonass.OMEGA_E
@@ -71,19 +71,10 @@ def test_a_circle_without_j2_is_the_closed_form(monkeypatch):
     assert np.linalg.norm(p[0] - fine[0]) < 1e-3
 
 
-def _cssrlib():
-    try:
-        from cssrlib.ephemeris import geph2pos  # noqa: F401
-    except ImportError:
-        if os.environ.get("LANDNAV_REQUIRE_ORACLES"):
-            raise
-        pytest.skip("cssrlib (the test-only oracle) is not installed: pip install --no-deps cssrlib bitstruct crccheck")
-
-
 def test_orbits_equal_cssrlib(tmp_path, monkeypatch):
     """The same integration: cssrlib keeps the older ICD's gravity constant (3.9860044e14 against
     PZ-90.11's 3.986004418e14: 1 mm over 15 min), so the comparison takes its constants."""
-    _cssrlib()
+    require_cssrlib()
     from cssrlib.gnss import rCST
     monkeypatch.setattr(glonass, "MU_M3_S2", rCST.MU_GLO)
     monkeypatch.setattr(glonass, "J2", rCST.J2_GLO)

@@ -4,7 +4,6 @@ both of the ways receivers hand words over, and the single-point fixes it gives 
 phone's own fixes. The log is the first 120 s of a real drive (tests/data/nex, MIT)."""
 
 import json
-import os
 import struct
 import warnings
 from pathlib import Path
@@ -20,6 +19,7 @@ from landnav.errors import DataWarning, InputError
 from landnav.io import gps_lnav, read_gnss
 from landnav.io.formats import content_format
 from landnav.io.nex import _frames, read_nex
+from oracles import assert_same_record, kepler_fields, require_cssrlib
 
 DATA = Path(__file__).parent / "data" / "nex"
 NEX = DATA / "city-start.nex"
@@ -32,12 +32,18 @@ def log():
         return read_nex(NEX)
 
 
-def _subframes(path=NEX):
-    """(prn, the ten words) of every GPS subframe message in the log."""
+def nav_messages(kind: int, path=NEX) -> list[tuple[int, bytes]]:
+    """(satellite id, data) of every navigation message of ``kind`` in the log (1 GPS subframes,
+    3 Galileo pages, 4 BeiDou subframes)."""
     data = path.read_bytes()
     frames, _ = _frames(data, path)
-    return [(struct.unpack_from("<i", data, s)[0], list(struct.unpack_from(">10I", data, s + 5)))
-            for g, k, s, n in frames if (g, k) == (2, 1) and data[s + 4] == 1]
+    return [(struct.unpack_from("<i", data, s)[0], data[s + 5:s + n])
+            for g, k, s, n in frames if (g, k) == (2, 1) and data[s + 4] == kind]
+
+
+def _subframes(path=NEX):
+    """(prn, the ten words) of every GPS subframe message in the log."""
+    return [(prn, list(struct.unpack_from(">10I", d))) for prn, d in nav_messages(1, path)]
 
 
 def test_the_log_is_found_by_its_content_and_its_epochs_are_gps_time(log, tmp_path):
@@ -75,18 +81,9 @@ def test_doppler_is_the_pseudorange_rate(log):
     assert np.median(np.abs(np.asarray(rate))) > 100.0
 
 
-def _cssrlib():
-    try:
-        from cssrlib.rawnav import RawNav  # noqa: F401
-    except ImportError:
-        if os.environ.get("LANDNAV_REQUIRE_ORACLES"):
-            raise
-        pytest.skip("cssrlib (the test-only oracle) is not installed: pip install --no-deps cssrlib bitstruct crccheck")
-
-
 def test_ephemerides_decode_as_cssrlib_decodes_them(log):
     """Every record from subframes 1-3 equals cssrlib's decode_gps_lnav of the same messages."""
-    _cssrlib()
+    require_cssrlib()
     from cssrlib.gnss import prn2sat, uGNSS
     from cssrlib.rawnav import RawNav
     rn = RawNav()
@@ -100,19 +97,14 @@ def test_ephemerides_decode_as_cssrlib_decodes_them(log):
     assert len(ours) == len(theirs) == 7
     for k in range(len(ours)):
         e = theirs[(str(ours.sat[k]), ours.toe_sow_s[k], ours.iode[k])]
-        pairs = {"sqrt_a": np.sqrt(e.A), "e": e.e, "m0": e.M0, "delta_n": e.deln, "omega0": e.OMG0, "i0": e.i0,
-                 "omega": e.omg, "omega_dot": e.OMGd, "idot": e.idot, "cuc": e.cuc, "cus": e.cus, "crc": e.crc,
-                 "crs": e.crs, "cic": e.cic, "cis": e.cis, "af0": e.af0, "af1": e.af1, "af2": e.af2, "tgd_s": e.tgd,
-                 "iodc": e.iodc, "health": e.svh, "week": e.week}
-        for name, v in pairs.items():
-            assert getattr(ours, name)[k] == pytest.approx(v, rel=1e-12, abs=1e-15), name
+        assert_same_record(ours, k, kepler_fields(e) | {"tgd_s": e.tgd, "iodc": e.iodc, "health": e.svh})
     assert log.navigation.leap_seconds == 18       # subframe 4 page 18 in November 2020
 
 
 def test_beidou_ephemerides_decode_as_cssrlib_decodes_them(log):
     """BeiDou D1 subframes 1-3 (kind 4 messages) against cssrlib's decode_bds_d1 of the same
     words; the BeiDou pseudoranges without the 14 s of BDT against GPS time are ranges."""
-    _cssrlib()
+    require_cssrlib()
     from cssrlib.gnss import prn2sat, uGNSS
     from cssrlib.rawnav import RawNav
     data = NEX.read_bytes()
@@ -135,12 +127,8 @@ def test_beidou_ephemerides_decode_as_cssrlib_decodes_them(log):
     assert len(bds) == 6
     for k in bds:
         e = theirs[(str(ours.sat[k]), ours.toe_sow_s[k], ours.iode[k])]
-        pairs = {"sqrt_a": np.sqrt(e.A), "e": e.e, "m0": e.M0, "delta_n": e.deln, "omega0": e.OMG0, "i0": e.i0,
-                 "omega": e.omg, "omega_dot": e.OMGd, "idot": e.idot, "cuc": e.cuc, "cus": e.cus, "crc": e.crc,
-                 "crs": e.crs, "cic": e.cic, "cis": e.cis, "af0": e.af0, "af1": e.af1, "af2": e.af2, "tgd_s": e.tgd,
-                 "tgd2_s": e.tgd_b, "iode": e.iode, "health": e.svh, "week": e.week}
-        for name, v in pairs.items():
-            assert getattr(ours, name)[k] == pytest.approx(v, rel=1e-12, abs=1e-15), name
+        assert_same_record(ours, k, kepler_fields(e) | {"tgd_s": e.tgd, "tgd2_s": e.tgd_b, "iode": e.iode,
+                                                      "health": e.svh})
     assert "BDS" in log.navigation.klobuchar
     c = log.observations.values["C2I"]
     assert np.nanmax(c) < 2.5e7 and log.counts["beidou_pseudoranges_less_14_s"] == np.isfinite(c).sum()
@@ -174,7 +162,7 @@ def test_parity_holds_either_way_words_are_handed_over_and_catches_one_bit():
 def test_galileo_ephemerides_decode_as_cssrlib_decodes_them(log):
     """Galileo I/NAV pages (kind 3, 29 bytes: cssrlib's 240-bit page less its last byte) against
     cssrlib's decode_gal_inav; every page's CRC-24Q passes, and one flipped bit fails it."""
-    _cssrlib()
+    require_cssrlib()
     from cssrlib.gnss import prn2sat, uGNSS
     from cssrlib.rawnav import RawNav
     from landnav.io import gal_inav
@@ -202,23 +190,14 @@ def test_galileo_ephemerides_decode_as_cssrlib_decodes_them(log):
     assert len(gal) == 6
     for k in gal:
         e = theirs[(str(ours.sat[k]), ours.toe_sow_s[k], ours.iode[k])]
-        pairs = {"sqrt_a": np.sqrt(e.A), "e": e.e, "m0": e.M0, "delta_n": e.deln, "omega0": e.OMG0, "i0": e.i0,
-                 "omega": e.omg, "omega_dot": e.OMGd, "idot": e.idot, "cuc": e.cuc, "cus": e.cus, "crc": e.crc,
-                 "crs": e.crs, "cic": e.cic, "cis": e.cis, "af0": e.af0, "af1": e.af1, "af2": e.af2,
-                 "tgd_s": e.tgd_b, "tgd2_s": e.tgd, "health": e.svh, "week": e.week}
-        for name, v in pairs.items():
-            assert getattr(ours, name)[k] == pytest.approx(v, rel=1e-12, abs=1e-15), name
+        assert_same_record(ours, k, kepler_fields(e) | {"tgd_s": e.tgd_b, "tgd2_s": e.tgd, "health": e.svh})
 
 
 def test_beidou_parity_catches_one_bit():
     from landnav.io import bds_d1
-    data = NEX.read_bytes()
-    frames, _ = _frames(data, NEX)
     checked = 0
-    for g, k, s, _n in frames:
-        if (g, k) != (2, 1) or data[s + 4] != 4:
-            continue
-        words = list(struct.unpack_from(">10I", data, s + 5))
+    for _prn, d in nav_messages(4):
+        words = list(struct.unpack_from(">10I", d))
         if bds_d1.frame_bits(words) is None:
             continue
         for j in (0, 3, 9):

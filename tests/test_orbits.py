@@ -2,7 +2,6 @@
 against closed-form orbits, against cssrlib (an independent implementation; a test-only
 oracle), and on a real station's navigation files."""
 
-import os
 from pathlib import Path
 
 import numpy as np
@@ -11,6 +10,7 @@ import pytest
 from landnav.errors import DataWarning, InputError
 from landnav.gnss import orbits
 from landnav.io.rinex_nav import read_rinex_nav
+from oracles import require_cssrlib
 from rinex_nav_text import BDS_GEO, BDS_MEO, GAL, GPS, header, record
 
 HK = Path(__file__).parents[2] / "shared" / "data" / "urbannav-tst-dev"
@@ -128,15 +128,6 @@ def _plain(tmp_path):
     return p
 
 
-def _cssrlib():
-    try:
-        from cssrlib.ephemeris import eph2pos  # noqa: F401
-    except ImportError:
-        if os.environ.get("LANDNAV_REQUIRE_ORACLES"):
-            raise
-        pytest.skip("cssrlib (the test-only oracle) is not installed: pip install --no-deps cssrlib bitstruct crccheck")
-
-
 def _against_cssrlib(files):
     """The largest position (m) and clock (m) differences from cssrlib over every GPS, Galileo
     and BeiDou record at five times from toe - 1 h to toe + 1 h, and of our velocity from
@@ -172,7 +163,7 @@ def test_positions_and_clocks_equal_cssrlibs(synthetic):
     """Every system's record (GPS, Galileo, a BeiDou MEO and GEO): positions within 1 mm, clocks
     within 1 mm of range, velocities within 1 mm/s (cssrlib's positions differenced: its own
     velocities leave out the GEO's turn)."""
-    _cssrlib()
+    require_cssrlib()
     n, dp, dc, dv, _ = _against_cssrlib([synthetic])
     assert n == 20 and dp < 1e-3 and dc < 1e-3 and dv < 1e-3, (dp, dc, dv)
 
@@ -181,7 +172,7 @@ def test_positions_and_clocks_equal_cssrlibs(synthetic):
 def test_a_stations_navigation_files_equal_cssrlibs():
     """Hong Kong's station files of 2019-04-28 (GPS and BeiDou, merged): every record cssrlib
     reads is ours too, its states within 1 mm."""
-    _cssrlib()
+    require_cssrlib()
     n, dp, dc, dv, ours = _against_cssrlib(HK_NAV)
     assert n > 2500 and ours == 557 and dp < 1e-3 and dc < 1e-3 and dv < 1e-3, (n, dp, dc, dv)
 

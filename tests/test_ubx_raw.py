@@ -14,10 +14,11 @@ from landnav.cli import app
 from landnav.errors import InputError
 from landnav.gnss import orbits
 from landnav.io import gps_lnav
-from landnav.io.nex import _frames, read_nex
+from landnav.io.nex import read_nex
 from landnav.io.ubx_raw import SIGNAL, SYSTEM, read_ubx_raw, write_ubx_raw
 from landnav.sim import raw_gnss as rg
 from landnav.sim.constellation import walker
+from test_nex import nav_messages
 
 NEX = Path(__file__).parent / "data" / "nex" / "city-start.nex"
 
@@ -90,14 +91,9 @@ def test_the_encoder_writes_the_real_subframes_fields():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         nav = read_nex(NEX).navigation.ephemerides
-    data = NEX.read_bytes()
-    frames, _ = _frames(data, NEX)
     checked = 0
-    for g, k, s, _n in frames:
-        if (g, k) != (2, 1) or data[s + 4] != 1:
-            continue
-        prn = struct.unpack_from("<i", data, s)[0]
-        bits = gps_lnav.data_bits(list(struct.unpack_from(">10I", data, s + 5)))
+    for prn, d in nav_messages(1):
+        bits = gps_lnav.data_bits(list(struct.unpack_from(">10I", d)))
         if bits is None or gps_lnav.subframe_id(bits) not in (1, 2, 3):
             continue
         f = gps_lnav.decode(bits)
