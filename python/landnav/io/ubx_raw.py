@@ -152,7 +152,6 @@ def write_ubx_raw(path: str | Path, obs: Observations, eph: Ephemerides, klobuch
     records of ``eph`` as RXM-SFRBX subframes 1-3 (words as transmitted), each sent at the first
     epoch it is the nearest issue for, with the Klobuchar parameters in a subframe 4 page 18: a
     log as a u-blox receiver writes it with RAWX and SFRBX enabled."""
-    from landnav.gnss import orbits
     from landnav.io.gps_lnav import encode, encode_klobuchar
     from landnav.io.table import atomic_write_bytes
     back = {(SYSTEM[g], sig_name): (g, sig) for (g, sig), sig_name in SIGNAL.items()}
@@ -172,7 +171,7 @@ def write_ubx_raw(path: str | Path, obs: Observations, eph: Ephemerides, klobuch
         for r in range(a, b):
             s = str(obs.sat[r])
             if s[0] == "G":
-                k = orbits.usable(eph, s, float(t[a]))
+                k = _nearest(eph, s, float(t[a]))
                 if k is not None and k not in sent:
                     sent.add(k)
                     rec = {x: float(eph.elements[x][k]) for x in eph.elements} | {"toc_sow_s": float(eph.toc_s[k] % WEEK_S)}
@@ -192,6 +191,12 @@ def write_ubx_raw(path: str | Path, obs: Observations, eph: Ephemerides, klobuch
                 n += 1
         out += _frame(0x15, struct.pack("<dHbBBB2x", tow, week, leap_s, n, 1, 1) + bytes(meas))
     atomic_write_bytes(Path(path), bytes(out))
+
+
+def _nearest(eph: Ephemerides, sat: str, t_s: float) -> int | None:
+    """The record of ``sat`` whose toe is nearest ``t_s`` (the issue a satellite is sending)."""
+    k = np.flatnonzero(eph.sat == sat)
+    return int(k[np.argmin(np.abs(eph.toe_s[k] - t_s))]) if len(k) else None
 
 
 def _sfrbx(sv: int, words: list[int]) -> bytes:
