@@ -300,3 +300,22 @@ def test_inspect_describes_the_log():
     assert ("ephemerides decoded: C10, C14, C24, C25, C26, C33, E03, E05, E09, E24, E25, E31, G05, G07, G13, G15, "
             "G18, G28, G30") in r.output
     assert "GLONASS" in r.output
+
+
+def test_spp_input_errors_are_one_line(tmp_path):
+    """A RINEX navigation file as the observations, observations without navigation data, or a
+    file that is no raw GNSS: each one error line naming the file (exit 2), no traceback."""
+    nav = tmp_path / "brdc.nav"
+    nav.write_text(f"{'     3.04           N: GNSS NAV DATA    M: MIXED':60}RINEX VERSION / TYPE\n{'':60}END OF HEADER\n")
+    obs = tmp_path / "site.obs"
+    obs.write_text(f"{'     3.04           OBSERVATION DATA    M: Mixed':60}RINEX VERSION / TYPE\n"
+                   f"{'G    1 C1C':60}SYS / # / OBS TYPES\n{'':60}END OF HEADER\n"
+                   "> 2020 11 21 14 30  0.0000000  0  1\nG05  21000000.000\n")
+    text = tmp_path / "fixes.txt"
+    text.write_text("345600.0 45.0 10.0 100.0 1 1 2\n")
+    for args, said in (([str(nav)], "a RINEX navigation file: give it as --nav"),
+                       ([str(obs)], "no navigation data"),
+                       ([str(text)], "not a raw GNSS observation file")):
+        r = CliRunner().invoke(app, ["spp", *args, "--out", str(tmp_path / "o")])
+        assert r.exit_code == 2 and said in r.output and "Traceback" not in r.output, r.output
+        assert r.output.count("error:") == 1
