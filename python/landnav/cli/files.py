@@ -127,9 +127,9 @@ def _per_system(records: dict[str, int]) -> str:
 
 @app.command()
 def spp(
-    observations: Annotated[Path, typer.Argument(help="raw GNSS observations: a RINEX 3 observation file, a u-blox log with RXM-RAWX, or the phone's .nex")],
+    observations: Annotated[Path, typer.Argument(help="raw GNSS observations: a RINEX 2 or 3 observation file, a u-blox log with RXM-RAWX, or the phone's .nex")],
     out: Annotated[Path, typer.Option(help="output folder: gnss.txt (KF-GINS GNSS with velocity), epochs.csv, summary.json")],
-    nav: Annotated[Optional[list[Path]], typer.Option(help="RINEX navigation file (GPS, Galileo, BeiDou); repeat for several. "
+    nav: Annotated[Optional[list[Path]], typer.Option(help="RINEX navigation file (GPS, Galileo, BeiDou, GLONASS); repeat for several. "
                                                            "Optional where the file carries its own (a .nex, RXM-SFRBX)")] = None,
     date: Annotated[Optional[str], typer.Option(help="YYYY-MM-DD near the recording: dates a .nex's ten-bit broadcast week "
                                                      "(default today: right for recordings of the last ten years)")] = None,
@@ -137,9 +137,9 @@ def spp(
     max_horizontal_std: Annotated[Optional[float], typer.Option(help="keep only fixes whose horizontal std (m) is at most this "
                                                                      "(default: all; a filter weights them by their std)")] = None,
 ) -> None:
-    """Single-point fixes from raw GNSS: per epoch weighted least squares on the code pseudoranges
+    """Single-point fixes from raw GNSS: the code Doppler-smoothed, per epoch weighted least squares
     (C/N0 weights, Klobuchar and Saastamoinen, a clock per system), chi-square fault exclusion, velocity
-    from Doppler. OUT/gnss.txt is what `landnav process --gnss` takes."""
+    from Doppler, a std per fix. OUT/gnss.txt is what `landnav process --gnss` takes."""
     import datetime as dt
     import warnings
 
