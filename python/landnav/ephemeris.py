@@ -12,6 +12,7 @@ in its own system's seconds of week, which the orbit's node longitude needs.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -73,6 +74,16 @@ class Ephemerides:
     def system(self) -> np.ndarray:
         """The system letter of each record ("G", "E", "C")."""
         return np.array([s[0] for s in self.sat])
+
+    @classmethod
+    def from_records(cls, records: list[dict[str, Any]], source: str) -> Ephemerides:
+        """Records (dicts of ``sat``, ``toc_s``, ``toe_s`` and the elements, a missing element
+        NaN; ``line`` where a file gave them) in (satellite, toe, toc) order."""
+        recs = sorted(records, key=lambda r: (r["sat"], r["toe_s"], r["toc_s"]))
+        lines = np.array([r["line"] for r in recs]) if recs and all("line" in r for r in recs) else None
+        return cls(np.array([r["sat"] for r in recs], dtype=str), np.array([r["toc_s"] for r in recs], dtype=float),
+                   np.array([r["toe_s"] for r in recs], dtype=float),
+                   {k: np.array([r.get(k, np.nan) for r in recs], dtype=float) for k in ELEMENTS}, source, lines)
 
     def select(self, keep: np.ndarray) -> Ephemerides:
         """The records where ``keep`` (a mask or indices)."""

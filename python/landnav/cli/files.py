@@ -82,10 +82,7 @@ def inspect(
     if counts:
         stdout.print(table("records by type", ("type", "count"), [(k, str(v)) for k, v in sorted(counts.items())]))
     if "raw_gnss" in info:
-        stdout.print(f"observations: {_per_system(info['records'])} satellite records of {info['satellites']} "
-                     "satellites; values by code: " + ", ".join(f"{c} {n}" for c, n in info["codes"].items()),
-                     highlight=False, soft_wrap=True)
-        stdout.print(f"epochs: {info['epochs']}", highlight=False, soft_wrap=True)
+        _print_observations(info)
         stdout.print(f"ephemerides decoded: {', '.join(info['ephemerides']) or 'none'}; ionosphere "
                      f"{', '.join(info['ionosphere']) or 'none'}; leap seconds {info['leap_seconds']}",
                      highlight=False, soft_wrap=True)
@@ -94,9 +91,7 @@ def inspect(
     if "rinex" in info:
         per = _per_system(info["records"])
         if info["rinex"] == "observations":
-            stdout.print(f"observations: {per} satellite records of {info['satellites']} satellites; values by code: "
-                         + ", ".join(f"{c} {n}" for c, n in info["codes"].items()), highlight=False, soft_wrap=True)
-            stdout.print(f"epochs: {info['epochs']}", highlight=False, soft_wrap=True)
+            _print_observations(info)
         else:      # a navigation file: records per system, satellites, the header's models
             stdout.print(f"{info['rinex']}: {per} records of {info['satellites']} satellites; ionosphere "
                          f"{', '.join(info['ionosphere']) or 'none'}; leap seconds {info['leap_seconds']}"
@@ -115,6 +110,13 @@ def inspect(
         console.print(f"[yellow]restart:[/] {r}", highlight=False)
     for w in info["warnings"]:
         console.print(f"[yellow]warning:[/] {w}", highlight=False)
+
+
+def _print_observations(info: dict) -> None:
+    stdout.print(f"observations: {_per_system(info['records'])} satellite records of {info['satellites']} satellites; "
+                 "values by code: " + ", ".join(f"{c} {n}" for c, n in info["codes"].items()), highlight=False,
+                 soft_wrap=True)
+    stdout.print(f"epochs: {info['epochs']}", highlight=False, soft_wrap=True)
 
 
 def _per_system(records: dict[str, int]) -> str:
@@ -144,7 +146,7 @@ def spp(
     import warnings
 
     from landnav.gnss import spp as single_point
-    from landnav.gpstime import GPS_EPOCH
+    from landnav.gpstime import gps_seconds_of_week
     from landnav.io.raw_gnss import read_raw_gnss
     from landnav.output.fixes import write_fixes
 
@@ -152,7 +154,7 @@ def spp(
     pivot = None
     if date is not None:
         try:
-            pivot = (dt.datetime.fromisoformat(date).replace(tzinfo=dt.timezone.utc) - GPS_EPOCH).days // 7
+            pivot = gps_seconds_of_week(dt.datetime.fromisoformat(date).replace(tzinfo=dt.timezone.utc))[0]
         except ValueError:
             fail(InputError(f"--date {date!r}: expected YYYY-MM-DD"))
     try:

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from landnav.ephemeris import ELEMENTS, Ephemerides, Klobuchar, NavigationData
+from landnav.ephemeris import Ephemerides, Klobuchar, NavigationData
 from landnav.gpstime import BDT_BEHIND_GPS_S, BDT_WEEK0_GPS_WEEK, WEEK_S
 from landnav.io.gps_lnav import URA_M
 
@@ -140,9 +140,6 @@ class D1Collector:
             **{k: float(s3[k]) for k in ("i0", "cic", "omega_dot", "cis", "idot", "omega0", "omega")}})
 
     def navigation(self, source: str) -> NavigationData:
-        recs = sorted(self.records, key=lambda r: (r["sat"], r["toe_s"]))
-        eph = Ephemerides(np.array([r["sat"] for r in recs], dtype=str), np.array([r["toc_s"] for r in recs]),
-                          np.array([r["toe_s"] for r in recs]),
-                          {k: np.array([r[k] for r in recs], dtype=float) for k in ELEMENTS}, source)
+        eph = Ephemerides.from_records(self.records, source)
         klob = {"BDS": Klobuchar(*self.klobuchar)} if self.klobuchar is not None else {}  # type: ignore[arg-type]
         return NavigationData(eph, klob, None, {})

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from landnav.ephemeris import ELEMENTS, Ephemerides, NavigationData
+from landnav.ephemeris import Ephemerides, NavigationData
 from landnav.gpstime import WEEK_S
 
 SC = np.pi
@@ -137,8 +137,5 @@ class InavCollector:
             **{k: float(w4[k]) for k in ("cic", "cis", "af0", "af1", "af2")}})
 
     def navigation(self, source: str) -> NavigationData:
-        recs = sorted(self.records, key=lambda r: (r["sat"], r["toe_s"]))
-        eph = Ephemerides(np.array([r["sat"] for r in recs], dtype=str), np.array([r["toc_s"] for r in recs]),
-                          np.array([r["toe_s"] for r in recs]),
-                          {k: np.array([r[k] for r in recs], dtype=float) for k in ELEMENTS}, source)
+        eph = Ephemerides.from_records(self.records, source)
         return NavigationData(eph, {}, None, {})

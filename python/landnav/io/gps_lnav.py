@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from landnav.ephemeris import ELEMENTS, Ephemerides, Klobuchar, NavigationData
+from landnav.ephemeris import Ephemerides, Klobuchar, NavigationData
 
 PREAMBLE = 0x8B
 SC = np.pi          # semicircles to radians, as IS-GPS-200 defines pi for this
@@ -73,17 +73,6 @@ def _u(bits: int, start: int, n: int) -> int:
 def _s(bits: int, start: int, n: int) -> int:
     v = _u(bits, start, n)
     return v - (1 << n) if v >> (n - 1) else v
-
-
-def _s2(bits: int, a: int, na: int, b: int, nb: int) -> int:
-    """A signed field split over two places (its most significant part first)."""
-    v = (_u(bits, a, na) << nb) | _u(bits, b, nb)
-    n = na + nb
-    return v - (1 << n) if v >> (n - 1) else v
-
-
-def _u2(bits: int, a: int, na: int, b: int, nb: int) -> int:
-    return (_u(bits, a, na) << nb) | _u(bits, b, nb)
 
 
 def subframe_id(bits: int) -> int:
@@ -150,10 +139,7 @@ class LnavCollector:
     def navigation(self, source: str) -> NavigationData:
         """The ephemerides collected (in satellite, toe order), the Klobuchar parameters and
         leap seconds of subframe 4 page 18 where one came."""
-        recs = sorted(self.records, key=lambda r: (r["sat"], r["toe_s"]))
-        eph = Ephemerides(np.array([r["sat"] for r in recs], dtype=str), np.array([r["toc_s"] for r in recs]),
-                          np.array([r["toe_s"] for r in recs]),
-                          {k: np.array([r[k] for r in recs], dtype=float) for k in ELEMENTS}, source)
+        eph = Ephemerides.from_records(self.records, source)
         klob = {"GPS": Klobuchar(*self.klobuchar)} if self.klobuchar is not None else {}
         return NavigationData(eph, klob, self.leap_seconds, {})
 

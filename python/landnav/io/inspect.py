@@ -109,17 +109,9 @@ def inspect_file(path: str | Path, fmt: str = "auto") -> dict:
                          "toe_span_gps_s": [float(np.min(np.r_[e.toe_s, nav.glonass.toe_s if len(glo) else []])),
                                             float(np.max(np.r_[e.toe_s, nav.glonass.toe_s if len(glo) else []]))]}
             elif head[:9].strip().startswith(("2", "3")) and head[20:21] == "O":
-                if head[:9].strip().startswith("2"):
-                    from landnav.io.rinex2_obs import read_rinex2_obs
-                    obs = read_rinex2_obs(path)
-                else:
-                    from landnav.io.rinex_obs import read_rinex_obs
-                    obs = read_rinex_obs(path)
-                systems, n = np.unique([s[0] for s in obs.sat], return_counts=True)
-                info |= {"rinex": "observations", "records": {str(s): int(k) for s, k in zip(systems, n)},
-                         "epochs": _timing(obs.epochs()), "satellites": int(len(np.unique(obs.sat))),
-                         "codes": {c: int(np.isfinite(v).sum()) for c, v in obs.values.items()},
-                         "time_scale": "GPS seconds since 1980-01-06"}
+                from landnav.io.raw_gnss import read_rinex_observations
+                info |= {"rinex": "observations", "time_scale": "GPS seconds since 1980-01-06"} | _observations(
+                    read_rinex_observations(path))
             else:
                 info["note"] = ("a RINEX file landnav does not read (it reads RINEX 2 and 3 observation and navigation "
                                 "files)")
@@ -142,13 +134,18 @@ def inspect_file(path: str | Path, fmt: str = "auto") -> dict:
 def _raw_log(log, what: str) -> dict:
     """A raw GNSS log's description: observations per system and code, epochs, the ephemerides
     and ionosphere it decoded, the reader's counts."""
-    obs, e = log.observations, log.navigation.ephemerides
+    e = log.navigation.ephemerides
+    return {"raw_gnss": what, "counts": log.counts} | _observations(log.observations) | {
+        "ephemerides": sorted(set(e.sat.astype(str))), "ionosphere": sorted(log.navigation.klobuchar),
+        "leap_seconds": log.navigation.leap_seconds}
+
+
+def _observations(obs) -> dict:
+    """Raw observations described: satellite records per system, epochs, satellites, values per code."""
     systems, n = np.unique([s[0] for s in obs.sat], return_counts=True)
-    return {"raw_gnss": what, "counts": log.counts, "records": {str(s): int(k) for s, k in zip(systems, n)},
-            "epochs": _timing(obs.epochs()), "satellites": int(len(np.unique(obs.sat))),
-            "codes": {c: int(np.isfinite(v).sum()) for c, v in obs.values.items()},
-            "ephemerides": sorted(set(e.sat.astype(str))), "ionosphere": sorted(log.navigation.klobuchar),
-            "leap_seconds": log.navigation.leap_seconds}
+    return {"records": {str(s): int(k) for s, k in zip(systems, n)}, "epochs": _timing(obs.epochs()),
+            "satellites": int(len(np.unique(obs.sat))),
+            "codes": {c: int(np.isfinite(v).sum()) for c, v in obs.values.items()}}
 
 
 def count_lines(info: dict) -> Counter:

@@ -33,7 +33,7 @@ import numpy as np
 
 from landnav.ephemeris import Ephemerides
 from landnav.errors import InputError, warn_counted, warn_data
-from landnav.gpstime import GPS_EPOCH, WEEK_S
+from landnav.gpstime import WEEK_S, gps_seconds_of_week
 from landnav.ephemeris import merged
 from landnav.io.bds_d1 import D1Collector
 from landnav.io.gal_inav import InavCollector
@@ -82,10 +82,6 @@ def _frames(data: bytes, path: Path) -> tuple[list[tuple[int, int, int, int]], l
     return out, damage
 
 
-def _week_now() -> int:
-    return int((dt.datetime.now(dt.timezone.utc) - GPS_EPOCH).days // 7)
-
-
 def read_nex(path: str | Path, pivot_week: int | None = None) -> RawLog:
     """The observations and navigation data of a .nex file (see the module docstring).
     ``pivot_week``: a GPS week near the recording, to resolve the broadcast ten-bit week
@@ -98,7 +94,7 @@ def read_nex(path: str | Path, pivot_week: int | None = None) -> RawLog:
     if not data.startswith(SYNC):
         raise InputError("not a .nex log: it does not start with a message's sync bytes 'NE'", source=path)
     frames, damage = _frames(data, path)
-    lnav = LnavCollector(_week_now() if pivot_week is None else pivot_week)
+    lnav = LnavCollector(gps_seconds_of_week(dt.datetime.now(dt.timezone.utc))[0] if pivot_week is None else pivot_week)
     d1 = D1Collector()
     inav = InavCollector()
     other_nav: dict[int, int] = {}

@@ -25,15 +25,21 @@ class RawGnss:
     counts: dict[str, dict[str, int]] = field(default_factory=dict)
 
 
-def _rinex_type(path: Path) -> str:
+def _rinex_head(path: Path) -> tuple[str, str]:
+    """A RINEX file's version and type (its first line's columns 1-9 and 21)."""
     with path.open("rb") as f:
         head = f.readline().decode("ascii", "replace")
-    return head[20:21]
+    return head[:9].strip(), head[20:21]
 
 
-def _rinex_version(path: Path) -> str:
-    with path.open("rb") as f:
-        return f.readline().decode("ascii", "replace")[:9].strip()
+def read_rinex_observations(path: str | Path) -> Observations:
+    """A RINEX 2 or 3 observation file, by its version."""
+    path = Path(path)
+    if _rinex_head(path)[0].startswith("2"):
+        from landnav.io.rinex2_obs import read_rinex2_obs
+        return read_rinex2_obs(path)
+    from landnav.io.rinex_obs import read_rinex_obs
+    return read_rinex_obs(path)
 
 
 def read_raw_gnss(obs_path: str | Path, nav_paths: Sequence[str | Path] = (),
@@ -58,13 +64,8 @@ def read_raw_gnss(obs_path: str | Path, nav_paths: Sequence[str | Path] = (),
         counts[obs_path.name] = log.counts
         if len(log.navigation.ephemerides):
             navs.append(log.navigation)
-    elif fmt == "rinex" and _rinex_type(obs_path) == "O":
-        if _rinex_version(obs_path).startswith("2"):
-            from landnav.io.rinex2_obs import read_rinex2_obs
-            obs = read_rinex2_obs(obs_path)
-        else:
-            from landnav.io.rinex_obs import read_rinex_obs
-            obs = read_rinex_obs(obs_path)
+    elif fmt == "rinex" and _rinex_head(obs_path)[1] == "O":
+        obs = read_rinex_observations(obs_path)
     elif fmt == "rinex":
         raise InputError("a RINEX navigation file: give it as --nav, and the observations as the file", source=obs_path)
     else:
@@ -74,7 +75,7 @@ def read_raw_gnss(obs_path: str | Path, nav_paths: Sequence[str | Path] = (),
     from landnav.io.rinex_nav import read_rinex_nav
     for p in nav_paths:
         p = Path(p)
-        if content_format(p) != "rinex" or _rinex_type(p) != "N":
+        if content_format(p) != "rinex" or _rinex_head(p)[1] != "N":
             raise InputError("not a RINEX navigation file (its first line must be a 'RINEX VERSION / TYPE' of type N)",
                              source=p, line=1)
         navs.append(read_rinex_nav(p))

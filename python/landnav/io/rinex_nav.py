@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from landnav.ephemeris import ELEMENTS, Ephemerides, GlonassEphemerides, Klobuchar, NavigationData
+from landnav.ephemeris import Ephemerides, GlonassEphemerides, Klobuchar, NavigationData
 from landnav.errors import InputError, warn_counted
 from landnav.gpstime import BDT_BEHIND_GPS_S, BDT_WEEK0_GPS_WEEK, WEEK_S, gps_seconds, leap_seconds_on
 
@@ -57,10 +57,7 @@ def read_rinex_nav(*paths: str | Path) -> NavigationData:
         leap = leap if leap is not None else ls
         for s, n in sk.items():
             skipped[s] = skipped.get(s, 0) + n
-    eph = Ephemerides(np.array([r["sat"] for r in unique], dtype=str), np.array([r["toc_s"] for r in unique]),
-                      np.array([r["toe_s"] for r in unique]),
-                      {k: np.array([r.get(k, np.nan) for r in unique], dtype=float) for k in ELEMENTS},
-                      ", ".join(map(str, paths)), np.array([r["line"] for r in unique]))
+    eph = Ephemerides.from_records(unique, ", ".join(map(str, paths)))
     glonass = None
     if glo:
         glo = list({(r["sat"], r["toe_s"]): r for r in sorted(glo, key=lambda r: (r["sat"], r["toe_s"]))}.values())
