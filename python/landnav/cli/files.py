@@ -166,9 +166,9 @@ def spp(
                                                raw.navigation.klobuchar.get(klob_from) if klob_from else None,
                                                raw.observations.approx_position_ecef_m, raw.navigation.glonass,
                                                smooth_s=smooth)
-        if max_horizontal_std is not None:
+        if max_horizontal_std is not None and fixes:
             from landnav.gnss.fixes import horizontal_std_m
-            kept = [f for f in fixes if horizontal_std_m(f) <= max_horizontal_std]
+            kept = [f for f, h in zip(fixes, horizontal_std_m(fixes)) if h <= max_horizontal_std]
             counts["above_max_horizontal_std"] = len(fixes) - len(kept)
             fixes = kept
         if not fixes:

@@ -25,14 +25,6 @@ def fix_time_s(f: EpochFix) -> float:
     return f.time_s - clock / C_M_S
 
 
-def horizontal_std_m(f: EpochFix) -> float:
-    """sqrt(std_north^2 + std_east^2) of a fix (m)."""
-    lat, lon, _h = pymap3d.ecef2geodetic(*f.ecef_m, deg=False)
-    R = c_en(np.array([lat]), np.array([lon]))[0]
-    c = R @ f.cov_m2 @ R.T
-    return float(np.sqrt(c[0, 0] + c[1, 1]))
-
-
 def c_en(lat_rad: np.ndarray, lon_rad: np.ndarray) -> np.ndarray:
     """ECEF-to-NED rotations, shape (n, 3, 3)."""
     sl, cl, so, co = np.sin(lat_rad), np.cos(lat_rad), np.sin(lon_rad), np.cos(lon_rad)
@@ -55,6 +47,13 @@ def positions(fixes: list[EpochFix], source: str) -> tuple[GnssPositions, int]:
     std = np.sqrt(np.diagonal(cov_n, axis1=1, axis2=2))
     v_std = np.sqrt(np.diagonal(vcov_n, axis1=1, axis2=2))
     return GnssPositions(t - week * WEEK_S, lat, lon, h, std, v_n, v_std, source=source), week
+
+
+def horizontal_std_m(fixes: list[EpochFix]) -> np.ndarray:
+    """sqrt(std_north^2 + std_east^2) of each fix (m), as ``positions`` states them."""
+    g, _week = positions(fixes, "fixes")
+    out: np.ndarray = np.hypot(g.std_ned_m[:, 0], g.std_ned_m[:, 1])
+    return out
 
 
 def epoch_table(fixes: list[EpochFix]) -> dict[str, list[Any]]:

@@ -138,12 +138,9 @@ def read_ubx_raw(path: str | Path) -> RawLog:
 
 def _frame(msg_id: int, payload: bytes) -> bytes:
     """A UBX-RXM frame: sync, class 0x02, id, length, payload and the 8-bit Fletcher checksum."""
+    from pyubx2.ubxhelpers import calc_checksum
     body = bytes([0x02, msg_id]) + struct.pack("<H", len(payload)) + payload
-    a = b = 0
-    for x in body:
-        a = (a + x) & 0xFF
-        b = (b + a) & 0xFF
-    return b"\xb5\x62" + body + bytes([a, b])
+    return b"\xb5\x62" + body + bytes(calc_checksum(body))
 
 
 def write_ubx_raw(path: str | Path, obs: Observations, eph: Ephemerides, klobuchar: Klobuchar | None = None,
