@@ -1,7 +1,7 @@
 //! WGS84 earth model: radii of curvature, Somigliana normal gravity with its height term,
 //! Earth rate and transport rate in the NED frame (NIMA TR8350.2, ch. 3 and 4).
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
 /// Semi-major axis (m).
 pub const A_M: f64 = 6_378_137.0;
@@ -137,6 +137,35 @@ impl EarthAt {
     }
 }
 
+/// Speed of light (m/s), as the GNSS interface specifications define it.
+pub const C_M_S: f64 = 299_792_458.0;
+
+/// ECEF position (m) of a geodetic latitude, longitude (rad) and ellipsoidal height (m).
+#[inline]
+pub fn ecef_from_llh(lat_rad: f64, lon_rad: f64, height_m: f64) -> Vector3<f64> {
+    let (sl, cl) = lat_rad.sin_cos();
+    let (so, co) = lon_rad.sin_cos();
+    let rn = A_M / (1.0 - E2 * sl * sl).sqrt();
+    Vector3::new(
+        (rn + height_m) * cl * co,
+        (rn + height_m) * cl * so,
+        (rn * (1.0 - E2) + height_m) * sl,
+    )
+}
+
+/// The rotation from NED at a latitude and longitude into ECEF (its columns are north, east
+/// and down in ECEF).
+#[inline]
+pub fn c_en(lat_rad: f64, lon_rad: f64) -> Matrix3<f64> {
+    let (sl, cl) = lat_rad.sin_cos();
+    let (so, co) = lon_rad.sin_cos();
+    Matrix3::new(
+        -sl * co, -so, -cl * co, //
+        -sl * so, co, -cl * so, //
+        cl, 0.0, -sl,
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -182,5 +211,23 @@ mod tests {
         assert!((e.gravity_n.z - normal_gravity_m_s2(0.7, 250.0)).abs() < 1e-15);
         assert!((e.omega_ie_n - omega_ie_n(0.7)).norm() < 1e-20);
         assert!((e.omega_en_n - omega_en_n(0.7, 250.0, &v)).norm() < 1e-18);
+    }
+
+    #[test]
+    fn ecef_on_the_axes_and_ned_along_the_normal() {
+        let p = ecef_from_llh(0.0, 0.0, 10.0);
+        assert!((p - Vector3::new(A_M + 10.0, 0.0, 0.0)).norm() < 1e-9);
+        let q = ecef_from_llh(std::f64::consts::FRAC_PI_2, 0.3, 0.0);
+        assert!((q - Vector3::new(0.0, 0.0, B_M)).norm() < 1e-6);
+        // a metre up along the normal moves the ECEF point by minus the down column
+        let (lat, lon) = (0.7, -1.9);
+        let c = c_en(lat, lon);
+        let d = ecef_from_llh(lat, lon, 101.0) - ecef_from_llh(lat, lon, 100.0);
+        assert!((d + c.column(2)).norm() < 1e-9);
+        // and a northward arc of 1 m along the north column
+        let (rm, _) = radii_m(lat);
+        let n = ecef_from_llh(lat + 0.5 / (rm + 100.0), lon, 100.0) - ecef_from_llh(lat - 0.5 / (rm + 100.0), lon, 100.0);
+        assert!((n - c.column(0)).norm() < 1e-8);
+        assert!((c.transpose() * c - Matrix3::identity()).abs().max() < 1e-15);
     }
 }

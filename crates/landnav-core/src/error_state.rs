@@ -35,6 +35,61 @@ pub const BLOCKS: [(&str, usize); 7] = [
     ("accel_scale", SA_ID),
 ];
 
+/// The receiver clock states of the tightly coupled filter, after the 21 (in metres of range,
+/// computed minus true like the navigation errors): the receiver clock against GPS time, the
+/// inter-system biases of GLONASS, Galileo and BeiDou against it, and the clock drift (m/s).
+/// A satellite of system `k` (0 GPS, 1 GLONASS, 2 Galileo, 3 BeiDou) sees the clock plus
+/// bias `k`. The loosely coupled filter has none of them.
+pub const CLOCK_ID: usize = N;
+pub const CLOCK_K: usize = 5;
+pub const DRIFT: usize = 4;
+pub const SYSTEMS: usize = 4;
+/// The state count of the tightly coupled filter.
+pub const TIGHT_N: usize = N + CLOCK_K;
+
+/// The receiver clock's random walks: white frequency noise on the bias (m^2/s) and
+/// random-walk frequency on the drift (m^2/s^3), the two-state model of Brown and Hwang
+/// (1997, sec. 9.3: `S_f = h0 / 2`, `S_g = 2 pi^2 h_-2`, times c^2); the inter-system biases
+/// drift slowly (m^2/s).
+#[derive(Clone, Copy, Debug)]
+pub struct ClockNoise {
+    pub bias_psd: f64,
+    pub drift_psd: f64,
+    pub isb_psd: f64,
+}
+
+impl Default for ClockNoise {
+    /// A temperature-compensated crystal (Brown and Hwang's h0 = 2e-19, h-2 = 2e-20) and
+    /// inter-system biases that wander 1 cm/sqrt(s).
+    fn default() -> Self {
+        const C2: f64 = crate::earth::C_M_S * crate::earth::C_M_S;
+        ClockNoise {
+            bias_psd: 2e-19 / 2.0 * C2,
+            drift_psd: 2.0 * std::f64::consts::PI.powi(2) * 2e-20 * C2,
+            isb_psd: 1e-4,
+        }
+    }
+}
+
+/// The clock states' transition and process noise over `dt` (exact for this model).
+pub fn clock_transition(
+    noise: &ClockNoise,
+    dt: f64,
+) -> (SMatrix<f64, CLOCK_K, CLOCK_K>, SMatrix<f64, CLOCK_K, CLOCK_K>) {
+    let mut phi = SMatrix::<f64, CLOCK_K, CLOCK_K>::identity();
+    phi[(0, DRIFT)] = dt;
+    let mut q = SMatrix::<f64, CLOCK_K, CLOCK_K>::zeros();
+    let (sf, sg) = (noise.bias_psd, noise.drift_psd);
+    q[(0, 0)] = sf * dt + sg * dt * dt * dt / 3.0;
+    q[(0, DRIFT)] = sg * dt * dt / 2.0;
+    q[(DRIFT, 0)] = q[(0, DRIFT)];
+    q[(DRIFT, DRIFT)] = sg * dt;
+    for k in 1..SYSTEMS {
+        q[(k, k)] = noise.isb_psd * dt;
+    }
+    (phi, q)
+}
+
 pub type Cov = SMatrix<f64, N, N>;
 pub type ErrVec = SVector<f64, N>;
 

@@ -49,13 +49,16 @@ pub fn update<const S: usize, const M: usize>(
     })
 }
 
-/// [`update`] for a [`Measurement`] of the 21-state model.
-pub fn apply<const M: usize>(
-    p: &mut SMatrix<f64, 21, 21>,
+/// [`update`] for a [`Measurement`] of the 21 navigation and IMU states, in a filter of `S`
+/// states (the tightly coupled filter's clock states after them, which it does not see).
+pub fn apply<const M: usize, const S: usize>(
+    p: &mut SMatrix<f64, S, S>,
     m: &Measurement<M>,
     gate: f64,
-) -> Option<Outcome<21>> {
-    update(p, &m.h, &m.z, &m.r, gate)
+) -> Option<Outcome<S>> {
+    let mut h = SMatrix::<f64, M, S>::zeros();
+    h.fixed_view_mut::<M, 21>(0, 0).copy_from(&m.h);
+    update(p, &h, &m.z, &m.r, gate)
 }
 
 #[cfg(test)]

@@ -17,15 +17,19 @@
 use crate::attitude::{euler_from_quat, quat_from_rotvec};
 use crate::earth::EarthAt;
 use crate::error_state::{
-    self as es, Cov, Dynamics, ErrVec, ImuNoise, BA_ID, BG_ID, N, PHI_ID, P_ID, SA_ID, SG_ID, V_ID,
+    self as es, ClockNoise, Cov, Dynamics, ErrVec, ImuNoise, BA_ID, BG_ID, CLOCK_K, N, PHI_ID, P_ID,
+    SA_ID, SG_ID, V_ID,
 };
 use crate::filter;
+use crate::measurements::satellite::Satellite;
 use crate::measurements::{
-    gnss_position, gnss_velocity, nhc, odometer, tilt, zupt, Kind, Measurement,
+    doppler, gnss_position, gnss_velocity, nhc, odometer, pseudorange, tilt, zupt, Kind,
+    Measurement,
 };
+use crate::tight::{self, ClockInit};
 use crate::mechanization::{step, ImuIncrement, NavState};
 use crate::smoother::{rts_chunk, Carry, Records, Store};
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use std::fmt;
 
 /// Filter settings, SI units.
@@ -72,6 +76,9 @@ pub struct Config {
     /// (before that time's updates): with the covariance epochs' corrections it gives the
     /// solution at any time (`Output::nominal`)
     pub nominal_output: bool,
+    /// the tightly coupled filter's receiver clock: its noise and how it starts
+    pub clock: ClockNoise,
+    pub clock_init: ClockInit,
 }
 
 /// Initial state, IMU error estimates and their standard deviations.
@@ -92,6 +99,14 @@ pub struct Inputs<'a> {
     pub aid: Aiding<'a>,
 }
 
+/// The tightly coupled filter's measurements: the satellites of GNSS epoch `k` (the times
+/// `Aiding::gnss_t`) are `satellites[offsets[k]..offsets[k + 1]]`.
+#[derive(Clone, Copy)]
+pub struct RawAiding<'a> {
+    pub offsets: &'a [usize],
+    pub satellites: &'a [Satellite],
+}
+
 #[derive(Clone, Copy, Debug)]
 pub struct UpdateRecord {
     pub time_s: f64,
@@ -102,6 +117,8 @@ pub struct UpdateRecord {
     pub accepted: bool,
     /// accepted by the recovery after repeated rejections, not by the gate
     pub forced: bool,
+    /// the satellite's number (`Satellite::id`) for a pseudorange or Doppler, else 0
+    pub satellite: u32,
 }
 
 /// One output epoch: state (lat, lon, h, v_n, roll, pitch, yaw), the 21 state stds with the
@@ -125,7 +142,15 @@ pub struct Output {
     /// with `Config::nominal_output`: rows of `NOMINAL_COLS`, time and the 9 navigation states
     /// (as `Epoch::state`), at every IMU record and fix time, before that time's updates
     pub nominal: Vec<f64>,
+    /// the tightly coupled filter's clock states at each forward epoch: rows of `CLOCK_COLS`,
+    /// time, the states (`error_state::CLOCK_ID` layout) and their stds (empty when loose)
+    pub clock: Vec<f64>,
+    /// receiver clock resets detected (a jump of all pseudoranges together)
+    pub clock_resets: usize,
 }
+
+/// Width of a row of `Output::clock`.
+pub const CLOCK_COLS: usize = 1 + 2 * CLOCK_K;
 
 /// Width of a row of `Output::nominal`: time and the 9 navigation states.
 pub const NOMINAL_COLS: usize = 10;
@@ -170,6 +195,8 @@ impl std::error::Error for RunError {}
 struct Nominal {
     s: NavState,
     errs: [Vector3<f64>; 4],
+    /// the receiver clock states (tightly coupled only)
+    clock: [f64; CLOCK_K],
 }
 
 impl Nominal {
@@ -183,8 +210,14 @@ impl Nominal {
         }
     }
 
-    /// Closed-loop feedback of an estimated error (signs: `error_state` module docs).
-    fn feedback(&mut self, dx: &ErrVec) {
+    /// Closed-loop feedback of an estimated error (signs: `error_state` module docs; the
+    /// clock states, computed minus true, are subtracted).
+    fn feedback<const S: usize>(&mut self, dx: &SVector<f64, S>) {
+        if S > N {
+            for k in 0..CLOCK_K {
+                self.clock[k] -= dx[es::CLOCK_ID + k];
+            }
+        }
         let e = EarthAt::new(self.s.lat_rad, self.s.height_m, &self.s.v_n);
         self.s.lat_rad -= dx[P_ID] / e.rm_h;
         self.s.lon_rad -= dx[P_ID + 1] / (e.rn_h * e.cos_lat);
@@ -237,7 +270,7 @@ fn std_row(p_diag_and_ne: (&ErrVec, f64), yaw: f64) -> [f64; N] {
 struct Divergence {
     timing: Timing,
     /// per measurement kind: since when its innovations are beyond the divergence sigma
-    since: [Option<f64>; 7],
+    since: [Option<f64>; 9],
     gnss_rejected_in_row: usize,
 }
 
@@ -263,6 +296,8 @@ pub struct Aiding<'a> {
     pub tilt_t: &'a [f64],
     pub tilt_rp: &'a [f64],
     pub tilt_std: &'a [f64],
+    /// satellites per GNSS epoch (the tightly coupled filter; `None`: loosely coupled)
+    pub raw: Option<RawAiding<'a>>,
 }
 
 impl<'a> Aiding<'a> {
@@ -278,6 +313,7 @@ impl<'a> Aiding<'a> {
             tilt_t: &[],
             tilt_rp: &[],
             tilt_std: &[],
+            raw: None,
         }
     }
 }
@@ -290,16 +326,18 @@ pub struct Drained {
     pub forward: Vec<Epoch>,
     pub updates: Vec<UpdateRecord>,
     pub nominal: Vec<f64>,
+    /// rows of `CLOCK_COLS` (tightly coupled only)
+    pub clock: Vec<f64>,
 }
 
 /// The forward pass, resumable: fed the IMU records chunk by chunk it gives, bit for bit,
 /// what one call over all of them gives ([`run`] is this with one chunk). A run of days
 /// keeps only a chunk of IMU records in memory, and its smoother records can go to disk
 /// between chunks ([`Forward::drain`], [`smooth_chunk`]).
-pub struct Forward {
+pub struct Forward<const S: usize = N> {
     cfg: Config,
     qc: es::Density,
-    ps: Pass,
+    ps: Pass<S>,
     /// time of the last record fed (the initial time before any)
     t: f64,
     next_cov: f64,
@@ -311,7 +349,7 @@ pub struct Forward {
     elapsed_s: f64,
 }
 
-impl Forward {
+impl<const S: usize> Forward<S> {
     /// `prev`: the IMU record ending the interval before the initial time (raw, as measured).
     pub fn new(
         cfg: &Config,
@@ -324,12 +362,39 @@ impl Forward {
             return Err(RunError::Input("GNSS arrays differ in length".into()));
         }
         let t = init.time_s;
+        if S != N && S != es::TIGHT_N {
+            return Err(RunError::Input(format!("a filter of {S} states")));
+        }
+        if S > N && aid.raw.is_none() {
+            return Err(RunError::Input("the tightly coupled filter has no satellites".into()));
+        }
+        if let Some(raw) = &aid.raw {
+            let ok = raw.offsets.len() == ng + 1
+                && raw.offsets.windows(2).all(|w| w[0] <= w[1])
+                && raw.offsets.last() == Some(&raw.satellites.len());
+            if !ok {
+                return Err(RunError::Input(
+                    "satellite offsets do not match the GNSS epochs".into(),
+                ));
+            }
+            if S == N {
+                return Err(RunError::Input("satellites given to the loosely coupled filter".into()));
+            }
+        }
         let nom = Nominal {
             s: init.state,
             errs: init.imu_errors,
+            clock: [0.0; CLOCK_K],
         };
         let prev = nom.correct(prev);
-        let p = Cov::from_diagonal(&init.std.component_mul(&init.std));
+        let mut p = SMatrix::<f64, S, S>::zeros();
+        for i in 0..N {
+            p[(i, i)] = init.std[i] * init.std[i];
+        }
+        // the clock starts unknown: the first satellites set it (`tight::initialise`)
+        for i in N..S {
+            p[(i, i)] = 1.0;
+        }
         // a fix at the initial time itself would duplicate the initial epoch: start after it
         let g = aid.gnss_t.partition_point(|&tg| tg <= t + 1e-9);
         let mut ps = Pass {
@@ -340,21 +405,27 @@ impl Forward {
             acc_th: Vector3::zeros(),
             acc_dv: Vector3::zeros(),
             acc_dt: 0.0,
-            records: Store::new(es::DENSE, 0),
+            records: Store::with_tail(es::DENSE, S - N, 0),
             forward: Vec::new(),
             nominal: Vec::new(),
             updates: Vec::new(),
             div: Divergence {
                 timing: Timing::default(),
-                since: [None; 7],
+                since: [None; 9],
                 gnss_rejected_in_row: 0,
             },
             o: aid.odo_t.partition_point(|&to| to < t - 1e-9),
             a: aid.tilt_t.partition_point(|&ta| ta < t - 1e-9),
+            clock_set: tight::ClockSet::default(),
+            clock: Vec::new(),
         };
         // the initial record (the smoother's starting point)
-        ps.records
-            .push(&Cov::identity(), &ps.p, &ps.p, &ErrVec::zeros());
+        ps.records.push(
+            &SMatrix::identity(),
+            &ps.p,
+            &ps.p,
+            &SVector::zeros(),
+        );
         ps.forward.push(epoch_row(t, &ps.nom, &ps.p));
         Ok(Forward {
             cfg: cfg.clone(),
@@ -478,7 +549,13 @@ impl Forward {
             forward: std::mem::take(&mut self.ps.forward),
             updates: std::mem::take(&mut self.ps.updates),
             nominal: std::mem::take(&mut self.ps.nominal),
+            clock: std::mem::take(&mut self.ps.clock),
         }
+    }
+
+    /// Receiver clock resets detected so far.
+    pub fn clock_resets(&self) -> usize {
+        self.ps.clock_set.resets
     }
 
     /// The fixes outside the processed span (at or before the initial time, after the last
@@ -499,7 +576,17 @@ pub fn smooth_chunk(
     carry: Option<Carry<N>>,
     carried_time_s: f64,
 ) -> Result<(Vec<Epoch>, Option<Carry<N>>), RunError> {
-    let recs = Records::<N>::new(es::DENSE, records)
+    smooth_chunk_of::<N>(records, forward, carry, carried_time_s)
+}
+
+/// [`smooth_chunk`] for a filter of `S` states.
+pub fn smooth_chunk_of<const S: usize>(
+    records: &[f64],
+    forward: &[Epoch],
+    carry: Option<Carry<S>>,
+    carried_time_s: f64,
+) -> Result<(Vec<Epoch>, Option<Carry<S>>), RunError> {
+    let recs = Records::<S>::with_tail(es::DENSE, S.saturating_sub(N), records)
         .filter(|r| r.len() == forward.len())
         .ok_or_else(|| {
             RunError::Input("smoother records and forward epochs differ in number".into())
@@ -510,13 +597,25 @@ pub fn smooth_chunk(
     let smoothed = forward
         .iter()
         .zip(&sm)
-        .map(|(f, (ds, var))| smoothed_row(f.time_s, &f.state, &f.imu_errors, ds, var))
+        .map(|(f, (ds, var))| {
+            let (ds, var) = (ds.fixed_rows::<N>(0).into_owned(), var.fixed_rows::<N>(0).into_owned());
+            smoothed_row(f.time_s, &f.state, &f.imu_errors, &ds, &var)
+        })
         .collect();
     Ok((smoothed, carry))
 }
 
-/// Runs the forward filter and the smoother over the whole data set.
+/// Runs the forward filter and the smoother over the whole data set: tightly coupled when
+/// `Aiding::raw` gives satellites (the clock states beside the 21), else loosely coupled.
 pub fn run(cfg: &Config, init: &Init, inp: &Inputs) -> Result<Output, RunError> {
+    if inp.aid.raw.is_some() {
+        run_with::<{ es::TIGHT_N }>(cfg, init, inp)
+    } else {
+        run_with::<N>(cfg, init, inp)
+    }
+}
+
+fn run_with<const S: usize>(cfg: &Config, init: &Init, inp: &Inputs) -> Result<Output, RunError> {
     let (imu, aid) = (inp.imu, inp.aid);
     let n = imu.imu_t.len();
     let prev = match &inp.prev {
@@ -528,12 +627,12 @@ pub fn run(cfg: &Config, init: &Init, inp: &Inputs) -> Result<Output, RunError> 
         },
         None => return Err(RunError::Input("no IMU records".into())),
     };
-    let mut fw = Forward::new(cfg, init, &prev, &aid)?;
+    let mut fw = Forward::<S>::new(cfg, init, &prev, &aid)?;
     fw.feed(&aid, &imu)?;
     let (gnss_outside, mut timing) = fw.finish(&aid);
     let d = fw.drain();
     let t_smooth = std::time::Instant::now();
-    let (smoothed, _) = smooth_chunk(&d.records, &d.forward, None, f64::NAN)?;
+    let (smoothed, _) = smooth_chunk_of::<S>(&d.records, &d.forward, None, f64::NAN)?;
     timing.smoothing = t_smooth.elapsed().as_secs_f64();
     timing.total += timing.smoothing;
     Ok(Output {
@@ -543,6 +642,8 @@ pub fn run(cfg: &Config, init: &Init, inp: &Inputs) -> Result<Output, RunError> 
         timing,
         gnss_outside,
         nominal: d.nominal,
+        clock: d.clock,
+        clock_resets: fw.clock_resets(),
     })
 }
 
@@ -589,27 +690,28 @@ fn smoothed_row(
     }
 }
 
-fn epoch_row(time_s: f64, nom: &Nominal, p: &Cov) -> Epoch {
+fn epoch_row<const S: usize>(time_s: f64, nom: &Nominal, p: &SMatrix<f64, S, S>) -> Epoch {
     let state = nom.state_row();
+    let d = ErrVec::from_fn(|i, _| p[(i, i)]);
     Epoch {
         time_s,
         state,
-        std: std_row((&p.diagonal(), p[(PHI_ID, PHI_ID + 1)]), state[8]),
+        std: std_row((&d, p[(PHI_ID, PHI_ID + 1)]), state[8]),
         imu_errors: nom.errors_row(),
     }
 }
 
 /// The forward pass's state between epochs.
-struct Pass {
+struct Pass<const S: usize> {
     nom: Nominal,
-    p: Cov,
+    p: SMatrix<f64, S, S>,
     prev: ImuIncrement,
     dv_n_prev: Vector3<f64>,
     // accumulated since the last covariance epoch
     acc_th: Vector3<f64>,
     acc_dv: Vector3<f64>,
     acc_dt: f64,
-    records: Store<N>,
+    records: Store<S>,
     forward: Vec<Epoch>,
     /// the propagated nominal at IMU and fix times (empty unless `Config::nominal_output`)
     nominal: Vec<f64>,
@@ -619,9 +721,12 @@ struct Pass {
     o: usize,
     /// the next inclinometer sample
     a: usize,
+    /// which clock states the satellites have set
+    clock_set: tight::ClockSet,
+    clock: Vec<f64>,
 }
 
-impl Pass {
+impl<const S: usize> Pass<S> {
     fn record_nominal(&mut self, t: f64) {
         // a fix at an IMU record's time was recorded before its update: keep that one
         let len = self.nominal.len();
@@ -668,6 +773,8 @@ impl Pass {
             div,
             o,
             a,
+            clock_set,
+            clock,
             ..
         } = self;
 
@@ -702,25 +809,33 @@ impl Pass {
                 qc
             };
             let (phi, q) = es::discretise(&es::system_matrix(&d, &cfg.noise), qc, *acc_dt);
-            *p = es::propagate(&phi, p) + q;
-            phi
+            let p_nav: Cov = p.fixed_view::<N, N>(0, 0).into_owned();
+            p.fixed_view_mut::<N, N>(0, 0)
+                .copy_from(&(es::propagate(&phi, &p_nav) + q));
+            let mut phi_s = SMatrix::<f64, S, S>::zeros();
+            phi_s.fixed_view_mut::<N, N>(0, 0).copy_from(&phi);
+            if S > N {
+                tight::propagate(p, &mut phi_s, &mut nom.clock, &phi, &cfg.clock, *acc_dt);
+            }
+            phi_s
         } else {
-            Cov::identity()
+            SMatrix::identity()
         };
         // the prior the smoother sees; a forced GNSS fix widens it too (see below)
         let mut prior = *p;
         div.timing.propagation += t_prop.elapsed().as_secs_f64();
         let t_upd = std::time::Instant::now();
-        let mut dx_total = ErrVec::zeros();
+        let mut dx_total = SVector::<f64, S>::zeros();
         let omega_nb_b = w_b - c_nb.transpose() * (e.omega_ie_n + e.omega_en_n);
 
         let mut apply = |m_kind: Kind,
                          dim: usize,
                          z: [f64; 3],
-                         res: Option<filter::Outcome<N>>,
+                         res: Option<filter::Outcome<S>>,
                          nom: &mut Nominal,
-                         dx_total: &mut ErrVec,
-                         forced: bool|
+                         dx_total: &mut SVector<f64, S>,
+                         forced: bool,
+                         satellite: u32|
          -> Result<(), RunError> {
             let out = res.ok_or(RunError::NotPositiveDefinite { time_s: t })?;
             if !out.nis.is_finite() || !out.dx.iter().all(|x| x.is_finite()) {
@@ -737,6 +852,7 @@ impl Pass {
                 nis: out.nis,
                 accepted: out.accepted,
                 forced,
+                satellite,
             });
             let sigma = (out.nis / dim as f64).sqrt();
             let since = &mut div.since[m_kind as usize];
@@ -766,7 +882,7 @@ impl Pass {
             z
         }
 
-        if let Some(gi) = gnss {
+        if let (Some(gi), None) = (gnss, inp.raw) {
             let e = EarthAt::new(nom.s.lat_rad, nom.s.height_m, &nom.s.v_n);
             let fix = (
                 inp.gnss_llh[3 * gi],
@@ -794,13 +910,30 @@ impl Pass {
             } else {
                 div.gnss_rejected_in_row = 0;
             }
-            apply(m.kind, 3, z3(&m), r, nom, &mut dx_total, forced)?;
+            apply(m.kind, 3, z3(&m), r, nom, &mut dx_total, forced, 0)?;
             if let (true, Some((vel, vstd))) = (cfg.use_gnss_velocity, inp.gnss_vel) {
                 let v = Vector3::from_column_slice(&vel[3 * gi..3 * gi + 3]);
                 let vs = Vector3::from_column_slice(&vstd[3 * gi..3 * gi + 3]);
                 let m = gnss_velocity::measure(&nom.s, &omega_nb_b, &cfg.gnss_lever_b, &v, &vs);
                 let r = filter::apply(p, &m, cfg.gate[3]);
-                apply(m.kind, 3, z3(&m), r, nom, &mut dx_total, false)?;
+                apply(m.kind, 3, z3(&m), r, nom, &mut dx_total, false, 0)?;
+            }
+        }
+        if let (Some(gi), Some(raw)) = (gnss, inp.raw) {
+            // each satellite alone, gated alone: a reflected signal is one bad satellite
+            let sats = &raw.satellites[raw.offsets[gi]..raw.offsets[gi + 1]];
+            let lever = &cfg.gnss_lever_b;
+            tight::initialise(p, &mut prior, &mut nom.clock, clock_set, &nom.s, lever, &omega_nb_b, sats, &cfg.clock_init);
+            for sat in sats {
+                let r = pseudorange::measure(&nom.s, lever, sat, &nom.clock);
+                let res = filter::update(p, &tight::row::<S>(&r), &r.m.z, &r.m.r, cfg.gate[1]);
+                apply(Kind::Pseudorange, 1, [r.m.z[0], 0.0, 0.0], res, nom, &mut dx_total, false, sat.id)?;
+            }
+            for sat in sats {
+                if let Some(r) = doppler::measure(&nom.s, &omega_nb_b, lever, sat, &nom.clock) {
+                    let res = filter::update(p, &tight::row::<S>(&r), &r.m.z, &r.m.r, cfg.gate[1]);
+                    apply(Kind::Doppler, 1, [r.m.z[0], 0.0, 0.0], res, nom, &mut dx_total, false, sat.id)?;
+                }
             }
         }
         if constraints {
@@ -808,12 +941,12 @@ impl Pass {
             if cfg.use_zupt && still {
                 let m = zupt::zupt(&nom.s, cfg.zupt_std_m_s);
                 let r = filter::apply(p, &m, cfg.gate[3]);
-                apply(m.kind, 3, z3(&m), r, nom, &mut dx_total, false)?;
+                apply(m.kind, 3, z3(&m), r, nom, &mut dx_total, false, 0)?;
                 let e = EarthAt::new(nom.s.lat_rad, nom.s.height_m, &nom.s.v_n);
                 let w_corr = w_b; // already corrected by the estimates at the time of mechanization
                 let m = zupt::zaru(&nom.s, &w_corr, &e.omega_ie_n, &cfg.zaru_std_rad_s);
                 let r = filter::apply(p, &m, cfg.gate[3]);
-                apply(m.kind, 3, z3(&m), r, nom, &mut dx_total, false)?;
+                apply(m.kind, 3, z3(&m), r, nom, &mut dx_total, false, 0)?;
             }
             if cfg.use_nhc && !still {
                 let m = nhc::measure(
@@ -825,7 +958,7 @@ impl Pass {
                     cfg.nhc_vertical_std_m_s,
                 );
                 let r = filter::apply(p, &m, cfg.gate[2]);
-                apply(m.kind, 2, z3(&m), r, nom, &mut dx_total, false)?;
+                apply(m.kind, 2, z3(&m), r, nom, &mut dx_total, false, 0)?;
             }
             // odometer: the speed interpolated at this epoch
             let no = inp.odo_t.len();
@@ -847,7 +980,7 @@ impl Pass {
                         cfg.odometer_std_m_s,
                     );
                     let r = filter::apply(p, &m, cfg.gate[1]);
-                    apply(m.kind, 1, z3(&m), r, nom, &mut dx_total, false)?;
+                    apply(m.kind, 1, z3(&m), r, nom, &mut dx_total, false, 0)?;
                 }
             }
         }
@@ -865,7 +998,7 @@ impl Pass {
                     let m =
                         tilt::measure(&nom.s, (inp.tilt_rp[2 * j], inp.tilt_rp[2 * j + 1]), std);
                     let r = filter::apply(p, &m, cfg.gate[2]);
-                    apply(m.kind, 2, z3(&m), r, nom, &mut dx_total, false)?;
+                    apply(m.kind, 2, z3(&m), r, nom, &mut dx_total, false, 0)?;
                 }
             }
         }
@@ -875,6 +1008,11 @@ impl Pass {
         }
         records.push(&phi, &prior, p, &dx_total);
         forward.push(epoch_row(t, nom, p));
+        if S > N {
+            clock.push(t);
+            clock.extend_from_slice(&nom.clock);
+            clock.extend((0..CLOCK_K).map(|k| p[(N + k, N + k)].max(0.0).sqrt()));
+        }
         *acc_th = Vector3::zeros();
         *acc_dv = Vector3::zeros();
         *acc_dt = 0.0;

@@ -48,6 +48,7 @@ pub mod poses;
 pub mod smoother;
 pub mod standstill;
 pub mod text;
+pub mod tight;
 pub mod ubx_frames;
 
 pub use mechanization::{mechanize_run, step, ImuIncrement, MechanizationError, NavState};

@@ -9,24 +9,43 @@
 //! Striebel 1965; Groves 2013, sec. 3.4.2).
 //!
 //! The records are packed into one flat buffer: covariances as upper triangles, and `Phi` as
-//! its first `dense` rows plus the diagonal of the rest (the Gauss-Markov states' rows are
-//! diagonal). For the 21-state filter that is 684 values (5.5 kB) a record.
+//! its first `dense` rows and last `tail` rows plus the diagonal of the rest (the
+//! Gauss-Markov states' rows are diagonal; the tightly coupled filter's clock states, last,
+//! are not). For the 21-state filter that is 684 values (5.5 kB) a record.
 
 use nalgebra::{SMatrix, SVector};
 
 pub struct Store<const S: usize> {
     dense: usize,
+    tail: usize,
     stride: usize,
     data: Vec<f64>,
+}
+
+fn stride(s: usize, dense: usize, tail: usize) -> usize {
+    let tri = s * (s + 1) / 2;
+    (dense + tail) * s + (s - dense - tail) + 2 * tri + s
+}
+
+/// Whether row `i` of Phi is stored whole.
+#[inline]
+fn full_row<const S: usize>(i: usize, dense: usize, tail: usize) -> bool {
+    i < dense || i >= S - tail
 }
 
 impl<const S: usize> Store<S> {
     /// `dense`: how many leading rows of Phi are full; the others must be diagonal.
     pub fn new(dense: usize, capacity: usize) -> Self {
-        let tri = S * (S + 1) / 2;
-        let stride = dense * S + (S - dense) + 2 * tri + S;
+        Self::with_tail(dense, 0, capacity)
+    }
+
+    /// As [`Store::new`], with the last `tail` rows full too.
+    pub fn with_tail(dense: usize, tail: usize, capacity: usize) -> Self {
+        assert!(dense + tail <= S, "more full rows than states");
+        let stride = stride(S, dense, tail);
         Store {
             dense,
+            tail,
             stride,
             data: Vec::with_capacity(stride * capacity),
         }
@@ -47,12 +66,12 @@ impl<const S: usize> Store<S> {
         p_post: &SMatrix<f64, S, S>,
         dx: &SVector<f64, S>,
     ) {
-        for i in 0..self.dense {
+        for i in (0..S).filter(|&i| full_row::<S>(i, self.dense, self.tail)) {
             for j in 0..S {
                 self.data.push(phi[(i, j)]);
             }
         }
-        for i in self.dense..S {
+        for i in self.dense..S - self.tail {
             // checked in release builds too: a full row stored as its diagonal would silently
             // change the smoother (252 comparisons an epoch for the 21-state filter)
             assert!(
@@ -76,6 +95,7 @@ impl<const S: usize> Store<S> {
     pub fn records(&self) -> Records<'_, S> {
         Records {
             dense: self.dense,
+            tail: self.tail,
             stride: self.stride,
             data: &self.data,
         }
@@ -102,6 +122,7 @@ impl<const S: usize> Store<S> {
 #[derive(Clone, Copy)]
 pub struct Records<'a, const S: usize> {
     dense: usize,
+    tail: usize,
     stride: usize,
     data: &'a [f64],
 }
@@ -110,10 +131,18 @@ impl<'a, const S: usize> Records<'a, S> {
     /// Records packed by a [`Store`] with `dense` full rows of Phi; `None` when `data` is not a
     /// whole number of records.
     pub fn new(dense: usize, data: &'a [f64]) -> Option<Self> {
-        let tri = S * (S + 1) / 2;
-        let stride = dense * S + (S - dense) + 2 * tri + S;
-        (dense <= S && data.len() % stride == 0).then_some(Records {
+        Self::with_tail(dense, 0, data)
+    }
+
+    /// As [`Records::new`], for a [`Store::with_tail`].
+    pub fn with_tail(dense: usize, tail: usize, data: &'a [f64]) -> Option<Self> {
+        if dense + tail > S {
+            return None;
+        }
+        let stride = stride(S, dense, tail);
+        (data.len() % stride == 0).then_some(Records {
             dense,
+            tail,
             stride,
             data,
         })
@@ -140,12 +169,12 @@ impl<'a, const S: usize> Records<'a, S> {
         let mut it = self.data[k * self.stride..(k + 1) * self.stride]
             .iter()
             .copied();
-        for i in 0..self.dense {
+        for i in (0..S).filter(|&i| full_row::<S>(i, self.dense, self.tail)) {
             for j in 0..S {
                 phi[(i, j)] = it.next().unwrap();
             }
         }
-        for i in self.dense..S {
+        for i in self.dense..S - self.tail {
             phi[(i, i)] = it.next().unwrap();
         }
         for p in [p_prior, p_post] {
@@ -239,7 +268,7 @@ pub fn rts_chunk<const S: usize>(
         // C_k = P+_k Phi^T (P-)^-1, solved with the Cholesky factor of P- rather than formed
         // from its inverse; P+_k Phi^T uses Phi's diagonal rows
         let l = c.prior_next.cholesky().ok_or(k + 1)?.unpack();
-        post_phi_t(&post, &c.phi_next, records.dense, &mut gain);
+        post_phi_t(&post, &c.phi_next, records.dense, records.tail, &mut gain);
         right_solve_spd(&l, &mut gain);
         let ds = gain * (c.ds + c.dx_next);
         // Ps_k = P+_k + C (Ps - P-) C^T
@@ -260,16 +289,17 @@ pub fn rts_chunk<const S: usize>(
     Ok((out, Some(c)))
 }
 
-/// `b = P Phi^T` for a `Phi` whose rows from `dense` on are diagonal (its other entries there
-/// zero): column `j` of `b` is `P` times row `j` of `Phi`.
+/// `b = P Phi^T` for a `Phi` whose rows from `dense` on, but for the last `tail`, are diagonal
+/// (its other entries there zero): column `j` of `b` is `P` times row `j` of `Phi`.
 fn post_phi_t<const S: usize>(
     p: &SMatrix<f64, S, S>,
     phi: &SMatrix<f64, S, S>,
     dense: usize,
+    tail: usize,
     b: &mut SMatrix<f64, S, S>,
 ) {
     for j in 0..S {
-        if j < dense {
+        if full_row::<S>(j, dense, tail) {
             b.set_column(j, &(p * phi.row(j).transpose()));
         } else {
             b.set_column(j, &(p.column(j) * phi[(j, j)]));
@@ -324,7 +354,13 @@ mod tests {
             }
         }
         let mut b = SMatrix::zeros();
-        post_phi_t(&p, &phi, 9, &mut b);
+        post_phi_t(&p, &phi, 9, 0, &mut b);
+        assert_eq!(b, p * phi.transpose());
+        // the last rows full as well
+        for j in 0..21 {
+            phi[(19, j)] = (j as f64) * 0.1 - 1.0;
+        }
+        post_phi_t(&p, &phi, 9, 2, &mut b);
         assert_eq!(b, p * phi.transpose());
     }
 }

@@ -9,8 +9,9 @@
 use landnav_core::attitude::{quat_from_euler, quat_from_rotvec};
 use landnav_core::earth::EarthAt;
 use landnav_core::error_state::{BG_ID, PHI_ID, P_ID, V_ID};
+use landnav_core::measurements::satellite::Satellite;
 use landnav_core::measurements::{
-    gnss_position, gnss_velocity, nhc, odometer, tilt, zupt, Measurement,
+    doppler, gnss_position, gnss_velocity, nhc, odometer, pseudorange, tilt, zupt, Measurement,
 };
 use landnav_core::mechanization::NavState;
 use nalgebra::{Matrix3, Vector3};
@@ -50,6 +51,18 @@ fn perturbed(s: &NavState, w: &Vector3<f64>, j: usize, eps: f64) -> (NavState, V
 }
 
 fn check<const M: usize>(name: &str, model: impl Fn(&NavState, &Vector3<f64>) -> Measurement<M>) {
+    check_with(name, EPS, 1e-6, model)
+}
+
+/// [`check`] with the step of the non-position columns and the tolerance: a satellite's range
+/// (2e7 m) resolves 4e-9 m, so an angle step of 1e-3 rad (1.7 mm at the antenna) leaves
+/// 2e-6 of rounding in the difference quotient and 3e-7 of its third-order term.
+fn check_with<const M: usize>(
+    name: &str,
+    eps_other: f64,
+    tol: f64,
+    model: impl Fn(&NavState, &Vector3<f64>) -> Measurement<M>,
+) {
     let (s, w) = truth();
     let m0 = model(&s, &w);
     let cols: Vec<usize> = (P_ID..P_ID + 3)
@@ -64,7 +77,7 @@ fn check<const M: usize>(name: &str, model: impl Fn(&NavState, &Vector3<f64>) ->
         let eps = if (P_ID..P_ID + 3).contains(&j) {
             1e-2
         } else {
-            EPS
+            eps_other
         };
         let (cp, wp) = perturbed(&s, &w, j, eps);
         let (cm, wm) = perturbed(&s, &w, j, -eps);
@@ -72,7 +85,7 @@ fn check<const M: usize>(name: &str, model: impl Fn(&NavState, &Vector3<f64>) ->
         for r in 0..M {
             let h = m0.h[(r, j)];
             assert!(
-                (fd[r] - h).abs() <= 1e-6 * scale,
+                (fd[r] - h).abs() <= tol * scale,
                 "{name}: H[{r}, {j}] = {h:.9e}, finite differences {:.9e}",
                 fd[r]
             );
@@ -135,4 +148,58 @@ fn inclinometer_roll_and_pitch() {
     check("tilt", |s, _w| {
         tilt::measure(s, (0.05, -0.08), (1e-3, 1e-3))
     });
+}
+
+/// A GPS-like satellite 20 200 km up, north-east of the receiver and moving at 3.9 km/s.
+fn satellite(system: usize) -> Satellite {
+    let (s, _) = truth();
+    let r = landnav_core::earth::ecef_from_llh(s.lat_rad, s.lon_rad, s.height_m);
+    let c = landnav_core::earth::c_en(s.lat_rad, s.lon_rad);
+    let pos_e = r + c * Vector3::new(9.0e6, 6.0e6, -1.6e7);
+    Satellite {
+        system,
+        id: 7,
+        pos_e,
+        vel_e: Vector3::new(-1200.0, 3100.0, 2000.0),
+        range_m: 2.1e7,
+        range_var_m2: 4.0,
+        rate_m_s: -350.0,
+        rate_var: 0.01,
+    }
+}
+
+#[test]
+fn pseudorange_with_a_lever_arm() {
+    let lever = Vector3::new(0.8, -0.3, -1.5);
+    let clock = [120.0, -3.0, 2.0, 9.0, 0.4];
+    for system in [0, 3] {
+        let sat = satellite(system);
+        check_with("pseudorange", 1e-3, 1e-5, |s, _w| pseudorange::measure(s, &lever, &sat, &clock).m);
+        // the clock enters one for one: the receiver clock, and a system's own bias
+        let (s0, _) = truth();
+        let a = pseudorange::measure(&s0, &lever, &sat, &clock);
+        let mut moved = clock;
+        moved[0] += 1.0;
+        moved[3] += 2.0;
+        let b = pseudorange::measure(&s0, &lever, &sat, &moved);
+        let expect = a.clock_h[0] + 2.0 * a.clock_h[3];
+        assert!((b.m.z[0] - a.m.z[0] - expect).abs() < 1e-6);
+        assert_eq!(a.clock_h[3], if system == 3 { 1.0 } else { 0.0 });
+    }
+}
+
+#[test]
+fn doppler_with_a_lever_arm() {
+    let lever = Vector3::new(0.8, -0.3, -1.5);
+    let clock = [120.0, 0.0, 0.0, 0.0, 0.4];
+    let sat = satellite(0);
+    check_with("doppler", 1e-3, 1e-5, |s, w| doppler::measure(s, w, &lever, &sat, &clock).unwrap().m);
+    let (s0, w0) = truth();
+    let a = doppler::measure(&s0, &w0, &lever, &sat, &clock).unwrap();
+    let mut moved = clock;
+    moved[4] += 0.5;
+    let b = doppler::measure(&s0, &w0, &lever, &sat, &moved).unwrap();
+    assert!((b.m.z[0] - a.m.z[0] - 0.5).abs() < 1e-9 && a.clock_h[4] == 1.0);
+    let none = Satellite { rate_m_s: f64::NAN, ..sat };
+    assert!(doppler::measure(&s0, &w0, &lever, &none, &clock).is_none());
 }

@@ -44,6 +44,8 @@ fn config() -> Config {
         tilt_moving: false,
         check_spd: true,
         nominal_output: true,
+        clock: Default::default(),
+        clock_init: Default::default(),
     }
 }
 
@@ -215,7 +217,7 @@ fn chunked_forward_and_backward_passes_equal_the_whole_run() {
         dv_b: Vector3::from_column_slice(&dv[..3]),
         dt_s: imu_t[0] - t0,
     };
-    let mut fw = Forward::new(&cfg, &init, &prev, &aid).unwrap();
+    let mut fw = Forward::<N>::new(&cfg, &init, &prev, &aid).unwrap();
     let (mut records, mut forward, mut updates, mut nominal) = (vec![], vec![], vec![], vec![]);
     // cuts at odd places, one right after the record a fix falls on
     let cuts = [0, 997, 2200, 2201, 7000, n];

@@ -2,11 +2,13 @@
 
 use crate::conversion::{c_order, rows, to_rows, vector};
 use landnav_core::attitude::{dcm_from_euler, quat_from_euler};
-use landnav_core::error_state::{ErrVec, ImuNoise, N};
+use landnav_core::error_state::{ClockNoise, ErrVec, ImuNoise, N, SYSTEMS};
 use landnav_core::integration::{
     run, smooth_chunk as core_smooth_chunk, Aiding, Config, Epoch, Forward, ImuChunk, Init, Inputs,
-    Timing, UpdateRecord, NOMINAL_COLS,
+    RawAiding, Timing, UpdateRecord, CLOCK_COLS, NOMINAL_COLS,
 };
+use landnav_core::measurements::satellite::Satellite;
+use landnav_core::tight::ClockInit;
 use landnav_core::mechanization::{ImuIncrement, NavState};
 use landnav_core::smoother::Carry;
 use nalgebra::Vector3;
@@ -21,6 +23,14 @@ fn get<'py, T: FromPyObjectOwned<'py>>(d: &Bound<'py, PyDict>, key: &str) -> PyR
         .ok_or_else(|| PyKeyError::new_err(format!("settings lack {key:?}")))?;
     item.extract::<T>()
         .map_err(|_| PyValueError::new_err(format!("setting {key:?}: wrong type")))
+}
+
+/// A setting that may be absent (those of the tightly coupled filter only).
+fn get_or<'py, T: FromPyObjectOwned<'py>>(d: &Bound<'py, PyDict>, key: &str, default: T) -> PyResult<T> {
+    match d.get_item(key)? {
+        None => Ok(default),
+        Some(_) => get(d, key),
+    }
 }
 
 fn vec3<'py>(d: &Bound<'py, PyDict>, key: &str) -> PyResult<Vector3<f64>> {
@@ -42,6 +52,22 @@ pub const ROW_BLOCKS: [(&str, usize, usize); 4] = [
     ("state", 1, 10),
     ("std", 10, 10 + N),
     ("imu_errors", 10 + N, ROW),
+];
+
+/// The columns of a satellite row of the tightly coupled filter, exported to Python.
+pub const SATELLITE_COLUMNS: [&str; 12] = [
+    "system",
+    "satellite",
+    "x_m",
+    "y_m",
+    "z_m",
+    "vx_m_s",
+    "vy_m_s",
+    "vz_m_s",
+    "range_m",
+    "range_var_m2",
+    "rate_m_s",
+    "rate_var",
 ];
 
 /// The columns of an updates row, exported to Python.
@@ -109,7 +135,59 @@ fn engine_config(settings: &Bound<'_, PyDict>) -> PyResult<Config> {
         check_spd: get(settings, "check_spd")?,
         nominal_output: get(settings, "nominal_output")?,
         tilt_moving: get(settings, "tilt_moving")?,
+        clock: {
+            let d = ClockNoise::default();
+            ClockNoise {
+                bias_psd: get_or(settings, "clock_bias_psd", d.bias_psd)?,
+                drift_psd: get_or(settings, "clock_drift_psd", d.drift_psd)?,
+                isb_psd: get_or(settings, "clock_isb_psd", d.isb_psd)?,
+            }
+        },
+        clock_init: {
+            let d = ClockInit::default();
+            ClockInit {
+                bias_std_m: get_or(settings, "clock_init_std", d.bias_std_m)?,
+                drift_std_m_s: get_or(settings, "clock_drift_init_std", d.drift_std_m_s)?,
+                reset_m: get_or(settings, "clock_reset", d.reset_m)?,
+            }
+        },
     })
+}
+
+/// The satellites per GNSS epoch, from `offsets` (one more than the epochs) and rows of
+/// `SATELLITE_COLUMNS`.
+fn satellites(
+    offsets: &PyReadonlyArray1<'_, i64>,
+    table: &PyReadonlyArray2<'_, f64>,
+) -> PyResult<(Vec<usize>, Vec<Satellite>)> {
+    let off = offsets
+        .as_slice()
+        .map_err(|_| PyValueError::new_err("satellite offsets must be contiguous"))?;
+    if off.iter().any(|&o| o < 0) {
+        return Err(PyValueError::new_err("satellite offsets must not be negative"));
+    }
+    let flat = rows(table, SATELLITE_COLUMNS.len(), "satellites")?;
+    let mut sats = Vec::with_capacity(flat.len() / SATELLITE_COLUMNS.len());
+    for r in flat.chunks_exact(SATELLITE_COLUMNS.len()) {
+        let system = r[0] as usize;
+        if !(r[0] >= 0.0 && system < SYSTEMS && r[0] == system as f64 && r[1] >= 0.0) {
+            return Err(PyValueError::new_err(format!(
+                "satellite row: system {} (0 GPS, 1 GLONASS, 2 Galileo, 3 BeiDou) or number {} out of range",
+                r[0], r[1]
+            )));
+        }
+        sats.push(Satellite {
+            system,
+            id: r[1] as u32,
+            pos_e: Vector3::new(r[2], r[3], r[4]),
+            vel_e: Vector3::new(r[5], r[6], r[7]),
+            range_m: r[8],
+            range_var_m2: r[9],
+            rate_m_s: r[10],
+            rate_var: r[11],
+        });
+    }
+    Ok((off.iter().map(|&o| o as usize).collect(), sats))
 }
 
 fn engine_init(init: &Bound<'_, PyDict>) -> PyResult<Init> {
@@ -157,6 +235,7 @@ struct OwnedAiding {
     vel: Option<[Vec<f64>; 2]>,
     odo: [Vec<f64>; 2],
     tilt: [Vec<f64>; 3],
+    raw: Option<(Vec<usize>, Vec<Satellite>)>,
 }
 
 impl OwnedAiding {
@@ -171,6 +250,10 @@ impl OwnedAiding {
             tilt_t: &self.tilt[0],
             tilt_rp: &self.tilt[1],
             tilt_std: &self.tilt[2],
+            raw: self.raw.as_ref().map(|(o, s)| RawAiding {
+                offsets: o,
+                satellites: s,
+            }),
         }
     }
 }
@@ -233,6 +316,7 @@ fn owned_aiding(
         vel,
         odo,
         tilt,
+        raw: None,
     })
 }
 
@@ -291,7 +375,8 @@ fn imu_chunk<'a>(
 #[pyfunction]
 #[pyo3(signature = (settings, init, imu_t, dtheta_b, dv_b, stationary, gnss_t, gnss_llh, gnss_std,
                     gnss_vel=None, gnss_vel_std=None, odo_t=None, odo_speed=None, tilt_t=None,
-                    tilt_rp=None, tilt_std=None, prev=None))]
+                    tilt_rp=None, tilt_std=None, prev=None, satellite_offsets=None,
+                    satellites=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn integrate<'py>(
     py: Python<'py>,
@@ -312,11 +397,13 @@ pub fn integrate<'py>(
     tilt_rp: Opt2<'py>,
     tilt_std: Opt2<'py>,
     prev: Opt1<'py>,
+    satellite_offsets: Option<PyReadonlyArray1<'py, i64>>,
+    satellites: Opt2<'py>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let cfg = engine_config(settings)?;
     let init = engine_init(init)?;
     let prev = prev.as_ref().map(increment).transpose()?;
-    let aid = owned_aiding(
+    let mut aid = owned_aiding(
         &gnss_t,
         &gnss_llh,
         &gnss_std,
@@ -328,6 +415,16 @@ pub fn integrate<'py>(
         &tilt_rp,
         &tilt_std,
     )?;
+    aid.raw = match (&satellite_offsets, &satellites) {
+        (Some(o), Some(t)) => Some(self::satellites(o, t)?),
+        (None, None) => None,
+        _ => {
+            return Err(PyValueError::new_err(
+                "give satellite_offsets and satellites together",
+            ))
+        }
+    };
+    let tight = aid.raw.is_some();
     let imu = imu_chunk(&imu_t, &dtheta_b, &dv_b, &stationary)?;
     let inputs = Inputs {
         imu,
@@ -344,6 +441,12 @@ pub fn integrate<'py>(
     d.set_item("timing", timing_dict(py, &out.timing)?)?;
     d.set_item("gnss_outside", out.gnss_outside)?;
     d.set_item("nominal", to_rows(py, out.nominal, NOMINAL_COLS)?)?;
+    if tight {
+        d.set_item("clock", to_rows(py, out.clock, CLOCK_COLS)?)?;
+        d.set_item("clock_resets", out.clock_resets)?;
+        let sats: Vec<f64> = out.updates.iter().map(|u| u.satellite as f64).collect();
+        d.set_item("update_satellites", PyArray1::from_vec(py, sats))?;
+    }
     Ok(d)
 }
 
@@ -390,7 +493,7 @@ impl ForwardPass {
             &tilt_rp,
             &tilt_std,
         )?;
-        let fw = Forward::new(&cfg, &init, &increment(&prev)?, &aid.view())
+        let fw = Forward::<N>::new(&cfg, &init, &increment(&prev)?, &aid.view())
             .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
         Ok(ForwardPass { fw, aid })
     }

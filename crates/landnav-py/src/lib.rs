@@ -26,6 +26,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("N_STATES", N)?;
     m.add("OUTPUT_ROW", integration::ROW_BLOCKS.to_vec())?;
     m.add("UPDATE_COLUMNS", integration::UPDATE_COLUMNS.to_vec())?;
+    m.add("SATELLITE_COLUMNS", integration::SATELLITE_COLUMNS.to_vec())?;
     // values per packed smoother record (landnav_core::smoother::Store)
     m.add(
         "SMOOTHER_RECORD",

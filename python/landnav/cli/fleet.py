@@ -57,18 +57,23 @@ def score(
     odometer: Annotated[Optional[Path], typer.Option(help="odometer file: seconds of week, speed (m/s)")] = None,
     fmt: Annotated[Optional[str], typer.Option("--format", help="a recorded drive's preset: nsr (Android Nav Sensor Recorder folder), comma2k19 (segment folder), wid (WID GNSS.csv)")] = None,
     drive: Annotated[Optional[Path], typer.Option(help="the recorded drive (folder or file) that --format reads")] = None,
+    keep_satellites: Annotated[int, typer.Option(min=0, help="tight coupling: in the windows keep each epoch's N highest satellites (the rest withheld too)")] = 0,
+    nav: Annotated[Optional[list[Path]], typer.Option(help="RINEX navigation file for raw GNSS (tight coupling; repeat for several)")] = None,
 ) -> None:
     """Withholding score on a drive without truth: withhold the GNSS fixes in windows and report
     the largest horizontal distance (m) of each pass from the withheld fixes per window, beside
-    linear interpolation across the window (the floor an INS must beat)."""
+    linear interpolation across the window (the floor an INS must beat). Tightly coupled
+    (gnss.coupling = "tight"), the windows withhold the satellites as well, all but
+    --keep-satellites of them."""
     from landnav.fleet.score import score as run_score, write_score
     from landnav.processing.pipeline import load
 
     try:
-        cfg, inputs = load(config, imu, gnss, odometer, drive=drive, fmt=fmt)
+        cfg, inputs = load(config, imu, gnss, odometer, drive=drive, fmt=fmt, nav=nav)
         with progress() as p:
             task = p.add_task("withholding and processing", total=None)
-            res = run_score(inputs, cfg, withhold, progress=lambda stage, _f: p.update(task, description=stage))
+            res = run_score(inputs, cfg, withhold, progress=lambda stage, _f: p.update(task, description=stage),
+                            keep_satellites=keep_satellites)
         write_score(res, out)
     except InputError as e:
         fail(e)

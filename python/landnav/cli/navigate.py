@@ -142,8 +142,9 @@ def process(
     config: Annotated[Optional[Path], typer.Option(help="KF-GINS YAML (taken as it is) or landnav TOML configuration (default with --format: the preset's)")] = None,
     out: Annotated[Optional[Path], typer.Option(help="output folder (default: the configuration's outputpath)")] = None,
     imu: Annotated[Optional[Path], typer.Option(help="IMU file: KF-GINS text, mapped CSV/Parquet, UBX or Gyroview (default: from the configuration)")] = None,
-    gnss: Annotated[Optional[Path], typer.Option(help="GNSS file: KF-GINS text, mapped CSV/Parquet, UBX or NMEA (default: from the configuration)")] = None,
+    gnss: Annotated[Optional[Path], typer.Option(help="GNSS file: KF-GINS text, mapped CSV/Parquet, UBX or NMEA; with gnss.coupling = \"tight\" raw GNSS: RINEX observations, a u-blox RXM log or a phone's .nex (default: from the configuration)")] = None,
     odometer: Annotated[Optional[Path], typer.Option(help="odometer file: seconds of week, speed (m/s)")] = None,
+    nav: Annotated[Optional[list[Path]], typer.Option(help="RINEX navigation file for raw GNSS (tight coupling; repeat for several)")] = None,
     fmt: Annotated[Optional[str], typer.Option("--format", help="a recorded drive's preset: nsr (Android Nav Sensor Recorder folder), comma2k19 (segment folder), wid (WID GNSS.csv)")] = None,
     drive: Annotated[Optional[Path], typer.Option(help="the recorded drive (folder or file) that --format reads")] = None,
     strict: Annotated[bool, typer.Option(help="make IMU gaps (> 5 intervals) errors instead of warnings")] = False,
@@ -163,7 +164,7 @@ def process(
     try:
         with progress() as p:
             task = p.add_task("reading", total=4)
-            cfg, inputs = load(config, imu, gnss, odometer, strict, drive=drive, fmt=fmt)
+            cfg, inputs = load(config, imu, gnss, odometer, strict, drive=drive, fmt=fmt, nav=nav)
             out_dir = out or cfg.path("output")
             if out_dir is None:
                 raise InputError("no output folder: give --out or outputpath in the configuration", source=config)

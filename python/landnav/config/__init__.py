@@ -55,6 +55,13 @@ class Config:
         p = self.values["input"][key]
         return (self.base_dir / p) if p else None
 
+    def clock_settings(self) -> dict:
+        """The tightly coupled filter's clock settings (the engine's names)."""
+        c = self.values["clock"]
+        return {"clock_bias_psd": c["bias_psd_m2_s"], "clock_drift_psd": c["drift_psd_m2_s3"],
+                "clock_isb_psd": c["isb_psd_m2_s"], "clock_init_std": c["init_std_m"],
+                "clock_drift_init_std": c["drift_init_std_m_s"], "clock_reset": c["reset_m"]}
+
     def settings(self) -> dict:
         """The engine's settings (SI), without the chi-square gates (see integrate.py)."""
         v = self.values

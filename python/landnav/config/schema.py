@@ -45,6 +45,8 @@ def _v(default, lo=-math.inf, hi=math.inf, unit="", required=False):
 SCHEMA: dict[str, dict[str, Key]] = {
     "input": {
         "imu": Key(str, ""), "gnss": Key(str, ""), "odometer": Key(str, ""),
+        # RINEX navigation files for raw GNSS (gnss.coupling = "tight"), separated by commas
+        "gnss_nav": Key(str, ""),
         "gps_week": Key(int, -1, -1, 10000, "GPS week of files that carry none (KF-GINS text); -1 = unknown"),
         "imu_format": _c("auto", "kfgins", "csv", "parquet", "ubx", "gyroview"),
         "gnss_format": _c("auto", "kfgins", "csv", "parquet", "ubx", "nmea"),
@@ -101,6 +103,18 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "use_velocity": Key(bool, True),
         # the fixes' errors are correlated over this long (processing/gnss_noise.py); 0: white
         "error_correlation_s": Key(float, 0.0, 0.0, 3600.0, "s"),
+        # "tight": each satellite's pseudorange and Doppler in the filter (input.gnss raw GNSS)
+        "coupling": _c("loose", "tight"),
+    },
+    # the tightly coupled filter's receiver clock (Brown and Hwang's two-state model; the
+    # defaults are a TCXO's h0 = 2e-19, h-2 = 2e-20 times c^2)
+    "clock": {
+        "bias_psd_m2_s": Key(float, 2e-19 / 2 * 299792458.0 ** 2, 0.0, 1e8, "m^2/s"),
+        "drift_psd_m2_s3": Key(float, 2 * math.pi ** 2 * 2e-20 * 299792458.0 ** 2, 0.0, 1e8, "m^2/s^3"),
+        "isb_psd_m2_s": Key(float, 1e-4, 0.0, 1e4, "m^2/s; the inter-system biases' random walk"),
+        "init_std_m": Key(float, 100.0, 1e-3, 1e7, "m; a clock state set from its first satellites"),
+        "drift_init_std_m_s": Key(float, 10.0, 1e-4, 1e5, "m/s"),
+        "reset_m": Key(float, 1e4, 1.0, 1e9, "m; all pseudoranges this far off: the receiver stepped its clock"),
     },
     "vehicle": {
         "mounting_rpy_deg": Key(VEC3, [0.0, 0.0, 0.0], -180.0, 180.0, "deg, or \"auto\": estimated (processing/mounting.py)",

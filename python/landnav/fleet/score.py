@@ -132,9 +132,10 @@ def _horizontal_m(lat, lon, h, ref_lat, ref_lon, ref_h) -> np.ndarray:
     return np.hypot(*_ne_m(lat, lon, h, ref_lat, ref_lon, ref_h).T)
 
 
-def score(inputs: RunInputs, cfg: Config, spec: str, progress=None) -> Score:
+def score(inputs: RunInputs, cfg: Config, spec: str, progress=None, keep_satellites: int = 0) -> Score:
     """Run with the fixes of the ``spec`` windows withheld and score both passes (see above);
-    ``progress(stage, fraction)`` is told each pass of the run."""
+    ``progress(stage, fraction)`` is told each pass of the run. Tightly coupled, the windows
+    withhold the satellites too, but for each epoch's ``keep_satellites`` highest."""
     if cfg.get("processing", "mechanization") == "thesis":
         raise InputError("scores measure how the GNSS/INS filter bridges withheld fixes; processing.mechanization "
                          "= \"thesis\" uses no fixes and has no std")
@@ -142,7 +143,9 @@ def score(inputs: RunInputs, cfg: Config, spec: str, progress=None) -> Score:
     gnss = inputs.gnss
     windows = score_windows(gnss, length, first, every)
     told = None if progress is None else (lambda stage, f: progress(f"{len(windows)} windows withheld: {stage}", f))
-    sol = run(inputs, cfg, withhold=windows, progress=told)
+    if keep_satellites and inputs.satellites is None:
+        raise InputError("keeping satellites in the withheld windows needs raw GNSS: gnss.coupling = \"tight\"")
+    sol = run(inputs, cfg, withhold=windows, progress=told, keep_satellites=keep_satellites)
     lever = np.asarray(cfg.get("gnss", "lever_arm_frd_m"), dtype=float)
     # the fixes' true epochs: the run took out the lag of their stamps (processing/timing.py)
     t_fix = gnss.time_s - float(sol.meta.get("gnss_lag_s") or 0.0)

@@ -151,29 +151,40 @@ def _sub(s: _Sat, use: np.ndarray) -> _Sat:
     return _Sat(*(getattr(s, f.name)[use] for f in fields(_Sat)))
 
 
+def delays(s: _Sat, rx_ecef: np.ndarray, t_rx: float, klob: Klobuchar | None
+           ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """For a receiver at ``rx_ecef`` (near the Earth's surface): each satellite's geometric
+    range with the Sagnac term, its modelled atmospheric delay (Klobuchar scaled to the
+    signal's frequency, and Saastamoinen; m), the pseudorange's variance (m^2: the
+    SIGMA-epsilon noise and the models' own errors) and its elevation."""
+    rng, los = geometry.ranges(s.pos, rx_ecef)
+    lat, lon, h = _llh(rx_ecef)
+    az, el = geometry.azimuth_elevation(lat, lon, los)
+    iono = (atmosphere.klobuchar_m(klob, lat, lon, az, el, t_rx % 604800.0) if klob is not None
+            else np.zeros(len(rng))) * (atmosphere.L1_HZ / s.freq_hz) ** 2
+    trop = atmosphere.saastamoinen_m(lat, h, el)
+    cn0 = np.where(np.isfinite(s.cn0) & (s.cn0 > 0), s.cn0, 30.0)   # unreported: a weak signal's
+    var = SIGMA_EPSILON_M2HZ * 10.0 ** (-cn0 / 10.0) + (IONO_MISS * iono) ** 2 + (TROP_ZENITH_M / (np.sin(el) + 0.1)) ** 2
+    return rng, iono + trop, var, el
+
+
 def _model(s: _Sat, x: np.ndarray, t_rx: float, klob: Klobuchar | None, systems: list[str]
            ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """At the state ``x`` (x, y, z, a clock per system): the residuals (m), the design matrix,
     the residuals' variances (m^2) and the elevations. Far from the Earth's surface (the first
     iteration from its centre) no atmosphere and unit weights."""
-    rng, los = geometry.ranges(s.pos, x[:3])
-    col = np.array([systems.index(c) for c in s.system])
-    H = np.zeros((len(rng), 3 + len(systems)))
-    H[:, :3] = -los
-    H[np.arange(len(rng)), 3 + col] = 1.0
     if np.linalg.norm(x[:3]) < 6.0e6:
+        rng, los = geometry.ranges(s.pos, x[:3])
         el = np.full(len(rng), np.pi / 2)
         delay = np.zeros(len(rng))
         var = np.full(len(rng), 100.0)
     else:
-        lat, lon, h = _llh(x[:3])
-        az, el = geometry.azimuth_elevation(lat, lon, los)
-        iono = (atmosphere.klobuchar_m(klob, lat, lon, az, el, t_rx % 604800.0) if klob is not None
-                else np.zeros(len(rng))) * (atmosphere.L1_HZ / s.freq_hz) ** 2
-        trop = atmosphere.saastamoinen_m(lat, h, el)
-        delay = iono + trop
-        cn0 = np.where(np.isfinite(s.cn0) & (s.cn0 > 0), s.cn0, 30.0)   # unreported: a weak signal's
-        var = SIGMA_EPSILON_M2HZ * 10.0 ** (-cn0 / 10.0) + (IONO_MISS * iono) ** 2 + (TROP_ZENITH_M / (np.sin(el) + 0.1)) ** 2
+        rng, delay, var, el = delays(s, x[:3], t_rx, klob)
+        los = geometry.ranges(s.pos, x[:3])[1]
+    col = np.array([systems.index(c) for c in s.system])
+    H = np.zeros((len(rng), 3 + len(systems)))
+    H[:, :3] = -los
+    H[np.arange(len(rng)), 3 + col] = 1.0
     v = s.pr_m - (rng + x[3 + col] - C_M_S * s.clock_s + delay)
     return v, H, var, el
 

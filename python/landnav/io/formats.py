@@ -31,6 +31,8 @@ class RunInputs:
     gyroview: GyroviewLog | None = None         # the log itself when the IMU is a Gyroview log
     # a long KF-GINS IMU file read in chunks (processing/stream.py); ``imu`` is then its first chunk
     imu_stream: Any = None
+    # raw GNSS for the tightly coupled filter (gnss.tight.Satellites; ``gnss`` its single-point fixes)
+    satellites: Any = None
 
     def describe(self) -> dict:
         """What the run was given, for its summary.json."""

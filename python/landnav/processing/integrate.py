@@ -11,6 +11,7 @@ from landnav import _core
 from landnav.config import Config
 from landnav.checks import check_finite
 from landnav.errors import InputError
+from landnav.gnss.tight import Satellites
 from landnav.processing.alignment import align_course, align_track
 from landnav.processing.standstill import detect_stationary
 from landnav.processing.states import ROW, STATE, UPDATE_KINDS, chi2_gates
@@ -21,20 +22,38 @@ from landnav.units import DEG, DEG_PER_H, DEG_PER_SQRT_H
 
 
 AIDED_WITHIN_INTERVALS = 1.5    # an epoch is GNSS-aided within this many fix intervals of an accepted fix
+FIX_SATELLITES = 4              # tightly coupled: an epoch whose accepted pseudoranges could make a fix
+
+
+def _gnss_epochs(updates: Updates, accepted: bool) -> np.ndarray:
+    """The times of the GNSS position updates (accepted ones only if ``accepted``), and
+    tightly coupled the epochs with pseudoranges (with ``accepted``: of at least
+    ``FIX_SATELLITES`` satellites accepted, a fix's worth: fewer hold the solution only in part)."""
+    pos = updates.kind == "gnss_position"
+    pr = updates.kind == "pseudorange"
+    if accepted:
+        pos, pr = pos & updates.accepted, pr & updates.accepted
+    t = np.asarray(updates.time_s[pos], dtype=float)
+    if pr.any():
+        times, n = np.unique(np.asarray(updates.time_s[pr], dtype=float), return_counts=True)
+        t = np.concatenate([t, times[n >= FIX_SATELLITES] if accepted else times])
+    return np.unique(t)
 
 
 def fix_interval_s(updates: Updates) -> float:
     """The receiver's fix interval: the median spacing of the GNSS position updates, accepted
-    or not (1 s where there are fewer than two)."""
-    t = np.sort(np.asarray(updates.time_s[updates.kind == "gnss_position"], dtype=float))
+    or not, or tightly coupled of the epochs with pseudoranges (1 s where there are fewer than
+    two)."""
+    t = _gnss_epochs(updates, accepted=False)
     return float(np.median(np.diff(t))) if len(t) > 1 else 1.0
 
 
 def gnss_gaps(updates: Updates, start_s: float, end_s: float) -> list[tuple[float, float]]:
     """Spans with no accepted GNSS position within 1.5 fix intervals: between accepted fixes
     further apart than 3 intervals (1.5 either side), and before the first or after the last
-    (the processed span ``start_s``..``end_s``). A withheld or rejected fix is no fix."""
-    t = np.sort(np.asarray(updates.time_s[(updates.kind == "gnss_position") & updates.accepted], dtype=float))
+    (the processed span ``start_s``..``end_s``). A withheld or rejected fix is no fix; tightly
+    coupled, an epoch with fewer than four satellites accepted is none either."""
+    t = _gnss_epochs(updates, accepted=True)
     if not len(t):
         return [(float(start_s), float(end_s))]
     reach = AIDED_WITHIN_INTERVALS * fix_interval_s(updates)
@@ -66,9 +85,11 @@ def kinds_at(t: np.ndarray, updates: Updates, aided_within_s: float | None = Non
         i = np.clip(np.searchsorted(times, t), 1, len(times) - 1) if len(times) > 1 else np.zeros(len(t), int)
         d = np.minimum(np.abs(times[i] - t), np.abs(times[np.maximum(i - 1, 0)] - t))
         return d <= within
-    is_gnss = np.isin(u.kind, ["gnss_position", "gnss_velocity"])
-    gnss = near(u.time_s[is_gnss], aided_within_s)
-    cons = near(u.time_s[~is_gnss], 1e-4)    # at this very epoch (times as files keep them)
+    is_gnss = np.isin(u.kind, ["gnss_position", "gnss_velocity", "pseudorange", "doppler"])
+    gnss = near(np.concatenate([u.time_s[u.kind == "gnss_velocity"], _gnss_epochs(updates, accepted=True)]),
+                aided_within_s)
+    # at this very epoch (times as files keep them); a satellite or two hold it in part
+    cons = near(u.time_s[~is_gnss | ~np.isin(u.kind, ["gnss_position", "gnss_velocity"])], 1e-4)
     kind = np.where(gnss, "gnss", np.where(cons, "constrained", "free")).astype(object)
     for a, b in fallback or ():
         kind[(t >= a - 1e-9) & (t <= b + 1e-9)] = "forward_fallback"
@@ -88,6 +109,10 @@ class Solution(Passes):
     alignment: dict = field(default_factory=dict)   # how the initial state was found
     meta: dict = field(default_factory=dict)   # what the run was given (landnav.processing.pipeline)
     smoothed_fallback: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))   # per epoch: given the forward state
+    # tightly coupled only: the clock states per forward epoch (time, 5 states, 5 stds: the
+    # engine's CLOCK_COLS) and the clock resets seen
+    clock: np.ndarray | None = None
+    clock_resets: int = 0
 
     def kind_of_epochs(self, aided_within_s: float | None = None) -> np.ndarray:
         """Per forward epoch: "gnss" (an accepted fix within ``aided_within_s``, default 1.5
@@ -140,7 +165,25 @@ class Solution(Passes):
                 "gnss_fixes_outside_span": {"before_start": self.gnss_outside[0], "after_end": self.gnss_outside[1]},
                 "initial_state": {"time_s": self.initial.time_s, "lat_deg": self.initial.lat_rad / DEG,
                                   "lon_deg": self.initial.lon_rad / DEG, "height_m": self.initial.height_m,
-                                  "rpy_deg": (self.initial.rpy_rad / DEG).tolist(), "alignment": self.alignment}}
+                                  "rpy_deg": (self.initial.rpy_rad / DEG).tolist(), "alignment": self.alignment},
+                **({"satellites": self.satellite_summary()} if u.satellite is not None else {})}
+
+    def satellite_summary(self) -> dict:
+        """Tightly coupled: satellites accepted per epoch (their pseudoranges), per satellite,
+        and the receiver clock's resets."""
+        u = self.updates
+        pr = u.kind == "pseudorange"
+        times, used = np.unique(u.time_s[pr & u.accepted], return_counts=True)
+        epochs = np.unique(u.time_s[pr])
+        n = np.zeros(len(epochs), dtype=int)
+        n[np.searchsorted(epochs, times)] = used
+        return {"epochs_with_pseudoranges": int(len(epochs)),
+                "used_per_epoch": {"median": float(np.median(n)) if len(n) else 0.0, "min": int(n.min(initial=0)),
+                                   "max": int(n.max(initial=0))},
+                "epochs_by_satellites_used": {"0 (all rejected)": int((n == 0).sum()), "1-3": int(((n > 0) & (n < FIX_SATELLITES)).sum()),
+                                              "4 or more": int((n >= FIX_SATELLITES).sum())},
+                "pseudoranges": {"accepted": int((pr & u.accepted).sum()), "rejected": int((pr & ~u.accepted).sum())},
+                "per_satellite": u.per_satellite(), "clock_resets": self.clock_resets}
 
 
 def check_finite_inputs(gnss: GnssPositions, odometer: Odometer | None, inclinometer: Inclinometer | None) -> None:
@@ -240,13 +283,16 @@ def stationary_mask(imu: ImuIncrements, gnss: GnssPositions | None, cfg: Config)
 
 def process(imu: ImuIncrements, gnss: GnssPositions, cfg: Config, odometer: Odometer | None = None,
             week: int | None = None, inclinometer: Inclinometer | None = None,
-            stationary: np.ndarray | None = None, nominal: bool = False) -> Solution:
+            stationary: np.ndarray | None = None, nominal: bool = False,
+            satellites: Satellites | None = None) -> Solution:
     """Forward filter and RTS smoother over the data (docs/processing.md).
     With ``inclinometer``, its roll and pitch are measurements too, and the unsensed tilt rate
     noise of the ``inclinometer`` section is added (a unit without roll and pitch gyros).
     ``stationary``: the standstill mask of ``imu`` (before slicing) when the caller has it.
     ``nominal``: keep the IMU-rate nominal trajectory, for the solution at any time
-    (:mod:`landnav.processing.poses`)."""
+    (:mod:`landnav.processing.poses`). With ``satellites`` the filter is tightly coupled: it
+    takes each satellite's pseudorange and Doppler at their epochs instead of the fixes
+    ``gnss``, which then only find the start and the standstills."""
     imu, kept = _slice_time(imu, cfg)
     _check_inputs(imu, gnss, cfg)
     check_finite_inputs(gnss, odometer, inclinometer)
@@ -264,14 +310,23 @@ def process(imu: ImuIncrements, gnss: GnssPositions, cfg: Config, odometer: Odom
     c = np.ascontiguousarray
     gz = np.stack([gnss.lat_rad, gnss.lon_rad, gnss.height_m], -1)
     settings, init_d, aid = engine_arguments(cfg, init, std0, gnss, odometer, inclinometer, nominal)
+    gnss_t, gnss_std = gnss.time_s, gnss.std_ned_m
+    if satellites is not None:
+        # the satellites' epochs take the fixes' place (their positions are not used)
+        gnss_t = satellites.time_s
+        gz, gnss_std = np.full((len(gnss_t), 3), np.nan), np.ones((len(gnss_t), 3))
+        aid = {k: v for k, v in aid.items() if not k.startswith("gnss_vel")}
+        aid |= {"satellite_offsets": c(satellites.offsets, dtype=np.int64), "satellites": c(satellites.table)}
+        settings |= cfg.clock_settings()
     try:
         out = _core.integrate(settings, init_d, c(imu.time_s[sl]), c(imu.dtheta_b[sl]), c(imu.dv_b[sl]),
-                              c(stationary[sl]), c(gnss.time_s), c(gz), c(gnss.std_ned_m), prev=prev, **aid)
+                              c(stationary[sl]), c(gnss_t), c(gz), c(gnss_std), prev=prev, **aid)
     except RuntimeError as e:
         raise InputError(str(e), source=f"{imu.source} + {gnss.source}") from None
     if not nominal:
         out["nominal"] = None
-    return solution_of(out, init, float(stationary[sl].mean()), alignment, week)
+    return solution_of(out, init, float(stationary[sl].mean()), alignment, week,
+                       None if satellites is None else satellites.names)
 
 
 def engine_arguments(cfg: Config, init: NavState, std0: np.ndarray, gnss: GnssPositions,
@@ -313,13 +368,22 @@ def smoothed_fallbacks(forward: np.ndarray, smoothed: np.ndarray) -> np.ndarray:
     return bad
 
 
-def solution_of(out: dict, init: NavState, stationary_fraction: float, alignment: dict, week: int | None) -> Solution:
-    """The engine's output (``_core.integrate``'s dict) as a :class:`Solution`."""
+def solution_of(out: dict, init: NavState, stationary_fraction: float, alignment: dict, week: int | None,
+                satellite_names: list[str] | None = None) -> Solution:
+    """The engine's output (``_core.integrate``'s dict) as a :class:`Solution`; tightly coupled,
+    ``satellite_names[i - 1]`` names satellite number ``i``."""
     fallback = smoothed_fallbacks(out["forward"], out["smoothed"])
     fwd, fstd, ferr = _trajectory(out["forward"], week, "forward")
     smo, sstd, serr = _trajectory(out["smoothed"], week, "smoothed")
-    updates = Updates.from_engine(out["updates"])
+    names = None
+    if satellite_names is not None and "update_satellites" in out:
+        names = np.array(["", *satellite_names])[out["update_satellites"].astype(np.int64)]
+    updates = Updates.from_engine(out["updates"], names)
     # fixes before an automatic start are expected (they found the start): counted, not warned
     before, after = out["gnss_outside"]
-    return Solution(fwd, smo, fstd, sstd, ferr, serr, updates, init, stationary_fraction, dict(out["timing"]),
-                    (int(before), int(after)), out["nominal"], alignment, smoothed_fallback=fallback)
+    sol = Solution(fwd, smo, fstd, sstd, ferr, serr, updates, init, stationary_fraction, dict(out["timing"]),
+                   (int(before), int(after)), out["nominal"], alignment, smoothed_fallback=fallback)
+    if "clock" in out:
+        sol.clock = out["clock"]
+        sol.clock_resets = int(out["clock_resets"])
+    return sol

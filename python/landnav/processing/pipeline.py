@@ -37,11 +37,13 @@ Windows = list[tuple[float, float]]
 def load(config: str | Path | None, imu: str | Path | None = None, gnss: str | Path | None = None,
          odometer: str | Path | None = None, strict: bool = False,
          overrides: dict[str, Any] | None = None, drive: str | Path | None = None,
-         fmt: str | None = None) -> tuple[Config, RunInputs]:
+         fmt: str | None = None, nav: list[str | Path] | None = None) -> tuple[Config, RunInputs]:
     """The configuration (with ``overrides``, checked like the file) and the run's data in
     landnav's types, from any supported format; files default to those the configuration
     names. A recorded drive (``drive`` read by the preset ``fmt``, or ``input.drive`` and
-    ``input.format``) is read whole; without ``config`` its preset's configuration is used."""
+    ``input.format``) is read whole; without ``config`` its preset's configuration is used.
+    With ``gnss.coupling = "tight"`` the GNSS file holds raw observations, solved with their
+    own navigation data, ``input.gnss_nav`` and ``nav`` (processing/raw_inputs.py)."""
     if fmt:
         from landnav.presets import NAMES
         if fmt not in NAMES:
@@ -63,6 +65,8 @@ def load(config: str | Path | None, imu: str | Path | None = None, gnss: str | P
             raise InputError(f"input.format = {cfg.get('input', 'format')!r} reads a recorded drive: give its folder "
                              "(--drive) or input.drive", source=config)
         inputs = read_drive(cfg.get("input", "format"), Path(where), cfg)
+        if cfg.get("gnss", "coupling") == "tight":
+            inputs = _drive_raw(cfg, inputs, Path(where), nav)
         if odometer is not None:
             from landnav.io.odometer import read_odometer
             inputs.odometer = read_odometer(odometer)
@@ -73,13 +77,56 @@ def load(config: str | Path | None, imu: str | Path | None = None, gnss: str | P
             raise InputError("no IMU or GNSS file: give --imu and --gnss or name them in the configuration",
                              source=config)
         odo_p = odometer or cfg.path("odometer")
-        inputs = read_run(cfg, Path(imu_p), Path(gnss_p), Path(odo_p) if odo_p else None, strict)
+        if cfg.get("gnss", "coupling") == "tight":
+            inputs = _read_tight(cfg, Path(imu_p), Path(gnss_p), Path(odo_p) if odo_p else None, strict, nav)
+        else:
+            inputs = read_run(cfg, Path(imu_p), Path(gnss_p), Path(odo_p) if odo_p else None, strict)
     from landnav.processing.gnss_noise import completed
     inputs.gnss = completed(inputs.gnss, cfg, inputs.notes)
     if inputs.week is None and cfg.get("input", "gps_week") >= 0:
         inputs.week = cfg.get("input", "gps_week")
     inputs.notes["configuration"] = str(config)
     return cfg, inputs
+
+
+def _read_tight(cfg: Config, imu_p: Path, gnss_p: Path, odo_p: Path | None, strict: bool,
+                nav: list[str | Path] | None) -> RunInputs:
+    from landnav.io.formats import file_readers
+    from landnav.processing.raw_inputs import nav_paths, read_tight
+    read_imu_file, _gnss, _kinds, notes = file_readers(cfg, strict)
+    imu, w_imu, gyroview = read_imu_file(imu_p)
+    if gyroview is not None:
+        raise InputError("tight coupling needs a six-axis IMU (a Gyroview log runs in full mode, loosely coupled)",
+                         source=imu_p)
+    navs = nav_paths(cfg.get("input", "gnss_nav"), cfg.base_dir) + [Path(p) for p in nav or []]
+    pivot = cfg.get("input", "gps_week")
+    gnss, sats, week, raw_notes = read_tight(gnss_p, navs, pivot if pivot >= 0 else w_imu)
+    if w_imu is not None and w_imu != week:
+        raise InputError(f"the IMU file is in GPS week {w_imu}, the raw GNSS in week {week}", source=gnss_p)
+    odo = None
+    if odo_p is not None:
+        from landnav.io.odometer import read_odometer
+        odo = read_odometer(odo_p)
+    return RunInputs(imu, gnss, odo, week, notes | raw_notes | {"gnss_from_raw": True}, None, None, satellites=sats)
+
+
+def _drive_raw(cfg: Config, inputs: RunInputs, where: Path, nav: list[str | Path] | None) -> RunInputs:
+    """A recorded drive's raw GNSS for tight coupling (a phone drive's ``*.nex``): its satellites;
+    the drive's own fixes stay for the start, the mounting and the lag, which the satellites'
+    epochs share (both are GPS time placed on the IMU's clock the same way)."""
+    from dataclasses import replace
+
+    from landnav.processing.raw_inputs import nav_paths, read_tight
+    folder = where if where.is_dir() else where.parent
+    found = sorted(folder.glob("*.nex"))
+    if len(found) != 1:
+        raise InputError(f"gnss.coupling = \"tight\" needs the drive's raw GNSS: expected one *.nex in the folder, "
+                         f"found {len(found)}", source=folder)
+    navs = nav_paths(cfg.get("input", "gnss_nav"), cfg.base_dir) + [Path(p) for p in nav or []]
+    _fixes, sats, week, raw_notes = read_tight(found[0], navs, inputs.week)
+    if inputs.week is not None and week != inputs.week:
+        raise InputError(f"the raw GNSS is in GPS week {week}, the drive in week {inputs.week}", source=found[0])
+    return replace(inputs, satellites=sats, notes=inputs.notes | raw_notes)
 
 
 def withhold_fixes(gnss: GnssPositions, windows: Windows) -> GnssPositions:
@@ -98,7 +145,7 @@ def withhold_fixes(gnss: GnssPositions, windows: Windows) -> GnssPositions:
 
 def run(inputs: RunInputs, cfg: Config, withhold: Windows | None = None,
         setup: dict[str, Any] | None = None, nominal: bool = False, scratch_dir: Path | None = None,
-        progress: Any = None) -> Solution:
+        progress: Any = None, keep_satellites: int = 0) -> Solution:
     """The run's solution (see the module docstring). ``setup``: for a Gyroview log, the
     mounting and start found by an earlier run of the same log (reused instead of estimated
     again, as a calibration drive would be). ``nominal``: keep the IMU-rate nominal for output
@@ -107,7 +154,9 @@ def run(inputs: RunInputs, cfg: Config, withhold: Windows | None = None,
     (:mod:`landnav.processing.stream`) keeps its smoother records in ``scratch_dir`` (default:
     the system's temporary folder) and tells ``progress(stage, fraction)``; a drive in memory
     tells each pass as it starts (``progress(stage, None)``: the mounting's first pass, the
-    forward filter and smoother, each consider run)."""
+    forward filter and smoother, each consider run). Tightly coupled (``inputs.satellites``),
+    ``withhold`` also withholds the satellites in its windows but for each epoch's
+    ``keep_satellites`` highest."""
     if inputs.imu_stream is not None and nominal:
         raise InputError("output at the IMU rate (--rate, --at, output.rate_hz) needs the nominal at every IMU "
                          "record, which a streamed drive does not keep: set processing.stream = \"off\" (memory "
@@ -117,6 +166,11 @@ def run(inputs: RunInputs, cfg: Config, withhold: Windows | None = None,
                          "(processing/gnss_noise.py completed, run by load) makes the fixes complete",
                          source=inputs.gnss.source)
     windows = [(float(a), float(b)) for a, b in (withhold or [])]
+    sats = inputs.satellites
+    if sats is not None and (inputs.imu_stream is not None or inputs.gyroview is not None
+                             or cfg.get("processing", "mechanization") == "thesis"):
+        raise InputError("tight coupling runs the filter on a six-axis IMU held in memory (not a stream, a "
+                         "Gyroview log or thesis mode)", source=inputs.imu.source)
     meta = inputs.describe() | {"configuration_values": cfg.values}
     stamped = inputs.gnss          # as the reader gave them, before the lag is taken out
     if inputs.gyroview is None and cfg.get("processing", "mechanization") != "thesis":
@@ -127,6 +181,14 @@ def run(inputs: RunInputs, cfg: Config, withhold: Windows | None = None,
         meta["withheld_fixes"] = len(inputs.gnss) - len(gnss)
     if inputs.gyroview is None:
         gnss = _noise_model(gnss, cfg)
+    if sats is not None:
+        lag = meta.get("gnss_lag_s") or 0.0
+        sats = sats.shifted(lag) if lag else sats
+        if windows:
+            sats = sats.withheld(windows, keep_satellites)
+            meta["withheld_satellites"] = int(len(inputs.satellites.table) - len(sats.table))
+            meta["kept_satellites_per_epoch"] = keep_satellites
+        meta["coupling"] = "tight"
     if cfg.get("processing", "mechanization") == "thesis":
         sol = _thesis(inputs, gnss, cfg, meta)
     elif inputs.gyroview is not None:
@@ -147,8 +209,8 @@ def run(inputs: RunInputs, cfg: Config, withhold: Windows | None = None,
                                                    "passes over the stream; the std is the filter's own"}
         else:
             _tell(progress, "forward filter and smoother")
-            sol = process(inputs.imu, gnss, cfg, inputs.odometer, week=inputs.week, nominal=nominal)
-            _consider(sol, inputs, gnss, cfg, meta, stamped, windows, progress)
+            sol = process(inputs.imu, gnss, cfg, inputs.odometer, week=inputs.week, nominal=nominal, satellites=sats)
+            _consider(sol, inputs, gnss, cfg, meta, stamped, windows, progress, sats)
     sol.meta = meta
     return sol
 
@@ -187,7 +249,7 @@ def _tell(progress: Any, stage: str) -> None:
 
 
 def _consider(sol: Solution, inputs: RunInputs, gnss: GnssPositions, cfg: Config, meta: dict[str, Any],
-              stamped: GnssPositions, windows: Windows, progress: Any = None) -> None:
+              stamped: GnssPositions, windows: Windows, progress: Any = None, sats: Any = None) -> None:
     """Widen ``sol``'s stds by what the run took as exact but only estimated
     (processing/consider.py): one run with each of the mounting's pitch and yaw moved by its
     std (where NHC or the odometer use it), and one with the fixes' lag moved by its std. A
@@ -203,7 +265,7 @@ def _consider(sol: Solution, inputs: RunInputs, gnss: GnssPositions, cfg: Config
         r = list(rpy)
         r[k] += s
         c = with_overrides(cfg, {"vehicle": {"mounting_rpy_deg": r}}, f"mounting {CONSIDERED_AXES[k]} + std")
-        moved.append(process(inputs.imu, gnss, c, inputs.odometer, week=inputs.week))
+        moved.append(process(inputs.imu, gnss, c, inputs.odometer, week=inputs.week, satellites=sats))
     if axes:
         said["mounting_std_deg"] = {CONSIDERED_AXES[k]: s for k, s in axes.items()}
     if lag:
@@ -212,7 +274,8 @@ def _consider(sol: Solution, inputs: RunInputs, gnss: GnssPositions, cfg: Config
         # the positions' lag moved; the velocity channel keeps its own estimate
         g = shift_gnss(stamped, lag["lag_s"] + lag["std_s"], v_lag)
         g = _noise_model(withhold_fixes(g, windows) if windows else g, cfg)
-        moved.append(process(inputs.imu, g, cfg, inputs.odometer, week=inputs.week))
+        moved.append(process(inputs.imu, g, cfg, inputs.odometer, week=inputs.week,
+                             satellites=None if sats is None else sats.shifted(lag["std_s"])))
         said["gnss_lag_std_s"] = lag["std_s"]
     if not moved:
         return
@@ -286,7 +349,10 @@ def prepared(inputs: RunInputs, cfg: Config, meta: dict[str, Any], withheld: Win
         imu, spikes = repair_spikes(inputs.imu, *spike)
         meta["imu_glitches"] = spikes
     lag = cfg.get("time", "gnss_lag_s")
-    if cfg.get("time", "estimate_gnss_lag"):
+    if inputs.notes.get("gnss_from_raw"):
+        meta["gnss_lag_estimate"] = {"lag_s": None, "from": "not estimated: the fixes and the raw GNSS epochs are "
+                                                             "GPS time"}
+    elif cfg.get("time", "estimate_gnss_lag"):
         found = lag_estimates(imu, inputs.gnss, exclude=withheld)
         if inputs.imu_stream is not None:
             found["from"] = "the head of a streamed drive (processing/stream.py)"

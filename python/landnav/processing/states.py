@@ -19,7 +19,7 @@ ROW: dict[str, slice] = {name: slice(a, b) for name, a, b in _core.OUTPUT_ROW}
 UPDATE_KINDS: tuple[str, ...] = tuple(_core.UPDATE_KINDS)
 UPDATE_COLUMNS: dict[str, int] = {name: i for i, name in enumerate(_core.UPDATE_COLUMNS)}
 INNOVATION_UNITS = {"gnss_position": "m", "gnss_velocity": "m/s", "zupt": "m/s", "zaru": "rad/s", "nhc": "m/s",
-                    "odometer": "m/s", "tilt": "rad"}
+                    "odometer": "m/s", "tilt": "rad", "pseudorange": "m", "doppler": "m/s"}
 assert set(INNOVATION_UNITS) == set(UPDATE_KINDS), "a new update kind needs its innovation unit here"
 
 
