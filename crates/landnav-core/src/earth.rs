@@ -160,9 +160,15 @@ pub fn c_en(lat_rad: f64, lon_rad: f64) -> Matrix3<f64> {
     let (sl, cl) = lat_rad.sin_cos();
     let (so, co) = lon_rad.sin_cos();
     Matrix3::new(
-        -sl * co, -so, -cl * co, //
-        -sl * so, co, -cl * so, //
-        cl, 0.0, -sl,
+        -sl * co,
+        -so,
+        -cl * co, //
+        -sl * so,
+        co,
+        -cl * so, //
+        cl,
+        0.0,
+        -sl,
     )
 }
 
@@ -226,7 +232,8 @@ mod tests {
         assert!((d + c.column(2)).norm() < 1e-9);
         // and a northward arc of 1 m along the north column
         let (rm, _) = radii_m(lat);
-        let n = ecef_from_llh(lat + 0.5 / (rm + 100.0), lon, 100.0) - ecef_from_llh(lat - 0.5 / (rm + 100.0), lon, 100.0);
+        let n = ecef_from_llh(lat + 0.5 / (rm + 100.0), lon, 100.0)
+            - ecef_from_llh(lat - 0.5 / (rm + 100.0), lon, 100.0);
         assert!((n - c.column(0)).norm() < 1e-8);
         assert!((c.transpose() * c - Matrix3::identity()).abs().max() < 1e-15);
     }

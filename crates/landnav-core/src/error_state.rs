@@ -75,7 +75,10 @@ impl Default for ClockNoise {
 pub fn clock_transition(
     noise: &ClockNoise,
     dt: f64,
-) -> (SMatrix<f64, CLOCK_K, CLOCK_K>, SMatrix<f64, CLOCK_K, CLOCK_K>) {
+) -> (
+    SMatrix<f64, CLOCK_K, CLOCK_K>,
+    SMatrix<f64, CLOCK_K, CLOCK_K>,
+) {
     let mut phi = SMatrix::<f64, CLOCK_K, CLOCK_K>::identity();
     phi[(0, DRIFT)] = dt;
     let mut q = SMatrix::<f64, CLOCK_K, CLOCK_K>::zeros();

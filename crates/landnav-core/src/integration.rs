@@ -17,8 +17,8 @@
 use crate::attitude::{euler_from_quat, quat_from_rotvec};
 use crate::earth::EarthAt;
 use crate::error_state::{
-    self as es, ClockNoise, Cov, Dynamics, ErrVec, ImuNoise, BA_ID, BG_ID, CLOCK_K, N, PHI_ID, P_ID,
-    SA_ID, SG_ID, V_ID,
+    self as es, ClockNoise, Cov, Dynamics, ErrVec, ImuNoise, BA_ID, BG_ID, CLOCK_K, N, PHI_ID,
+    P_ID, SA_ID, SG_ID, V_ID,
 };
 use crate::filter;
 use crate::measurements::satellite::Satellite;
@@ -26,9 +26,9 @@ use crate::measurements::{
     doppler, gnss_position, gnss_velocity, nhc, odometer, pseudorange, tilt, zupt, Kind,
     Measurement,
 };
-use crate::tight::{self, ClockInit};
 use crate::mechanization::{step, ImuIncrement, NavState};
 use crate::smoother::{rts_chunk, Carry, Records, Store};
+use crate::tight::{self, ClockInit};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use std::fmt;
 
@@ -366,7 +366,9 @@ impl<const S: usize> Forward<S> {
             return Err(RunError::Input(format!("a filter of {S} states")));
         }
         if S > N && aid.raw.is_none() {
-            return Err(RunError::Input("the tightly coupled filter has no satellites".into()));
+            return Err(RunError::Input(
+                "the tightly coupled filter has no satellites".into(),
+            ));
         }
         if let Some(raw) = &aid.raw {
             let ok = raw.offsets.len() == ng + 1
@@ -378,7 +380,9 @@ impl<const S: usize> Forward<S> {
                 ));
             }
             if S == N {
-                return Err(RunError::Input("satellites given to the loosely coupled filter".into()));
+                return Err(RunError::Input(
+                    "satellites given to the loosely coupled filter".into(),
+                ));
             }
         }
         let nom = Nominal {
@@ -420,12 +424,8 @@ impl<const S: usize> Forward<S> {
             clock: Vec::new(),
         };
         // the initial record (the smoother's starting point)
-        ps.records.push(
-            &SMatrix::identity(),
-            &ps.p,
-            &ps.p,
-            &SVector::zeros(),
-        );
+        ps.records
+            .push(&SMatrix::identity(), &ps.p, &ps.p, &SVector::zeros());
         ps.forward.push(epoch_row(t, &ps.nom, &ps.p));
         Ok(Forward {
             cfg: cfg.clone(),
@@ -598,7 +598,10 @@ pub fn smooth_chunk_of<const S: usize>(
         .iter()
         .zip(&sm)
         .map(|(f, (ds, var))| {
-            let (ds, var) = (ds.fixed_rows::<N>(0).into_owned(), var.fixed_rows::<N>(0).into_owned());
+            let (ds, var) = (
+                ds.fixed_rows::<N>(0).into_owned(),
+                var.fixed_rows::<N>(0).into_owned(),
+            );
             smoothed_row(f.time_s, &f.state, &f.imu_errors, &ds, &var)
         })
         .collect();
@@ -923,16 +926,44 @@ impl<const S: usize> Pass<S> {
             // each satellite alone, gated alone: a reflected signal is one bad satellite
             let sats = &raw.satellites[raw.offsets[gi]..raw.offsets[gi + 1]];
             let lever = &cfg.gnss_lever_b;
-            tight::initialise(p, &mut prior, &mut nom.clock, clock_set, &nom.s, lever, &omega_nb_b, sats, &cfg.clock_init);
+            tight::initialise(
+                p,
+                &mut prior,
+                &mut nom.clock,
+                clock_set,
+                &nom.s,
+                lever,
+                &omega_nb_b,
+                sats,
+                &cfg.clock_init,
+            );
             for sat in sats {
                 let r = pseudorange::measure(&nom.s, lever, sat, &nom.clock);
                 let res = filter::update(p, &tight::row::<S>(&r), &r.m.z, &r.m.r, cfg.gate[1]);
-                apply(Kind::Pseudorange, 1, [r.m.z[0], 0.0, 0.0], res, nom, &mut dx_total, false, sat.id)?;
+                apply(
+                    Kind::Pseudorange,
+                    1,
+                    [r.m.z[0], 0.0, 0.0],
+                    res,
+                    nom,
+                    &mut dx_total,
+                    false,
+                    sat.id,
+                )?;
             }
             for sat in sats {
                 if let Some(r) = doppler::measure(&nom.s, &omega_nb_b, lever, sat, &nom.clock) {
                     let res = filter::update(p, &tight::row::<S>(&r), &r.m.z, &r.m.r, cfg.gate[1]);
-                    apply(Kind::Doppler, 1, [r.m.z[0], 0.0, 0.0], res, nom, &mut dx_total, false, sat.id)?;
+                    apply(
+                        Kind::Doppler,
+                        1,
+                        [r.m.z[0], 0.0, 0.0],
+                        res,
+                        nom,
+                        &mut dx_total,
+                        false,
+                        sat.id,
+                    )?;
                 }
             }
         }

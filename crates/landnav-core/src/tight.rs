@@ -58,7 +58,8 @@ pub fn propagate<const S: usize>(
 ) {
     let (phi_c, q_c) = es::clock_transition(noise, dt);
     let p_nc = phi_nav * p.fixed_view::<N, CLOCK_K>(0, CLOCK_ID) * phi_c.transpose();
-    let p_cc = phi_c * p.fixed_view::<CLOCK_K, CLOCK_K>(CLOCK_ID, CLOCK_ID) * phi_c.transpose() + q_c;
+    let p_cc =
+        phi_c * p.fixed_view::<CLOCK_K, CLOCK_K>(CLOCK_ID, CLOCK_ID) * phi_c.transpose() + q_c;
     p.fixed_view_mut::<N, CLOCK_K>(0, CLOCK_ID).copy_from(&p_nc);
     p.fixed_view_mut::<CLOCK_K, N>(CLOCK_ID, 0)
         .copy_from(&p_nc.transpose());

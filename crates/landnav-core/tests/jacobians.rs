@@ -174,7 +174,9 @@ fn pseudorange_with_a_lever_arm() {
     let clock = [120.0, -3.0, 2.0, 9.0, 0.4];
     for system in [0, 3] {
         let sat = satellite(system);
-        check_with("pseudorange", 1e-3, 1e-5, |s, _w| pseudorange::measure(s, &lever, &sat, &clock).m);
+        check_with("pseudorange", 1e-3, 1e-5, |s, _w| {
+            pseudorange::measure(s, &lever, &sat, &clock).m
+        });
         // the clock enters one for one: the receiver clock, and a system's own bias
         let (s0, _) = truth();
         let a = pseudorange::measure(&s0, &lever, &sat, &clock);
@@ -193,13 +195,18 @@ fn doppler_with_a_lever_arm() {
     let lever = Vector3::new(0.8, -0.3, -1.5);
     let clock = [120.0, 0.0, 0.0, 0.0, 0.4];
     let sat = satellite(0);
-    check_with("doppler", 1e-3, 1e-5, |s, w| doppler::measure(s, w, &lever, &sat, &clock).unwrap().m);
+    check_with("doppler", 1e-3, 1e-5, |s, w| {
+        doppler::measure(s, w, &lever, &sat, &clock).unwrap().m
+    });
     let (s0, w0) = truth();
     let a = doppler::measure(&s0, &w0, &lever, &sat, &clock).unwrap();
     let mut moved = clock;
     moved[4] += 0.5;
     let b = doppler::measure(&s0, &w0, &lever, &sat, &moved).unwrap();
     assert!((b.m.z[0] - a.m.z[0] - 0.5).abs() < 1e-9 && a.clock_h[4] == 1.0);
-    let none = Satellite { rate_m_s: f64::NAN, ..sat };
+    let none = Satellite {
+        rate_m_s: f64::NAN,
+        ..sat
+    };
     assert!(doppler::measure(&s0, &w0, &lever, &none, &clock).is_none());
 }

@@ -8,9 +8,9 @@ use landnav_core::integration::{
     RawAiding, Timing, UpdateRecord, CLOCK_COLS, NOMINAL_COLS,
 };
 use landnav_core::measurements::satellite::Satellite;
-use landnav_core::tight::ClockInit;
 use landnav_core::mechanization::{ImuIncrement, NavState};
 use landnav_core::smoother::Carry;
+use landnav_core::tight::ClockInit;
 use nalgebra::Vector3;
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyKeyError, PyRuntimeError, PyValueError};
@@ -26,7 +26,11 @@ fn get<'py, T: FromPyObjectOwned<'py>>(d: &Bound<'py, PyDict>, key: &str) -> PyR
 }
 
 /// A setting that may be absent (those of the tightly coupled filter only).
-fn get_or<'py, T: FromPyObjectOwned<'py>>(d: &Bound<'py, PyDict>, key: &str, default: T) -> PyResult<T> {
+fn get_or<'py, T: FromPyObjectOwned<'py>>(
+    d: &Bound<'py, PyDict>,
+    key: &str,
+    default: T,
+) -> PyResult<T> {
     match d.get_item(key)? {
         None => Ok(default),
         Some(_) => get(d, key),
@@ -164,7 +168,9 @@ fn satellites(
         .as_slice()
         .map_err(|_| PyValueError::new_err("satellite offsets must be contiguous"))?;
     if off.iter().any(|&o| o < 0) {
-        return Err(PyValueError::new_err("satellite offsets must not be negative"));
+        return Err(PyValueError::new_err(
+            "satellite offsets must not be negative",
+        ));
     }
     let flat = rows(table, SATELLITE_COLUMNS.len(), "satellites")?;
     let mut sats = Vec::with_capacity(flat.len() / SATELLITE_COLUMNS.len());

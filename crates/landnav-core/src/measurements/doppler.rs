@@ -4,8 +4,8 @@
 
 use super::satellite::{sight, Satellite};
 use super::{Kind, Measurement, Ranging};
-use crate::error_state::{skew, BG_ID, CLOCK_K, DRIFT, PHI_ID, P_ID, V_ID};
 use crate::earth::EarthAt;
+use crate::error_state::{skew, BG_ID, CLOCK_K, DRIFT, PHI_ID, P_ID, V_ID};
 use crate::mechanization::NavState;
 use nalgebra::{Matrix1, Matrix3, SMatrix, Vector1, Vector3};
 

@@ -1,0 +1,298 @@
+//! The tightly coupled run on a unit at rest whose truth is known exactly: perfect sensors, a
+//! receiver clock with a known bias and drift, and satellites whose pseudoranges and range
+//! rates are those of the true antenna (the Earth turning during each signal's travel as the
+//! model has it). The filter must find the position from a start 8 m off, and the clock; with
+//! one satellite left and a clock that holds (an oven crystal) it must hold that satellite's
+//! line of sight better than with none, and with two and a phone's crystal the direction of
+//! their difference.
+
+use landnav_core::attitude::{dcm_from_euler, quat_from_euler};
+use landnav_core::earth::{c_en, ecef_from_llh, normal_gravity_m_s2, omega_ie_n, radii_m};
+use landnav_core::error_state::{ErrVec, ImuNoise, PHI_ID, P_ID, V_ID};
+use landnav_core::integration::{run, Aiding, Config, ImuChunk, Init, Inputs, Output, RawAiding};
+use landnav_core::measurements::satellite::{sight, Satellite};
+use landnav_core::mechanization::NavState;
+use nalgebra::{Matrix3, Vector3};
+
+const BIAS_M: f64 = 1234.5;
+const DRIFT_M_S: f64 = 0.3;
+
+fn config() -> Config {
+    Config {
+        cov_dt_s: 0.2,
+        noise: ImuNoise {
+            arw: Vector3::repeat(0.1f64.to_radians() / 60.0),
+            vrw: Vector3::repeat(0.05 / 60.0),
+            gb_std: Vector3::repeat(5f64.to_radians() / 3600.0),
+            ab_std: Vector3::repeat(1e-3 * 9.8),
+            gs_std: Vector3::repeat(1e-3),
+            as_std: Vector3::repeat(1e-3),
+            corr_time_s: 3600.0,
+            tilt_arw: 0.0,
+        },
+        gnss_lever_b: Vector3::new(0.3, 0.2, -1.0),
+        use_gnss_velocity: false,
+        c_vb: Matrix3::identity(),
+        vehicle_lever_b: Vector3::zeros(),
+        use_nhc: false,
+        nhc_std_m_s: 0.1,
+        nhc_vertical_std_m_s: 0.1,
+        use_zupt: false,
+        zupt_std_m_s: 0.01,
+        zaru_std_rad_s: Vector3::repeat(0.01f64.to_radians()),
+        zupt_speed_max_m_s: 0.5,
+        odometer_scale: 0.0,
+        odometer_std_m_s: 0.1,
+        gate: [f64::INFINITY, 15.1, 18.4, 21.1],
+        gnss_reject_limit: 5,
+        divergence_sigma: 1e3,
+        divergence_s: 10.0,
+        tilt_moving: false,
+        check_spd: true,
+        nominal_output: false,
+        clock: Default::default(),
+        clock_init: Default::default(),
+    }
+}
+
+struct Truth {
+    s: NavState,
+    imu_t: Vec<f64>,
+    dtheta: Vec<f64>,
+    dv: Vec<f64>,
+    t0: f64,
+}
+
+fn at_rest(secs: f64) -> Truth {
+    let (lat, lon, h) = (45f64.to_radians(), 7f64.to_radians(), 300.0);
+    let rpy = Vector3::new(0.0, 0.0, 30f64.to_radians());
+    let c_bn = dcm_from_euler(&rpy).transpose();
+    let (rate, t0) = (100.0, 345_600.0);
+    let n = (rate * secs) as usize;
+    let dth = c_bn * omega_ie_n(lat) / rate;
+    let dvb = c_bn * Vector3::new(0.0, 0.0, -normal_gravity_m_s2(lat, h)) / rate;
+    Truth {
+        s: NavState {
+            lat_rad: lat,
+            lon_rad: lon,
+            height_m: h,
+            v_n: Vector3::zeros(),
+            q_nb: quat_from_euler(&rpy),
+        },
+        imu_t: (1..=n).map(|k| t0 + k as f64 / rate).collect(),
+        dtheta: (0..n).flat_map(|_| [dth.x, dth.y, dth.z]).collect(),
+        dv: (0..n).flat_map(|_| [dvb.x, dvb.y, dvb.z]).collect(),
+        t0,
+    }
+}
+
+/// Six satellites around the sky (NED directions at 20 200 km), GPS and BeiDou; their measurements
+/// at the true antenna with the receiver's clock at `t`.
+fn satellites(truth: &Truth, t: f64, lever: &Vector3<f64>) -> Vec<Satellite> {
+    let s = &truth.s;
+    let r = ecef_from_llh(s.lat_rad, s.lon_rad, s.height_m);
+    let c = c_en(s.lat_rad, s.lon_rad);
+    // (azimuth, elevation, system): one at the zenith, two GPS east and west at 45 deg
+    let dirs = [
+        (0.0, 90.0, 0),
+        (90.0, 45.0, 0),
+        (270.0, 45.0, 0),
+        (200.0, 25.0, 3),
+        (40.0, 35.0, 3),
+        (330.0, 60.0, 3),
+    ];
+    dirs.iter()
+        .enumerate()
+        .map(|(k, &(az, el, system)): (usize, &(f64, f64, usize))| {
+            let (az, el) = (az.to_radians(), el.to_radians());
+            let u = Vector3::new(az.cos() * el.cos(), az.sin() * el.cos(), -el.sin());
+            let mut sat = Satellite {
+                system,
+                id: k as u32 + 1,
+                pos_e: r + c * u * 2.02e7,
+                vel_e: Vector3::zeros(),
+                range_m: 0.0,
+                range_var_m2: 1.0,
+                rate_m_s: 0.0,
+                rate_var: 0.01,
+            };
+            let g = sight(s, lever, &sat);
+            let isb = if sat.system == 3 { 7.0 } else { 0.0 };
+            sat.range_m = g.range_m + BIAS_M + DRIFT_M_S * (t - truth.t0) + isb;
+            // the antenna at rest on the Earth: only the satellite's (zero) velocity and the drift
+            sat.rate_m_s = g.u_e.dot(&g.sat_vel_e) + DRIFT_M_S;
+            sat
+        })
+        .collect()
+}
+
+/// The run with the satellites chosen at each epoch by `keep(epoch time, satellites)`.
+fn tight_run(truth: &Truth, keep: impl Fn(f64, Vec<Satellite>) -> Vec<Satellite>) -> Output {
+    tight_run_with(&config(), truth, keep)
+}
+
+fn tight_run_with(
+    cfg: &Config,
+    truth: &Truth,
+    keep: impl Fn(f64, Vec<Satellite>) -> Vec<Satellite>,
+) -> Output {
+    let secs = truth.imu_t.len() as f64 / 100.0;
+    let gnss_t: Vec<f64> = (1..secs as usize).map(|k| truth.t0 + k as f64).collect();
+    let mut offsets = vec![0usize];
+    let mut sats = Vec::new();
+    for &t in &gnss_t {
+        sats.extend(keep(t, satellites(truth, t, &cfg.gnss_lever_b)));
+        offsets.push(sats.len());
+    }
+    let nan = vec![f64::NAN; 3 * gnss_t.len()];
+    let mut aid = Aiding::gnss_only(&gnss_t, &nan, &nan);
+    aid.raw = Some(RawAiding {
+        offsets: &offsets,
+        satellites: &sats,
+    });
+    let mut std = ErrVec::repeat(1e-3);
+    for i in 0..3 {
+        std[P_ID + i] = 10.0;
+        std[V_ID + i] = 0.1;
+        std[PHI_ID + i] = 0.1f64.to_radians();
+    }
+    // the start 8 m off north and 3 m up
+    let (rm, _) = radii_m(truth.s.lat_rad);
+    let mut s0 = truth.s;
+    s0.lat_rad += 8.0 / rm;
+    s0.height_m += 3.0;
+    let init = Init {
+        time_s: truth.t0,
+        state: s0,
+        imu_errors: [Vector3::zeros(); 4],
+        std,
+    };
+    let stationary = vec![false; truth.imu_t.len()];
+    let inp = Inputs {
+        imu: ImuChunk {
+            imu_t: &truth.imu_t,
+            dtheta: &truth.dtheta,
+            dv: &truth.dv,
+            stationary: &stationary,
+        },
+        prev: None,
+        aid,
+    };
+    run(cfg, &init, &inp).expect("the tightly coupled run")
+}
+
+/// North, east, down error (m) of an epoch's position.
+fn ned_error(truth: &Truth, e: &[f64; 9]) -> Vector3<f64> {
+    let (rm, rn) = radii_m(truth.s.lat_rad);
+    Vector3::new(
+        (e[0] - truth.s.lat_rad) * (rm + truth.s.height_m),
+        (e[1] - truth.s.lon_rad) * (rn + truth.s.height_m) * truth.s.lat_rad.cos(),
+        -(e[2] - truth.s.height_m),
+    )
+}
+
+#[test]
+fn six_satellites_find_the_position_and_the_clock() {
+    let truth = at_rest(60.0);
+    let out = tight_run(&truth, |_, s| s);
+    let last = out.forward.last().unwrap();
+    let err = ned_error(&truth, &last.state);
+    for i in 0..3 {
+        // exact measurements of an assumed 1 m noise: the error stays well within the std,
+        // which six satellites over a minute bring below a metre
+        assert!(err[i].abs() < 3.0 * last.std[P_ID + i], "axis {i}: {err:?}");
+        assert!(
+            last.std[P_ID + i] < 1.0,
+            "axis {i}: std {}",
+            last.std[P_ID + i]
+        );
+    }
+    // the clock: bias (GPS), BeiDou's inter-system bias, drift, each within 3 sigma
+    let row = out
+        .clock
+        .chunks(landnav_core::integration::CLOCK_COLS)
+        .last()
+        .unwrap();
+    let t = row[0] - truth.t0;
+    let want = [BIAS_M + DRIFT_M_S * t, 0.0, 0.0, 7.0, DRIFT_M_S];
+    for k in [0, 3, 4] {
+        assert!(
+            (row[1 + k] - want[k]).abs() < 3.0 * row[6 + k],
+            "clock state {k}: {row:?}"
+        );
+    }
+    assert!(out.updates.iter().all(|u| u.accepted));
+    assert_eq!(out.clock_resets, 0);
+    // the smoother ran over the clock states too: its position std never above the forward's
+    for (f, s) in out.forward.iter().zip(&out.smoothed) {
+        assert!(s.std[P_ID] <= f.std[P_ID] * (1.0 + 1e-9) + 1e-12);
+    }
+}
+
+#[test]
+fn one_satellite_holds_its_line_of_sight() {
+    // an oven crystal (Brown and Hwang: h0 = 2e-25, h-2 = 6e-25): a TCXO's clock wanders 50 m a
+    // minute, and a lone satellite's pseudorange then says little about the position
+    let mut cfg = config();
+    let c2 = 299_792_458.0f64.powi(2);
+    cfg.clock.bias_psd = 2e-25 / 2.0 * c2;
+    cfg.clock.drift_psd = 2.0 * std::f64::consts::PI.powi(2) * 6e-25 * c2;
+    let truth = at_rest(90.0);
+    let after = truth.t0 + 30.0;
+    let one = tight_run_with(
+        &cfg,
+        &truth,
+        |t, s| if t < after { s } else { s[..1].to_vec() },
+    );
+    let none = tight_run_with(&cfg, &truth, |t, s| if t < after { s } else { Vec::new() });
+    // the first satellite is at the zenith: it sees the down axis
+    let (a, b) = (one.forward.last().unwrap(), none.forward.last().unwrap());
+    assert!(
+        a.std[P_ID + 2] < 0.5 * b.std[P_ID + 2],
+        "down std with one satellite {}, with none {}",
+        a.std[P_ID + 2],
+        b.std[P_ID + 2]
+    );
+    let err = ned_error(&truth, &a.state);
+    assert!(err[2].abs() < 3.0 * a.std[P_ID + 2]);
+}
+
+#[test]
+fn a_clock_step_of_a_millisecond_is_a_reset() {
+    let truth = at_rest(40.0);
+    let step = truth.t0 + 20.0;
+    let out = tight_run(&truth, |t, mut s| {
+        if t >= step {
+            for x in &mut s {
+                x.range_m += 299_792.458;
+            }
+        }
+        s
+    });
+    assert_eq!(out.clock_resets, 1);
+    let last = out.forward.last().unwrap();
+    let err = ned_error(&truth, &last.state);
+    assert!(
+        err.norm() < 3.0 * last.std[P_ID].max(last.std[P_ID + 2]),
+        "{err:?}"
+    );
+}
+
+#[test]
+fn two_satellites_hold_the_direction_of_their_difference() {
+    // a phone's crystal: the clock is differenced away, what remains is the direction of
+    // u1 - u2, here east (the two GPS satellites east and west at 45 deg)
+    let truth = at_rest(90.0);
+    let after = truth.t0 + 30.0;
+    let two = tight_run(&truth, |t, s| if t < after { s } else { s[1..3].to_vec() });
+    let none = tight_run(&truth, |t, s| if t < after { s } else { Vec::new() });
+    let (a, b) = (two.forward.last().unwrap(), none.forward.last().unwrap());
+    assert!(
+        a.std[P_ID + 1] < 0.2 * b.std[P_ID + 1],
+        "east std with two satellites {}, with none {}",
+        a.std[P_ID + 1],
+        b.std[P_ID + 1]
+    );
+    let err = ned_error(&truth, &a.state);
+    assert!(err[1].abs() < 3.0 * a.std[P_ID + 1]);
+}
