@@ -49,6 +49,41 @@ pub fn update<const S: usize, const M: usize>(
     })
 }
 
+/// [`update`] for one scalar measurement (a satellite's pseudorange or Doppler: the tightly
+/// coupled filter makes 20 an epoch): `P - (P h^T)(P h^T)^T / s`, which for the optimal gain is
+/// the Joseph form multiplied out, at a seventh of its cost.
+pub fn update_scalar<const S: usize>(
+    p: &mut SMatrix<f64, S, S>,
+    h: &SMatrix<f64, 1, S>,
+    z: f64,
+    r: f64,
+    gate: f64,
+) -> Option<Outcome<S>> {
+    let ph: SVector<f64, S> = *p * h.transpose();
+    let s = h.dot(&ph.transpose()) + r;
+    if s.is_nan() || s <= 0.0 {
+        return None;
+    }
+    let nis = z * z / s;
+    if nis.is_nan() || nis > gate {
+        return Some(Outcome {
+            nis,
+            accepted: false,
+            dx: SVector::zeros(),
+        });
+    }
+    let dx = ph * (z / s);
+    // P h^T / sqrt(s) times itself: q_i q_j and q_j q_i are the same product, so P stays
+    // exactly symmetric (a factor 1/s inside the outer product would be rounded unevenly)
+    let q = ph / s.sqrt();
+    p.ger(-1.0, &q, &q, 1.0);
+    Some(Outcome {
+        nis,
+        accepted: true,
+        dx,
+    })
+}
+
 /// [`update`] for a [`Measurement`] of the 21 navigation and IMU states, in a filter of `S`
 /// states (the tightly coupled filter's clock states after them, which it does not see).
 pub fn apply<const M: usize, const S: usize>(
@@ -95,6 +130,28 @@ mod tests {
         let expect = ikh * p0 * ikh.transpose() + k * r * k.transpose();
         update(&mut p, &h, &Vector2::new(0.3, -0.1), &r, f64::INFINITY).unwrap();
         assert!((p - expect).abs().max() < 1e-14);
+    }
+
+    #[test]
+    fn scalar_update_equals_the_joseph_form() {
+        let f = SMatrix::<f64, 5, 5>::from_fn(|i, j| ((i * 7 + j * 3) % 11) as f64 * 0.1 - 0.5);
+        let p0 = f * f.transpose() + SMatrix::<f64, 5, 5>::identity() * 0.01;
+        let h = SMatrix::<f64, 1, 5>::new(0.3, -1.0, 0.0, 0.7, 1.0);
+        let (mut a, mut b) = (p0, p0);
+        let oa = update(
+            &mut a,
+            &h,
+            &Vector1::new(0.4),
+            &Matrix1::new(0.2),
+            f64::INFINITY,
+        )
+        .unwrap();
+        let ob = update_scalar(&mut b, &h, 0.4, 0.2, f64::INFINITY).unwrap();
+        assert!((a - b).abs().max() < 1e-14 && (oa.dx - ob.dx).norm() < 1e-15);
+        assert!((oa.nis - ob.nis).abs() < 1e-15 && b == b.transpose());
+        let mut c = p0;
+        let oc = update_scalar(&mut c, &h, 40.0, 0.2, 10.83).unwrap();
+        assert!(!oc.accepted && c == p0);
     }
 
     #[test]

@@ -939,7 +939,13 @@ impl<const S: usize> Pass<S> {
             );
             for sat in sats {
                 let r = pseudorange::measure(&nom.s, lever, sat, &nom.clock);
-                let res = filter::update(p, &tight::row::<S>(&r), &r.m.z, &r.m.r, cfg.gate[1]);
+                let res = filter::update_scalar(
+                    p,
+                    &tight::row::<S>(&r),
+                    r.m.z[0],
+                    r.m.r[(0, 0)],
+                    cfg.gate[1],
+                );
                 apply(
                     Kind::Pseudorange,
                     1,
@@ -953,7 +959,13 @@ impl<const S: usize> Pass<S> {
             }
             for sat in sats {
                 if let Some(r) = doppler::measure(&nom.s, &omega_nb_b, lever, sat, &nom.clock) {
-                    let res = filter::update(p, &tight::row::<S>(&r), &r.m.z, &r.m.r, cfg.gate[1]);
+                    let res = filter::update_scalar(
+                        p,
+                        &tight::row::<S>(&r),
+                        r.m.z[0],
+                        r.m.r[(0, 0)],
+                        cfg.gate[1],
+                    );
                     apply(
                         Kind::Doppler,
                         1,

@@ -42,14 +42,15 @@ def saastamoinen_m(lat_rad: float, h_m: float, el_rad: np.ndarray, humidity: flo
     millimetres here), hydrostatic and wet parts with 1 / cos(z) for both; 0 below the horizon
     or outside -100 m..10 km, where the standard atmosphere does not hold."""
     el = np.asarray(el_rad, dtype=float)
-    if not -100.0 <= h_m <= 1e4:
+    valid = (-100.0 <= np.asarray(h_m)) & (np.asarray(h_m) <= 1e4)      # arrays of receivers too
+    if not np.any(valid):
         return np.zeros_like(el)
-    h = max(h_m, 0.0)
+    h = np.maximum(h_m, 0.0)
     pres = 1013.25 * (1.0 - 2.2557e-5 * h) ** 5.2568
     temp = 15.0 - 6.5e-3 * h + 273.16
     e = 6.108 * humidity * np.exp((17.15 * temp - 4684.0) / (temp - 38.45))
     z = np.pi / 2.0 - el
     dry = 0.0022768 * pres / (1.0 - 0.00266 * np.cos(2.0 * lat_rad) - 0.00028 * h / 1e3)
     wet = 0.002277 * (1255.0 / temp + 0.05) * e
-    out: np.ndarray = np.where(el > 0, (dry + wet) / np.cos(z), 0.0)
+    out: np.ndarray = np.where((el > 0) & valid, (dry + wet) / np.cos(z), 0.0)
     return out

@@ -8,12 +8,14 @@ pseudorange, the broadcast orbit and clock (less the group delay), the Klobuchar
 Saastamoinen delays and the SIGMA-epsilon variance with the models' errors, the range rate
 -lambda D plus the satellite's clock drift less the Sagnac rate, its variance by C/N0. The
 atmosphere and the elevation need the receiver's position only roughly (a kilometre moves a
-delay by millimetres): each epoch takes the nearest single-point fix's. The code is not
+delay by millimetres): each epoch takes the nearest of the receiver's fixes (its own, or
+single-point ones). The code is not
 smoothed: a Hatch filter's error is correlated over its window, which the filter, taking each
 epoch as independent, would count many times over.
 
-An epoch's time is the receiver's tag less its clock over c, the clock interpolated between
-the single-point fixes (a phone's tag may be a tenth of a second off GPS time).
+An epoch's time is the receiver's tag less its clock over c, the clock the median of the
+epoch's pseudorange residuals at the rough position (a phone's tag may be a tenth of a second
+off GPS time; a kilometre off in position is 3 us).
 
 Satellites below ``spp.ELEVATION_MASK_RAD`` are left out. The filter gates each satellite
 alone, so a reflected signal costs that satellite, not the epoch.
@@ -25,10 +27,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+import pymap3d
+
 from landnav.ephemeris import Ephemerides, GlonassEphemerides, Klobuchar
 from landnav.errors import InputError
-from landnav.gnss import geometry, spp
-from landnav.gnss.fixes import fix_time_s
+from landnav.gnss import atmosphere, geometry, orbits, spp
+from landnav.gnss import glonass as glonass_orbits
 from landnav.gnss.geometry import C_M_S
 from landnav.gpstime import WEEK_S
 from landnav.observations import Observations
@@ -93,49 +97,133 @@ def _rate_var(cn0: np.ndarray) -> np.ndarray:
     return out
 
 
-def satellites(obs: Observations, eph: Ephemerides, klob: Klobuchar | None, fixes: list[spp.EpochFix],
-               glonass: GlonassEphemerides | None = None) -> Satellites:
-    """The filter's satellites of every epoch of ``obs`` (see the module docstring); ``fixes``
-    are the single-point fixes of the same observations (``spp.solve``), for the rough
-    position and the clock of each epoch."""
-    if not fixes:
-        raise InputError("no single-point fix in the raw GNSS: tight coupling needs one for the receiver's rough "
-                         "position and clock", source=obs.source)
-    fix_tag = np.array([f.time_s for f in fixes])
-    fix_ecef = np.array([f.ecef_m for f in fixes])
-    fix_clock = np.array([f.time_s - fix_time_s(f) for f in fixes])       # s
+def _records(sat: np.ndarray, t: np.ndarray, rec_sat: np.ndarray, rec_toe: np.ndarray, healthy: np.ndarray,
+             max_age: dict[str, float] | float) -> np.ndarray:
+    """Per row, the record of its satellite to use at its time (``orbits.usable``'s rule: healthy,
+    the toe nearest, within the age limit), or -1."""
+    out = np.full(len(sat), -1, dtype=np.int64)
+    for name in np.unique(sat):
+        k = np.flatnonzero((rec_sat == name) & healthy)
+        if not len(k):
+            continue
+        k = k[np.argsort(rec_toe[k], kind="stable")]
+        rows = np.flatnonzero(sat == name)
+        j = np.searchsorted(rec_toe[k], t[rows])
+        lo, hi = np.clip(j - 1, 0, len(k) - 1), np.clip(j, 0, len(k) - 1)
+        age_lo, age_hi = np.abs(t[rows] - rec_toe[k[lo]]), np.abs(t[rows] - rec_toe[k[hi]])
+        pick = np.where(age_hi < age_lo, hi, lo)
+        age = np.minimum(age_lo, age_hi)
+        limit = max_age[str(name)[0]] if isinstance(max_age, dict) else max_age
+        out[rows] = np.where(age <= limit, k[pick], -1)
+    return out
+
+
+def _signals(obs: Observations) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per row: the pseudorange, Doppler, C/N0 and carrier of the signal its system's fix uses
+    (``spp.SIGNALS``, with ``spp.ALTERNATES`` where the first is blank); NaN for no such signal."""
+    m = len(obs)
+    system = np.array([str(x)[:1] for x in obs.sat])
+    out = [np.full(m, np.nan) for _ in range(4)]
+    for letter, (code, dop, cn0, freq) in spp.SIGNALS.items():
+        rows = system == letter
+        for c, d, n in ((code, dop, cn0), *spp.ALTERNATES.get(letter, ())):
+            if c not in obs.values:
+                continue
+            take = rows & ~np.isfinite(out[0]) & np.isfinite(obs.values[c])
+            out[0][take] = obs.values[c][take]
+            for a, key in ((out[1], d), (out[2], n)):
+                if key in obs.values:
+                    a[take] = obs.values[key][take]
+            out[3][take] = freq
+    return out[0], out[1], out[2], out[3]
+
+
+def satellites(obs: Observations, eph: Ephemerides, klob: Klobuchar | None, rough_t: np.ndarray,
+               rough_ecef: np.ndarray, glonass: GlonassEphemerides | None = None) -> Satellites:
+    """The filter's satellites of every epoch of ``obs`` (see the module docstring), all rows at
+    once. ``rough_t`` (GPS seconds since the GPS epoch) and ``rough_ecef`` are positions of the
+    receiver along the drive (its own fixes or single-point ones): each epoch takes the nearest
+    for its atmosphere and elevations, and from it its clock (the median of its pseudoranges'
+    residuals) for its time."""
+    if not len(rough_t):
+        raise InputError("no receiver position to start from: tight coupling needs fixes for each epoch's rough "
+                         "position", source=obs.source)
     order = np.argsort(obs.time_s, kind="stable")
-    t_all = obs.time_s[order]
-    bounds = np.flatnonzero(np.r_[True, np.diff(t_all) > 0, True])
-    names: dict[str, int] = {}
-    rows: list[np.ndarray] = []
-    elevations: list[np.ndarray] = []
-    times, offsets = [], [0]
-    counts = {"epochs": 0, "satellites": 0, "below_mask": 0, "without_doppler": 0}
-    for a, b in zip(bounds[:-1], bounds[1:]):
-        tag = float(t_all[a])
-        s = spp.satellites(eph, tag, obs.sat, obs.values, order[a:b], glonass)
-        near = int(np.argmin(np.abs(fix_tag - tag)))
-        times.append(tag - float(np.interp(tag, fix_tag, fix_clock)))
-        counts["epochs"] += 1
-        if len(s.sat):
-            rx = fix_ecef[near]
-            rng, delay, var, el = spp.delays(s, rx, tag, klob)
-            up = el >= spp.ELEVATION_MASK_RAD
-            counts["below_mask"] += int((~up).sum())
-            rate = -C_M_S / s.freq_hz * s.doppler_hz + C_M_S * s.drift
-            rate -= geometry.OMEGA_E / C_M_S * (s.vel[:, 0] * rx[1] - s.vel[:, 1] * rx[0])
-            ids = [names.setdefault(str(n), len(names) + 1) for n in s.sat]
-            block = np.column_stack([[SYSTEM_INDEX[c] for c in s.system], ids, s.pos, s.vel,
-                                     s.pr_m + C_M_S * s.clock_s - delay, var, rate, _rate_var(s.cn0)])[up]
-            counts["without_doppler"] += int((~np.isfinite(block[:, 10])).sum())
-            rows.append(block)
-            elevations.append(el[up])
-            counts["satellites"] += len(block)
-        offsets.append(offsets[-1] + (len(rows[-1]) if len(s.sat) else 0))
-    t = np.array(times)
+    tag = obs.time_s[order]
+    sat = obs.sat[order]
+    pr, dop, cn0, freq = (a[order] for a in _signals(obs))
+    system = np.array([str(x)[:1] for x in sat])
+    epochs, epoch = np.unique(tag, return_inverse=True)
+    counts = {"epochs": int(len(epochs)), "satellites": 0, "below_mask": 0, "without_doppler": 0,
+              "without_ephemeris": 0}
+    keep = np.isfinite(pr) & (system != "R") if glonass is None else np.isfinite(pr)
+    kep = keep & (system != "R")
+    glo = keep & (system == "R")
+    rec = np.full(len(sat), -1, dtype=np.int64)
+    healthy = np.nan_to_num(eph.health, nan=1.0) == 0.0
+    rec[kep] = _records(sat[kep], tag[kep], eph.sat, eph.toe_s, healthy, orbits.MAX_AGE_S)
+    if glonass is not None and glo.any():
+        rec[glo] = _records(sat[glo], tag[glo], glonass.sat, glonass.toe_s, glonass.health == 0,
+                            glonass_orbits.MAX_AGE_S)
+    counts["without_ephemeris"] = int((keep & (rec < 0)).sum())
+    keep &= rec >= 0
+    kep &= keep
+    glo &= keep
+    n = len(sat)
+    pos, vel = np.zeros((n, 3)), np.zeros((n, 3))
+    clk, drift = np.zeros(n), np.zeros(n)
+    if kep.any():
+        e = eph.select(rec[kep])
+        _p, c0 = orbits.positions(e, tag[kep], -pr[kep] / C_M_S)
+        p_, v_, c_, d_ = orbits.states(e, tag[kep] - pr[kep] / C_M_S - c0)
+        pos[kep], vel[kep], clk[kep], drift[kep] = p_, v_, c_ - np.nan_to_num(e.tgd_s), d_
+    if glo.any() and glonass is not None:
+        g = glonass.select(rec[glo])
+        t_tx = tag[glo] - pr[glo] / C_M_S
+        _p, _v, c0, _d = glonass_orbits.states(g, t_tx)
+        pos[glo], vel[glo], clk[glo], drift[glo] = glonass_orbits.states(g, t_tx - c0)
+        freq[glo] = glonass_orbits.frequency_hz(g.channel)
+    # each epoch's rough position: the nearest in time
+    rt = np.asarray(rough_t, dtype=float)
+    j = np.clip(np.searchsorted(rt, epochs), 1, max(len(rt) - 1, 1)) if len(rt) > 1 else np.zeros(len(epochs), int)
+    near = np.where(np.abs(rt[np.maximum(j - 1, 0)] - epochs) <= np.abs(rt[j] - epochs), np.maximum(j - 1, 0), j)
+    rx_ep = np.asarray(rough_ecef, dtype=float)[near]
+    lat_ep, lon_ep, h_ep = pymap3d.ecef2geodetic(rx_ep[:, 0], rx_ep[:, 1], rx_ep[:, 2], deg=False)
+    rows = np.flatnonzero(keep)
+    ep = epoch[rows]
+    rx = rx_ep[ep]
+    d = pos[rows] - rx
+    rng = np.linalg.norm(d, axis=1)
+    los = d / rng[:, None]
+    rng = rng + geometry.OMEGA_E * (pos[rows, 0] * rx[:, 1] - pos[rows, 1] * rx[:, 0]) / C_M_S
+    lat, lon, h = lat_ep[ep], lon_ep[ep], h_ep[ep]
+    az, el = geometry.azimuth_elevation(lat, lon, los)
+    f = freq[rows]
+    iono = (atmosphere.klobuchar_m(klob, lat, lon, az, el, tag[rows] % WEEK_S) if klob is not None
+            else np.zeros(len(rows))) * (atmosphere.L1_HZ / f) ** 2
+    trop = atmosphere.saastamoinen_m(lat, h, el)
+    c_n0 = np.where(np.isfinite(cn0[rows]) & (cn0[rows] > 0), cn0[rows], 30.0)
+    var = (spp.SIGMA_EPSILON_M2HZ * 10.0 ** (-c_n0 / 10.0) + (spp.IONO_MISS * iono) ** 2
+           + (spp.TROP_ZENITH_M / (np.sin(el) + 0.1)) ** 2)
+    range_m = pr[rows] + C_M_S * clk[rows] - iono - trop
+    # the epoch's receiver clock (m): the median residual at its rough position
+    resid = range_m - rng
+    clock = np.zeros(len(epochs))
+    by = np.argsort(ep, kind="stable")
+    bounds = np.searchsorted(ep[by], np.arange(len(epochs) + 1))
+    for k in np.flatnonzero(np.diff(bounds)):
+        clock[k] = float(np.median(resid[by[bounds[k]:bounds[k + 1]]]))
+    rate = -C_M_S / f * dop[rows] + C_M_S * drift[rows]
+    rate -= geometry.OMEGA_E / C_M_S * (vel[rows, 0] * rx[:, 1] - vel[rows, 1] * rx[:, 0])
+    up = el >= spp.ELEVATION_MASK_RAD
+    counts["below_mask"] = int((~up).sum())
+    names, ids = np.unique(sat[rows], return_inverse=True)
+    table = np.column_stack([[SYSTEM_INDEX[c] for c in system[rows]], ids + 1, pos[rows], vel[rows], range_m, var,
+                             rate, _rate_var(cn0[rows])])[up]
+    counts["satellites"] = int(len(table))
+    counts["without_doppler"] = int((~np.isfinite(table[:, 10])).sum())
+    per_epoch = np.bincount(ep[up], minlength=len(epochs))
+    t = epochs - clock / C_M_S
     week = int(t[0] // WEEK_S)
-    table = np.concatenate(rows) if rows else np.zeros((0, len(COLUMNS)))
-    elev = np.concatenate(elevations) if elevations else np.zeros(0)
-    return Satellites(t - week * WEEK_S, week, np.array(offsets, dtype=np.int64), np.ascontiguousarray(table),
-                      list(names), counts, elev)
+    return Satellites(t - week * WEEK_S, week, np.concatenate([[0], np.cumsum(per_epoch)]).astype(np.int64),
+                      np.ascontiguousarray(table), [str(x) for x in names], counts, el[up])

@@ -27,15 +27,21 @@ def observations_from_rows(t: list[float], sat: list[str], code: list[str], pr: 
     keys = sorted({(tt, s) for tt, s in zip(t, sat)})
     row = {key: i for i, key in enumerate(keys)}
     n = len(keys)
+    at = np.array([row[(tt, s)] for tt, s in zip(t, sat)], dtype=np.int64)
+    codes = np.asarray(code, dtype=str)
     values: dict[str, np.ndarray] = {}
     flags: dict[str, np.ndarray] = {}
-    for j, (tt, s, c, p, d, q) in enumerate(zip(t, sat, code, pr, dop, cn0)):
-        i = row[(tt, s)]
-        for name, v in ((c, p), ("D" + c[1:], d), ("S" + c[1:], q)):
-            values.setdefault(name, np.full(n, np.nan))[i] = v
+    columns = [("C", pr), ("D", dop), ("S", cn0)] + ([("L", phase)] if phase is not None else [])
+    for c in dict.fromkeys(code):        # the signals in the order first seen
+        m = codes == c
+        for letter, src in columns:
+            name = c if letter == "C" else letter + c[1:]
+            a = values.setdefault(name, np.full(n, np.nan))
+            a[at[m]] = np.asarray(src, dtype=float)[m]
         if phase is not None:
-            values.setdefault("L" + c[1:], np.full(n, np.nan))[i] = phase[j]
-            flags.setdefault("L" + c[1:], np.zeros(n, dtype=np.int8))[i] = lli[j] if lli is not None else 0
+            f = flags.setdefault("L" + c[1:], np.zeros(n, dtype=np.int8))
+            if lli is not None:
+                f[at[m]] = np.asarray(lli, dtype=np.int8)[m]
     for name in [c for c, v in values.items() if c[0] == "L" and not np.isfinite(v).any()]:
         del values[name]                 # no carrier phase tracked on that signal
         flags.pop(name, None)

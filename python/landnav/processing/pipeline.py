@@ -123,7 +123,7 @@ def _drive_raw(cfg: Config, inputs: RunInputs, where: Path, nav: list[str | Path
         raise InputError(f"gnss.coupling = \"tight\" needs the drive's raw GNSS: expected one *.nex in the folder, "
                          f"found {len(found)}", source=folder)
     navs = nav_paths(cfg.get("input", "gnss_nav"), cfg.base_dir) + [Path(p) for p in nav or []]
-    _fixes, sats, week, raw_notes = read_tight(found[0], navs, inputs.week)
+    _own, sats, week, raw_notes = read_tight(found[0], navs, inputs.week, rough=inputs.gnss, rough_week=inputs.week)
     if inputs.week is not None and week != inputs.week:
         raise InputError(f"the raw GNSS is in GPS week {week}, the drive in week {inputs.week}", source=found[0])
     return replace(inputs, satellites=sats, notes=inputs.notes | raw_notes)
