@@ -37,6 +37,7 @@ from landnav.gnss.geometry import C_M_S
 from landnav.gpstime import WEEK_S
 from landnav.observations import Observations
 
+EDGE_S = 5e-4
 SYSTEM_INDEX = {"G": 0, "R": 1, "E": 2, "C": 3}     # the engine's clock states (error_state.rs)
 COLUMNS = ("system", "satellite", "x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s", "range_m", "range_var_m2",
            "rate_m_s", "rate_var")
@@ -77,12 +78,14 @@ class Satellites:
 
     def withheld(self, windows: list[tuple[float, float]], keep: int = 0) -> Satellites:
         """In each window ``a <= t < b`` only the ``keep`` highest satellites of each epoch
-        (none with 0), as a receiver under canopy or between buildings keeps the ones above it."""
+        (none with 0), as a receiver under canopy or between buildings keeps the ones above it.
+        The edges are taken half a millisecond early: an epoch's time here and its fix's differ
+        by their clock estimates (nanoseconds), and a window starting at a fix must hold both."""
         epoch = np.repeat(np.arange(len(self.time_s)), self.per_epoch())
         t = self.time_s[epoch]
         inside = np.zeros(len(t), dtype=bool)
         for a, b in windows:
-            inside |= (t >= a) & (t < b)
+            inside |= (t >= a - EDGE_S) & (t < b - EDGE_S)
         rank = np.zeros(len(t), dtype=int)
         el = self.elevation_rad if self.elevation_rad is not None else np.zeros(len(t))
         for k in np.unique(epoch[inside]):
