@@ -269,6 +269,76 @@ def test_city_phone_drive(benchmark):
     benchmark.pedantic(_drive, args=("nsr", SHARED / "nsr-phone-drives" / "20201121_152755_city"), rounds=3)
 
 
+def _drive_tight(path: Path):
+    """The city phone drive tightly coupled: `_drive` with gnss.coupling = "tight" (its .nex read
+    and its satellites built too)."""
+    import warnings
+
+    from landnav.errors import DataWarning
+    from landnav.processing.pipeline import load, run
+    if not path.exists():
+        pytest.skip(f"the real drives are not here ({SHARED})")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DataWarning)
+        cfg, inputs = load(None, fmt="nsr", drive=path, overrides={"gnss": {"coupling": "tight"}})
+        return run(inputs, cfg)
+
+
+def test_city_phone_drive_tight(benchmark):
+    """The 26 min city phone drive tightly coupled: as the loosely coupled row, and the .nex read (1579 epochs, 58 000 measurements, the ephemerides decoded), the satellites' table built, and every pass with 11 satellites an epoch (pseudorange and Doppler each, 26 states)."""
+    _drive_tight(SHARED / "nsr-phone-drives" / "20201121_152755_city")
+    benchmark.pedantic(_drive_tight, args=(SHARED / "nsr-phone-drives" / "20201121_152755_city",), rounds=3)
+
+
+@pytest.fixture(scope="module")
+def hour_satellites(hour_drive):
+    """The hour-long drive's raw GNSS (GPS + Galileo, 10 satellites an epoch above the mask) as
+    the tightly coupled filter takes it."""
+    import pymap3d
+
+    from landnav.gnss import tight
+    from landnav.sim.constellation import walker
+    from landnav.sim.raw_gnss import KLOBUCHAR, simulate_raw
+    h = hour_drive
+    t0 = h.truth.week * 604800.0 + h.truth.time_s[0]
+    eph = walker("GE", t0, t0 + 3600.0, np.random.default_rng(2))
+    raw = simulate_raw(h.truth, eph, seed=3, systems="GE")
+    x, y, z = pymap3d.geodetic2ecef(h.gnss.lat_rad, h.gnss.lon_rad, h.gnss.height_m, deg=False)
+    return tight.satellites(raw.observations, eph, KLOBUCHAR, h.gnss.time_s + h.truth.week * 604800.0,
+                            np.column_stack([x, y, z]))
+
+
+def _hour_config():
+    from landnav.config import defaults
+    g = sim.GRADES["mems-automotive"]
+    return defaults(imu_noise=dict(arw_deg_sqrt_h=g.arw_dpsh, vrw_m_s_sqrt_h=g.vrw_mpsph, gyro_bias_std_deg_h=g.gyro_bias_dph,
+                                   accel_bias_std_mgal=g.accel_bias_mg * 980.665, gyro_scale_std_ppm=g.gyro_scale_ppm,
+                                   accel_scale_std_ppm=g.accel_scale_ppm),
+                    gnss=dict(lever_arm_frd_m=[0.0, 0.0, -1.0]))
+
+
+def test_gnss_ins_tight_one_hour(benchmark, hour_drive, hour_satellites):
+    """Forward EKF + RTS over the same hour tightly coupled: 10 satellites an epoch at 1 Hz (36 000 pseudoranges and as many Dopplers, each its own gated update), 26 states. Each round follows an untimed loosely coupled run of the hour; the ratio of their medians is in extra_info."""
+    import time
+
+    from landnav.processing.integrate import process
+    cfg = _hour_config()
+    loose: list[float] = []
+
+    def loose_first():
+        # untimed, before each timed round: the two alternate on the same machine state
+        t = time.perf_counter()
+        process(hour_drive.imu, hour_drive.gnss, cfg)
+        loose.append(time.perf_counter() - t)
+
+    sol = benchmark.pedantic(process, args=(hour_drive.imu, hour_drive.gnss, cfg), kwargs={"satellites": hour_satellites},
+                             setup=loose_first, rounds=5, iterations=1)
+    tight_s = list(benchmark.stats.stats.data)
+    benchmark.extra_info.update({"loose_median_s": float(np.median(loose)), "tight_median_s": float(np.median(tight_s)),
+                                 "tight_over_loose": float(np.median(tight_s) / np.median(loose))})
+    assert (sol.updates.kind == "pseudorange").sum() > 30000
+
+
 def test_wid_trial(benchmark):
     """A WID trial (trial02, 134 s at 100 Hz): read, find the time scale and the lag, estimate the mounting, forward EKF + RTS, and the std's consider runs (three more passes)."""
     _drive("wid", SHARED / "wid-car-dev" / "trial02")

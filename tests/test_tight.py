@@ -27,6 +27,10 @@ from test_integration import datasheet_config
 
 @pytest.fixture(scope="module")
 def orchard():
+    return orchard_runs()
+
+
+def orchard_runs():
     """The simulated city drive (mems-automotive, 20 min) with an orchard row of 40 s every
     100 s: the loosely coupled filter on the single-point fixes of the raw GNSS (none where
     fewer than four satellites are above the mask), the tightly coupled one on its satellites."""

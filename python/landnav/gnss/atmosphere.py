@@ -15,10 +15,11 @@ from landnav.gnss.geometry import C_M_S
 L1_HZ = 1575.42e6
 
 
-def klobuchar_m(k: Klobuchar, lat_rad: float, lon_rad: float, az_rad: np.ndarray, el_rad: np.ndarray,
-                gps_tow_s: float) -> np.ndarray:
+def klobuchar_m(k: Klobuchar, lat_rad: float | np.ndarray, lon_rad: float | np.ndarray, az_rad: np.ndarray,
+                el_rad: np.ndarray, gps_tow_s: float | np.ndarray) -> np.ndarray:
     """The L1 ionosphere delay (m) towards each azimuth and elevation from the receiver at
-    ``lat_rad``, ``lon_rad`` at GPS time of week ``gps_tow_s`` (semicircles inside, as the ICD)."""
+    ``lat_rad``, ``lon_rad`` at GPS time of week ``gps_tow_s`` (semicircles inside, as the ICD);
+    arrays of receivers and times too, one per satellite."""
     az, el = np.asarray(az_rad, dtype=float), np.asarray(el_rad, dtype=float)
     e_sc = el / np.pi
     psi = 0.0137 / (e_sc + 0.11) - 0.022                          # Earth angle to the pierce point
@@ -36,7 +37,8 @@ def klobuchar_m(k: Klobuchar, lat_rad: float, lon_rad: float, az_rad: np.ndarray
     return out
 
 
-def saastamoinen_m(lat_rad: float, h_m: float, el_rad: np.ndarray, humidity: float = 0.7) -> np.ndarray:
+def saastamoinen_m(lat_rad: float | np.ndarray, h_m: float | np.ndarray, el_rad: np.ndarray,
+                   humidity: float = 0.7) -> np.ndarray:
     """The troposphere's slant delay (m) at each elevation from a receiver at ``lat_rad`` and
     ellipsoidal height ``h_m`` (taken as above sea level: the geoid's tens of metres are
     millimetres here), hydrostatic and wet parts with 1 / cos(z) for both; 0 below the horizon

@@ -4,6 +4,7 @@ smoother, and the results as landnav types."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -11,7 +12,6 @@ from landnav import _core
 from landnav.config import Config
 from landnav.checks import check_finite
 from landnav.errors import InputError
-from landnav.gnss.tight import Satellites
 from landnav.processing.alignment import align_course, align_track
 from landnav.processing.standstill import detect_stationary
 from landnav.processing.states import ROW, STATE, UPDATE_KINDS, chi2_gates
@@ -19,6 +19,9 @@ from landnav.processing.updates import Updates
 from landnav.trajectory import Passes
 from landnav.types import GnssPositions, ImuErrors, ImuIncrements, Inclinometer, NavState, Odometer, StateStd, Trajectory
 from landnav.units import DEG, DEG_PER_H, DEG_PER_SQRT_H
+
+if TYPE_CHECKING:          # gnss.tight imports the single-point solution (scipy): a loose run needs neither
+    from landnav.gnss.tight import Satellites
 
 
 AIDED_WITHIN_INTERVALS = 1.5    # an epoch is GNSS-aided within this many fix intervals of an accepted fix

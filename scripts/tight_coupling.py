@@ -1,0 +1,103 @@
+"""Tight coupling against loose on what it is for (docs/real-drives.md, "Tight coupling on the
+city drive"; docs/simulator.md): nothing here is chosen by looking at these numbers.
+
+- ``city``: the real phone city drive (../shared/data/nsr-phone-drives), fixes withheld 20 s in
+  every 50 s (``landnav score --withhold 20:20:50``), loosely coupled and tightly coupled with
+  each window keeping the 3, 2, 1 or 0 highest satellites; and the real 53 s gap: the forward
+  position just before the first fix after it (the propagated nominal, before that fix's
+  update), against that fix, and the satellites the phone gave in the gap.
+- ``orchard``: the simulated city drive with a 40 s orchard row every 100 s (the raw GNSS
+  simulator's default errors), the worst horizontal error in each row of the loosely coupled
+  run on the single-point fixes and of the tightly coupled run on the same observations.
+
+    python scripts/tight_coupling.py city
+    python scripts/tight_coupling.py orchard
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pymap3d
+
+ROOT = Path(__file__).resolve().parents[1]
+CITY = ROOT.parent / "shared" / "data" / "nsr-phone-drives" / "20201121_152755_city"
+GAP_AFTER_S = 571612.0          # the first fix after the 53 s gap (GPS seconds of week; SOURCE.md)
+
+
+def _machine() -> str:
+    cpu = platform.machine()
+    try:
+        cpu = next(line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
+                   if line.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    return f"{cpu}, {platform.system()}, Python {platform.python_version()}"
+
+
+def city() -> None:
+    from landnav.errors import DataWarning
+    from landnav.fleet.score import score
+    from landnav.processing.pipeline import load, run
+    warnings.simplefilter("ignore", DataWarning)
+    print(f"machine: {_machine()}")
+    print("| run | forward mean of max (m) | smoothed (m) | interpolation (m) | RMS(z) forward | smoothed |")
+    print("|---|---|---|---|---|---|")
+    runs = [("loose", None, 0)] + [(f"tight, {k} kept", "tight", k) for k in (3, 2, 1, 0)]
+    for name, coupling, keep in runs:
+        over = {"gnss": {"coupling": coupling}} if coupling else None
+        cfg, inputs = load(None, drive=CITY, fmt="nsr", overrides=over)
+        s = score(inputs, cfg, "20:20:50", keep_satellites=keep).summary()
+        c = s["consistency"]
+        print(f"| {name} | {s['forward_mean_of_max_m']:.2f} | {s['smoothed_mean_of_max_m']:.2f} | "
+              f"{s['interpolation_mean_of_max_m']:.2f} | {c['forward']['rms_z']:.2f} | {c['smoothed']['rms_z']:.2f} |")
+    print()
+    print("the 53 s gap: forward position before the first fix after it, against that fix")
+    for coupling in (None, "tight"):
+        over = {"gnss": {"coupling": coupling}} if coupling else None
+        cfg, inputs = load(None, drive=CITY, fmt="nsr", overrides=over)
+        sol = run(inputs, cfg, nominal=True)
+        g = inputs.gnss
+        k = int(np.argmin(np.abs(g.time_s - GAP_AFTER_S)))
+        t = g.time_s[k] - float(sol.meta.get("gnss_lag_s") or 0.0)
+        nom = sol.nominal
+        j = int(np.searchsorted(nom[:, 0], t - 1e-6))       # the nominal at the fix, before its update
+        lat, lon, h = nom[j, 1], nom[j, 2], nom[j, 3]
+        n, e, _d = pymap3d.geodetic2ned(g.lat_rad[k], g.lon_rad[k], g.height_m[k], lat, lon, h, deg=False)
+        line = f"  {coupling or 'loose'}: {np.hypot(n, e):.1f} m (the fix's stated std {g.std_ned_m[k, 0]:.1f} m)"
+        if coupling:
+            sats = inputs.satellites
+            m = (sats.time_s > GAP_AFTER_S - 53.0) & (sats.time_s < GAP_AFTER_S)
+            n_gap = sats.per_epoch()[m]
+            line += (f"; satellites with a usable pseudorange in the gap's {int(m.sum())} epochs: "
+                     f"{int((n_gap > 0).sum())} epochs with any, {int(n_gap.sum())} in all")
+        print(line)
+
+
+def orchard() -> None:
+    import sys
+    sys.path.insert(0, str(ROOT / "tests"))
+    from test_tight import _window_max, orchard_runs
+    s, scenes, sats, loose, tc = orchard_runs()
+    rel = sats.time_s - s.truth.time_s[0]
+    n = sats.per_epoch()
+    print(f"machine: {_machine()}")
+    print("| row (s) | satellites above the mask | loose forward (m) | tight forward (m) | loose smoothed (m) | tight smoothed (m) |")
+    print("|---|---|---|---|---|---|")
+    cols = [_window_max(p, s, scenes) for p in (loose.forward, tc.forward, loose.smoothed, tc.smoothed)]
+    for i, w in enumerate(scenes):
+        m = (rel >= w.start_s) & (rel < w.end_s)
+        print(f"| {w.start_s:.0f}-{w.end_s:.0f} | {n[m].min()}-{n[m].max()} | "
+              + " | ".join(f"{c[i]:.2f}" for c in cols) + " |")
+    print("| worst | | " + " | ".join(f"{c.max():.2f}" for c in cols) + " |")
+
+
+if __name__ == "__main__":
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("part", choices=("city", "orchard"))
+    a = ap.parse_args()
+    city() if a.part == "city" else orchard()
