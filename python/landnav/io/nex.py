@@ -149,13 +149,7 @@ def _observations(data: bytes, epochs: list[tuple[int, int, int]], tags: list[in
     # the week of the epochs from the ephemerides' own (GPS-scale) times of ephemeris, hours from them
     ref_week = int(eph.toe_s[0] // WEEK_S) if len(eph) else 0
     ref_sow = float(eph.toe_s[0] - ref_week * WEEK_S) if len(eph) else 0.0
-    t_rows: list[float] = []
-    sat_rows: list[str] = []
-    code_rows: list[str] = []
-    pr_rows: list[float] = []
-    dop_rows: list[float] = []
-    cn0_rows: list[float] = []
-    not_read: list[str] = []
+    blocks, times, starts = [], [], []
     for k in range(first, len(epochs)):
         start, count, flags = epochs[k]
         if not flags & 1:
@@ -166,31 +160,37 @@ def _observations(data: bytes, epochs: list[tuple[int, int, int]], tags: list[in
             counts["epochs_tag_invalid"] += 1
             continue
         week = ref_week + int(round((ref_sow - sow) / WEEK_S))
-        m = np.frombuffer(data, MEASUREMENT, count, start + 18)
+        blocks.append(np.frombuffer(data, MEASUREMENT, count, start + 18))
+        times.append(np.full(count, week * WEEK_S + sow))
+        starts.append(np.full(count, start - HEADER))
         counts["measurements"] += count
-        for r in m:
-            system = SYSTEM.get(int(r["constellation"]))
-            code = _code(system, float(r["freq"])) if system and r["flags"] & 8 else None
-            name = _sat_name(system, int(r["svid"])) if code else None
-            if name is None or code is None:
-                not_read.append(f"byte {start - HEADER}: constellation {r['constellation']} satellite {r['svid']}")
-                continue
-            t_rows.append(week * WEEK_S + sow)
-            sat_rows.append(name)
-            code_rows.append(code)
-            lam = 299792458.0 / float(r["freq"])
-            pr = float(r["pr"]) if r["flags"] & 1 else np.nan
-            if system == "C" and pr > BDT_PR_OFFSET_M / 2:
-                pr -= BDT_PR_OFFSET_M          # received in GPS time, sent in BDT (see the module docstring)
-                counts["beidou_pseudoranges_less_14_s"] = counts.get("beidou_pseudoranges_less_14_s", 0) + 1
-            pr_rows.append(pr)
-            dop_rows.append(-float(r["rr"]) / lam if r["flags"] & 2 else np.nan)
-            cn0_rows.append(float(r["cn0"]))
+    m = np.concatenate(blocks) if blocks else np.zeros(0, MEASUREMENT)
+    t_all = np.concatenate(times) if times else np.zeros(0)
+    at = np.concatenate(starts) if starts else np.zeros(0, dtype=int)
+    system = np.array([SYSTEM.get(int(c), "") for c in m["constellation"]], dtype="<U1")
+    freq = m["freq"].astype(float)
+    code = np.array([_code(sy, f) or "" if sy and fl & 8 else "" for sy, f, fl in zip(system, freq, m["flags"])],
+                    dtype="<U3")
+    name = np.array([_sat_name(sy, int(v)) or "" if c else "" for sy, v, c in zip(system, m["svid"], code)],
+                    dtype="<U3")
+    ok = (code != "") & (name != "")
+    not_read = [f"byte {b}: constellation {c} satellite {v}"
+                for b, c, v in zip(at[~ok], m["constellation"][~ok], m["svid"][~ok])]
+    m, t_all, system, code, name, freq = m[ok], t_all[ok], system[ok], code[ok], name[ok], freq[ok]
+    pr = np.where(m["flags"] & 1, m["pr"], np.nan)
+    # BeiDou: received in GPS time, sent in BDT (see the module docstring)
+    bdt = (system == "C") & (pr > BDT_PR_OFFSET_M / 2)
+    pr = np.where(bdt, pr - BDT_PR_OFFSET_M, pr)
+    if bdt.any():
+        counts["beidou_pseudoranges_less_14_s"] = int(bdt.sum())
+    lam = 299792458.0 / freq
+    dop = np.where(m["flags"] & 2, -m["rr"] / lam, np.nan)
     counts["measurements_not_read"] = len(not_read)
     if not_read:
         warn_counted("measurements of a system, satellite or band landnav does not name (skipped)", not_read,
                      source=path)
-    return observations_from_rows(t_rows, sat_rows, code_rows, pr_rows, dop_rows, cn0_rows, str(path)), counts
+    return observations_from_rows(t_all.tolist(), name.tolist(), code.tolist(), pr.tolist(), dop.tolist(),
+                                  m["cn0"].astype(float).tolist(), str(path)), counts
 
 
 def _code(system: str, freq_hz: float) -> str | None:
