@@ -94,6 +94,17 @@ def orchard() -> None:
         print(f"| {w.start_s:.0f}-{w.end_s:.0f} | {n[m].min()}-{n[m].max()} | "
               + " | ".join(f"{c[i]:.2f}" for c in cols) + " |")
     print("| worst | | " + " | ".join(f"{c.max():.2f}" for c in cols) + " |")
+    from landnav.evaluate import compare
+    print()
+    print("RMS(z) against the truth, every epoch, north / east (z = error / the pass's own std)")
+    for name, sol in (("loose", loose), ("tight", tc)):
+        row = []
+        for pas, sd in ((sol.forward, sol.forward_std), (sol.smoothed, sol.smoothed_std)):
+            e = compare(pas, s.truth)
+            k = np.searchsorted(sd.time_s, e.time_s).clip(0, len(sd.time_s) - 1)
+            z = e.pos_ned_m[:, :2] / sd.pos_ned_m[k, :2]
+            row.append("{:.2f} / {:.2f}".format(*np.sqrt(np.mean(z ** 2, axis=0))))
+        print(f"  {name}: forward {row[0]}, smoothed {row[1]}")
 
 
 if __name__ == "__main__":

@@ -27,8 +27,9 @@ def _local_en(tr) -> tuple[np.ndarray, np.ndarray]:
 
 def make_figures(res: Results, out: str | Path, truth_path: str | Path | None = None, *, truth=None,
                  errors: dict | None = None, outage_tab: pd.DataFrame | None = None) -> dict[str, Path]:
-    """track.png, imu_errors.png, innovations.png; with a truth (a nav file, or the trajectory
-    with its errors and outage table already computed) errors.png and outage_growth.png."""
+    """track.png, imu_errors.png, innovations.png, satellites.png (tightly coupled); with a truth
+    (a nav file, or the trajectory with its errors and outage table already computed)
+    errors.png and outage_growth.png."""
     from landnav.plotting.analysis import plot_outage_growth
     from landnav.plotting.run import plot_error_grid, plot_imu_errors, plot_innovations, plot_track
     out = Path(out)
@@ -50,6 +51,15 @@ def make_figures(res: Results, out: str | Path, truth_path: str | Path | None = 
     if truth is None and truth_path is not None:
         from landnav.io import read_nav
         truth = read_nav(truth_path)
+    per = rs.satellites_per_epoch(res)
+    if per is not None:
+        from landnav.plotting.run import plot_satellites
+        err = None
+        if truth is not None:
+            errors = errors if errors is not None else rs.errors_against(res, truth)
+            err = (errors["smoothed"].time_s, errors["smoothed"].horizontal_m)
+        figs["satellites"] = plot_satellites(per[0], per[1], per[2], sd.time_s, np.hypot(sd.pos_ned_m[:, 0],
+                                             sd.pos_ned_m[:, 1]), out / "satellites.png", float(tr.time_s[0]), err)
     if truth is not None:
         errs = errors if errors is not None else rs.errors_against(res, truth)
         figs["errors"] = plot_error_grid(errs, {"forward": res.forward_std, "smoothed": res.smoothed_std}, outages,
@@ -110,6 +120,12 @@ def write_report(res: Results, path: str | Path, truth_path: str | Path | None =
         parts.append(f"<h3>Errors against the truth ({html.escape(str(truth_path))})</h3>")
         parts.append(_table(rs.error_stats(errors)))
     parts.append("<h2>Updates</h2>" + _table(rs.update_stats(res)))
+    sats = s.get("satellites")
+    if sats:
+        by = ", ".join(f"{k}: {v}" for k, v in sats["epochs_by_satellites_used"].items())
+        parts.append(f"<p>Tightly coupled: {sats['epochs_with_pseudoranges']} epochs with pseudoranges, "
+                     f"{sats['used_per_epoch']['median']:g} satellites used an epoch (median); epochs by satellites "
+                     f"used: {html.escape(by)}; receiver clock resets: {sats['clock_resets']}.</p>")
     parts.append("<h2>GNSS gaps</h2>")
     if outage_tab is not None:
         # one row a gap: what bridged it (summary.json's gnss_gaps) and each pass's std (and
@@ -142,6 +158,8 @@ def write_report(res: Results, path: str | Path, truth_path: str | Path | None =
                 "errors": "Position, velocity and attitude errors against the truth with +-3 sigma; outages shaded",
                 "imu_errors": "Estimated gyro and accelerometer biases with +-1 sigma",
                 "innovations": "Normalised innovations per update kind; dashed: the gate",
+                "satellites": "Satellites used and rejected per epoch (tightly coupled), and the smoothed horizontal "
+                              "std (and error) beside them",
                 "outage_growth": "Horizontal error against time into an outage"}
     parts += [_img(p, captions.get(k, k)) for k, p in figs.items()]
     cfg = s.get("configuration_values")

@@ -43,6 +43,18 @@ def update_stats(res: Results) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def satellites_per_epoch(res: Results) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """Tightly coupled: per epoch with pseudoranges, its time and the satellites used and
+    rejected; None for a run without satellites."""
+    u = res.updates
+    if u.satellite is None:
+        return None
+    pr = u.kind == "pseudorange"
+    t, inv = np.unique(u.time_s[pr], return_inverse=True)
+    used = np.bincount(inv, weights=u.accepted[pr].astype(float), minlength=len(t))
+    return t, used, np.bincount(inv, minlength=len(t)) - used
+
+
 def gates(res: Results) -> dict[str, float]:
     """The gate on the normalised innovation sqrt(NIS / dim) of each update kind."""
     p = (res.summary.get("configuration_values") or {}).get("filter", {}).get("gate_probability", 0.9999)

@@ -115,3 +115,28 @@ def plot_error_grid(errors: dict, stds: dict, outages, path: str | Path,
         ax.set_xlabel("time since start (s)")
     fig.suptitle(title)
     return save_figure(fig, path)
+
+
+def plot_satellites(epoch_t, used, rejected, t_std, std_h_m, path: str | Path, t0: float, errors=None,
+                    title: str = "Satellites per epoch and the horizontal error figure") -> Path:
+    """The tightly coupled run: satellites used and rejected per epoch (their pseudoranges), with
+    the smoothed horizontal std below (and, given ``errors`` as (time, horizontal m), the
+    error), so a stretch held by one or two satellites shows beside what it cost."""
+    fig, (a, b) = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
+    t = np.asarray(epoch_t) - t0
+    a.step(t, used, where="mid", lw=0.8, label="used")
+    if np.any(rejected):
+        a.step(t, rejected, where="mid", lw=0.8, color="red", label="rejected")
+    a.axhline(4, ls="--", color="k", lw=0.6, label="a fix's worth")
+    a.set_ylabel("satellites")
+    a.legend(fontsize=8, loc="upper right")
+    a.grid(True, alpha=0.3)
+    b.semilogy(np.asarray(t_std) - t0, std_h_m, lw=0.8, label="horizontal std (smoothed)")
+    if errors is not None:
+        b.semilogy(np.asarray(errors[0]) - t0, np.maximum(errors[1], 1e-4), lw=0.8, label="horizontal error (smoothed)")
+    b.set_ylabel("m")
+    b.set_xlabel("time since start (s)")
+    b.grid(True, which="both", alpha=0.3)
+    b.legend(fontsize=8, loc="upper right")
+    a.set_title(title)
+    return save_figure(fig, path)
