@@ -144,6 +144,10 @@ def test_process_and_score_tightly_from_rinex(tmp_path):
     assert out.exit_code == 0, out.output
     assert "pseudorange" in out.output
     assert "satellite" in (tmp_path / "run" / "updates.csv").read_text().splitlines()[0].split(",")
+    out = r.invoke(app, ["report", str(tmp_path / "run"), "--truth", str(tmp_path / "truth.nav")])
+    assert out.exit_code == 0, out.output
+    assert (tmp_path / "run" / "satellites.png").stat().st_size > 10_000
+    assert "satellites used an epoch" in (tmp_path / "run" / "report.html").read_text()
     out = r.invoke(app, ["score", "--config", str(tmp_path / "tight.toml"), "--out", str(tmp_path / "score"),
                          "--withhold", "10:20:30", "--keep-satellites", "2"])
     assert out.exit_code == 0, out.output
