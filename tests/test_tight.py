@@ -163,6 +163,11 @@ def test_process_and_score_tightly_from_rinex(tmp_path):
     out = r.invoke(app, ["score", "--config", str(tmp_path / "loose.toml"), "--out", str(tmp_path / "s2"),
                          "--keep-satellites", "2"])
     assert out.exit_code == 2 and "tight" in out.output and "Traceback" not in out.output
+    # the loose configuration made tight on the command line, the navigation file named there
+    out = r.invoke(app, ["process", "--config", str(tmp_path / "loose.toml"), "--coupling", "tight", "--gnss",
+                         str(tmp_path / "obs.rnx"), "--nav", str(tmp_path / "nav.rnx"), "--out", str(tmp_path / "r2")])
+    assert out.exit_code == 0, out.output
+    assert (tmp_path / "r2" / "updates.csv").read_bytes() == (tmp_path / "run" / "updates.csv").read_bytes()
 
 
 def _city_score(shared_data, tmp_path, tight_mode: bool):

@@ -109,6 +109,14 @@ def choice(value: str | None, valid, option: str) -> None:
         fail(InputError(f"{option} {value!r}: expected one of {', '.join(valid)}"))
 
 
+def coupling_override(coupling: str | None) -> dict | None:
+    """``--coupling loose|tight`` as a configuration override (gnss.coupling); None: the configuration's."""
+    if coupling is None:
+        return None
+    choice(coupling, ("loose", "tight"), "--coupling")
+    return {"gnss": {"coupling": coupling}}
+
+
 def list_files(paths: dict) -> None:
     for k, v in paths.items():
         console.print(f"  {k}: {v}")

@@ -5,7 +5,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from landnav.cli.app import app, choice, console, fail, floats, out as stdout, progress, spans, table
+from landnav.cli.app import app, coupling_override, choice, console, fail, floats, out as stdout, progress, spans, table
 from landnav.errors import InputError
 
 
@@ -57,6 +57,7 @@ def score(
     odometer: Annotated[Optional[Path], typer.Option(help="odometer file: seconds of week, speed (m/s)")] = None,
     fmt: Annotated[Optional[str], typer.Option("--format", help="a recorded drive's preset: nsr (Android Nav Sensor Recorder folder), comma2k19 (segment folder), wid (WID GNSS.csv)")] = None,
     drive: Annotated[Optional[Path], typer.Option(help="the recorded drive (folder or file) that --format reads")] = None,
+    coupling: Annotated[Optional[str], typer.Option(help="loose or tight (default: gnss.coupling); tight takes raw GNSS (a drive's .nex with --format nsr)")] = None,
     keep_satellites: Annotated[int, typer.Option(min=0, help="tight coupling: in the windows keep each epoch's N highest satellites (the rest withheld too)")] = 0,
     nav: Annotated[Optional[list[Path]], typer.Option(help="RINEX navigation file for raw GNSS (tight coupling; repeat for several)")] = None,
 ) -> None:
@@ -69,7 +70,8 @@ def score(
     from landnav.processing.pipeline import load
 
     try:
-        cfg, inputs = load(config, imu, gnss, odometer, drive=drive, fmt=fmt, nav=nav)
+        cfg, inputs = load(config, imu, gnss, odometer, drive=drive, fmt=fmt, nav=nav,
+                           overrides=coupling_override(coupling))
         with progress() as p:
             task = p.add_task("withholding and processing", total=None)
             res = run_score(inputs, cfg, withhold, progress=lambda stage, _f: p.update(task, description=stage),

@@ -6,7 +6,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from landnav.cli.app import app, console, fail, floats, out as stdout, out_folder, progress, spans, table, updates_table
+from landnav.cli.app import app, coupling_override, console, fail, floats, out as stdout, out_folder, progress, spans, table, updates_table
 from landnav.errors import InputError
 from landnav.units import DEG, G0_M_S2
 
@@ -145,6 +145,7 @@ def process(
     gnss: Annotated[Optional[Path], typer.Option(help="GNSS file: KF-GINS text, mapped CSV/Parquet, UBX or NMEA; with gnss.coupling = \"tight\" raw GNSS: RINEX observations, a u-blox RXM log or a phone's .nex (default: from the configuration)")] = None,
     odometer: Annotated[Optional[Path], typer.Option(help="odometer file: seconds of week, speed (m/s)")] = None,
     nav: Annotated[Optional[list[Path]], typer.Option(help="RINEX navigation file for raw GNSS (tight coupling; repeat for several)")] = None,
+    coupling: Annotated[Optional[str], typer.Option(help="loose or tight (default: gnss.coupling); tight takes raw GNSS (a drive's .nex with --format nsr)")] = None,
     fmt: Annotated[Optional[str], typer.Option("--format", help="a recorded drive's preset: nsr (Android Nav Sensor Recorder folder), comma2k19 (segment folder), wid (WID GNSS.csv)")] = None,
     drive: Annotated[Optional[Path], typer.Option(help="the recorded drive (folder or file) that --format reads")] = None,
     strict: Annotated[bool, typer.Option(help="make IMU gaps (> 5 intervals) errors instead of warnings")] = False,
@@ -164,7 +165,8 @@ def process(
     try:
         with progress() as p:
             task = p.add_task("reading", total=4)
-            cfg, inputs = load(config, imu, gnss, odometer, strict, drive=drive, fmt=fmt, nav=nav)
+            cfg, inputs = load(config, imu, gnss, odometer, strict, drive=drive, fmt=fmt, nav=nav,
+                               overrides=coupling_override(coupling))
             out_dir = out or cfg.path("output")
             if out_dir is None:
                 raise InputError("no output folder: give --out or outputpath in the configuration", source=config)
