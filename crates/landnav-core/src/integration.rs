@@ -937,39 +937,21 @@ impl<const S: usize> Pass<S> {
                 sats,
                 &cfg.clock_init,
             );
-            for sat in sats {
-                let r = pseudorange::measure(&nom.s, lever, sat, &nom.clock);
-                let res = filter::update_scalar(
-                    p,
-                    &tight::row::<S>(&r),
-                    r.m.z[0],
-                    r.m.r[(0, 0)],
-                    cfg.gate[1],
-                );
-                apply(
-                    Kind::Pseudorange,
-                    1,
-                    [r.m.z[0], 0.0, 0.0],
-                    res,
-                    nom,
-                    &mut dx_total,
-                    false,
-                    sat.id,
-                )?;
-            }
-            for sat in sats {
-                if let Some(r) = doppler::measure(&nom.s, &omega_nb_b, lever, sat, &nom.clock) {
-                    let res = filter::update_scalar(
-                        p,
-                        &tight::row::<S>(&r),
-                        r.m.z[0],
-                        r.m.r[(0, 0)],
-                        cfg.gate[1],
-                    );
+            // all the pseudoranges, then all the Dopplers
+            for rates in [false, true] {
+                for sat in sats {
+                    let r = if rates {
+                        doppler::measure(&nom.s, &omega_nb_b, lever, sat, &nom.clock)
+                    } else {
+                        Some(pseudorange::measure(&nom.s, lever, sat, &nom.clock))
+                    };
+                    let Some(r) = r else { continue };
+                    let (z, var) = (r.m.z[0], r.m.r[(0, 0)]);
+                    let res = filter::update_scalar(p, &tight::row::<S>(&r), z, var, cfg.gate[1]);
                     apply(
-                        Kind::Doppler,
+                        r.m.kind,
                         1,
-                        [r.m.z[0], 0.0, 0.0],
+                        [z, 0.0, 0.0],
                         res,
                         nom,
                         &mut dx_total,
