@@ -191,3 +191,18 @@ def test_phone_city_drive_with_three_satellites_kept(shared_data, tmp_path):
     assert ts["forward_mean_of_max_m"] <= 0.5 * ls["forward_mean_of_max_m"], (ts, ls)
     for name, c in ts["consistency"].items():
         assert 0.5 <= c["rms_z"] <= 1.5, (name, c)
+
+
+def test_a_batch_reruns_a_tight_drive_whose_navigation_file_changed(tmp_path):
+    """The navigation files a drive's configuration names are part of what it ran on."""
+    import os
+
+    from landnav.fleet.batch import ran_on
+    from landnav.fleet.manifest import Drive
+    for name in ("imu.txt", "obs.rnx", "nav.rnx"):
+        (tmp_path / name).write_text("x\n")
+    (tmp_path / "tight.toml").write_text(TIGHT)
+    d = Drive("a", str(tmp_path / "imu.txt"), str(tmp_path / "obs.rnx"), str(tmp_path / "tight.toml"))
+    before = ran_on(d)
+    os.utime(tmp_path / "nav.rnx", ns=(1, 1))
+    assert ran_on(d) != before

@@ -34,7 +34,7 @@ DONE = "done.json"
 def ran_on(d: Drive) -> str:
     """A fingerprint of what drive ``d`` runs on: its manifest entry and the size and
     modification time of every file it reads (a recorded drive's folder, file by file; the
-    preset's configuration where it names none)."""
+    preset's configuration where it names none; the navigation files its configuration names)."""
     import hashlib
     files = [p for p in (d.imu, d.gnss, d.config, d.odometer, d.truth) if p]
     if d.drive:
@@ -43,6 +43,16 @@ def ran_on(d: Drive) -> str:
     if d.fmt and not d.config:
         from landnav.presets import config_path
         files.append(str(config_path(d.fmt)))
+    if d.config and str(d.config).endswith(".toml"):
+        # the navigation files a tightly coupled drive's configuration names are inputs too
+        from landnav.config import load as load_config
+        from landnav.errors import InputError
+        from landnav.processing.raw_inputs import nav_paths
+        try:
+            c = load_config(d.config)
+            files += [str(p) for p in nav_paths(c.get("input", "gnss_nav"), c.base_dir)]
+        except InputError:
+            pass            # the run itself reports a configuration it cannot read
     stats = []
     for f in files:
         try:
