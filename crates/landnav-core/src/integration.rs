@@ -363,7 +363,10 @@ impl<const S: usize> Forward<S> {
         }
         let t = init.time_s;
         if S != N && S != es::TIGHT_N {
-            return Err(RunError::Input(format!("a filter of {S} states")));
+            return Err(RunError::Input(format!(
+                "the filter has {N} states, or {} tightly coupled: not {S}",
+                es::TIGHT_N
+            )));
         }
         if S > N && aid.raw.is_none() {
             return Err(RunError::Input(
