@@ -285,7 +285,7 @@ def _drive_tight(path: Path):
 
 
 def test_city_phone_drive_tight(benchmark):
-    """The 26 min city phone drive tightly coupled: as the loosely coupled row, and the .nex read (1579 epochs, 58 000 measurements, the ephemerides decoded), the satellites' table built, and every pass with 11 satellites an epoch (pseudorange and Doppler each, 26 states)."""
+    """The 26 min city phone drive tightly coupled: as the loosely coupled row, and the .nex read (1579 epochs, 58 000 measurements, the ephemerides decoded), the satellites' table built, and every pass with 11 satellites an epoch (pseudorange and Doppler each, 23 states)."""
     _drive_tight(SHARED / "nsr-phone-drives" / "20201121_152755_city")
     benchmark.pedantic(_drive_tight, args=(SHARED / "nsr-phone-drives" / "20201121_152755_city",), rounds=3)
 
@@ -318,7 +318,7 @@ def _hour_config():
 
 
 def test_gnss_ins_tight_one_hour(benchmark, hour_drive, hour_satellites):
-    """Forward EKF + RTS over the same hour tightly coupled: 10 satellites an epoch at 1 Hz (36 000 pseudoranges and as many Dopplers, each its own gated update), 26 states. Each round follows an untimed loosely coupled run of the hour; the ratio of their medians is in extra_info."""
+    """Forward EKF + RTS over the same hour tightly coupled: 10 satellites an epoch at 1 Hz (36 000 pseudoranges and as many Dopplers, each its own gated update), 23 states (the clock, its drift and Galileo's bias). Each round follows an untimed loosely coupled run of the hour; the ratio of their medians is in extra_info."""
     import time
 
     from landnav.processing.integrate import process

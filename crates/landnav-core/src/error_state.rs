@@ -35,16 +35,19 @@ pub const BLOCKS: [(&str, usize); 7] = [
     ("accel_scale", SA_ID),
 ];
 
-/// The receiver clock states of the tightly coupled filter, after the 21 (in metres of range,
-/// computed minus true like the navigation errors): the receiver clock against GPS time, the
-/// inter-system biases of GLONASS, Galileo and BeiDou against it, and the clock drift (m/s).
-/// A satellite of system `k` (0 GPS, 1 GLONASS, 2 Galileo, 3 BeiDou) sees the clock plus
-/// bias `k`. The loosely coupled filter has none of them.
+/// The receiver clock of the tightly coupled filter, in metres of range, computed minus true like
+/// the navigation errors. In its measurement models (`measurements::Ranging::clock_h`) and its
+/// nominal values the clock is `CLOCK_K` quantities: the receiver clock against the reference
+/// system's time (GPS's, where the run has GPS), the inter-system biases of GLONASS, Galileo
+/// and BeiDou against it, and the drift (m/s); a satellite of system `k` (0 GPS, 1 GLONASS,
+/// 2 Galileo, 3 BeiDou) sees the clock plus bias `k`. As states, after the 21 from
+/// `CLOCK_ID`: the clock, the drift, then the bias of each system the run has beside its
+/// reference (`tight::ClockLayout`): 23 to 26 states. The loosely coupled filter has none.
 pub const CLOCK_ID: usize = N;
 pub const CLOCK_K: usize = 5;
 pub const DRIFT: usize = 4;
 pub const SYSTEMS: usize = 4;
-/// The state count of the tightly coupled filter.
+/// The state count of the tightly coupled filter with every system.
 pub const TIGHT_N: usize = N + CLOCK_K;
 
 /// The receiver clock's random walks: white frequency noise on the bias (m^2/s) and
@@ -71,7 +74,9 @@ impl Default for ClockNoise {
     }
 }
 
-/// The clock states' transition and process noise over `dt` (exact for this model).
+/// The clock states' transition and process noise over `dt` (exact for this model), in the
+/// states' order (clock, drift, then the biases): a run with `k` clock states takes their
+/// top-left `k x k`.
 pub fn clock_transition(
     noise: &ClockNoise,
     dt: f64,
@@ -80,14 +85,14 @@ pub fn clock_transition(
     SMatrix<f64, CLOCK_K, CLOCK_K>,
 ) {
     let mut phi = SMatrix::<f64, CLOCK_K, CLOCK_K>::identity();
-    phi[(0, DRIFT)] = dt;
+    phi[(0, 1)] = dt;
     let mut q = SMatrix::<f64, CLOCK_K, CLOCK_K>::zeros();
     let (sf, sg) = (noise.bias_psd, noise.drift_psd);
     q[(0, 0)] = sf * dt + sg * dt * dt * dt / 3.0;
-    q[(0, DRIFT)] = sg * dt * dt / 2.0;
-    q[(DRIFT, 0)] = q[(0, DRIFT)];
-    q[(DRIFT, DRIFT)] = sg * dt;
-    for k in 1..SYSTEMS {
+    q[(0, 1)] = sg * dt * dt / 2.0;
+    q[(1, 0)] = q[(0, 1)];
+    q[(1, 1)] = sg * dt;
+    for k in 2..CLOCK_K {
         q[(k, k)] = noise.isb_psd * dt;
     }
     (phi, q)

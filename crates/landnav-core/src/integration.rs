@@ -28,7 +28,7 @@ use crate::measurements::{
 };
 use crate::mechanization::{step, ImuIncrement, NavState};
 use crate::smoother::{rts_chunk, Carry, Records, Store};
-use crate::tight::{self, ClockInit};
+use crate::tight::{self, ClockInit, ClockLayout};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use std::fmt;
 
@@ -142,8 +142,9 @@ pub struct Output {
     /// with `Config::nominal_output`: rows of `NOMINAL_COLS`, time and the 9 navigation states
     /// (as `Epoch::state`), at every IMU record and fix time, before that time's updates
     pub nominal: Vec<f64>,
-    /// the tightly coupled filter's clock states at each forward epoch: rows of `CLOCK_COLS`,
-    /// time, the states (`error_state::CLOCK_ID` layout) and their stds (empty when loose)
+    /// the tightly coupled filter's clock at each forward epoch: rows of `CLOCK_COLS`, time, the
+    /// clock's quantities (`error_state::CLOCK_ID`) and their stds (0: no state, as the
+    /// reference's own bias; empty when loose)
     pub clock: Vec<f64>,
     /// receiver clock resets detected (a jump of all pseudoranges together)
     pub clock_resets: usize,
@@ -195,8 +196,9 @@ impl std::error::Error for RunError {}
 struct Nominal {
     s: NavState,
     errs: [Vector3<f64>; 4],
-    /// the receiver clock states (tightly coupled only)
+    /// the receiver clock (tightly coupled only; `error_state::CLOCK_ID`) and where its states are
     clock: [f64; CLOCK_K],
+    layout: ClockLayout,
 }
 
 impl Nominal {
@@ -213,9 +215,9 @@ impl Nominal {
     /// Closed-loop feedback of an estimated error (signs: `error_state` module docs; the
     /// clock states, computed minus true, are subtracted).
     fn feedback<const S: usize>(&mut self, dx: &SVector<f64, S>) {
-        if S > N {
-            for k in 0..CLOCK_K {
-                self.clock[k] -= dx[es::CLOCK_ID + k];
+        for k in 0..CLOCK_K {
+            if let Some(i) = self.layout.state(k) {
+                self.clock[k] -= dx[i];
             }
         }
         let e = EarthAt::new(self.s.lat_rad, self.s.height_m, &self.s.v_n);
@@ -362,16 +364,14 @@ impl<const S: usize> Forward<S> {
             return Err(RunError::Input("GNSS arrays differ in length".into()));
         }
         let t = init.time_s;
-        if S != N && S != es::TIGHT_N {
+        let layout = aid
+            .raw
+            .map_or(ClockLayout::none(), |r| ClockLayout::of(r.satellites));
+        if S != N + layout.states {
             return Err(RunError::Input(format!(
-                "the filter has {N} states, or {} tightly coupled: not {S}",
-                es::TIGHT_N
+                "a filter of {S} states for {} clock states",
+                layout.states
             )));
-        }
-        if S > N && aid.raw.is_none() {
-            return Err(RunError::Input(
-                "the tightly coupled filter has no satellites".into(),
-            ));
         }
         if let Some(raw) = &aid.raw {
             let ok = raw.offsets.len() == ng + 1
@@ -382,16 +382,12 @@ impl<const S: usize> Forward<S> {
                     "satellite offsets do not match the GNSS epochs".into(),
                 ));
             }
-            if S == N {
-                return Err(RunError::Input(
-                    "satellites given to the loosely coupled filter".into(),
-                ));
-            }
         }
         let nom = Nominal {
             s: init.state,
             errs: init.imu_errors,
             clock: [0.0; CLOCK_K],
+            layout,
         };
         let prev = nom.correct(prev);
         let mut p = SMatrix::<f64, S, S>::zeros();
@@ -614,10 +610,13 @@ pub fn smooth_chunk_of<const S: usize>(
 /// Runs the forward filter and the smoother over the whole data set: tightly coupled when
 /// `Aiding::raw` gives satellites (the clock states beside the 21), else loosely coupled.
 pub fn run(cfg: &Config, init: &Init, inp: &Inputs) -> Result<Output, RunError> {
-    if inp.aid.raw.is_some() {
-        run_with::<{ es::TIGHT_N }>(cfg, init, inp)
-    } else {
-        run_with::<N>(cfg, init, inp)
+    // tightly coupled: the clock, the drift and a bias per system beside the reference
+    match inp.aid.raw.map(|r| ClockLayout::of(r.satellites).states) {
+        None => run_with::<N>(cfg, init, inp),
+        Some(2) => run_with::<{ N + 2 }>(cfg, init, inp),
+        Some(3) => run_with::<{ N + 3 }>(cfg, init, inp),
+        Some(4) => run_with::<{ N + 4 }>(cfg, init, inp),
+        Some(_) => run_with::<{ es::TIGHT_N }>(cfg, init, inp),
     }
 }
 
@@ -928,12 +927,13 @@ impl<const S: usize> Pass<S> {
         if let (Some(gi), Some(raw)) = (gnss, inp.raw) {
             // each satellite alone, gated alone: a reflected signal is one bad satellite
             let sats = &raw.satellites[raw.offsets[gi]..raw.offsets[gi + 1]];
-            let lever = &cfg.gnss_lever_b;
+            let (lever, layout) = (&cfg.gnss_lever_b, nom.layout);
             tight::initialise(
                 p,
                 &mut prior,
                 &mut nom.clock,
                 clock_set,
+                &layout,
                 &nom.s,
                 lever,
                 &omega_nb_b,
@@ -950,7 +950,13 @@ impl<const S: usize> Pass<S> {
                     };
                     let Some(r) = r else { continue };
                     let (z, var) = (r.m.z[0], r.m.r[(0, 0)]);
-                    let res = filter::update_scalar(p, &tight::row::<S>(&r), z, var, cfg.gate[1]);
+                    let res = filter::update_scalar(
+                        p,
+                        &tight::row::<S>(&r, &layout),
+                        z,
+                        var,
+                        cfg.gate[1],
+                    );
                     apply(
                         r.m.kind,
                         1,
@@ -1039,7 +1045,13 @@ impl<const S: usize> Pass<S> {
         if S > N {
             clock.push(t);
             clock.extend_from_slice(&nom.clock);
-            clock.extend((0..CLOCK_K).map(|k| p[(N + k, N + k)].max(0.0).sqrt()));
+            // a quantity without a state (the reference's own bias, an absent system's) is exact
+            let std = |k| {
+                nom.layout
+                    .state(k)
+                    .map_or(0.0, |i| p[(i, i)].max(0.0).sqrt())
+            };
+            clock.extend((0..CLOCK_K).map(std));
         }
         *acc_th = Vector3::zeros();
         *acc_dv = Vector3::zeros();

@@ -1,5 +1,6 @@
-//! The tightly coupled filter's receiver clock: its states' propagation beside the 21, how
-//! the first satellites set them, and a measurement row over all the states.
+//! The tightly coupled filter's receiver clock: which states a run has (`ClockLayout`), their
+//! propagation beside the 21, how the first satellites set them, and a measurement row over
+//! all the states.
 //!
 //! A receiver's clock is unknown to the metre until satellites see it, and some receivers
 //! (phones among them) step it by whole milliseconds: every pseudorange then moves by the
@@ -12,7 +13,7 @@ use crate::error_state::{self as es, ClockNoise, Cov, CLOCK_ID, CLOCK_K, DRIFT, 
 use crate::measurements::satellite::Satellite;
 use crate::measurements::{doppler, pseudorange, Ranging};
 use crate::mechanization::NavState;
-use nalgebra::{SMatrix, Vector3};
+use nalgebra::{DMatrix, SMatrix, Vector3};
 
 #[derive(Clone, Copy, Debug)]
 pub struct ClockInit {
@@ -34,14 +35,67 @@ impl Default for ClockInit {
     }
 }
 
+/// Where each of the clock's `CLOCK_K` quantities (`error_state::CLOCK_ID`) is among the states
+/// after the 21: the clock and the drift always, a system's bias where the run has that system
+/// beside its reference (GPS where it has GPS, else the first system it has). A bias without a
+/// state is zero: the reference's own, and a system the run never sees.
+#[derive(Clone, Copy, Debug)]
+pub struct ClockLayout {
+    pub at: [Option<usize>; CLOCK_K],
+    /// how many clock states
+    pub states: usize,
+    /// the system whose clock the clock state is
+    pub reference: usize,
+}
+
+impl ClockLayout {
+    /// The layout of a run with these satellites.
+    pub fn of(sats: &[Satellite]) -> Self {
+        let mut present = [false; SYSTEMS];
+        for sat in sats {
+            present[sat.system] = true;
+        }
+        let reference = (0..SYSTEMS).find(|&k| present[k]).unwrap_or(0);
+        let mut at = [None; CLOCK_K];
+        at[0] = Some(0);
+        at[DRIFT] = Some(1);
+        let mut n = 2;
+        for k in 1..SYSTEMS {
+            if present[k] && k != reference {
+                at[k] = Some(n);
+                n += 1;
+            }
+        }
+        ClockLayout {
+            at,
+            states: n,
+            reference,
+        }
+    }
+
+    /// The loosely coupled filter's: no clock.
+    pub fn none() -> Self {
+        ClockLayout {
+            at: [None; CLOCK_K],
+            states: 0,
+            reference: 0,
+        }
+    }
+
+    /// The state index of quantity `k`, if it has one.
+    pub fn state(&self, k: usize) -> Option<usize> {
+        self.at[k].map(|i| CLOCK_ID + i)
+    }
+}
+
 /// Which clock states the satellites have set, and the resets seen.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct ClockSet {
-    /// the receiver clock, the inter-system biases (index 0 unused) and the drift
+    /// the receiver clock, the inter-system biases (by system) and the drift
     pub bias: bool,
     pub isb: [bool; SYSTEMS],
     pub drift: bool,
-    /// the system whose clock the receiver clock state is (GPS once GPS is seen)
+    /// the system whose clock the clock state is now (the layout's reference once it is seen)
     pub reference: usize,
     pub resets: usize,
 }
@@ -56,27 +110,31 @@ pub fn propagate<const S: usize>(
     noise: &ClockNoise,
     dt: f64,
 ) {
-    let (phi_c, q_c) = es::clock_transition(noise, dt);
-    let p_nc = phi_nav * p.fixed_view::<N, CLOCK_K>(0, CLOCK_ID) * phi_c.transpose();
-    let p_cc =
-        phi_c * p.fixed_view::<CLOCK_K, CLOCK_K>(CLOCK_ID, CLOCK_ID) * phi_c.transpose() + q_c;
-    p.fixed_view_mut::<N, CLOCK_K>(0, CLOCK_ID).copy_from(&p_nc);
-    p.fixed_view_mut::<CLOCK_K, N>(CLOCK_ID, 0)
+    let k = S - N;
+    let (phi5, q5) = es::clock_transition(noise, dt);
+    let phi_c: DMatrix<f64> = phi5.view((0, 0), (k, k)).into_owned();
+    let q_c: DMatrix<f64> = q5.view((0, 0), (k, k)).into_owned();
+    let p_nc = phi_nav * p.view((0, CLOCK_ID), (N, k)) * phi_c.transpose();
+    let p_cc = &phi_c * p.view((CLOCK_ID, CLOCK_ID), (k, k)) * phi_c.transpose() + q_c;
+    p.view_mut((0, CLOCK_ID), (N, k)).copy_from(&p_nc);
+    p.view_mut((CLOCK_ID, 0), (k, N))
         .copy_from(&p_nc.transpose());
-    p.fixed_view_mut::<CLOCK_K, CLOCK_K>(CLOCK_ID, CLOCK_ID)
-        .copy_from(&(0.5 * (p_cc + p_cc.transpose())));
+    p.view_mut((CLOCK_ID, CLOCK_ID), (k, k))
+        .copy_from(&((&p_cc + p_cc.transpose()) * 0.5));
     phi_s
-        .fixed_view_mut::<CLOCK_K, CLOCK_K>(CLOCK_ID, CLOCK_ID)
+        .view_mut((CLOCK_ID, CLOCK_ID), (k, k))
         .copy_from(&phi_c);
     clock[0] += clock[DRIFT] * dt;
 }
 
 /// A satellite measurement's row over all `S` states.
-pub fn row<const S: usize>(r: &Ranging) -> SMatrix<f64, 1, S> {
+pub fn row<const S: usize>(r: &Ranging, layout: &ClockLayout) -> SMatrix<f64, 1, S> {
     let mut h = SMatrix::<f64, 1, S>::zeros();
     h.fixed_view_mut::<1, N>(0, 0).copy_from(&r.m.h);
     for k in 0..CLOCK_K {
-        h[CLOCK_ID + k] = r.clock_h[k];
+        if let Some(i) = layout.state(k) {
+            h[i] = r.clock_h[k];
+        }
     }
     h
 }
@@ -95,18 +153,20 @@ fn median(mut v: Vec<f64>) -> Option<f64> {
     })
 }
 
-/// Starts clock state `k` afresh at `value` with variance `var`, in the covariance and in the
-/// smoother's prior of this epoch.
+/// Starts clock quantity `k` afresh with variance `var`, in the covariance and in the smoother's
+/// prior of this epoch (nothing where it has no state).
 fn restart<const S: usize>(
     p: &mut SMatrix<f64, S, S>,
     prior: &mut SMatrix<f64, S, S>,
+    layout: &ClockLayout,
     k: usize,
     var: f64,
 ) {
+    let Some(i) = layout.state(k) else { return };
     for m in [p, prior] {
-        m.row_mut(CLOCK_ID + k).fill(0.0);
-        m.column_mut(CLOCK_ID + k).fill(0.0);
-        m[(CLOCK_ID + k, CLOCK_ID + k)] = var;
+        m.row_mut(i).fill(0.0);
+        m.column_mut(i).fill(0.0);
+        m[(i, i)] = var;
     }
 }
 
@@ -118,6 +178,7 @@ pub fn initialise<const S: usize>(
     prior: &mut SMatrix<f64, S, S>,
     clock: &mut [f64; CLOCK_K],
     set: &mut ClockSet,
+    layout: &ClockLayout,
     s: &NavState,
     lever_b: &Vector3<f64>,
     omega_nb_b: &Vector3<f64>,
@@ -142,45 +203,50 @@ pub fn initialise<const S: usize>(
             }
         }
     }
+    let reference = layout.reference;
     if !set.bias {
-        // GPS where it is seen: the receiver clock is GPS's; else the first system seen
-        let gps = sats.iter().any(|sat| sat.system == 0);
+        // the run's reference system where it is seen (GPS if the run has it); else the first
         let first = sats[0].system;
-        let refsys = if gps { 0 } else { first };
+        let refsys = if sats.iter().any(|sat| sat.system == reference) {
+            reference
+        } else {
+            first
+        };
         if let Some(m) = median(z(clock, &|sat| sat.system == refsys)) {
             clock[0] -= m;
-            restart(p, prior, 0, bias_var);
+            restart(p, prior, layout, 0, bias_var);
             set.bias = true;
             set.reference = refsys;
             set.isb = [false; SYSTEMS];
-            set.isb[refsys] = refsys != 0;
+            set.isb[refsys] = refsys != reference;
         }
-    } else if set.reference != 0 && sats.iter().any(|sat| sat.system == 0) {
-        // GPS seen at last: the clock state becomes GPS's and the biases move with it, by an
-        // offset known as well as a clock that starts (added to the states it shifts)
-        if let Some(m) = median(z(clock, &|sat| sat.system == 0)) {
+    } else if set.reference != reference && sats.iter().any(|sat| sat.system == reference) {
+        // the reference seen at last: the clock state becomes its clock and the biases move
+        // with it, by an offset known as well as a clock that starts (added to the states it
+        // shifts)
+        if let Some(m) = median(z(clock, &|sat| sat.system == reference)) {
             let mut j = SMatrix::<f64, S, 1>::zeros();
             j[CLOCK_ID] = 1.0;
             clock[0] -= m;
-            for k in 1..SYSTEMS {
-                if set.isb[k] {
-                    clock[k] += m;
-                    j[CLOCK_ID + k] = -1.0;
+            for (k, c) in clock.iter_mut().enumerate().take(SYSTEMS).skip(1) {
+                if let (true, Some(i)) = (set.isb[k], layout.state(k)) {
+                    *c += m;
+                    j[i] = -1.0;
                 }
             }
             let add = j * j.transpose() * bias_var;
             *p += add;
             *prior += add;
-            set.reference = 0;
+            set.reference = reference;
         }
     }
     for k in 1..SYSTEMS {
-        if set.isb[k] || !sats.iter().any(|sat| sat.system == k) {
+        if k == reference || set.isb[k] || !sats.iter().any(|sat| sat.system == k) {
             continue;
         }
         if let Some(m) = median(z(clock, &|sat| sat.system == k)) {
             clock[k] -= m;
-            restart(p, prior, k, bias_var);
+            restart(p, prior, layout, k, bias_var);
             set.isb[k] = true;
         }
     }
@@ -192,8 +258,48 @@ pub fn initialise<const S: usize>(
             .collect();
         if let Some(m) = median(rates) {
             clock[DRIFT] -= m;
-            restart(p, prior, DRIFT, init.drift_std_m_s * init.drift_std_m_s);
+            restart(
+                p,
+                prior,
+                layout,
+                DRIFT,
+                init.drift_std_m_s * init.drift_std_m_s,
+            );
             set.drift = true;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sats(systems: &[usize]) -> Vec<Satellite> {
+        systems
+            .iter()
+            .map(|&system| Satellite {
+                system,
+                id: 1,
+                pos_e: Vector3::zeros(),
+                vel_e: Vector3::zeros(),
+                range_m: 0.0,
+                range_var_m2: 1.0,
+                rate_m_s: f64::NAN,
+                rate_var: 1.0,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_state_for_each_system_beside_the_reference() {
+        let l = ClockLayout::of(&sats(&[3, 0, 3]));
+        assert_eq!((l.states, l.reference), (3, 0));
+        assert_eq!(l.at, [Some(0), None, None, Some(2), Some(1)]);
+        let l = ClockLayout::of(&sats(&[3, 2]));
+        assert_eq!((l.states, l.reference), (3, 2));
+        assert_eq!(l.at, [Some(0), None, None, Some(2), Some(1)]);
+        let l = ClockLayout::of(&sats(&[0, 1, 2, 3]));
+        assert_eq!(l.states, CLOCK_K);
+        assert_eq!(ClockLayout::none().states, 0);
     }
 }

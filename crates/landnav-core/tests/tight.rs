@@ -272,3 +272,36 @@ fn two_satellites_hold_the_direction_of_their_difference() {
     let err = ned_error(&truth, &a.state);
     assert!(err[1].abs() < 3.0 * a.std[P_ID + 1]);
 }
+
+#[test]
+fn without_gps_beidou_is_the_reference_and_no_state_is_spent_on_absent_systems() {
+    let truth = at_rest(60.0);
+    let out = tight_run(&truth, |_, s| {
+        s.into_iter()
+            .map(|mut x| {
+                if x.system == 0 {
+                    // the GPS satellites made BeiDou's: their range gets BeiDou's bias
+                    x.system = 3;
+                    x.range_m += 7.0;
+                }
+                x
+            })
+            .collect()
+    });
+    let last = out.forward.last().unwrap();
+    let err = ned_error(&truth, &last.state);
+    assert!(
+        err.norm() < 3.0 * last.std[P_ID].max(last.std[P_ID + 2]),
+        "{err:?}"
+    );
+    // the clock state is BeiDou's clock (GPS's plus its 7 m), and the biases without a state
+    // are exactly zero
+    let row = out
+        .clock
+        .chunks(landnav_core::integration::CLOCK_COLS)
+        .last()
+        .unwrap();
+    let want = BIAS_M + DRIFT_M_S * (row[0] - truth.t0) + 7.0;
+    assert!((row[1] - want).abs() < 3.0 * row[6], "{row:?}");
+    assert!(row[2..5].iter().all(|&b| b == 0.0) && row[7..10].iter().all(|&s| s == 0.0));
+}
