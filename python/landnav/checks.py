@@ -3,6 +3,7 @@ time, geodetic ranges; each failure is an InputError naming the file line or sam
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -63,9 +64,17 @@ def check_time(time_s: np.ndarray, source: str, lines: np.ndarray | None) -> Non
 
 
 def _lengths_agree(source: str, n: int, **arrays: np.ndarray | None) -> None:
+    _lengths_match(source, n, arrays)
+
+
+def _lengths_match(source: str, n: int, arrays: Mapping[str, np.ndarray | None],
+                   counted: tuple[str, str] = ("rows", "time")) -> None:
+    """Every array ``n`` long, else one error naming it: "lat_rad has 9 rows, time has 10"
+    (``counted``: what a length counts and what ``n`` is the length of)."""
+    unit, of = counted
     for name, a in arrays.items():
         if a is not None and len(a) != n:
-            raise InputError(f"{name} has {len(a)} rows, time has {n}", source=source)
+            raise InputError(f"{name} has {len(a)} {unit}, {of} has {n}", source=source)
 
 
 def _check_geodetic(lat_rad: ArrayLike, lon_rad: ArrayLike, source: str, lines: np.ndarray | None) -> None:

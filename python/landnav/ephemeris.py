@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from landnav.checks import _lengths_match
 from landnav.errors import InputError
 
 SYSTEMS = {"G": "GPS", "E": "Galileo", "C": "BeiDou"}
@@ -56,9 +57,7 @@ class Ephemerides:
         missing = [k for k in ELEMENTS if k not in self.elements]
         if missing:
             raise InputError(f"ephemerides without {', '.join(missing)}", source=self.source)
-        for name, a in [("toc_s", self.toc_s), ("toe_s", self.toe_s), *self.elements.items()]:
-            if len(a) != n:
-                raise InputError(f"{name} has {len(a)} records, sat has {n}", source=self.source)
+        _lengths_match(self.source, n, {"toc_s": self.toc_s, "toe_s": self.toe_s, **self.elements}, ("records", "sat"))
 
     def __len__(self) -> int:
         return len(self.sat)
@@ -184,10 +183,8 @@ class GlonassEphemerides:
     lines: np.ndarray | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
-        n = len(self.sat)
-        for name in ("toe_s", "pos_m", "vel_m_s", "acc_m_s2", "tau_n_s", "gamma_n", "channel", "health"):
-            if len(getattr(self, name)) != n:
-                raise InputError(f"{name} has {len(getattr(self, name))} records, sat has {n}", source=self.source)
+        _lengths_match(self.source, len(self.sat), {k: getattr(self, k) for k in (
+            "toe_s", "pos_m", "vel_m_s", "acc_m_s2", "tau_n_s", "gamma_n", "channel", "health")}, ("records", "sat"))
 
     def __len__(self) -> int:
         return len(self.sat)

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from landnav.checks import _lengths_match
 from landnav.errors import InputError
 
 
@@ -47,9 +48,8 @@ class Observations:
 
     def __post_init__(self) -> None:
         m = len(self.time_s)
-        for name, a in [("sat", self.sat), ("epoch_flag", self.epoch_flag), *self.values.items(), *self.lli.items()]:
-            if len(a) != m:
-                raise InputError(f"{name} has {len(a)} rows, time has {m}", source=self.source)
+        _lengths_match(self.source, m, {"sat": self.sat, "epoch_flag": self.epoch_flag, **self.values})
+        _lengths_match(self.source, m, self.lli)        # a code in both: its phase and its flags
         if m > 1 and np.any(np.diff(self.time_s) < 0):
             raise InputError("observation epochs go back in time", source=self.source)
 

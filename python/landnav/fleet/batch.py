@@ -50,7 +50,7 @@ def ran_on(d: Drive) -> str:
         from landnav.processing.raw_inputs import nav_paths
         try:
             c = load_config(d.config)
-            files += [str(p) for p in nav_paths(c.get("input", "gnss_nav"), c.base_dir)]
+            files += [str(p) for p in nav_paths(c)]
         except InputError:
             pass            # the run itself reports a configuration it cannot read
     stats = []

@@ -10,12 +10,14 @@ OMEGA_E = 7.2921151467e-5      # WGS84 Earth rate (rad/s)
 
 
 def ranges(sat_ecef: np.ndarray, rx_ecef: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The geometric ranges (m, (n,)) from ``rx_ecef`` (3,) to each satellite position
-    ``sat_ecef`` (n, 3) at transmission, with the Sagnac term (the receiver turns with the Earth
-    while the signal travels: omega_e (x_s y_r - y_s x_r) / c), and the unit lines of sight."""
-    d = np.asarray(sat_ecef, dtype=float) - np.asarray(rx_ecef, dtype=float)
+    """The geometric ranges (m, (n,)) from ``rx_ecef`` (3,), or one receiver position per
+    satellite (n, 3), to each satellite position ``sat_ecef`` (n, 3) at transmission, with the
+    Sagnac term (the receiver turns with the Earth while the signal travels: omega_e (x_s y_r -
+    y_s x_r) / c), and the unit lines of sight."""
+    rx = np.asarray(rx_ecef, dtype=float)
+    d = np.asarray(sat_ecef, dtype=float) - rx
     r = np.linalg.norm(d, axis=1)
-    sagnac = OMEGA_E * (sat_ecef[:, 0] * rx_ecef[1] - sat_ecef[:, 1] * rx_ecef[0]) / C_M_S
+    sagnac = OMEGA_E * (sat_ecef[:, 0] * rx[..., 1] - sat_ecef[:, 1] * rx[..., 0]) / C_M_S
     return r + sagnac, d / r[:, None]
 
 

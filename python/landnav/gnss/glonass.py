@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from landnav.ephemeris import GlonassEphemerides
+from landnav.gnss.orbits import records_at
 
 MU_M3_S2 = 398600.4418e9
 AE_M = 6378136.0
@@ -59,13 +60,10 @@ def states(geph: GlonassEphemerides, t_s: np.ndarray, max_step_s: float = MAX_ST
 
 
 def usable(geph: GlonassEphemerides, sat: str, t_s: float) -> int | None:
-    """The record of ``sat`` to use at ``t_s``: healthy, its toe nearest within 30 min."""
-    k = np.flatnonzero((geph.sat == sat) & (geph.health == 0))
-    if not len(k):
-        return None
-    age = np.abs(t_s - geph.toe_s[k])
-    j = int(np.argmin(age))
-    return int(k[j]) if age[j] <= MAX_AGE_S else None
+    """The record of ``sat`` to use at ``t_s``: healthy, its toe nearest within 30 min
+    (``orbits.records_at``)."""
+    k = int(records_at(geph.sat, geph.toe_s, geph.health == 0, np.array([sat]), np.array([t_s]), MAX_AGE_S)[0])
+    return k if k >= 0 else None
 
 
 def frequency_hz(channel: np.ndarray) -> np.ndarray:

@@ -96,12 +96,27 @@ def states(eph: Ephemerides, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
     return p, (p1 - p0) / (2 * VELOCITY_STEP_S), clk, (c1 - c0) / (2 * VELOCITY_STEP_S)
 
 
+def records_at(rec_sat: np.ndarray, rec_toe_s: np.ndarray, healthy: np.ndarray, sat: np.ndarray, t_s: np.ndarray,
+               max_age_s: dict[str, float] | float) -> np.ndarray:
+    """Per (``sat[i]``, ``t_s[i]``): the index of the record to use, healthy and its toe the
+    nearest (the first of equals) within the age limit (per system letter, or one for all); -1
+    where there is none."""
+    sat, t = np.asarray(sat), np.asarray(t_s, dtype=float)
+    out = np.full(len(sat), -1, dtype=np.int64)
+    for name in np.unique(sat):
+        k = np.flatnonzero((rec_sat == name) & healthy)
+        if not len(k):
+            continue
+        rows = np.flatnonzero(sat == name)
+        age = np.abs(t[rows, None] - rec_toe_s[k][None, :])
+        j = np.argmin(age, axis=1)
+        limit = max_age_s[str(name)[0]] if isinstance(max_age_s, dict) else max_age_s
+        out[rows] = np.where(age[np.arange(len(rows)), j] <= limit, k[j], -1)
+    return out
+
+
 def usable(eph: Ephemerides, sat: str, t_s: float) -> int | None:
-    """The index of the record of ``sat`` to use at ``t_s``: healthy, its toe nearest to
-    ``t_s`` within the system's age limit; None if there is none."""
-    k = np.flatnonzero((eph.sat == sat) & (np.nan_to_num(eph.health, nan=1.0) == 0.0))
-    if not len(k):
-        return None
-    age = np.abs(t_s - eph.toe_s[k])
-    j = int(np.argmin(age))
-    return int(k[j]) if age[j] <= MAX_AGE_S[sat[0]] else None
+    """The index of the record of ``sat`` to use at ``t_s`` (``records_at``); None if there is none."""
+    k = int(records_at(eph.sat, eph.toe_s, np.nan_to_num(eph.health, nan=1.0) == 0.0, np.array([sat]),
+                       np.array([t_s]), MAX_AGE_S)[0])
+    return k if k >= 0 else None

@@ -84,61 +84,75 @@ class _Sat:
     drift: np.ndarray
 
 
+def signals(sat: np.ndarray, values: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per row: the pseudorange, Doppler, C/N0 and carrier of the signal its system's fix uses
+    (``SIGNALS``, with ``ALTERNATES`` where the first is blank); NaN for no such signal."""
+    m = len(sat)
+    system = np.array([str(x)[:1] for x in sat])
+    out = [np.full(m, np.nan) for _ in range(4)]
+    for letter, (code, dop, cn0, freq) in SIGNALS.items():
+        rows = system == letter
+        for c, d, n in ((code, dop, cn0), *ALTERNATES.get(letter, ())):
+            if c not in values:
+                continue
+            take = rows & ~np.isfinite(out[0]) & np.isfinite(values[c])
+            out[0][take] = values[c][take]
+            for a, key in ((out[1], d), (out[2], n)):
+                if key in values:
+                    a[take] = values[key][take]
+            out[3][take] = freq
+    return out[0], out[1], out[2], out[3]
+
+
+def at_transmission(eph: Ephemerides, glonass: GlonassEphemerides | None, system: np.ndarray, rec: np.ndarray,
+                    t_rx: np.ndarray, pr_m: np.ndarray, freq_hz: np.ndarray
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Each satellite (record ``rec`` of ``eph``, or of ``glonass`` for system "R") at its
+    signal's transmission time (t_rx - P / c - satellite clock: the receiver clock is inside P):
+    position, velocity, clock for the signal (less its group delay: GPS TGD, BeiDou TGD1,
+    Galileo BGD E5b/E1), clock drift, and the carrier (GLONASS's by its FDMA channel)."""
+    n = len(system)
+    pos, vel = np.zeros((n, 3)), np.zeros((n, 3))
+    clk, drift = np.zeros(n), np.zeros(n)
+    freq = np.array(freq_hz, dtype=float)
+    kep = system != "R"
+    if kep.any():
+        e = eph.select(rec[kep])
+        _p, c0 = orbits.positions(e, t_rx[kep], -pr_m[kep] / C_M_S)
+        p_, v_, c_, d_ = orbits.states(e, t_rx[kep] - pr_m[kep] / C_M_S - c0)
+        pos[kep], vel[kep], clk[kep], drift[kep] = p_, v_, c_ - np.nan_to_num(e.tgd_s), d_
+    if (~kep).any() and glonass is not None:
+        g = glonass.select(rec[~kep])
+        t_tx = t_rx[~kep] - pr_m[~kep] / C_M_S
+        _p, _v, c0, _d = glonass_orbits.states(g, t_tx)
+        pos[~kep], vel[~kep], clk[~kep], drift[~kep] = glonass_orbits.states(g, t_tx - c0)
+        freq[~kep] = glonass_orbits.frequency_hz(g.channel)
+    return pos, vel, clk, drift, freq
+
+
 def satellites(eph: Ephemerides, t_rx: float, sats: np.ndarray, values: dict[str, np.ndarray],
                rows: np.ndarray, glonass: GlonassEphemerides | None = None) -> _Sat:
     """The epoch's satellites with a pseudorange and a usable ephemeris, each at its
-    transmission time (t_rx - P / c - satellite clock: the receiver clock is inside P);
-    GLONASS's where ``glonass`` has records, on their FDMA channel's frequency."""
-    keep, ks, prs, dops, cn0s, freqs = [], [], [], [], [], []
-
-    def value(code: str, r: int) -> float:
-        a = values.get(code)
-        return float(a[r]) if a is not None else np.nan
-    for r in rows:
-        s = str(sats[r])
-        sig = SIGNALS.get(s[0])
-        if sig is None:
-            continue
-        pr = value(sig[0], r)
-        for alt in ALTERNATES.get(s[0], ()):
-            if not np.isfinite(pr):
-                sig = (*alt, sig[3])
-                pr = value(sig[0], r)
-        if not np.isfinite(pr):
-            continue
+    transmission time (``at_transmission``); GLONASS's where ``glonass`` has records."""
+    rows = np.asarray(rows, dtype=int)
+    sat = np.asarray(sats)[rows]
+    pr, dop, cn0, freq = signals(sat, {k: v[rows] for k, v in values.items()})
+    keep, ks = [], []
+    for i in np.flatnonzero(np.isfinite(pr)):
+        s = str(sat[i])
         if s[0] == "R":
             found = glonass_orbits.usable(glonass, s, t_rx) if glonass is not None else None
         else:
             found = orbits.usable(eph, s, t_rx)
-        if found is None:
-            continue
-        keep.append(s)
-        ks.append(found)
-        prs.append(pr)
-        dops.append(value(sig[1], r))
-        cn0s.append(value(sig[2], r))
-        freqs.append(sig[3] if s[0] != "R" or glonass is None else
-                     float(glonass_orbits.frequency_hz(glonass.channel[found])))
-    sys_ = np.array([s[0] for s in keep], dtype=str)
-    k = np.array(ks, dtype=int)
-    pr_a = np.array(prs, dtype=float)
-    n = len(keep)
-    pos, vel = np.zeros((n, 3)), np.zeros((n, 3))
-    clk, drift = np.zeros(n), np.zeros(n)
-    kep = sys_ != "R"
-    if kep.any():
-        e = eph.select(k[kep])
-        _p, c0 = orbits.positions(e, np.full(int(kep.sum()), t_rx), -pr_a[kep] / C_M_S)
-        p_, v_, c_, d_ = orbits.states(e, t_rx - pr_a[kep] / C_M_S - c0)
-        # the clock for the signal: less the group delay (GPS TGD, BeiDou TGD1, Galileo BGD E5b/E1)
-        pos[kep], vel[kep], clk[kep], drift[kep] = p_, v_, c_ - np.nan_to_num(e.tgd_s), d_
-    if (~kep).any() and glonass is not None:
-        g = glonass.select(k[~kep])
-        t_tx = t_rx - pr_a[~kep] / C_M_S
-        _p, _v, c0, _d = glonass_orbits.states(g, t_tx)
-        pos[~kep], vel[~kep], clk[~kep], drift[~kep] = glonass_orbits.states(g, t_tx - c0)
-    return _Sat(np.array(keep, dtype=str), sys_, pr_a, np.array(dops, dtype=float), np.array(cn0s, dtype=float),
-                np.array(freqs, dtype=float), pos, vel, clk, drift)
+        if found is not None:
+            keep.append(i)
+            ks.append(found)
+    use = np.array(keep, dtype=int)
+    names = np.array([str(x) for x in sat[use]], dtype=str)
+    sys_ = np.array([x[0] for x in names], dtype=str)
+    pos, vel, clk, drift, f = at_transmission(eph, glonass, sys_, np.array(ks, dtype=int), np.full(len(use), t_rx),
+                                              pr[use], freq[use])
+    return _Sat(names, sys_, pr[use], dop[use], cn0[use], f, pos, vel, clk, drift)
 
 
 def _llh(ecef: np.ndarray) -> tuple[float, float, float]:
@@ -151,21 +165,36 @@ def _sub(s: _Sat, use: np.ndarray) -> _Sat:
     return _Sat(*(getattr(s, f.name)[use] for f in fields(_Sat)))
 
 
+def atmosphere_m(klob: Klobuchar | None, lat_rad: float | np.ndarray, lon_rad: float | np.ndarray,
+                 h_m: float | np.ndarray, az_rad: np.ndarray, el_rad: np.ndarray,
+                 t_rx: float | np.ndarray, freq_hz: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The modelled ionosphere (Klobuchar, scaled to the signal's frequency; none without its
+    parameters) and troposphere (Saastamoinen) delays (m) towards each satellite, from one
+    receiver or one per satellite."""
+    iono = (atmosphere.klobuchar_m(klob, lat_rad, lon_rad, az_rad, el_rad, t_rx % 604800.0) if klob is not None
+            else np.zeros(len(el_rad))) * (atmosphere.L1_HZ / freq_hz) ** 2
+    return iono, atmosphere.saastamoinen_m(lat_rad, h_m, el_rad)
+
+
+def pseudorange_variance(cn0: np.ndarray, iono_m: np.ndarray, el_rad: np.ndarray) -> np.ndarray:
+    """The pseudorange's variance (m^2): the SIGMA-epsilon noise by C/N0 and the atmosphere
+    models' own errors (see the module docstring)."""
+    c = np.where(np.isfinite(cn0) & (cn0 > 0), cn0, 30.0)   # unreported: a weak signal's
+    out: np.ndarray = (SIGMA_EPSILON_M2HZ * 10.0 ** (-c / 10.0) + (IONO_MISS * iono_m) ** 2
+                       + (TROP_ZENITH_M / (np.sin(el_rad) + 0.1)) ** 2)
+    return out
+
+
 def delays(s: _Sat, rx_ecef: np.ndarray, t_rx: float, klob: Klobuchar | None
            ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """For a receiver at ``rx_ecef`` (near the Earth's surface): each satellite's geometric
-    range with the Sagnac term, its modelled atmospheric delay (Klobuchar scaled to the
-    signal's frequency, and Saastamoinen; m), the pseudorange's variance (m^2: the
-    SIGMA-epsilon noise and the models' own errors) and its elevation."""
+    range with the Sagnac term, its modelled atmospheric delay (m), the pseudorange's variance
+    (m^2) and its elevation."""
     rng, los = geometry.ranges(s.pos, rx_ecef)
     lat, lon, h = _llh(rx_ecef)
     az, el = geometry.azimuth_elevation(lat, lon, los)
-    iono = (atmosphere.klobuchar_m(klob, lat, lon, az, el, t_rx % 604800.0) if klob is not None
-            else np.zeros(len(rng))) * (atmosphere.L1_HZ / s.freq_hz) ** 2
-    trop = atmosphere.saastamoinen_m(lat, h, el)
-    cn0 = np.where(np.isfinite(s.cn0) & (s.cn0 > 0), s.cn0, 30.0)   # unreported: a weak signal's
-    var = SIGMA_EPSILON_M2HZ * 10.0 ** (-cn0 / 10.0) + (IONO_MISS * iono) ** 2 + (TROP_ZENITH_M / (np.sin(el) + 0.1)) ** 2
-    return rng, iono + trop, var, el
+    iono, trop = atmosphere_m(klob, lat, lon, h, az, el, t_rx, s.freq_hz)
+    return rng, iono + trop, pseudorange_variance(s.cn0, iono, el), el
 
 
 def _model(s: _Sat, x: np.ndarray, t_rx: float, klob: Klobuchar | None, systems: list[str]
@@ -256,6 +285,13 @@ def solve_epoch(s: _Sat, t_rx: float, klob: Klobuchar | None, x0: np.ndarray | N
 DOPPLER_SIGMA_M_S = 0.1        # a 45 dB-Hz signal's range-rate noise; weaker ones by the SIGMA-epsilon ratio
 
 
+def doppler_variance(cn0: np.ndarray) -> np.ndarray:
+    """The range rate's variance ((m/s)^2) by C/N0."""
+    c = np.where(np.isfinite(cn0) & (cn0 > 0), cn0, 30.0)
+    out: np.ndarray = DOPPLER_SIGMA_M_S ** 2 * 10.0 ** ((45.0 - c) / 10.0)
+    return out
+
+
 def velocity(s: _Sat, fix: EpochFix) -> None:
     """``fix``'s velocity and clock drift from the used satellites' Doppler (range rate
     -lambda D against the line of sight, the satellites' own velocity and clock drift, and
@@ -272,8 +308,7 @@ def velocity(s: _Sat, fix: EpochFix) -> None:
         sagnac = geometry.OMEGA_E / C_M_S * (sub.vel[:, 0] * fix.ecef_m[1] - sub.vel[:, 1] * fix.ecef_m[0])
         y = rate - np.einsum("ij,ij->i", los, sub.vel) + C_M_S * sub.drift - sagnac
         H = np.column_stack([-los, np.ones(len(y))])
-        cn0 = np.where(np.isfinite(sub.cn0) & (sub.cn0 > 0), sub.cn0, 30.0)
-        var = DOPPLER_SIGMA_M_S ** 2 * 10.0 ** ((45.0 - cn0) / 10.0)
+        var = doppler_variance(sub.cn0)
         cov = np.linalg.inv(H.T @ (H / var[:, None]))
         x = cov @ (H.T @ (y / var))
         v = y - H @ x

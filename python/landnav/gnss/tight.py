@@ -31,7 +31,7 @@ import pymap3d
 
 from landnav.ephemeris import Ephemerides, GlonassEphemerides, Klobuchar
 from landnav.errors import InputError
-from landnav.gnss import atmosphere, geometry, orbits, spp
+from landnav.gnss import geometry, orbits, spp
 from landnav.gnss import glonass as glonass_orbits
 from landnav.gnss.geometry import C_M_S
 from landnav.gpstime import WEEK_S
@@ -94,53 +94,6 @@ class Satellites:
         return self.subset(~inside | (rank < keep))
 
 
-def _rate_var(cn0: np.ndarray) -> np.ndarray:
-    c = np.where(np.isfinite(cn0) & (cn0 > 0), cn0, 30.0)
-    out: np.ndarray = spp.DOPPLER_SIGMA_M_S ** 2 * 10.0 ** ((45.0 - c) / 10.0)
-    return out
-
-
-def _records(sat: np.ndarray, t: np.ndarray, rec_sat: np.ndarray, rec_toe: np.ndarray, healthy: np.ndarray,
-             max_age: dict[str, float] | float) -> np.ndarray:
-    """Per row, the record of its satellite to use at its time (``orbits.usable``'s rule: healthy,
-    the toe nearest, within the age limit), or -1."""
-    out = np.full(len(sat), -1, dtype=np.int64)
-    for name in np.unique(sat):
-        k = np.flatnonzero((rec_sat == name) & healthy)
-        if not len(k):
-            continue
-        k = k[np.argsort(rec_toe[k], kind="stable")]
-        rows = np.flatnonzero(sat == name)
-        j = np.searchsorted(rec_toe[k], t[rows])
-        lo, hi = np.clip(j - 1, 0, len(k) - 1), np.clip(j, 0, len(k) - 1)
-        age_lo, age_hi = np.abs(t[rows] - rec_toe[k[lo]]), np.abs(t[rows] - rec_toe[k[hi]])
-        pick = np.where(age_hi < age_lo, hi, lo)
-        age = np.minimum(age_lo, age_hi)
-        limit = max_age[str(name)[0]] if isinstance(max_age, dict) else max_age
-        out[rows] = np.where(age <= limit, k[pick], -1)
-    return out
-
-
-def _signals(obs: Observations) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Per row: the pseudorange, Doppler, C/N0 and carrier of the signal its system's fix uses
-    (``spp.SIGNALS``, with ``spp.ALTERNATES`` where the first is blank); NaN for no such signal."""
-    m = len(obs)
-    system = np.array([str(x)[:1] for x in obs.sat])
-    out = [np.full(m, np.nan) for _ in range(4)]
-    for letter, (code, dop, cn0, freq) in spp.SIGNALS.items():
-        rows = system == letter
-        for c, d, n in ((code, dop, cn0), *spp.ALTERNATES.get(letter, ())):
-            if c not in obs.values:
-                continue
-            take = rows & ~np.isfinite(out[0]) & np.isfinite(obs.values[c])
-            out[0][take] = obs.values[c][take]
-            for a, key in ((out[1], d), (out[2], n)):
-                if key in obs.values:
-                    a[take] = obs.values[key][take]
-            out[3][take] = freq
-    return out[0], out[1], out[2], out[3]
-
-
 def satellites(obs: Observations, eph: Ephemerides, klob: Klobuchar | None, rough_t: np.ndarray,
                rough_ecef: np.ndarray, glonass: GlonassEphemerides | None = None) -> Satellites:
     """The filter's satellites of every epoch of ``obs`` (see the module docstring), all rows at
@@ -154,7 +107,7 @@ def satellites(obs: Observations, eph: Ephemerides, klob: Klobuchar | None, roug
     order = np.argsort(obs.time_s, kind="stable")
     tag = obs.time_s[order]
     sat = obs.sat[order]
-    pr, dop, cn0, freq = (a[order] for a in _signals(obs))
+    pr, dop, cn0, freq = spp.signals(sat, {k: v[order] for k, v in obs.values.items()})
     system = np.array([str(x)[:1] for x in sat])
     epochs, epoch = np.unique(tag, return_inverse=True)
     counts = {"epochs": int(len(epochs)), "satellites": 0, "below_mask": 0, "without_doppler": 0,
@@ -164,51 +117,28 @@ def satellites(obs: Observations, eph: Ephemerides, klob: Klobuchar | None, roug
     glo = keep & (system == "R")
     rec = np.full(len(sat), -1, dtype=np.int64)
     healthy = np.nan_to_num(eph.health, nan=1.0) == 0.0
-    rec[kep] = _records(sat[kep], tag[kep], eph.sat, eph.toe_s, healthy, orbits.MAX_AGE_S)
+    rec[kep] = orbits.records_at(eph.sat, eph.toe_s, healthy, sat[kep], tag[kep], orbits.MAX_AGE_S)
     if glonass is not None and glo.any():
-        rec[glo] = _records(sat[glo], tag[glo], glonass.sat, glonass.toe_s, glonass.health == 0,
-                            glonass_orbits.MAX_AGE_S)
+        rec[glo] = orbits.records_at(glonass.sat, glonass.toe_s, glonass.health == 0, sat[glo], tag[glo],
+                                     glonass_orbits.MAX_AGE_S)
     counts["without_ephemeris"] = int((keep & (rec < 0)).sum())
-    keep &= rec >= 0
-    kep &= keep
-    glo &= keep
-    n = len(sat)
-    pos, vel = np.zeros((n, 3)), np.zeros((n, 3))
-    clk, drift = np.zeros(n), np.zeros(n)
-    if kep.any():
-        e = eph.select(rec[kep])
-        _p, c0 = orbits.positions(e, tag[kep], -pr[kep] / C_M_S)
-        p_, v_, c_, d_ = orbits.states(e, tag[kep] - pr[kep] / C_M_S - c0)
-        pos[kep], vel[kep], clk[kep], drift[kep] = p_, v_, c_ - np.nan_to_num(e.tgd_s), d_
-    if glo.any() and glonass is not None:
-        g = glonass.select(rec[glo])
-        t_tx = tag[glo] - pr[glo] / C_M_S
-        _p, _v, c0, _d = glonass_orbits.states(g, t_tx)
-        pos[glo], vel[glo], clk[glo], drift[glo] = glonass_orbits.states(g, t_tx - c0)
-        freq[glo] = glonass_orbits.frequency_hz(g.channel)
+    rows = np.flatnonzero(keep & (rec >= 0))
+    pos, vel, clk, drift, f = spp.at_transmission(eph, glonass, system[rows], rec[rows], tag[rows], pr[rows],
+                                                  freq[rows])
     # each epoch's rough position: the nearest in time
     rt = np.asarray(rough_t, dtype=float)
     j = np.clip(np.searchsorted(rt, epochs), 1, max(len(rt) - 1, 1)) if len(rt) > 1 else np.zeros(len(epochs), int)
     near = np.where(np.abs(rt[np.maximum(j - 1, 0)] - epochs) <= np.abs(rt[j] - epochs), np.maximum(j - 1, 0), j)
     rx_ep = np.asarray(rough_ecef, dtype=float)[near]
     lat_ep, lon_ep, h_ep = pymap3d.ecef2geodetic(rx_ep[:, 0], rx_ep[:, 1], rx_ep[:, 2], deg=False)
-    rows = np.flatnonzero(keep)
     ep = epoch[rows]
     rx = rx_ep[ep]
-    d = pos[rows] - rx
-    rng = np.linalg.norm(d, axis=1)
-    los = d / rng[:, None]
-    rng = rng + geometry.OMEGA_E * (pos[rows, 0] * rx[:, 1] - pos[rows, 1] * rx[:, 0]) / C_M_S
+    rng, los = geometry.ranges(pos, rx)
     lat, lon, h = lat_ep[ep], lon_ep[ep], h_ep[ep]
     az, el = geometry.azimuth_elevation(lat, lon, los)
-    f = freq[rows]
-    iono = (atmosphere.klobuchar_m(klob, lat, lon, az, el, tag[rows] % WEEK_S) if klob is not None
-            else np.zeros(len(rows))) * (atmosphere.L1_HZ / f) ** 2
-    trop = atmosphere.saastamoinen_m(lat, h, el)
-    c_n0 = np.where(np.isfinite(cn0[rows]) & (cn0[rows] > 0), cn0[rows], 30.0)
-    var = (spp.SIGMA_EPSILON_M2HZ * 10.0 ** (-c_n0 / 10.0) + (spp.IONO_MISS * iono) ** 2
-           + (spp.TROP_ZENITH_M / (np.sin(el) + 0.1)) ** 2)
-    range_m = pr[rows] + C_M_S * clk[rows] - iono - trop
+    iono, trop = spp.atmosphere_m(klob, lat, lon, h, az, el, tag[rows], f)
+    var = spp.pseudorange_variance(cn0[rows], iono, el)
+    range_m = pr[rows] + C_M_S * clk - iono - trop
     # the epoch's receiver clock (m): the median residual at its rough position
     resid = range_m - rng
     clock = np.zeros(len(epochs))
@@ -216,13 +146,13 @@ def satellites(obs: Observations, eph: Ephemerides, klob: Klobuchar | None, roug
     bounds = np.searchsorted(ep[by], np.arange(len(epochs) + 1))
     for k in np.flatnonzero(np.diff(bounds)):
         clock[k] = float(np.median(resid[by[bounds[k]:bounds[k + 1]]]))
-    rate = -C_M_S / f * dop[rows] + C_M_S * drift[rows]
-    rate -= geometry.OMEGA_E / C_M_S * (vel[rows, 0] * rx[:, 1] - vel[rows, 1] * rx[:, 0])
+    rate = -C_M_S / f * dop[rows] + C_M_S * drift
+    rate -= geometry.OMEGA_E / C_M_S * (vel[:, 0] * rx[:, 1] - vel[:, 1] * rx[:, 0])
     up = el >= spp.ELEVATION_MASK_RAD
     counts["below_mask"] = int((~up).sum())
     names, ids = np.unique(sat[rows], return_inverse=True)
-    table = np.column_stack([[SYSTEM_INDEX[c] for c in system[rows]], ids + 1, pos[rows], vel[rows], range_m, var,
-                             rate, _rate_var(cn0[rows])])[up]
+    table = np.column_stack([[SYSTEM_INDEX[c] for c in system[rows]], ids + 1, pos, vel, range_m, var,
+                             rate, spp.doppler_variance(cn0[rows])])[up]
     counts["satellites"] = int(len(table))
     counts["without_doppler"] = int((~np.isfinite(table[:, 10])).sum())
     per_epoch = np.bincount(ep[up], minlength=len(epochs))

@@ -46,13 +46,7 @@ def update_stats(res: Results) -> pd.DataFrame:
 def satellites_per_epoch(res: Results) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
     """Tightly coupled: per epoch with pseudoranges, its time and the satellites used and
     rejected; None for a run without satellites."""
-    u = res.updates
-    if u.satellite is None:
-        return None
-    pr = u.kind == "pseudorange"
-    t, inv = np.unique(u.time_s[pr], return_inverse=True)
-    used = np.bincount(inv, weights=u.accepted[pr].astype(float), minlength=len(t))
-    return t, used, np.bincount(inv, minlength=len(t)) - used
+    return None if res.updates.satellite is None else res.updates.pseudoranges_per_epoch()
 
 
 def gates(res: Results) -> dict[str, float]:

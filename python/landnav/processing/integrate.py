@@ -33,13 +33,10 @@ def _gnss_epochs(updates: Updates, accepted: bool) -> np.ndarray:
     tightly coupled the epochs with pseudoranges (with ``accepted``: of at least
     ``FIX_SATELLITES`` satellites accepted, a fix's worth: fewer hold the solution only in part)."""
     pos = updates.kind == "gnss_position"
-    pr = updates.kind == "pseudorange"
-    if accepted:
-        pos, pr = pos & updates.accepted, pr & updates.accepted
-    t = np.asarray(updates.time_s[pos], dtype=float)
-    if pr.any():
-        times, n = np.unique(np.asarray(updates.time_s[pr], dtype=float), return_counts=True)
-        t = np.concatenate([t, times[n >= FIX_SATELLITES] if accepted else times])
+    t = np.asarray(updates.time_s[pos & updates.accepted if accepted else pos], dtype=float)
+    if (updates.kind == "pseudorange").any():
+        times, used, _rejected = updates.pseudoranges_per_epoch()
+        t = np.concatenate([t, times[used >= FIX_SATELLITES] if accepted else times])
     return np.unique(t)
 
 
@@ -176,10 +173,7 @@ class Solution(Passes):
         and the receiver clock's resets."""
         u = self.updates
         pr = u.kind == "pseudorange"
-        times, used = np.unique(u.time_s[pr & u.accepted], return_counts=True)
-        epochs = np.unique(u.time_s[pr])
-        n = np.zeros(len(epochs), dtype=int)
-        n[np.searchsorted(epochs, times)] = used
+        epochs, n, _rejected = u.pseudoranges_per_epoch()
         return {"epochs_with_pseudoranges": int(len(epochs)),
                 "used_per_epoch": {"median": float(np.median(n)) if len(n) else 0.0, "min": int(n.min(initial=0)),
                                    "max": int(n.max(initial=0))},

@@ -98,7 +98,7 @@ def _read_tight(cfg: Config, imu_p: Path, gnss_p: Path, odo_p: Path | None, stri
     if gyroview is not None:
         raise InputError("tight coupling needs a six-axis IMU (a Gyroview log runs in full mode, loosely coupled)",
                          source=imu_p)
-    navs = nav_paths(cfg.get("input", "gnss_nav"), cfg.base_dir) + [Path(p) for p in nav or []]
+    navs = nav_paths(cfg, nav or [])
     pivot = cfg.get("input", "gps_week")
     gnss, sats, week, raw_notes = read_tight(gnss_p, navs, pivot if pivot >= 0 else w_imu)
     if w_imu is not None and w_imu != week:
@@ -122,7 +122,7 @@ def _drive_raw(cfg: Config, inputs: RunInputs, where: Path, nav: list[str | Path
     if len(found) != 1:
         raise InputError(f"gnss.coupling = \"tight\" needs the drive's raw GNSS: expected one *.nex in the folder, "
                          f"found {len(found)}", source=folder)
-    navs = nav_paths(cfg.get("input", "gnss_nav"), cfg.base_dir) + [Path(p) for p in nav or []]
+    navs = nav_paths(cfg, nav or [])
     _own, sats, week, raw_notes = read_tight(found[0], navs, inputs.week, rough=inputs.gnss, rough_week=inputs.week)
     if inputs.week is not None and week != inputs.week:
         raise InputError(f"the raw GNSS is in GPS week {week}, the drive in week {inputs.week}", source=found[0])

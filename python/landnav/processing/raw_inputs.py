@@ -11,8 +11,9 @@ so no lag is estimated between them.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pymap3d
@@ -23,6 +24,9 @@ from landnav.gnss import fixes as gnss_fixes
 from landnav.gnss import spp
 from landnav.gnss.tight import Satellites, satellites
 from landnav.types import GnssPositions
+
+if TYPE_CHECKING:
+    from landnav.config import Config
 
 
 def read_tight(gnss_path: Path, nav_paths: list[Path], pivot_week: int | None = None,
@@ -60,11 +64,12 @@ def read_tight(gnss_path: Path, nav_paths: list[Path], pivot_week: int | None = 
     return gnss, sats, week, {"raw_gnss": notes}
 
 
-def nav_paths(text: str, base: Path | None) -> list[Path]:
-    """``input.gnss_nav``: navigation files separated by commas, relative to the configuration."""
+def nav_paths(cfg: Config, given: Sequence[str | Path] = ()) -> list[Path]:
+    """The navigation files of a run: ``input.gnss_nav`` (separated by commas, relative to the
+    configuration), then those ``given`` on the command line."""
     out = []
-    for item in (p.strip() for p in text.split(",")):
+    for item in (p.strip() for p in cfg.get("input", "gnss_nav").split(",")):
         if item:
             p = Path(item)
-            out.append(p if p.is_absolute() or base is None else base / p)
-    return out
+            out.append(p if p.is_absolute() or cfg.base_dir is None else cfg.base_dir / p)
+    return out + [Path(p) for p in given]

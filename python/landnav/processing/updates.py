@@ -96,6 +96,13 @@ class Updates:
             cols["satellite"] = self.satellite
         return pd.DataFrame(cols)
 
+    def pseudoranges_per_epoch(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Tightly coupled: each epoch with pseudoranges, its satellites accepted and rejected."""
+        pr = self.kind == "pseudorange"
+        t, inv = np.unique(np.asarray(self.time_s[pr], dtype=float), return_inverse=True)
+        used = np.bincount(inv, weights=self.accepted[pr], minlength=len(t)).astype(int)
+        return t, used, np.bincount(inv, minlength=len(t)) - used
+
     def per_satellite(self) -> dict[str, dict[str, int]]:
         """Tightly coupled: per satellite, its pseudoranges and Dopplers accepted and rejected."""
         if self.satellite is None:
