@@ -86,8 +86,12 @@ def test_proprietary_sentences_are_counted_not_fatal():
     log = read_nmea_log(DATA / "furuno-gt88.nmea")
     assert len(log.skipped["proprietary sentences (not used)"]) == 10
     assert log.sentences["GNGNS"] == 2 and log.sentences["GPZDA"] == 2
-    with pytest.warns(DataWarning, match="10 proprietary"):
-        read_nmea(DATA / "furuno-gt88.nmea")
+    with pytest.warns(DataWarning) as w:
+        g = read_nmea(DATA / "furuno-gt88.nmea")
+    text = " | ".join(str(x.message) for x in w)
+    # its GGA says 00 satellites beside the GNS's 11: the GNS gives the fix (gpsd's rule: no GGA
+    # position from fewer than 3 satellites)
+    assert "10 proprietary" in text and "2 GGA sentences with fewer than 3 satellites used" in text and len(g) == 2
 
 
 def _write(tmp_path, bodies, name="log.nmea"):
@@ -158,9 +162,40 @@ def test_a_restarted_log_is_split_at_the_jump(tmp_path):
 
 
 def test_a_log_without_fixes_is_one_error(tmp_path):
-    p = _write(tmp_path, [_rmc("120000.00", "010624"), "GPGSV,1,1,00"])
-    with pytest.raises(InputError, match="no GGA or GNS sentence with a fix"):
+    p = _write(tmp_path, [_rmc("120000.00", "010624").replace(",A,", ",V,", 1), "GPGSV,1,1,00"])
+    with pytest.raises(InputError, match="no GGA, GNS, RMC or GLL sentence with a fix"):
         read_nmea(p)
+
+
+def test_rmc_and_gll_positions_are_2d_fixes_where_no_gga_gives_one(tmp_path):
+    """gpsd reports an RMC or GLL position as a fix (mode 2): so does landnav, with no height and
+    no DOP, counted; an epoch with a GGA keeps the GGA's. A GGA with empty HDOP and altitude
+    (a Saab R4's) is a 2-D fix without a DOP; a sentence without a checksum is taken, counted."""
+    p = _write(tmp_path, [_rmc("120000.00", "010624"), _gga("120000.00"),
+                          _rmc("120001.00", "010624").replace("4807.0380", "4807.0390"),
+                          "GPGLL,4807.0400,N,01131.0000,E,120002.00,A,A",
+                          "GPGLL,4807.0410,N,01131.0000,E,120003.00,V,N",
+                          "GPGGA,120004.00,4807.0420,N,01131.0000,E,2,,,,,,,",
+                          "!$GPGGA,120005.00,4807.0430,N,01131.0000,E,1,08,0.9,545.4,M,46.9,M,,"])
+    with pytest.warns(DataWarning) as w:
+        g = read_nmea(p)
+    text = " | ".join(str(x.message) for x in w)
+    assert "2 epochs with no GGA or GNS fix, their RMC position taken" not in text
+    assert "1 epochs with no GGA or GNS fix, their RMC position taken as a 2-D fix" in text
+    assert "1 epochs with no GGA or GNS fix, their GLL position taken as a 2-D fix" in text
+    assert "1 NMEA sentences without a checksum, taken unverified" in text
+    assert "1 2-D fixes (no altitude)" in text
+    minutes = (g.lat_rad / DEG - 48) * 60
+    np.testing.assert_allclose(minutes, [7.038, 7.039, 7.040, 7.042, 7.043], atol=1e-9)
+    np.testing.assert_allclose(g.height_m, [545.4 + 46.9, np.nan, np.nan, np.nan, 545.4 + 46.9])
+    np.testing.assert_allclose(g.hdop, [0.9, np.nan, np.nan, np.nan, 0.9])
+    from landnav.config import defaults
+    from landnav.processing.gnss_noise import NO_HEIGHT_STD_M, completed
+    cfg = defaults(readers_only=True)
+    c = completed(g, cfg, notes := {})
+    np.testing.assert_allclose(c.height_m, [592.3] * 5)
+    np.testing.assert_allclose(c.std_ned_m[1:4, :2], [cfg.values["drive"]["gnss_std_ned_m"][:2]] * 3)
+    assert (c.std_ned_m[1:4, 2] == NO_HEIGHT_STD_M).all() and "position_std" in notes["gnss_noise"]
 
 
 def test_leap_seconds_by_date():
@@ -272,7 +307,7 @@ def test_inspect_and_convert_on_real_and_f9r_logs(tmp_path):
     (tmp_path / "bad.nmea").write_text("$GPRMC,1,2\n")
     r = runner.invoke(app, ["inspect", str(tmp_path / "bad.nmea")])
     assert r.exit_code == 2 and r.output.count("\n") == 1 and "Traceback" not in r.output
-    assert r.output.startswith(f"error: {tmp_path / 'bad.nmea'}: no GGA or GNS sentence")
+    assert r.output.startswith(f"error: {tmp_path / 'bad.nmea'}: no GGA, GNS, RMC or GLL sentence")
 
 
 def test_receivers_fused_solution_as_the_reference(tmp_path):

@@ -115,7 +115,7 @@ def test_nmea_gga_rmc(tmp_path):
     g = completed(g, defaults(readers_only=True, drive={"gnss_uere_m": 0.5}), {})
     assert g.std_ned_m[0].tolist() == pytest.approx([0.6, 0.6, 0.9])
     (tmp_path / "nofix.nmea").write_text(sentence("GPGGA,120020.00,,,,,0,00,,,M,,M,,") + "\n")
-    with pytest.raises(InputError, match="no GGA or GNS sentence with a fix.*1 GGA sentences without a fix"):
+    with pytest.raises(InputError, match="no GGA, GNS, RMC or GLL sentence with a fix.*1 GGA sentences without a fix"):
         read_nmea(tmp_path / "nofix.nmea")
 
 

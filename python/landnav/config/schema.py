@@ -164,7 +164,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
     },
     "ubx": {
         "sensor_time_offset_s": Key(float, 0.0, -1e9, 1e9, "s; GPS time of week = ESF time tag + this"),
-        "min_fix_type": Key(int, 3, 1, 5, "NAV-PVT fixType"),
+        "min_fix_type": Key(int, 2, 1, 5, "NAV-PVT or NAV-SOL fix type: 2 = 2-D (no height), 3 = 3-D"),
         "wheel_tick_m": Key(float, 0.0, 0.0, 10.0, "m per tick; 0: ticks unused"),
         "esf_raw_tick_s": Key(float, 0.0, 0.0, 1.0, "s per ESF-RAW time-tag tick; 0: ESF-RAW unused"),
     },

@@ -7,6 +7,7 @@ and the configuration keys that would map it."""
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -60,14 +61,16 @@ def _first_lines(path: Path, n: int = 3) -> str:
 
 
 HEAD_BYTES = 4096     # what content detection reads of a file
+SNIFF_LINES = 20      # the data lines of the head in which an NMEA sentence is looked for
+NMEA_SENTENCE = re.compile(r"[$!](?:[A-Z]{5},|P[A-Z0-9]{3,})")   # $GPGGA, ... or a proprietary $PSRF...
 
 
 def content_format(path: Path) -> str | None:
     """The format a file's content shows, whatever its name: "ubx" (the sync bytes B5 62 of a
     frame in its head: a receiver's log may open with text), "parquet" (its magic PAR1),
     "nex" (the phone's raw GNSS log: messages that start with "NE" and chain by their lengths),
-    "rinex" (its header's "RINEX VERSION / TYPE"), "nmea" (its first data line, after blank
-    and ``#`` comment lines, a ``$`` or ``!`` sentence), or None (a text table: KF-GINS, a
+    "rinex" (its header's "RINEX VERSION / TYPE"), "nmea" (one of its first data lines, after
+    blank and ``#`` comment lines, a ``$`` or ``!`` sentence), or None (a text table: KF-GINS, a
     Gyroview log or a CSV, told apart by their first lines)."""
     try:
         with path.open("rb") as f:
@@ -86,11 +89,22 @@ def content_format(path: Path) -> str | None:
     first = text.split("\n", 1)[0]
     if "RINEX VERSION / TYPE" in first[55:]:
         return "rinex"
-    for line in text.splitlines():
-        s = line.strip()
-        if s and not s.startswith("#"):
-            return "nmea" if s[0] in "$!" and "," in s else None
+    data = [s for s in (line.strip() for line in text.splitlines()) if s and not s.startswith("#")]
+    # a capture may open mid-sentence, with binary noise, or with a proprietary banner
+    if any(NMEA_SENTENCE.match(s) for s in data[:SNIFF_LINES]):
+        return "nmea"
+    if _binary(head):
+        raise InputError("binary data, none of the formats landnav reads (UBX, the phone's .nex, Parquet; as text "
+                         f"NMEA, RINEX, KF-GINS, CSV, a Gyroview log): its first bytes are {head[:12].hex(' ')}",
+                         source=path)
     return None
+
+
+def _binary(head: bytes) -> bool:
+    """Whether ``head`` is binary: a NUL, or more than 1 % control bytes (text of any encoding,
+    UTF-8 included, has none but tab, newline and carriage return)."""
+    control = sum(head.count(bytes([b])) for b in (*range(0, 9), 11, 12, *range(14, 32), 127))
+    return b"\0" in head or control > 0.01 * len(head)
 
 
 def _nex_head(head: bytes) -> bool:
@@ -205,25 +219,32 @@ def file_readers(cfg, strict: bool = False):
                 raise
             raise _unrecognised(path, "IMU", KFGINS_IMU, "imu_columns", e) from None
 
+    def nmea(path: Path):
+        import datetime as dt
+
+        from landnav.io.nmea import read_nmea
+        n = v["nmea"]
+        try:
+            day = dt.date.fromisoformat(n["date"]) if n["date"] else None
+        except ValueError:
+            raise InputError(f"nmea.date = {n['date']!r}: expected YYYY-MM-DD", source=cfg.source) from None
+        g, w = read_nmea(path, True, day, leap if leap >= 0 else None, n["segments"])
+        return g, w, None
+
     def gnss(path: Path):
         """(GnssPositions, GPS week or None, odometer or None)."""
         fmt = _format(path, v["input"]["gnss_format"], bool(v["gnss_columns"]["lat"]))
         if fmt == "ubx":
-            u = ubx(path)
-            if u.gnss is None:
-                raise InputError("no NAV-PVT fix in the UBX log", source=path)
-            return u.gnss, u.week, u.odometer
+            u = _or_none(ubx, path)
+            if u is not None and u.gnss is not None:
+                return u.gnss, u.week, u.odometer
+            if _holds_nmea(path):          # a receiver's log of UBX measurements and NMEA fixes
+                return nmea(path)
+            if u is None:
+                ubx(path)                  # its error
+            raise InputError("no NAV-PVT or NAV-SOL fix in the UBX log", source=path)
         if fmt == "nmea":
-            import datetime as dt
-
-            from landnav.io.nmea import read_nmea
-            n = v["nmea"]
-            try:
-                day = dt.date.fromisoformat(n["date"]) if n["date"] else None
-            except ValueError:
-                raise InputError(f"nmea.date = {n['date']!r}: expected YYYY-MM-DD", source=cfg.source) from None
-            g, w = read_nmea(path, True, day, leap if leap >= 0 else None, n["segments"])
-            return g, w, None
+            return nmea(path)
         if fmt in ("csv", "parquet"):
             from landnav.io.columns import read_gnss_columns
             return (*read_gnss_columns(path, v["gnss_columns"], leap), None)
@@ -244,15 +265,34 @@ def file_readers(cfg, strict: bool = False):
         if fmt in ("kfgins_imu", "gyroview"):
             return ["imu"]
         if fmt == "ubx":
-            u = ubx(path)
-            found = [k for k, x in (("imu", u.imu), ("gnss", u.gnss)) if x is not None]
+            u = _or_none(ubx, path)
+            if u is None and not _holds_nmea(path):
+                ubx(path)                  # its error
+            found = [k for k, x in (("imu", u and u.imu), ("gnss", u and u.gnss)) if x is not None]
+            if (u is None or u.gnss is None) and _holds_nmea(path):
+                found.append("gnss")
             if not found:
-                raise InputError("a UBX log with neither ESF sensor samples nor NAV-PVT fixes", source=path)
+                raise InputError("a UBX log with neither ESF sensor samples nor NAV-PVT or NAV-SOL fixes", source=path)
             return found
         raise InputError(f"a {fmt} table could hold either kind: give --kind imu or gnss (and map its columns)",
                          source=path)
 
     return imu, gnss, kinds, notes
+
+
+def _or_none(read, path: Path):
+    """``read(path)``, or None where the file holds none of what that reader decodes."""
+    try:
+        return read(path)
+    except InputError as e:
+        if "no NAV-PVT or NAV-SOL fix and no ESF sample" in str(e):
+            return None
+        raise
+
+
+def _holds_nmea(path: Path) -> bool:
+    """Whether a binary log also holds NMEA fix sentences (GGA, GNS, RMC or GLL)."""
+    return re.search(rb"\$[A-Z]{2}(GGA|GNS|RMC|GLL),", path.read_bytes()) is not None
 
 
 def imu_format(cfg, path: Path) -> str:

@@ -3,8 +3,10 @@
 Fixes come from GGA, else GNS, of any talker (GP, GN, GL, GA, GB, BD, GQ, QZ, ...), with the
 position std from a GST of the same epoch; without a GST the fix carries its HDOP and no std,
 and a fix without an altitude (a 2-D fix) no height: the GNSS noise model
-(:mod:`landnav.processing.gnss_noise`) decides what those become. An epoch is the run of
-sentences that share one UTC time of day.
+(:mod:`landnav.processing.gnss_noise`) decides what those become. An epoch with no GGA or GNS
+fix takes the position of its valid RMC, else GLL, as a 2-D fix with no DOP (as gpsd reports
+mode 2), counted. An epoch is the run of sentences that share one UTC time of day (to 5 ms: receivers give some sentences fewer
+decimals).
 A fix's date is that of the RMC or ZDA of its own epoch, whichever comes first; an epoch
 without one takes the nearest dated epoch's date, crossing midnight where the time of day
 wraps. UTC becomes GPS time with the leap seconds of that date (``landnav.gpstime``'s table,
@@ -13,7 +15,7 @@ the notes), unless ``date`` is given. Heights are ellipsoidal: altitude above me
 plus the geoid separation.
 
 Damage is counted, never fatal while good fixes remain: sentences with a bad checksum or a
-malformed field, proprietary (``$P...``) and unused sentence types, fixes without a valid
+malformed field, sentences without a checksum (taken unverified, as NMEA 0183 allows), proprietary (``$P...``) and unused sentence types, fixes without a valid
 position, repeated epochs from a second talker (kept once). A log restarted (time going back)
 is split into segments at the jumps; ``segments="longest"`` keeps the longest,
 ``"all"`` joins them in time order when none overlaps another.
@@ -34,20 +36,29 @@ from landnav.types import GnssPositions
 from landnav.units import DEG
 
 FIX_TYPES = ("GGA", "GNS")
+FLAT_TYPES = ("RMC", "GLL")       # a position with no height and no DOP: a fix only where no GGA/GNS gives one
 GGA_NOT_GNSS = {"6": "dead reckoning", "7": "manual input", "8": "simulation"}
 
 
 class NotAFix(Exception):
     """A fix sentence whose quality says it is no GNSS fix (what it is, in the message)."""
-USED_TYPES = FIX_TYPES + ("RMC", "ZDA", "GST")
+
+
+class TooFewSatellites(NotAFix):
+    """A GGA position from fewer than 3 satellites: no fix from it, though the epoch's RMC or
+    GLL may still state one (a Garmin's GGA says 00 satellites beside its fix)."""
+USED_TYPES = FIX_TYPES + ("RMC", "GLL", "ZDA", "GST")
 DAY_S = 86400.0
+SAME_EPOCH_S = 0.005     # a GLL stamped .30 beside a GGA's .303 (a Magellan's) is the same epoch
 
 
 @dataclass
 class _Epoch:
     tod_s: float                      # UTC seconds of the day
     line: int
-    fix: tuple | None = None          # (lat_deg, lon_deg, h_m or NaN for a 2-D fix, hdop, kind, no quality field)
+    fix: tuple | None = None          # (lat_deg, lon_deg, h_m or NaN for a 2-D fix, hdop or NaN, kind, no quality field)
+    flat: tuple | None = None         # the same from an RMC or GLL: no height, no DOP
+    refused: bool = False             # a GGA or GNS of the epoch said it is no fix
     date: dt.date | None = None
     std: tuple | None = None          # GST (lat, lon, alt) std, m
 
@@ -92,14 +103,23 @@ def _parse(line: str, lineno: int, skip, counts: Counter):
     if kind not in USED_TYPES:
         return None
     try:
-        msg = pynmea2.parse(line, check=True)
+        msg = pynmea2.parse(line, check="*" in line)
     except pynmea2.ChecksumError:
         skip("NMEA sentences with a bad checksum", lineno)
         return None
     except Exception:     # pynmea2 raises many kinds on a malformed sentence
         skip("NMEA sentences that do not parse", lineno)
         return None
+    if "*" not in line:
+        skip("NMEA sentences without a checksum, taken unverified", lineno)
     return kind, msg
+
+
+def _position(msg) -> tuple[float, float]:
+    lat, lon = float(msg.latitude), float(msg.longitude)
+    if not (abs(lat) <= 90.0 and abs(lon) <= 180.0):
+        raise ValueError("coordinate out of range")
+    return lat, lon
 
 
 def _fields(kind: str, msg):
@@ -110,25 +130,30 @@ def _fields(kind: str, msg):
         # a simulation (a Garmin's demo mode writes 8)
         no_quality = kind == "GGA" and msg.gps_qual in (None, "")
         if kind == "GGA" and str(msg.gps_qual) in GGA_NOT_GNSS:
-            raise NotAFix(f"{GGA_NOT_GNSS[str(msg.gps_qual)]} (quality {msg.gps_qual})")
+            raise NotAFix(f"of the receiver's {GGA_NOT_GNSS[str(msg.gps_qual)]} (quality {msg.gps_qual})")
         valid = (no_quality or msg.gps_qual not in (0, "0")) if kind == "GGA" else \
             bool(msg.mode_indicator) and set(str(msg.mode_indicator)) != {"N"}
         if not valid or msg.lat in (None, "") or msg.lon in (None, ""):
             return None
-        lat, lon = float(msg.latitude), float(msg.longitude)
-        if not (abs(lat) <= 90.0 and abs(lon) <= 180.0):
-            raise ValueError("coordinate out of range")
+        if kind == "GGA" and str(msg.num_sats).isdigit() and int(msg.num_sats) < 3:
+            # no position from fewer than 3 satellites (gpsd's rule too): a receiver coasting
+            raise TooFewSatellites("with fewer than 3 satellites used")
+        lat, lon = _position(msg)
         h = float(msg.altitude) + float(msg.geo_sep or 0.0) if msg.altitude not in (None, "") else np.nan
-        hdop = float(msg.horizontal_dil if kind == "GGA" else msg.hdop)
-        if not (np.isfinite(hdop) and hdop > 0) or np.isinf(h):
+        dop = msg.horizontal_dil if kind == "GGA" else msg.hdop
+        hdop = float(dop) if dop not in (None, "") else np.nan     # no DOP said: the noise model decides
+        if not (np.isnan(hdop) or (np.isfinite(hdop) and hdop > 0)) or np.isinf(h):
             raise ValueError("height or HDOP not a positive finite number")
         return lat, lon, h, hdop, kind, no_quality
-    if kind == "RMC":
-        if not msg.datestamp:
-            return None
-        if not isinstance(msg.datestamp, dt.date):
-            raise ValueError("date not ddmmyy")
-        return msg.datestamp
+    if kind in FLAT_TYPES:
+        date = None
+        if kind == "RMC" and msg.datestamp:
+            if not isinstance(msg.datestamp, dt.date):
+                raise ValueError("date not ddmmyy")
+            date = msg.datestamp
+        mode = msg.mode_indicator if kind == "RMC" else msg.faa_mode
+        valid = msg.status == "A" and mode != "N" and msg.lat not in (None, "") and msg.lon not in (None, "")
+        return date, (*_position(msg), np.nan, np.nan, kind, False) if valid else None
     if kind == "ZDA":
         return dt.date(int(msg.year), int(msg.month), int(msg.day))
     s = (float(msg.std_dev_latitude), float(msg.std_dev_longitude), float(msg.std_dev_altitude))
@@ -151,26 +176,36 @@ def _epochs(lines, skip, counts: Counter) -> list[_Epoch]:
             ts = msg.timestamp
             if not isinstance(ts, dt.time):
                 raise ValueError("no time")
+            tod = _tod(ts)
             value = _fields(kind, msg)
         except NotAFix as e:
-            skip(f"{kind} sentences of the receiver's {e}: no GNSS fix", lineno)
-            continue
+            skip(f"{kind} sentences {e}: no GNSS fix from them", lineno)
+            value = e
         except (ValueError, TypeError, AttributeError, OverflowError):
             skip("sentences with a malformed field", lineno)
             continue
-        tod = _tod(ts)
-        if not epochs or epochs[-1].tod_s != tod:
+        # one epoch: the same time of day, to the 5 ms a sentence with fewer decimals rounds away
+        if not epochs or abs(epochs[-1].tod_s - tod) >= SAME_EPOCH_S:
             epochs.append(_Epoch(tod, lineno))
         e = epochs[-1]
         if kind in FIX_TYPES:
-            if value is None:
-                skip(f"{kind} sentences without a fix", lineno)
+            if value is None or isinstance(value, NotAFix):
+                if value is None:
+                    skip(f"{kind} sentences without a fix", lineno)
+                # the receiver said no fix: its RMC or GLL is not taken either
+                e.refused = e.refused or not isinstance(value, TooFewSatellites)
             elif e.fix is None:
                 e.fix = value
             elif e.fix[4] == kind:
                 skip(f"repeated {kind} of an epoch (a second talker), kept once", lineno)
-        elif kind in ("RMC", "ZDA"):
-            if e.date is None and value is not None:
+        elif kind in FLAT_TYPES:
+            date, pos = value
+            if e.date is None and date is not None:
+                e.date = date
+            if pos is not None and (e.flat is None or (e.flat[4] == "GLL" and kind == "RMC")):
+                e.flat = pos
+        elif kind == "ZDA":
+            if e.date is None:
                 e.date = value
         elif e.std is None:
             e.std = value
@@ -220,11 +255,17 @@ def read_nmea_log(path: str | Path, date: dt.date | None = None, leap_s: int | N
     if date is not None and epochs and all(e.date is None for e in epochs):
         epochs[0].date = date          # the log's first epoch; midnight crossings follow from it
     _dates(epochs)
+    taken: dict = {}
+    for e in epochs:
+        if e.fix is None and e.flat is not None and not e.refused:
+            e.fix = e.flat
+            taken.setdefault(f"epochs with no GGA or GNS fix, their {e.flat[4]} position taken as a 2-D fix "
+                             "(no height, no DOP)", []).append(f"line {e.line}")
     fixes = [e for e in epochs if e.fix is not None]
     if not fixes:
         skips = "; ".join(f"{len(v)} {k}" for k, v in skipped.items())
-        raise InputError(f"no GGA or GNS sentence with a fix (sentences found: {dict(counts) or 'none'}"
-                         f"{'; skipped: ' + skips if skips else ''}; RMC alone has no height)", source=path)
+        raise InputError(f"no GGA, GNS, RMC or GLL sentence with a fix (sentences found: {dict(counts) or 'none'}"
+                         f"{'; skipped: ' + skips if skips else ''})", source=path)
     week, scale, leap = None, "seconds of the UTC day", leap_s
     if fixes[0].date is not None:
         leaps = [leap_seconds_on(e.date) if leap_s is None else leap_s for e in fixes]
@@ -246,8 +287,7 @@ def read_nmea_log(path: str | Path, date: dt.date | None = None, leap_s: int | N
     # the receiver's word only: a GST's std, else none (NaN) beside the HDOP it gave
     std = np.array([e.std if e.std is not None else (np.nan,) * 3 for e in fixes], dtype=float)
     hdop = np.where(np.isnan(std).any(axis=1), r[:, 3], np.nan)
-    taken: dict = {}
-    flat = np.isnan(r[:, 2])
+    flat = np.array([np.isnan(e.fix[2]) and e.fix[4] in FIX_TYPES for e in fixes])
     if flat.any():
         taken["2-D fixes (no altitude)"] = [f"line {fixes[k].line}" for k in np.flatnonzero(flat)]
     no_q = [f"line {e.line}" for e in fixes if e.fix[5]]

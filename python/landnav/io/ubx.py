@@ -5,11 +5,15 @@ fixed layouts (the scaling pyubx2 applies, tested equal to its decoding); pyubx2
 rest (ESF-RAW, the receiver's own solution, ...).
 
 - NAV-PVT: position (1e-7 deg, mm), NED velocity (mm/s), accuracies; kept when
-  ``fixType >= ubx.min_fix_type`` (3 = 3D) and ``gnssFixOK``. Its iTOW is GPS time of week
+  ``fixType >= ubx.min_fix_type`` (2 = 2-D, the default; 3 = 3-D) and ``gnssFixOK``; a 2-D
+  fix has no height (NaN: the GNSS noise model's rule for 2-D fixes). Its iTOW is GPS time of week
   (ms); the GPS week comes from its UTC date plus the leap seconds (``time.leap_seconds``).
   std north = east = hAcc / sqrt(2) (hAcc is a horizontal radius), down = vAcc, velocity
   std sAcc on each axis (velocities with sAcc >= 1000 m/s in every epoch are left out: not
   measured).
+- NAV-SOL, in a log without NAV-PVT (u-blox 5 to 8): ECEF position and velocity (cm, cm/s)
+  with its own week, kept on the same rule; its 3-D pAcc is split equally, pAcc / sqrt(3)
+  on each axis.
 - ESF-MEAS and ESF-RAW: gyro (data types 14, 13, 5 = x, y, z; deg/s * 2^-12) and accelerometer
   (16, 17, 18; m/s^2 * 2^-10) samples, rates times the sample interval, in the sensor's axes
   (``imu_columns.axes``, as for every format; forward-right-down by default); speed (11; m/s * 1e-3) and a single wheel
@@ -34,7 +38,7 @@ from landnav.types import GnssPositions, ImuIncrements
 from landnav.units import DEG
 from landnav.io.columns import axes_matrix
 from landnav.io.ubx_decode import (  # the layouts, shared with the writer below
-    ACCEL_LSB_M_S2, ACCEL_TYPES, GYRO_LSB_DEG_S, GYRO_TYPES, SPEED_LSB_M_S, esf_meas, esf_raw, nav_pvt,
+    ACCEL_LSB_M_S2, ACCEL_TYPES, GYRO_LSB_DEG_S, GYRO_TYPES, SPEED_LSB_M_S, esf_meas, esf_raw, nav_pvt, nav_sol,
 )
 from landnav.io.ubx_reference import MESSAGES as REFERENCE_MESSAGES, reference
 
@@ -56,7 +60,7 @@ class UbxLog:
 def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = -1) -> UbxLog:
     """NAV-PVT fixes, ESF IMU samples and speeds of a UBX file (``settings``: the ``[ubx]``
     section)."""
-    s = {"sensor_time_offset_s": 0.0, "axes": "forward,right,down", "min_fix_type": 3, "wheel_tick_m": 0.0,
+    s = {"sensor_time_offset_s": 0.0, "axes": "forward,right,down", "min_fix_type": 2, "wheel_tick_m": 0.0,
          "esf_raw_tick_s": 0.0} | (settings or {})
     path = Path(path)
     try:
@@ -81,6 +85,10 @@ def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = -1) -
     pvt = any_pvt & (lengths == 92)
     counts["nav_pvt_other_length"] = int((any_pvt & ~pvt).sum())
     fixes, weeks, fix_at = nav_pvt(data, starts[pvt], s["min_fix_type"], leap_s, counts)
+    sol = (fr["class"] == 0x01) & (fr["id"] == 0x06) & (lengths == 52)
+    if not any_pvt.any() and sol.any():        # an older receiver's solution (u-blox 5-8)
+        fixes, weeks, fix_at = nav_sol(data, starts[sol], s["min_fix_type"], counts)
+    fix_name = "NAV-SOL" if counts.get("nav_sol") else "NAV-PVT"
     # NAV-PVT objects only for a reference built from NAV-PVT and NAV-ATT / HNR-ATT
     att = ((fr["class"] == 0x01) & (fr["id"] == 0x05)) | ((fr["class"] == 0x28) & (fr["id"] == 0x01))
     decode = ~meas & ~(any_pvt & ~pvt) & (~pvt | att.any())
@@ -125,8 +133,10 @@ def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = -1) -
     if counts["undecoded"]:
         warn_counted("UBX messages pyubx2 could not decode, skipped", ["?"] * counts["undecoded"], source=path)
     if counts["no_fix"]:
-        warn_counted(f"NAV-PVT epochs without a fix of type >= {s['min_fix_type']} (or gnssFixOK unset), left out",
+        warn_counted(f"{fix_name} epochs without a fix of type >= {s['min_fix_type']} (or gnssFixOK unset), left out",
                      [f"{counts['no_fix']} epochs"], source=path)
+    if counts.get("two_d"):
+        warn_counted(f"2-D fixes ({fix_name} fix type 2): no height", [f"{counts['two_d']} epochs"], source=path)
     if counts["nav_pvt_other_length"]:
         warn_counted("NAV-PVT messages not of protocol 15's 92 bytes, not used", [f"{counts['nav_pvt_other_length']} messages"],
                      source=path)
@@ -174,7 +184,8 @@ def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = -1) -
             warn_counted("wheel ticks without ubx.wheel_tick_m (metres per tick), not used", [f"{len(ticks)} samples"],
                          source=path)
     if gnss is None and imu is None:
-        raise InputError(f"no NAV-PVT fix and no ESF sample among {counts['messages']} UBX messages", source=path)
+        raise InputError(f"no NAV-PVT or NAV-SOL fix and no ESF sample among {counts['messages']} UBX messages",
+                         source=path)
     ref = reference(ref_msgs, str(path), week) if set(ref_msgs) - {"NAV-PVT", "ESF-INS"} else None
     return UbxLog(gnss, imu, odo, week, counts, ref)
 

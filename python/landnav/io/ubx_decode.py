@@ -70,6 +70,7 @@ def nav_pvt(data: bytes, starts: np.ndarray, min_fix_type: int, leap_s: int, cou
     t = r["iTOW"] * 1e-3
     fixes = np.column_stack([t, r["lat"] * 1e-7, r["lon"] * 1e-7, r["height"] * 1e-3, r["hAcc"] * 1e-3, r["vAcc"] * 1e-3,
                              r["velN"] * 1e-3, r["velE"] * 1e-3, r["velD"] * 1e-3, r["sAcc"] * 1e-3])
+    _two_d(fixes, r["fixType"], counts)
     weeks = []
     for k in np.flatnonzero(r["valid"] & 3 == 3):
         when = dt.datetime(int(r["year"][k]), int(r["month"][k]), int(r["day"][k]), int(r["hour"][k]), int(r["min"][k]),
@@ -78,6 +79,41 @@ def nav_pvt(data: bytes, starts: np.ndarray, min_fix_type: int, leap_s: int, cou
         # the UTC date fixes the week; the whole seconds of iTOW and the date agree
         weeks.append(week - (1 if sow - t[k] > 302400 else 0) + (1 if t[k] - sow > 302400 else 0))
     return fixes, weeks, starts[ok]
+
+
+# UBX-NAV-SOL's 52-byte payload (u-blox 5 to 8; replaced by NAV-PVT)
+SOL_DTYPE = np.dtype([("iTOW", "<u4"), ("fTOW", "<i4"), ("week", "<i2"), ("gpsFix", "u1"), ("flags", "u1"),
+                      ("ecefX", "<i4"), ("ecefY", "<i4"), ("ecefZ", "<i4"), ("pAcc", "<u4"), ("ecefVX", "<i4"),
+                      ("ecefVY", "<i4"), ("ecefVZ", "<i4"), ("sAcc", "<u4"), ("pDOP", "<u2"), ("rest", "V6")])
+
+
+def nav_sol(data: bytes, starts: np.ndarray, min_fix_type: int, counts: dict):
+    """NAV-SOL messages (ECEF cm, cm/s) as :func:`nav_pvt`'s rows, for the receivers that send no
+    NAV-PVT. Its pAcc is a 3-D accuracy: each axis gets pAcc / sqrt(3) (so the rows' hAcc, a
+    horizontal radius, is pAcc sqrt(2/3)); its week is its own (flags bit 2: week valid)."""
+    import pymap3d
+    buf = np.frombuffer(data, dtype=np.uint8)
+    rec = np.ascontiguousarray(buf[(starts + 6)[:, None] + np.arange(52)]).view(SOL_DTYPE).reshape(-1)
+    counts["nav_sol"] = len(rec)
+    ok = (rec["gpsFix"] >= min_fix_type) & (rec["flags"] & 1 == 1) & (rec["flags"] & 12 == 12)
+    counts["no_fix"] = int((~ok).sum())
+    r = rec[ok]
+    x, y, z = (r[k] * 1e-2 for k in ("ecefX", "ecefY", "ecefZ"))
+    lat, lon, h = pymap3d.ecef2geodetic(x, y, z)
+    v_n = np.array(pymap3d.ecef2nedv(r["ecefVX"] * 1e-2, r["ecefVY"] * 1e-2, r["ecefVZ"] * 1e-2, lat, lon)).reshape(3, -1).T
+    sigma = r["pAcc"] * 1e-2 / np.sqrt(3.0)
+    t = r["iTOW"] * 1e-3 + r["fTOW"] * 1e-9
+    fixes = np.column_stack([t, lat, lon, h, sigma * np.sqrt(2.0), sigma, v_n, r["sAcc"] * 1e-2]).reshape(-1, 10)
+    _two_d(fixes, r["gpsFix"], counts)
+    return fixes, [int(w) for w in r["week"]], starts[ok]
+
+
+def _two_d(fixes: np.ndarray, fix_type: np.ndarray, counts: dict) -> None:
+    """A 2-D fix (type 2) holds a height the receiver did not measure: no height, no vertical
+    std (the GNSS noise model's rule for 2-D fixes), counted."""
+    flat = fix_type == 2
+    fixes[flat, 3] = fixes[flat, 5] = np.nan
+    counts["two_d"] = int(flat.sum())
 
 
 def esf_raw(msg, at: int, s: dict, rows: dict, tags: list, speeds: list, ticks: list, counts: dict) -> None:
