@@ -25,11 +25,22 @@ PAGE_BITS = 228
 CRC24Q = 0x1864CFB
 
 
-def _crc24q(bits: int, n: int) -> int:
-    crc = 0
-    for i in range(n - 1, -1, -1):
-        crc ^= ((bits >> i) & 1) << 23
+def _crc_byte(b: int) -> int:
+    crc = b << 16
+    for _ in range(8):
         crc = ((crc << 1) ^ CRC24Q) & 0xFFFFFF if crc & 0x800000 else (crc << 1) & 0xFFFFFF
+    return crc
+
+
+_CRC_TABLE = tuple(_crc_byte(b) for b in range(256))
+
+
+def _crc24q(bits: int, n: int) -> int:
+    """CRC-24Q (initial value 0, MSB first) of the n-bit number ``bits``, a byte at a time: the
+    leading zero bits that pad n to whole bytes leave a CRC of initial value 0 unchanged."""
+    crc = 0
+    for b in bits.to_bytes((n + 7) // 8, "big"):
+        crc = ((crc << 8) & 0xFFFFFF) ^ _CRC_TABLE[(crc >> 16) ^ b]
     return crc
 
 

@@ -39,7 +39,7 @@ _MASKS = tuple((star, sum(1 << (24 - b) for b in bits)) for star, bits in _PARIT
 def _parity(d: int, d29: int, d30: int) -> int:
     p = 0
     for star, mask in _MASKS:
-        p = (p << 1) | ((d30 if star == 30 else d29) ^ (bin(d & mask).count("1") & 1))
+        p = (p << 1) | ((d30 if star == 30 else d29) ^ ((d & mask).bit_count() & 1))
     return p
 
 

@@ -167,12 +167,18 @@ def _observations(data: bytes, epochs: list[tuple[int, int, int]], tags: list[in
     m = np.concatenate(blocks) if blocks else np.zeros(0, MEASUREMENT)
     t_all = np.concatenate(times) if times else np.zeros(0)
     at = np.concatenate(starts) if starts else np.zeros(0, dtype=int)
-    system = np.array([SYSTEM.get(int(c), "") for c in m["constellation"]], dtype="<U1")
+    # each distinct (constellation, band, valid) and (constellation, svid) named once
     freq = m["freq"].astype(float)
-    code = np.array([_code(sy, f) or "" if sy and fl & 8 else "" for sy, f, fl in zip(system, freq, m["flags"])],
-                    dtype="<U3")
-    name = np.array([_sat_name(sy, int(v)) or "" if c else "" for sy, v, c in zip(system, m["svid"], code)],
-                    dtype="<U3")
+    keys, back = np.unique(np.column_stack([m["constellation"].astype(np.int64), np.round(freq / 1e5).astype(np.int64),
+                                            (m["flags"] & 8).astype(np.int64)]), axis=0, return_inverse=True)
+    firsts = np.unique(back.reshape(-1), return_index=True)[1]
+    system = np.array([SYSTEM.get(int(c), "") for c in keys[:, 0]], dtype="<U1")[back.reshape(-1)]
+    code = np.array([_code(SYSTEM.get(int(c), ""), float(freq[j])) or "" if SYSTEM.get(int(c)) and fl else ""
+                     for (c, _f, fl), j in zip(keys, firsts)], dtype="<U3")[back.reshape(-1)]
+    sats, at_sat = np.unique(np.column_stack([m["constellation"].astype(np.int64), m["svid"].astype(np.int64)]), axis=0,
+                             return_inverse=True)
+    name = np.array([_sat_name(SYSTEM.get(int(c), ""), int(v)) or "" for c, v in sats], dtype="<U3")[at_sat.reshape(-1)]
+    name = np.where(code != "", name, "")
     ok = (code != "") & (name != "")
     not_read = [f"byte {b}: constellation {c} satellite {v}"
                 for b, c, v in zip(at[~ok], m["constellation"][~ok], m["svid"][~ok])]
