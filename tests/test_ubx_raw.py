@@ -18,7 +18,10 @@ from landnav.io.nex import read_nex
 from landnav.io.ubx_raw import SIGNAL, SYSTEM, read_ubx_raw, write_ubx_raw
 from landnav.sim import raw_gnss as rg
 from landnav.sim.constellation import walker
+from oracles import assert_same_record, kepler_fields, require_cssrlib
 from test_nex import nav_messages
+
+DATA_RECEIVERS = Path(__file__).parent / "data" / "receivers"
 
 NEX = Path(__file__).parent / "data" / "nex" / "city-start.nex"
 
@@ -138,3 +141,46 @@ def test_spp_solves_a_log_with_its_own_ephemerides(log, tmp_path):
     assert res.exit_code == 0, res.output
     g = np.loadtxt(out / "gnss.txt")
     assert len(g) == len(r.epoch_gps_s)
+
+
+def test_galileo_and_beidou_from_a_real_zed_f9ps_sfrbx_against_cssrlib():
+    """GPSD's ZED-F9P log of RXM-SFRBX (tests/data/receivers, BSD-2): its 29 Galileo I/NAV pages
+    (E1-B and E5b-I) all pass their CRC-24Q and its 11 BeiDou D1 subframes their parity as
+    laid out here, and the ephemerides of E21 and C29 equal cssrlib's decoding of the same bits;
+    its GLONASS strings are counted."""
+    require_cssrlib()
+    from cssrlib.gnss import prn2sat, uGNSS
+    from cssrlib.rawnav import RawNav
+    from landnav import _core
+    from landnav.io import ubx_raw
+    data = (DATA_RECEIVERS / "ublox-zedf9p-sfrbx.ubx.log").read_bytes()
+    fr = _core.ubx_frames(data)
+    k = (fr["class"] == 0x02) & (fr["id"] == 0x13)
+    starts, lengths = fr["start"][k].astype(np.int64), fr["length"][k].astype(np.int64)
+    counts: dict = {}
+    nav = ubx_raw.sfrbx_navigation(data, starts, lengths, 2109, "f9p", counts)
+    assert counts["galileo_pages_failed_crc"] == counts["beidou_subframes_failed_parity"] == 0
+    assert counts["navigation_words_not_decoded_R"] == 10
+    ours = nav.ephemerides
+    assert sorted(ours.sat.astype(str)) == ["C29", "E21"]
+    rn, theirs = RawNav(), {}
+    for at in starts.tolist():
+        g, sv, _s, _f, n = struct.unpack_from("<BBBBB", data, at + 6)
+        words = struct.unpack_from(f"<{n}I", data, at + 14)
+        if g == 2:
+            page = ubx_raw._inav_page(words)
+            e = rn.decode_gal_inav(2109, None, prn2sat(uGNSS.GAL, sv), 0, page + b"\x00")
+        elif g == 3:
+            stream = 0
+            for w in words:
+                stream = (stream << 30) | (w & 0x3FFFFFFF)
+            e = rn.decode_bds_d1(2109 - 1356, None, prn2sat(uGNSS.BDS, sv), (stream << 20).to_bytes(40, "big"))
+        else:
+            continue
+        if e is not None:
+            theirs[("E" if g == 2 else "C") + f"{sv:02d}"] = e
+    for j, sat in enumerate(ours.sat.astype(str)):
+        e = theirs[sat]
+        extra = {"tgd_s": e.tgd_b, "tgd2_s": e.tgd} if sat[0] == "E" else {"tgd_s": e.tgd, "tgd2_s": e.tgd_b}
+        assert_same_record(ours, j, kepler_fields(e) | extra | {"health": e.svh})
+    assert "BDS" in nav.klobuchar

@@ -1,7 +1,13 @@
 """A u-blox log's raw GNSS: UBX-RXM-RAWX (every signal's pseudorange, carrier phase, Doppler and
-C/N0 per epoch) and UBX-RXM-SFRBX (the navigation message words; GPS L1 C/A subframes decoded
-into ephemerides and Klobuchar parameters by ``gps_lnav``), as the u-blox M8 and F9 interface
-descriptions lay them out.
+C/N0 per epoch) and UBX-RXM-SFRBX (the navigation message words: GPS L1 C/A subframes decoded
+into ephemerides and Klobuchar parameters by ``gps_lnav``, Galileo I/NAV pages by ``gal_inav``,
+BeiDou D1 subframes by ``bds_d1``; GLONASS strings and BeiDou GEO D2 are counted), as the
+u-blox M8 and F9 interface descriptions lay them out.
+
+SFRBX words: GPS and BeiDou ten 30-bit words, right-aligned in 32 bits; Galileo (E1-B or E5b-I)
+the even page part in words 1-4 and the odd one in words 5-8, each 120 bits from the first
+word's most significant bit (an F9 adds a ninth word, not used). Every page passes its CRC-24Q
+and every subframe its parity before it is used.
 
 RAWX: rcvTow (R8, s), week (U2), leapS (I1), numMeas (U1), recStat (bit 1: the clock was
 reset), then 32 bytes a measurement: prMes (R8, m), cpMes (R8, cycles), doMes (R4, Hz), gnssId,
@@ -23,9 +29,11 @@ from typing import Any
 import numpy as np
 
 from landnav import _core
-from landnav.ephemeris import Ephemerides, Klobuchar
+from landnav.ephemeris import Ephemerides, Klobuchar, NavigationData, merged
 from landnav.errors import InputError, warn_counted
 from landnav.gpstime import WEEK_S
+from landnav.io.bds_d1 import D1Collector
+from landnav.io.gal_inav import InavCollector
 from landnav.io.gps_lnav import LnavCollector
 from landnav.io.raw_log import RawLog, observations_from_rows
 from landnav.observations import Observations
@@ -115,25 +123,48 @@ def read_ubx_raw(path: str | Path) -> RawLog:
     counts["measurements_not_read"] = len(not_read)
     if not_read:
         warn_counted("measurements of a signal landnav does not name (skipped)", not_read, source=path)
-    lnav = LnavCollector(int(np.median(weeks)) if weeks else 0)
-    other: dict[str, int] = {}
-    for k in sfrbx:
-        p = int(starts[k]) + 6
-        if int(lengths[k]) < 8:
-            continue
-        g, sv, _s, _f, n_words = struct.unpack_from("<BBBBB", data, p)
-        if g == 0 and n_words == 10 and int(lengths[k]) >= 48:
-            lnav.add(sv, list(struct.unpack_from("<10I", data, p + 8)))
-        else:
-            name = SYSTEM.get(g, str(g))
-            other[name] = other.get(name, 0) + 1
-    counts["gps_subframes_failed_parity"] = lnav.bad_parity
-    counts |= {f"navigation_words_not_decoded_{s}": n for s, n in sorted(other.items())}
-    nav = lnav.navigation(str(path))
+    nav = sfrbx_navigation(data, starts[sfrbx], lengths[sfrbx], int(np.median(weeks)) if weeks else 0, str(path),
+                           counts)
     counts["ephemerides"] = len(nav.ephemerides)
     obs = observations_from_rows(rows["t"], rows["sat"], ["C" + s for s in rows["sig"]], rows["pr"], rows["do"],
                                  rows["cno"], str(path), phase=rows["cp"], lli=rows["lli"])
     return RawLog(obs, nav, counts)
+
+
+def sfrbx_navigation(data: bytes, starts: np.ndarray, lengths: np.ndarray, week: int, source: str,
+                     counts: dict[str, Any]) -> NavigationData:
+    """The navigation data of a log's RXM-SFRBX messages (their frames' starts and payload
+    lengths); ``week`` dates GPS's ten-bit broadcast week. What failed or was not decoded is
+    added to ``counts``."""
+    lnav = LnavCollector(week)
+    d1, inav = D1Collector(), InavCollector()
+    other: dict[str, int] = {}
+    for at, length in zip(starts.tolist(), lengths.tolist()):
+        p = at + 6
+        if length < 8:
+            continue
+        g, sv, _s, _f, n_words = struct.unpack_from("<BBBBB", data, p)
+        fits = length >= 8 + 4 * n_words
+        if g in (0, 3) and n_words == 10 and fits:
+            (lnav if g == 0 else d1).add(sv, list(struct.unpack_from("<10I", data, p + 8)))
+        elif g == 2 and n_words >= 8 and fits:
+            inav.add(sv, _inav_page(struct.unpack_from("<8I", data, p + 8)))
+        else:
+            name = SYSTEM.get(g, str(g))
+            other[name] = other.get(name, 0) + 1
+    counts |= {"gps_subframes_failed_parity": lnav.bad_parity, "beidou_subframes_failed_parity": d1.bad_parity,
+               "beidou_geo_d2_not_decoded": d1.geo_not_decoded, "galileo_pages_failed_crc": inav.bad_crc}
+    counts |= {f"navigation_words_not_decoded_{s}": n for s, n in sorted(other.items())}
+    parts = [lnav.navigation(source), d1.navigation(source), inav.navigation(source)]
+    return merged(*[x for x in parts if len(x.ephemerides)] or parts[:1])
+
+
+def _inav_page(words: tuple[int, ...]) -> bytes:
+    """An I/NAV page as ``gal_inav.word`` takes it (the phone's layout: the even part's 120 bits,
+    then the odd part's, 232 bits in 29 bytes) from SFRBX's two 128-bit halves."""
+    even = int.from_bytes(struct.pack(">4I", *words[:4]), "big")
+    odd = int.from_bytes(struct.pack(">4I", *words[4:8]), "big")
+    return (((even >> 8) << 112) | (odd >> 16)).to_bytes(29, "big")
 
 
 def _frame(msg_id: int, payload: bytes) -> bytes:
