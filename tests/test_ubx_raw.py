@@ -146,8 +146,8 @@ def test_spp_solves_a_log_with_its_own_ephemerides(log, tmp_path):
 def test_galileo_and_beidou_from_a_real_zed_f9ps_sfrbx_against_cssrlib():
     """GPSD's ZED-F9P log of RXM-SFRBX (tests/data/receivers, BSD-2): its 29 Galileo I/NAV pages
     (E1-B and E5b-I) all pass their CRC-24Q and its 11 BeiDou D1 subframes their parity as
-    laid out here, and the ephemerides of E21 and C29 equal cssrlib's decoding of the same bits;
-    its GLONASS strings are counted."""
+    laid out here, and the ephemerides of E21 and C29 equal cssrlib's decoding of the same bits
+    (its GLONASS strings: tests/test_glo_strings.py)."""
     require_cssrlib()
     from cssrlib.gnss import prn2sat, uGNSS
     from cssrlib.rawnav import RawNav
@@ -160,7 +160,8 @@ def test_galileo_and_beidou_from_a_real_zed_f9ps_sfrbx_against_cssrlib():
     counts: dict = {}
     nav = ubx_raw.sfrbx_navigation(data, starts, lengths, 2109, "f9p", counts)
     assert counts["galileo_pages_failed_crc"] == counts["beidou_subframes_failed_parity"] == 0
-    assert counts["navigation_words_not_decoded_R"] == 10
+    assert counts["glonass_strings_failed_hamming"] == 0 and not any("not_decoded_" in k for k in counts)
+    assert nav.glonass is not None and nav.glonass.sat.tolist() == ["R16"] and nav.glonass.channel.tolist() == [-1]
     ours = nav.ephemerides
     assert sorted(ours.sat.astype(str)) == ["C29", "E21"]
     rn, theirs = RawNav(), {}

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import datetime as dt
 import struct
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -36,6 +37,7 @@ from landnav.errors import InputError, warn_counted, warn_data
 from landnav.gpstime import WEEK_S, gps_seconds_of_week
 from landnav.ephemeris import merged
 from landnav.io.bds_d1 import D1Collector
+from landnav.io.glo_strings import GloCollector
 from landnav.io.gal_inav import InavCollector
 from landnav.io.gps_lnav import LnavCollector
 from landnav.io.raw_log import RawLog, observations_from_rows
@@ -96,6 +98,7 @@ def read_nex(path: str | Path, pivot_week: int | None = None) -> RawLog:
     frames, damage = _frames(data, path)
     lnav = LnavCollector(gps_seconds_of_week(dt.datetime.now(dt.timezone.utc))[0] if pivot_week is None else pivot_week)
     d1 = D1Collector()
+    glo = GloCollector()
     inav = InavCollector()
     other_nav: dict[int, int] = {}
     epochs: list[tuple[int, int, int]] = []            # (payload start, count, flags)
@@ -119,16 +122,21 @@ def read_nex(path: str | Path, pivot_week: int | None = None) -> RawLog:
                 d1.add(svid, list(struct.unpack_from(">10I", data, start + 5)))
             elif nav_kind == 3 and length >= 34:
                 inav.add(svid, data[start + 5:start + 34])
+            elif nav_kind == 2 and length >= 16:
+                glo.add(svid, data[start + 5:start + 16])
             else:
                 other_nav[nav_kind] = other_nav.get(nav_kind, 0) + 1
     if damage:
         warn_counted("damaged places (skipped)", damage, source=path)
     parts = [lnav.navigation(str(path)), d1.navigation(str(path)), inav.navigation(str(path))]
     nav = merged(*[p for p in parts if len(p.ephemerides)] or parts[:1])
-    obs, counts = _observations(data, epochs, tags, nav.ephemerides, path)
+    obs, counts, channels = _observations(data, epochs, tags, nav.ephemerides, path)
+    glonass = glo.ephemerides(str(path), channels)
+    if len(glonass):
+        nav = replace(nav, glonass=glonass)
     counts |= {"messages": len(frames), "gps_subframes_failed_parity": lnav.bad_parity,
                "beidou_subframes_failed_parity": d1.bad_parity, "beidou_geo_d2_not_decoded": d1.geo_not_decoded,
-               "galileo_pages_failed_crc": inav.bad_crc,
+               "galileo_pages_failed_crc": inav.bad_crc, "glonass_strings_failed_hamming": glo.bad_hamming,
                "ephemerides": len(nav.ephemerides)}
     counts |= {f"navigation_messages_of_kind_{k}_not_decoded": v for k, v in sorted(other_nav.items())}
     if lnav.bad_parity or d1.bad_parity:
@@ -138,7 +146,7 @@ def read_nex(path: str | Path, pivot_week: int | None = None) -> RawLog:
 
 
 def _observations(data: bytes, epochs: list[tuple[int, int, int]], tags: list[int], eph: Ephemerides,
-                  path: Path) -> tuple[Observations, dict[str, int]]:
+                  path: Path) -> tuple[Observations, dict[str, int], dict[str, int]]:
     counts = {"epochs": len(epochs), "epochs_before_gps_time": 0, "epochs_tag_invalid": 0, "measurements": 0,
               "measurements_not_read": 0}
     set_at = [k for k, (_s, _c, f) in enumerate(epochs) if f & 4]
@@ -180,6 +188,9 @@ def _observations(data: bytes, epochs: list[tuple[int, int, int]], tags: list[in
     name = np.array([_sat_name(SYSTEM.get(int(c), ""), int(v)) or "" for c, v in sats], dtype="<U3")[at_sat.reshape(-1)]
     name = np.where(code != "", name, "")
     ok = (code != "") & (name != "")
+    # GLONASS's FDMA channel of each satellite named, from its carrier (1602 MHz + k 0.5625 MHz)
+    glo = ok & (system == "R")
+    channels = {str(s): int(round((f - 1602.0e6) / 562.5e3)) for s, f in zip(name[glo], freq[glo])}
     not_read = [f"byte {b}: constellation {c} satellite {v}"
                 for b, c, v in zip(at[~ok], m["constellation"][~ok], m["svid"][~ok])]
     m, t_all, system, code, name, freq = m[ok], t_all[ok], system[ok], code[ok], name[ok], freq[ok]
@@ -196,7 +207,7 @@ def _observations(data: bytes, epochs: list[tuple[int, int, int]], tags: list[in
         warn_counted("measurements of a system, satellite or band landnav does not name (skipped)", not_read,
                      source=path)
     return observations_from_rows(t_all.tolist(), name.tolist(), code.tolist(), pr.tolist(), dop.tolist(),
-                                  m["cn0"].astype(float).tolist(), str(path)), counts
+                                  m["cn0"].astype(float).tolist(), str(path)), counts, channels
 
 
 def _code(system: str, freq_hz: float) -> str | None:

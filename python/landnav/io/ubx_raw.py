@@ -23,6 +23,7 @@ are decoded here by numpy; pyubx2 decodes them the same (tested).
 from __future__ import annotations
 
 import struct
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -34,6 +35,7 @@ from landnav.errors import InputError, warn_counted
 from landnav.gpstime import WEEK_S
 from landnav.io.bds_d1 import D1Collector
 from landnav.io.gal_inav import InavCollector
+from landnav.io.glo_strings import GloCollector
 from landnav.io.gps_lnav import LnavCollector
 from landnav.io.raw_log import RawLog, observations_from_rows
 from landnav.observations import Observations
@@ -137,26 +139,31 @@ def sfrbx_navigation(data: bytes, starts: np.ndarray, lengths: np.ndarray, week:
     lengths); ``week`` dates GPS's ten-bit broadcast week. What failed or was not decoded is
     added to ``counts``."""
     lnav = LnavCollector(week)
-    d1, inav = D1Collector(), InavCollector()
+    d1, inav, glo = D1Collector(), InavCollector(), GloCollector()
     other: dict[str, int] = {}
     for at, length in zip(starts.tolist(), lengths.tolist()):
         p = at + 6
         if length < 8:
             continue
-        g, sv, _s, _f, n_words = struct.unpack_from("<BBBBB", data, p)
+        g, sv, _s, freq_id, n_words = struct.unpack_from("<BBBBB", data, p)
         fits = length >= 8 + 4 * n_words
         if g in (0, 3) and n_words == 10 and fits:
             (lnav if g == 0 else d1).add(sv, list(struct.unpack_from("<10I", data, p + 8)))
         elif g == 2 and n_words >= 8 and fits:
             inav.add(sv, _inav_page(struct.unpack_from("<8I", data, p + 8)))
+        elif g == 6 and n_words == 4 and fits:      # the string in words 1-3, MSB first
+            glo.add(sv, struct.pack(">3I", *struct.unpack_from("<3I", data, p + 8)), freq_id - 7)
         else:
             name = SYSTEM.get(g, str(g))
             other[name] = other.get(name, 0) + 1
     counts |= {"gps_subframes_failed_parity": lnav.bad_parity, "beidou_subframes_failed_parity": d1.bad_parity,
-               "beidou_geo_d2_not_decoded": d1.geo_not_decoded, "galileo_pages_failed_crc": inav.bad_crc}
+               "beidou_geo_d2_not_decoded": d1.geo_not_decoded, "galileo_pages_failed_crc": inav.bad_crc,
+               "glonass_strings_failed_hamming": glo.bad_hamming}
     counts |= {f"navigation_words_not_decoded_{s}": n for s, n in sorted(other.items())}
     parts = [lnav.navigation(source), d1.navigation(source), inav.navigation(source)]
-    return merged(*[x for x in parts if len(x.ephemerides)] or parts[:1])
+    nav = merged(*[x for x in parts if len(x.ephemerides)] or parts[:1])
+    glonass = glo.ephemerides(source)
+    return replace(nav, glonass=glonass) if len(glonass) else nav
 
 
 def _inav_page(words: tuple[int, ...]) -> bytes:
