@@ -9,9 +9,13 @@ city drive"; docs/simulator.md): nothing here is chosen by looking at these numb
 - ``orchard``: the simulated city drive with a 40 s orchard row every 100 s (the raw GNSS
   simulator's default errors), the worst horizontal error in each row of the loosely coupled
   run on the single-point fixes and of the tightly coupled run on the same observations.
+- ``orchard-errors``: the same drive with the simulator's errors taken away in turn (the missed
+  ionosphere, then the troposphere, then multipath: white noise left), the worst rows and
+  RMS(z) against the truth: which error limits what.
 
     python scripts/tight_coupling.py city
     python scripts/tight_coupling.py orchard
+    python scripts/tight_coupling.py orchard-errors
 """
 
 from __future__ import annotations
@@ -94,21 +98,44 @@ def orchard() -> None:
         print(f"| {w.start_s:.0f}-{w.end_s:.0f} | {n[m].min()}-{n[m].max()} | "
               + " | ".join(f"{c[i]:.2f}" for c in cols) + " |")
     print("| worst | | " + " | ".join(f"{c.max():.2f}" for c in cols) + " |")
-    from landnav.evaluate import compare
     print()
     print("RMS(z) against the truth, every epoch, north / east (z = error / the pass's own std)")
     for name, sol in (("loose", loose), ("tight", tc)):
-        row = []
-        for pas, sd in ((sol.forward, sol.forward_std), (sol.smoothed, sol.smoothed_std)):
-            e = compare(pas, s.truth)
-            k = np.searchsorted(sd.time_s, e.time_s).clip(0, len(sd.time_s) - 1)
-            z = e.pos_ned_m[:, :2] / sd.pos_ned_m[k, :2]
-            row.append("{:.2f} / {:.2f}".format(*np.sqrt(np.mean(z ** 2, axis=0))))
+        row = _rms_z(sol, s)
         print(f"  {name}: forward {row[0]}, smoothed {row[1]}")
+
+
+def _rms_z(sol, s) -> list[str]:
+    from landnav.evaluate import compare
+    out = []
+    for pas, sd in ((sol.forward, sol.forward_std), (sol.smoothed, sol.smoothed_std)):
+        e = compare(pas, s.truth)
+        k = np.searchsorted(sd.time_s, e.time_s).clip(0, len(sd.time_s) - 1)
+        z = e.pos_ned_m[:, :2] / sd.pos_ned_m[k, :2]
+        out.append("{:.2f} / {:.2f}".format(*np.sqrt(np.mean(z ** 2, axis=0))))
+    return out
+
+
+def orchard_errors() -> None:
+    import sys
+    sys.path.insert(0, str(ROOT / "tests"))
+    from landnav.sim.raw_gnss import RawErrors
+    from test_tight import _window_max, orchard_runs
+    print(f"machine: {_machine()}")
+    print("| simulated errors | worst row: loose forward / tight forward (m) | loose smoothed / tight smoothed (m) "
+          "| RMS(z) N / E: tight forward | tight smoothed |")
+    print("|---|---|---|---|---|")
+    for name, errors in (("all (the defaults)", RawErrors()), ("no missed ionosphere", RawErrors(iono_miss=0.0)),
+                         ("no missed atmosphere", RawErrors(iono_miss=0.0, trop_miss=0.0)),
+                         ("white noise only", RawErrors(iono_miss=0.0, trop_miss=0.0, multipath_m=(0.0, 0.0)))):
+        s, scenes, _sats, loose, tc = orchard_runs(errors)
+        w = [_window_max(p, s, scenes).max() for p in (loose.forward, tc.forward, loose.smoothed, tc.smoothed)]
+        z = _rms_z(tc, s)
+        print(f"| {name} | {w[0]:.2f} / {w[1]:.2f} | {w[2]:.2f} / {w[3]:.2f} | {z[0]} | {z[1]} |")
 
 
 if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("part", choices=("city", "orchard"))
+    ap.add_argument("part", choices=("city", "orchard", "orchard-errors"))
     a = ap.parse_args()
-    city() if a.part == "city" else orchard()
+    {"city": city, "orchard": orchard, "orchard-errors": orchard_errors}[a.part]()

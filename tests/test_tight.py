@@ -30,14 +30,15 @@ def orchard():
     return orchard_runs()
 
 
-def orchard_runs():
+def orchard_runs(errors=None):
     """The simulated city drive (mems-automotive, 20 min) with an orchard row of 40 s every
     100 s: the loosely coupled filter on the single-point fixes of the raw GNSS (none where
-    fewer than four satellites are above the mask), the tightly coupled one on its satellites."""
+    fewer than four satellites are above the mask), the tightly coupled one on its satellites.
+    ``errors``: the raw GNSS simulator's (``RawErrors``), by default its defaults."""
     s = sim.simulate("city", "mems-automotive", 1, lever_arm_b_m=(0.0, 0.0, -1.0))
     span = s.truth.time_s[-1] - s.truth.time_s[0]
     scenes = [rg.orchard(a, a + 40.0) for a in np.arange(60.0, span - 60.0, 100.0)]
-    s, raw, eph = sim.with_raw_gnss(s, "GEC", scenes, seed=1)
+    s, raw, eph = sim.with_raw_gnss(s, "GEC", scenes, seed=1, errors=errors)
     fixes, _counts = spp.solve(raw.observations, eph, rg.KLOBUCHAR)
     gnss, week = gnss_fixes.positions(fixes, "single-point fixes")
     x, y, z = pymap3d.geodetic2ecef(gnss.lat_rad, gnss.lon_rad, gnss.height_m, deg=False)
