@@ -94,8 +94,9 @@ def content_format(path: Path) -> str | None:
     if any(NMEA_SENTENCE.match(s) for s in data[:SNIFF_LINES]):
         return "nmea"
     if _binary(head):
+        first = next((x for x in head.split(b"\n") if x.strip() and not x.startswith(b"#")), head)
         raise InputError("binary data, none of the formats landnav reads (UBX, the phone's .nex, Parquet; as text "
-                         f"NMEA, RINEX, KF-GINS, CSV, a Gyroview log): its first bytes are {head[:12].hex(' ')}",
+                         f"NMEA, RINEX, KF-GINS, CSV, a Gyroview log): its first data bytes are {first[:12].hex(' ')}",
                          source=path)
     return None
 
@@ -235,14 +236,12 @@ def file_readers(cfg, strict: bool = False):
         """(GnssPositions, GPS week or None, odometer or None)."""
         fmt = _format(path, v["input"]["gnss_format"], bool(v["gnss_columns"]["lat"]))
         if fmt == "ubx":
-            u = _or_none(ubx, path)
+            u, why = _ubx_or_why(ubx, path)
             if u is not None and u.gnss is not None:
                 return u.gnss, u.week, u.odometer
             if _holds_nmea(path):          # a receiver's log of UBX measurements and NMEA fixes
                 return nmea(path)
-            if u is None:
-                ubx(path)                  # its error
-            raise InputError("no NAV-PVT or NAV-SOL fix in the UBX log", source=path)
+            raise why or InputError("no NAV-PVT or NAV-SOL fix in the UBX log", source=path)
         if fmt == "nmea":
             return nmea(path)
         if fmt in ("csv", "parquet"):
@@ -265,12 +264,12 @@ def file_readers(cfg, strict: bool = False):
         if fmt in ("kfgins_imu", "gyroview"):
             return ["imu"]
         if fmt == "ubx":
-            u = _or_none(ubx, path)
-            if u is None and not _holds_nmea(path):
-                ubx(path)                  # its error
+            u, why = _ubx_or_why(ubx, path)
             found = [k for k, x in (("imu", u and u.imu), ("gnss", u and u.gnss)) if x is not None]
             if (u is None or u.gnss is None) and _holds_nmea(path):
                 found.append("gnss")
+            if why is not None and not found:
+                raise why
             if not found:
                 raise InputError("a UBX log with neither ESF sensor samples nor NAV-PVT or NAV-SOL fixes", source=path)
             return found
@@ -280,13 +279,14 @@ def file_readers(cfg, strict: bool = False):
     return imu, gnss, kinds, notes
 
 
-def _or_none(read, path: Path):
-    """``read(path)``, or None where the file holds none of what that reader decodes."""
+def _ubx_or_why(read, path: Path):
+    """(``read(path)``, None), or (None, its error) where the log holds none of the messages that
+    reader decodes (it may hold NMEA fixes instead); other errors are raised."""
     try:
-        return read(path)
+        return read(path), None
     except InputError as e:
         if "no NAV-PVT or NAV-SOL fix and no ESF sample" in str(e):
-            return None
+            return None, e
         raise
 
 

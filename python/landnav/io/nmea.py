@@ -5,8 +5,9 @@ position std from a GST of the same epoch; without a GST the fix carries its HDO
 and a fix without an altitude (a 2-D fix) no height: the GNSS noise model
 (:mod:`landnav.processing.gnss_noise`) decides what those become. An epoch with no GGA or GNS
 fix takes the position of its valid RMC, else GLL, as a 2-D fix with no DOP (as gpsd reports
-mode 2), counted. An epoch is the run of sentences that share one UTC time of day (to 5 ms: receivers give some sentences fewer
-decimals).
+mode 2), counted; a GGA from fewer than 3 satellites gives no position (gpsd's rule), and one
+that says "no fix" leaves its epoch without one. An epoch is the run of sentences that share
+one UTC time of day (to 5 ms: receivers give some sentences fewer decimals).
 A fix's date is that of the RMC or ZDA of its own epoch, whichever comes first; an epoch
 without one takes the nearest dated epoch's date, crossing midnight where the time of day
 wraps. UTC becomes GPS time with the leap seconds of that date (``landnav.gpstime``'s table,
@@ -15,10 +16,11 @@ the notes), unless ``date`` is given. Heights are ellipsoidal: altitude above me
 plus the geoid separation.
 
 Damage is counted, never fatal while good fixes remain: sentences with a bad checksum or a
-malformed field, sentences without a checksum (taken unverified, as NMEA 0183 allows), proprietary (``$P...``) and unused sentence types, fixes without a valid
-position, repeated epochs from a second talker (kept once). A log restarted (time going back)
-is split into segments at the jumps; ``segments="longest"`` keeps the longest,
-``"all"`` joins them in time order when none overlaps another.
+malformed field, sentences without a checksum (taken unverified, as NMEA 0183 allows),
+proprietary (``$P...``) and unused sentence types, fixes without a valid position, repeated
+epochs from a second talker (kept once). A log restarted (time going back) is split into
+segments at the jumps; ``segments="longest"`` keeps the longest, ``"all"`` joins them in time
+order when none overlaps another.
 """
 
 from __future__ import annotations
@@ -47,6 +49,8 @@ class NotAFix(Exception):
 class TooFewSatellites(NotAFix):
     """A GGA position from fewer than 3 satellites: no fix from it, though the epoch's RMC or
     GLL may still state one (a Garmin's GGA says 00 satellites beside its fix)."""
+
+
 USED_TYPES = FIX_TYPES + ("RMC", "GLL", "ZDA", "GST")
 DAY_S = 86400.0
 SAME_EPOCH_S = 0.005     # a GLL stamped .30 beside a GGA's .303 (a Magellan's) is the same epoch
