@@ -134,9 +134,10 @@ def inspect_file(path: str | Path, fmt: str = "auto") -> dict:
 def _raw_log(log, what: str) -> dict:
     """A raw GNSS log's description: observations per system and code, epochs, the ephemerides
     and ionosphere it decoded, the reader's counts."""
-    e = log.navigation.ephemerides
+    e, glo = log.navigation.ephemerides, log.navigation.glonass
+    sats = set(e.sat.astype(str)) | (set(glo.sat.astype(str)) if glo is not None else set())
     return {"raw_gnss": what, "counts": log.counts} | _observations(log.observations) | {
-        "ephemerides": sorted(set(e.sat.astype(str))), "ionosphere": sorted(log.navigation.klobuchar),
+        "ephemerides": sorted(sats), "ionosphere": sorted(log.navigation.klobuchar),
         "leap_seconds": log.navigation.leap_seconds}
 
 

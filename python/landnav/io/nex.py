@@ -137,7 +137,8 @@ def read_nex(path: str | Path, pivot_week: int | None = None) -> RawLog:
     counts |= {"messages": len(frames), "gps_subframes_failed_parity": lnav.bad_parity,
                "beidou_subframes_failed_parity": d1.bad_parity, "beidou_geo_d2_not_decoded": d1.geo_not_decoded,
                "galileo_pages_failed_crc": inav.bad_crc, "glonass_strings_failed_hamming": glo.bad_hamming,
-               "ephemerides": len(nav.ephemerides)}
+               "ephemerides": len(nav.ephemerides),
+               "glonass_ephemerides": 0 if nav.glonass is None else len(nav.glonass)}
     counts |= {f"navigation_messages_of_kind_{k}_not_decoded": v for k, v in sorted(other_nav.items())}
     if lnav.bad_parity or d1.bad_parity:
         warn_data(f"{lnav.bad_parity} GPS and {d1.bad_parity} BeiDou subframes failed their parity check (not used)",

@@ -128,6 +128,7 @@ def read_ubx_raw(path: str | Path) -> RawLog:
     nav = sfrbx_navigation(data, starts[sfrbx], lengths[sfrbx], int(np.median(weeks)) if weeks else 0, str(path),
                            counts)
     counts["ephemerides"] = len(nav.ephemerides)
+    counts["glonass_ephemerides"] = 0 if nav.glonass is None else len(nav.glonass)
     obs = observations_from_rows(rows["t"], rows["sat"], ["C" + s for s in rows["sig"]], rows["pr"], rows["do"],
                                  rows["cno"], str(path), phase=rows["cp"], lli=rows["lli"])
     return RawLog(obs, nav, counts)
