@@ -59,22 +59,28 @@ def gpsd_fixes(chk: Path) -> tuple[dict, np.ndarray]:
     return by_time, np.array(list(seen), float).reshape(-1, 2)
 
 
-def landnav_fixes(log: Path, out: Path) -> tuple[int, str, np.ndarray, list]:
-    """landnav's exit code, its messages, its fixes (lat, lon) and their UTC times (None in a
-    log without a date)."""
+def _convert(log: Path, out: Path) -> tuple[int, str, str]:
     run = subprocess.run(["landnav", "convert", str(log), "--out", str(out)], capture_output=True, text=True)
+    return run.returncode, run.stdout, run.stderr
+
+
+def landnav_fixes(log: Path, out: Path, convert=_convert) -> tuple[int, str, np.ndarray, list]:
+    """landnav's exit code, its messages, its fixes (lat, lon) and their UTC times (None in a
+    log without a date). ``convert(log, out)`` runs `landnav convert` (exit code, stdout,
+    stderr): by default as a user would, in its own process."""
+    code, stdout, stderr = convert(log, out)
     gnss = out / "gnss.txt"
-    if run.returncode != 0 or not gnss.exists():
-        return run.returncode, run.stderr, np.zeros((0, 2)), []
+    if code != 0 or not gnss.exists():
+        return code, stderr, np.zeros((0, 2)), []
     rows = np.loadtxt(gnss, comments="#", ndmin=2)
-    week = re.search(r"GPS week (\d+)", run.stdout + run.stderr)
+    week = re.search(r"GPS week (\d+)", stdout + stderr)
     times: list = [None] * len(rows)
     if week:
         from landnav.gpstime import leap_seconds_on, utc_from_gps
         w = int(week.group(1))
         leap = leap_seconds_on(utc_from_gps(w, float(rows[0, 0]), 18).date())
         times = [utc_from_gps(w, float(t), leap) for t in rows[:, 0]]
-    return run.returncode, run.stderr, rows[:, 1:3], times
+    return code, stderr, rows[:, 1:3], times
 
 
 def _metres(a, b) -> float:
@@ -126,6 +132,22 @@ def compare(want: tuple[dict, np.ndarray], got: np.ndarray, times: list) -> dict
     return {"gpsd_fixes": len(positions), "found": int(found), "extra": 0, "wrong": int(wrong), "by": "position"}
 
 
+def one_log(log: Path, out: Path, convert=_convert) -> dict:
+    """One log of the corpus through landnav against GPSD's reports of it (see the module
+    docstring)."""
+    want = gpsd_fixes(log.with_name(log.name + ".chk"))
+    rc, err, got, times = landnav_fixes(log, out, convert)
+    sol = nav_sol_positions(log) if len(want[1]) == 1 and len(got) > 1 else np.zeros((0, 2))
+    if len(sol):          # GPSD's lat/lon stay at the first NAV-SOL's: check against pyubx2
+        want = ({}, sol)
+    head = log.read_bytes()[:200000]
+    first_error = next((x for x in err.splitlines() if x.startswith("error:")), "")
+    return {"log": log.name, "nmea": re.search(rb"\$[A-Z]{5},", head) is not None, "exit": rc,
+            "crash": rc not in (0, 2) or "Traceback" in err, "landnav_fixes": len(got),
+            **compare(want, got, times), "python_warning": "Warning:" in err,
+            "error": first_error.replace(str(log), log.name)}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("folder", type=Path)
@@ -134,25 +156,14 @@ def main() -> None:
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for log in sorted(args.folder.glob("*.log")):
-            want = gpsd_fixes(log.with_name(log.name + ".chk"))
-            rc, err, got, times = landnav_fixes(log, Path(tmp) / log.stem)
-            sol = nav_sol_positions(log) if len(want[1]) == 1 and len(got) > 1 else np.zeros((0, 2))
-            if len(sol):          # GPSD's lat/lon stay at the first NAV-SOL's: check against pyubx2
-                want = ({}, sol)
-            head = log.read_bytes()[:200000]
-            first_error = next((x for x in err.splitlines() if x.startswith("error:")), "")
-            rows.append({"log": log.name, "nmea": re.search(rb"\$[A-Z]{5},", head) is not None, "exit": rc,
-                         "crash": rc not in (0, 2) or "Traceback" in err, "landnav_fixes": len(got),
-                         **compare(want, got, times), "python_warning": "Warning:" in err,
-                         "error": first_error.replace(str(log), log.name)[:160]})
-            r = rows[-1]
-            print(f"{log.name:36s} exit {rc}  gpsd {r['gpsd_fixes']:5d}  landnav {len(got):5d}  found {r['found']:5d}"
-                  f"  extra {r['extra']:4d}  wrong {r['wrong']:4d}  {r['error'][:90]}", flush=True)
+            rows.append(r := one_log(log, Path(tmp) / log.stem))
+            print(f"{log.name:36s} exit {r['exit']}  gpsd {r['gpsd_fixes']:5d}  landnav {r['landnav_fixes']:5d}  "
+                  f"found {r['found']:5d}  extra {r['extra']:4d}  wrong {r['wrong']:4d}  {r['error'][:90]}", flush=True)
     if args.csv:
         with args.csv.open("w", newline="") as f:
             w = csv.DictWriter(f, fieldnames=list(rows[0]))
             w.writeheader()
-            w.writerows(rows)
+            w.writerows([r | {"error": r["error"][:160]} for r in rows])
     _summary(rows)
 
 
