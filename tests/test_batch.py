@@ -449,8 +449,13 @@ def test_a_drive_whose_worker_dies_is_a_failed_row_and_the_others_run(fleet, tmp
     # the last of three on one worker: Dask marks the tasks on a worker that dies as suspect (a
     # drive waiting its turn there too), and with allowed-failures 0 (default 3) a suspect task
     # is lost at once. The two drives before it had ended: their rows, held on the worker until
-    # the batch's one gather, die with it, and Dask runs them again on the worker's successor
-    drives = read_manifest(fleet / "fleet.toml")[:3]
+    # the batch's one gather, die with it, and Dask runs them again on the worker's successor.
+    # The one that dies is a 20-minute drive, so that it still runs when its worker ends 50 ms
+    # after it starts (a straight drive of the fleet may end before that on a fast machine)
+    drives = read_manifest(fleet / "fleet.toml")[:2]
+    slow = tmp_path / "slow"
+    sim.write(sim.simulate("city", "tactical", 7, rate_hz=100.0, lever_arm_b_m=(0.0, 0.0, -1.0)), slow)
+    drives.append(Drive("slow", str(slow / "imu.txt"), str(slow / "gnss.txt"), drives[0].config))
     ended: list = []
     cloudpickle.register_pickle_by_value(sys.modules[__name__])   # the plugin's class, to the workers
     try:
