@@ -282,12 +282,11 @@ def file_readers(cfg, strict: bool = False):
 def _ubx_or_why(read, path: Path):
     """(``read(path)``, None), or (None, its error) where the log holds none of the messages that
     reader decodes (it may hold NMEA fixes instead); other errors are raised."""
+    from landnav.io.ubx import NoUbxData
     try:
         return read(path), None
-    except InputError as e:
-        if "no NAV-PVT or NAV-SOL fix and no ESF sample" in str(e):
-            return None, e
-        raise
+    except NoUbxData as e:
+        return None, e
 
 
 def _holds_nmea(path: Path) -> bool:

@@ -23,11 +23,6 @@ MOSCOW_S = 10800.0                 # UTC(SU) + 3 h
 P2_11, P2_20, P2_30, P2_40 = 2.0 ** -11, 2.0 ** -20, 2.0 ** -30, 2.0 ** -40
 
 
-def _bits(ranges: tuple[tuple[int, int], ...]) -> int:
-    """A mask of string bits (numbered 1-85, bit 1 the least significant) from inclusive ranges."""
-    return sum(1 << (b - 1) for lo, hi in ranges for b in range(lo, hi + 1))
-
-
 # the data bits each check bit beta_1..beta_7 covers (ICD 4.7, table 4.13): bit positions k of
 # b_k whose Hamming index (its position among 9..85 counted with the check positions) has bit j set
 _DATA = list(range(9, 86))
@@ -39,9 +34,9 @@ def hamming_ok(s: int) -> bool:
     """Whether the 85-bit string ``s`` passes its Hamming check: each of the seven checksums is
     zero and the parity of the whole string even."""
     for j, mask in enumerate(_CHECKS):
-        if (bin(s & mask).count("1") + ((s >> j) & 1)) & 1:
+        if ((s & mask).bit_count() + ((s >> j) & 1)) & 1:
             return False
-    return (bin(s).count("1") & 1) == 0
+    return (s.bit_count() & 1) == 0
 
 
 def _u(s: int, hi: int, n: int) -> int:

@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import datetime as dt
 import struct
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -35,12 +34,11 @@ import numpy as np
 from landnav.ephemeris import Ephemerides
 from landnav.errors import InputError, warn_counted, warn_data
 from landnav.gpstime import WEEK_S, gps_seconds_of_week
-from landnav.ephemeris import merged
 from landnav.io.bds_d1 import D1Collector
 from landnav.io.glo_strings import GloCollector
 from landnav.io.gal_inav import InavCollector
 from landnav.io.gps_lnav import LnavCollector
-from landnav.io.raw_log import RawLog, observations_from_rows
+from landnav.io.raw_log import RawLog, navigation_of, observations_from_rows, with_glonass
 from landnav.observations import Observations
 
 SYNC = b"NE"
@@ -128,17 +126,10 @@ def read_nex(path: str | Path, pivot_week: int | None = None) -> RawLog:
                 other_nav[nav_kind] = other_nav.get(nav_kind, 0) + 1
     if damage:
         warn_counted("damaged places (skipped)", damage, source=path)
-    parts = [lnav.navigation(str(path)), d1.navigation(str(path)), inav.navigation(str(path))]
-    nav = merged(*[p for p in parts if len(p.ephemerides)] or parts[:1])
+    nav, decoded = navigation_of(str(path), lnav, d1, inav)
     obs, counts, channels = _observations(data, epochs, tags, nav.ephemerides, path)
-    glonass = glo.ephemerides(str(path), channels)
-    if len(glonass):
-        nav = replace(nav, glonass=glonass)
-    counts |= {"messages": len(frames), "gps_subframes_failed_parity": lnav.bad_parity,
-               "beidou_subframes_failed_parity": d1.bad_parity, "beidou_geo_d2_not_decoded": d1.geo_not_decoded,
-               "galileo_pages_failed_crc": inav.bad_crc, "glonass_strings_failed_hamming": glo.bad_hamming,
-               "ephemerides": len(nav.ephemerides),
-               "glonass_ephemerides": 0 if nav.glonass is None else len(nav.glonass)}
+    nav, glonass = with_glonass(nav, glo, str(path), channels)
+    counts |= {"messages": len(frames)} | decoded | glonass
     counts |= {f"navigation_messages_of_kind_{k}_not_decoded": v for k, v in sorted(other_nav.items())}
     if lnav.bad_parity or d1.bad_parity:
         warn_data(f"{lnav.bad_parity} GPS and {d1.bad_parity} BeiDou subframes failed their parity check (not used)",

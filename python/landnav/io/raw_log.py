@@ -3,11 +3,12 @@ and the reader's counts (the phone's .nex, a u-blox log's RXM-RAWX and RXM-SFRBX
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 
-from landnav.ephemeris import NavigationData
+from landnav.ephemeris import NavigationData, merged
 from landnav.observations import Observations
 
 
@@ -16,6 +17,25 @@ class RawLog:
     observations: Observations
     navigation: NavigationData
     counts: dict[str, int]
+
+
+def navigation_of(source: str, lnav: Any, d1: Any, inav: Any) -> tuple[NavigationData, dict[str, int]]:
+    """The Keplerian navigation data the GPS, BeiDou D1 and Galileo I/NAV collectors decoded,
+    merged, and their counts of what failed its check or was not decoded."""
+    parts = [lnav.navigation(source), d1.navigation(source), inav.navigation(source)]
+    nav = merged(*[x for x in parts if len(x.ephemerides)] or parts[:1])
+    return nav, {"gps_subframes_failed_parity": lnav.bad_parity, "beidou_subframes_failed_parity": d1.bad_parity,
+                 "beidou_geo_d2_not_decoded": d1.geo_not_decoded, "galileo_pages_failed_crc": inav.bad_crc,
+                 "ephemerides": len(nav.ephemerides)}
+
+
+def with_glonass(nav: NavigationData, glo: Any, source: str,
+                 channels: dict[str, int] | None = None) -> tuple[NavigationData, dict[str, int]]:
+    """``nav`` with the GLONASS collector's ephemerides (each channel from ``channels`` where the
+    strings gave none), and its counts."""
+    glonass = glo.ephemerides(source, channels)
+    return (replace(nav, glonass=glonass) if len(glonass) else nav,
+            {"glonass_strings_failed_hamming": glo.bad_hamming, "glonass_ephemerides": len(glonass)})
 
 
 def observations_from_rows(t: list[float], sat: list[str], code: list[str], pr: list[float], dop: list[float],

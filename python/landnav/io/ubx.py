@@ -47,6 +47,10 @@ from landnav.io.ubx_reference import MESSAGES as REFERENCE_MESSAGES, reference
 NO_VELOCITY_SACC_M_S = 1000.0
 
 
+class NoUbxData(InputError):
+    """A UBX log with neither fixes nor sensor samples (it may hold NMEA fixes instead)."""
+
+
 @dataclass
 class UbxLog:
     gnss: GnssPositions | None
@@ -184,8 +188,8 @@ def read_ubx(path: str | Path, settings: dict | None = None, leap_s: int = -1) -
             warn_counted("wheel ticks without ubx.wheel_tick_m (metres per tick), not used", [f"{len(ticks)} samples"],
                          source=path)
     if gnss is None and imu is None:
-        raise InputError(f"no NAV-PVT or NAV-SOL fix and no ESF sample among {counts['messages']} UBX messages",
-                         source=path)
+        raise NoUbxData(f"no NAV-PVT or NAV-SOL fix and no ESF sample among {counts['messages']} UBX messages",
+                        source=path)
     ref = reference(ref_msgs, str(path), week) if set(ref_msgs) - {"NAV-PVT", "ESF-INS"} else None
     return UbxLog(gnss, imu, odo, week, counts, ref)
 

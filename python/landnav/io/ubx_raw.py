@@ -1,13 +1,14 @@
 """A u-blox log's raw GNSS: UBX-RXM-RAWX (every signal's pseudorange, carrier phase, Doppler and
 C/N0 per epoch) and UBX-RXM-SFRBX (the navigation message words: GPS L1 C/A subframes decoded
 into ephemerides and Klobuchar parameters by ``gps_lnav``, Galileo I/NAV pages by ``gal_inav``,
-BeiDou D1 subframes by ``bds_d1``; GLONASS strings and BeiDou GEO D2 are counted), as the
-u-blox M8 and F9 interface descriptions lay them out.
+BeiDou D1 subframes by ``bds_d1``, GLONASS strings by ``glo_strings``; BeiDou GEO D2 is
+counted), as the u-blox M8 and F9 interface descriptions lay them out.
 
 SFRBX words: GPS and BeiDou ten 30-bit words, right-aligned in 32 bits; Galileo (E1-B or E5b-I)
 the even page part in words 1-4 and the odd one in words 5-8, each 120 bits from the first
-word's most significant bit (an F9 adds a ninth word, not used). Every page passes its CRC-24Q
-and every subframe its parity before it is used.
+word's most significant bit (an F9 adds a ninth word, not used); GLONASS the 85-bit string
+from words 1-3's most significant bit, the channel freqId - 7. Every page, subframe and string
+passes its check (CRC-24Q, parity, Hamming code) before it is used.
 
 RAWX: rcvTow (R8, s), week (U2), leapS (I1), numMeas (U1), recStat (bit 1: the clock was
 reset), then 32 bytes a measurement: prMes (R8, m), cpMes (R8, cycles), doMes (R4, Hz), gnssId,
@@ -23,21 +24,20 @@ are decoded here by numpy; pyubx2 decodes them the same (tested).
 from __future__ import annotations
 
 import struct
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from landnav import _core
-from landnav.ephemeris import Ephemerides, Klobuchar, NavigationData, merged
+from landnav.ephemeris import Ephemerides, Klobuchar, NavigationData
 from landnav.errors import InputError, warn_counted
 from landnav.gpstime import WEEK_S
 from landnav.io.bds_d1 import D1Collector
 from landnav.io.gal_inav import InavCollector
 from landnav.io.glo_strings import GloCollector
 from landnav.io.gps_lnav import LnavCollector
-from landnav.io.raw_log import RawLog, observations_from_rows
+from landnav.io.raw_log import RawLog, navigation_of, observations_from_rows, with_glonass
 from landnav.observations import Observations
 
 MEASUREMENT = np.dtype({"names": ["pr", "cp", "do", "gnss", "sv", "sig", "freq", "lock", "cno", "pr_std", "cp_std",
@@ -127,8 +127,6 @@ def read_ubx_raw(path: str | Path) -> RawLog:
         warn_counted("measurements of a signal landnav does not name (skipped)", not_read, source=path)
     nav = sfrbx_navigation(data, starts[sfrbx], lengths[sfrbx], int(np.median(weeks)) if weeks else 0, str(path),
                            counts)
-    counts["ephemerides"] = len(nav.ephemerides)
-    counts["glonass_ephemerides"] = 0 if nav.glonass is None else len(nav.glonass)
     obs = observations_from_rows(rows["t"], rows["sat"], ["C" + s for s in rows["sig"]], rows["pr"], rows["do"],
                                  rows["cno"], str(path), phase=rows["cp"], lli=rows["lli"])
     return RawLog(obs, nav, counts)
@@ -157,14 +155,10 @@ def sfrbx_navigation(data: bytes, starts: np.ndarray, lengths: np.ndarray, week:
         else:
             name = SYSTEM.get(g, str(g))
             other[name] = other.get(name, 0) + 1
-    counts |= {"gps_subframes_failed_parity": lnav.bad_parity, "beidou_subframes_failed_parity": d1.bad_parity,
-               "beidou_geo_d2_not_decoded": d1.geo_not_decoded, "galileo_pages_failed_crc": inav.bad_crc,
-               "glonass_strings_failed_hamming": glo.bad_hamming}
-    counts |= {f"navigation_words_not_decoded_{s}": n for s, n in sorted(other.items())}
-    parts = [lnav.navigation(source), d1.navigation(source), inav.navigation(source)]
-    nav = merged(*[x for x in parts if len(x.ephemerides)] or parts[:1])
-    glonass = glo.ephemerides(source)
-    return replace(nav, glonass=glonass) if len(glonass) else nav
+    nav, decoded = navigation_of(source, lnav, d1, inav)
+    nav, glonass = with_glonass(nav, glo, source)
+    counts |= decoded | glonass | {f"navigation_words_not_decoded_{s}": n for s, n in sorted(other.items())}
+    return nav
 
 
 def _inav_page(words: tuple[int, ...]) -> bytes:
