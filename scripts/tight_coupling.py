@@ -12,10 +12,14 @@ city drive"; docs/simulator.md): nothing here is chosen by looking at these numb
 - ``orchard-errors``: the same drive with the simulator's errors taken away in turn (the missed
   ionosphere, then the troposphere, then multipath: white noise left), the worst rows and
   RMS(z) against the truth: which error limits what.
+- ``orchard-biases``: the orchard drive at three seeds of the raw GNSS, tightly coupled with the
+  pseudoranges' atmosphere residuals taken as white and as a bias state per satellite
+  (``gnss.satellite_biases``): the worst rows, RMS(z) per seed and pooled, the engine's time.
 
     python scripts/tight_coupling.py city
     python scripts/tight_coupling.py orchard
     python scripts/tight_coupling.py orchard-errors
+    python scripts/tight_coupling.py orchard-biases
 """
 
 from __future__ import annotations
@@ -51,9 +55,10 @@ def city() -> None:
     print(f"machine: {_machine()}")
     print("| run | forward mean of max (m) | smoothed (m) | interpolation (m) | RMS(z) forward | smoothed |")
     print("|---|---|---|---|---|---|")
-    runs = [("loose", None, 0)] + [(f"tight, {k} kept", "tight", k) for k in (3, 2, 1, 0)]
-    for name, coupling, keep in runs:
-        over = {"gnss": {"coupling": coupling}} if coupling else None
+    runs = [("loose", None, 0, False)] + [(f"tight, {k} kept", "tight", k, False) for k in (3, 2, 1, 0)]
+    runs += [(f"tight, {k} kept, satellite bias states", "tight", k, True) for k in (3, 0)]
+    for name, coupling, keep, biases in runs:
+        over = {"gnss": {"coupling": coupling, "satellite_biases": biases}} if coupling else None
         cfg, inputs = load(None, drive=CITY, fmt="nsr", overrides=over)
         s = score(inputs, cfg, "20:20:50", keep_satellites=keep).summary()
         c = s["consistency"]
@@ -82,14 +87,20 @@ def city() -> None:
         print(line)
 
 
-def orchard() -> None:
+def _orchard_tools():
+    """The orchard drive's runs and their worst rows (tests/test_tight.py), the machine said."""
     import sys
     sys.path.insert(0, str(ROOT / "tests"))
-    from test_tight import _window_max, orchard_runs
-    s, scenes, sats, loose, tc = orchard_runs()
+    import test_tight
+    print(f"machine: {_machine()}")
+    return test_tight._window_max, test_tight.orchard_runs
+
+
+def orchard() -> None:
+    _window_max, orchard_runs = _orchard_tools()
+    s, scenes, sats, loose, tc, _gnss = orchard_runs()
     rel = sats.time_s - s.truth.time_s[0]
     n = sats.per_epoch()
-    print(f"machine: {_machine()}")
     print("| row (s) | satellites above the mask | loose forward (m) | tight forward (m) | loose smoothed (m) | tight smoothed (m) |")
     print("|---|---|---|---|---|---|")
     cols = [_window_max(p, s, scenes) for p in (loose.forward, tc.forward, loose.smoothed, tc.smoothed)]
@@ -117,25 +128,42 @@ def _rms_z(sol, s) -> list[str]:
 
 
 def orchard_errors() -> None:
-    import sys
-    sys.path.insert(0, str(ROOT / "tests"))
     from landnav.sim.raw_gnss import RawErrors
-    from test_tight import _window_max, orchard_runs
-    print(f"machine: {_machine()}")
+    _window_max, orchard_runs = _orchard_tools()
     print("| simulated errors | worst row: loose forward / tight forward (m) | loose smoothed / tight smoothed (m) "
           "| RMS(z) N / E: tight forward | tight smoothed |")
     print("|---|---|---|---|---|")
     for name, errors in (("all (the defaults)", RawErrors()), ("no missed ionosphere", RawErrors(iono_miss=0.0)),
                          ("no missed atmosphere", RawErrors(iono_miss=0.0, trop_miss=0.0)),
                          ("white noise only", RawErrors(iono_miss=0.0, trop_miss=0.0, multipath_m=(0.0, 0.0)))):
-        s, scenes, _sats, loose, tc = orchard_runs(errors)
+        s, scenes, _sats, loose, tc, _gnss = orchard_runs(errors)
         w = [_window_max(p, s, scenes).max() for p in (loose.forward, tc.forward, loose.smoothed, tc.smoothed)]
         z = _rms_z(tc, s)
         print(f"| {name} | {w[0]:.2f} / {w[1]:.2f} | {w[2]:.2f} / {w[3]:.2f} | {z[0]} | {z[1]} |")
 
 
+def orchard_biases() -> None:
+    _window_max, orchard_runs = _orchard_tools()
+    print("| raw GNSS seed | satellite biases | worst row: tight forward (m) | tight smoothed (m) "
+          "| RMS(z) N / E: tight forward | tight smoothed | engine (s) |")
+    print("|---|---|---|---|---|---|---|")
+    pooled: dict[bool, list] = {False: [], True: []}
+    for seed in (1, 2, 3):
+        for biases in (False, True):
+            s, scenes, _sats, _loose, tc, _gnss = orchard_runs(seed=seed, biases=biases)
+            w = [_window_max(p, s, scenes).max() for p in (tc.forward, tc.smoothed)]
+            z = _rms_z(tc, s)
+            pooled[biases].append([float(x) for part in z for x in part.split(" / ")])
+            print(f"| {seed} | {'states' if biases else 'white'} | {w[0]:.2f} | {w[1]:.2f} | {z[0]} | {z[1]} | "
+                  f"{tc.timing_s['total_s']:.2f} |")
+    for biases, rows in pooled.items():
+        r = np.sqrt(np.mean(np.square(rows), axis=0))
+        print(f"pooled RMS(z), {'states' if biases else 'white'}: forward {r[0]:.2f} / {r[1]:.2f}, "
+              f"smoothed {r[2]:.2f} / {r[3]:.2f}")
+
+
 if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("part", choices=("city", "orchard", "orchard-errors"))
+    ap.add_argument("part", choices=("city", "orchard", "orchard-errors", "orchard-biases"))
     a = ap.parse_args()
-    {"city": city, "orchard": orchard, "orchard-errors": orchard_errors}[a.part]()
+    {"city": city, "orchard": orchard, "orchard-errors": orchard_errors, "orchard-biases": orchard_biases}[a.part]()

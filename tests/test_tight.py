@@ -30,22 +30,25 @@ def orchard():
     return orchard_runs()
 
 
-def orchard_runs(errors=None):
+def orchard_runs(errors=None, seed=1, biases=False):
     """The simulated city drive (mems-automotive, 20 min) with an orchard row of 40 s every
     100 s: the loosely coupled filter on the single-point fixes of the raw GNSS (none where
-    fewer than four satellites are above the mask), the tightly coupled one on its satellites.
-    ``errors``: the raw GNSS simulator's (``RawErrors``), by default its defaults."""
+    fewer than four satellites are above the mask), the tightly coupled one on its satellites
+    (with ``gnss.satellite_biases`` where ``biases``), and those fixes. ``errors``: the raw GNSS
+    simulator's (``RawErrors``), by default its defaults; ``seed``: the raw GNSS's."""
     s = sim.simulate("city", "mems-automotive", 1, lever_arm_b_m=(0.0, 0.0, -1.0))
     span = s.truth.time_s[-1] - s.truth.time_s[0]
     scenes = [rg.orchard(a, a + 40.0) for a in np.arange(60.0, span - 60.0, 100.0)]
-    s, raw, eph = sim.with_raw_gnss(s, "GEC", scenes, seed=1, errors=errors)
+    s, raw, eph = sim.with_raw_gnss(s, "GEC", scenes, seed=seed, errors=errors)
     fixes, _counts = spp.solve(raw.observations, eph, rg.KLOBUCHAR)
     gnss, week = gnss_fixes.positions(fixes, "single-point fixes")
     x, y, z = pymap3d.geodetic2ecef(gnss.lat_rad, gnss.lon_rad, gnss.height_m, deg=False)
     sats = tight.satellites(raw.observations, eph, rg.KLOBUCHAR, gnss.time_s + week * 604800.0,
                             np.column_stack([x, y, z]))
     cfg = datasheet_config(GRADES["mems-automotive"])
-    return s, scenes, sats, process(s.imu, gnss, cfg), process(s.imu, gnss, cfg, satellites=sats)
+    loose = process(s.imu, gnss, cfg)
+    cfg.values["gnss"]["satellite_biases"] = biases
+    return s, scenes, sats, loose, process(s.imu, gnss, cfg, satellites=sats), gnss
 
 
 def _window_max(sol_pass, s, scenes):
@@ -58,7 +61,7 @@ def test_orchard_rows_are_held_by_the_satellites_left(orchard):
     """Rows leaving 1-11 satellites (3 in most): the tightly coupled forward pass's worst error
     in a row and its mean over the rows below the loosely coupled one's, which has no fix in
     the rows where fewer than four satellites are above the mask."""
-    s, scenes, sats, loose, tc = orchard
+    s, scenes, sats, loose, tc, _gnss = orchard
     rel = sats.time_s - s.truth.time_s[0]
     n = sats.per_epoch()
     few = np.array([n[(rel >= w.start_s) & (rel < w.end_s)].min() < 4 for w in scenes])
@@ -77,7 +80,7 @@ def test_orchard_rows_are_held_by_the_satellites_left(orchard):
 def test_the_tight_run_reports_satellites_and_reads_back(orchard, tmp_path):
     """summary.json counts the satellites used per epoch and per satellite; updates.csv names
     each pseudorange's and Doppler's satellite and reads back equal."""
-    _s, _scenes, sats, _loose, tc = orchard
+    _s, _scenes, sats, _loose, tc, _gnss = orchard
     write_run(tc, tmp_path)
     summary = json.loads((tmp_path / "summary.json").read_text())
     got = summary["satellites"]
@@ -96,9 +99,31 @@ def test_the_tight_run_reports_satellites_and_reads_back(orchard, tmp_path):
     assert np.allclose(back.innovation_1, tc.updates.innovation_1, rtol=1e-11, atol=0, equal_nan=True)
 
 
+def test_satellite_bias_states_carry_the_missed_atmosphere(orchard):
+    """gnss.satellite_biases gives every satellite of the orchard drive (19 over 20 min, fewer
+    than the slots) a bias state, started at its atmosphere variance: the slow variance the
+    single-point rule puts in each pseudorange's, its share of the total as that rule has it;
+    the smoothed std then covers the biases the white run averages away. (The std's honesty
+    with bias states is the engine's test, over 60 draws of the biases: tight.rs.)"""
+    s, _scenes, sats, _loose, tc, gnss = orchard
+    col = {c: i for i, c in enumerate(tight.COLUMNS)}
+    slow, total = sats.table[:, col["range_slow_var_m2"]], sats.table[:, col["range_var_m2"]]
+    assert np.all(slow > 0) and np.all(slow < total)
+    el = sats.elevation_rad
+    assert np.median(slow[el < np.radians(30)]) > np.median(slow[el > np.radians(60)])
+    cfg = datasheet_config(GRADES["mems-automotive"])
+    cfg.values["gnss"]["satellite_biases"] = True
+    on = process(s.imu, gnss, cfg, satellites=sats)
+    b = on.satellite_summary()["satellite_bias_states"]
+    assert b == {"satellites_given_one": len(np.unique(sats.table[:, col["satellite"]])), "pseudoranges_without_one": 0}
+    assert tc.satellite_summary()["satellite_bias_states"]["satellites_given_one"] == 0
+    ratio = np.median(on.smoothed_std.pos_ned_m[:, :2] / tc.smoothed_std.pos_ned_m[:, :2], axis=0)
+    assert np.all(ratio > 1.5), ratio
+
+
 def test_keeping_satellites_keeps_the_highest(orchard):
     """Withheld windows with two kept: two satellites an epoch there, the two highest."""
-    _s, _scenes, sats, _loose, _tc = orchard
+    _s, _scenes, sats, _loose, _tc, _gnss = orchard
     a, b = float(sats.time_s[100]), float(sats.time_s[130])
     kept = sats.withheld([(a, b)], keep=2)
     n = kept.per_epoch()

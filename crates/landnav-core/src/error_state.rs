@@ -42,7 +42,8 @@ pub const BLOCKS: [(&str, usize); 7] = [
 /// and BeiDou against it, and the drift (m/s); a satellite of system `k` (0 GPS, 1 GLONASS,
 /// 2 Galileo, 3 BeiDou) sees the clock plus bias `k`. As states, after the 21 from
 /// `CLOCK_ID`: the clock, the drift, then the bias of each system the run has beside its
-/// reference (`tight::ClockLayout`): 23 to 26 states. The loosely coupled filter has none.
+/// reference (`tight::ClockLayout`): 23 to 26 states, and after them the satellites' bias
+/// slots where they are on (`tight::Slots`). The loosely coupled filter has none.
 pub const CLOCK_ID: usize = N;
 pub const CLOCK_K: usize = 5;
 pub const DRIFT: usize = 4;

@@ -28,7 +28,7 @@ use crate::measurements::{
 };
 use crate::mechanization::{step, ImuIncrement, NavState};
 use crate::smoother::{rts_chunk, Carry, Records, Store};
-use crate::tight::{self, ClockInit, ClockLayout};
+use crate::tight::{self, ClockInit, ClockLayout, SatBias, Slots};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use std::fmt;
 
@@ -79,6 +79,8 @@ pub struct Config {
     /// the tightly coupled filter's receiver clock: its noise and how it starts
     pub clock: ClockNoise,
     pub clock_init: ClockInit,
+    /// the satellites' range bias states (`tight` module docs)
+    pub sat_bias: SatBias,
 }
 
 /// Initial state, IMU error estimates and their standard deviations.
@@ -148,6 +150,8 @@ pub struct Output {
     pub clock: Vec<f64>,
     /// receiver clock resets detected (a jump of all pseudoranges together)
     pub clock_resets: usize,
+    /// satellites given a range bias state, and pseudoranges of satellites that found no slot
+    pub bias_slots: (usize, usize),
 }
 
 /// Width of a row of `Output::clock`.
@@ -199,6 +203,8 @@ struct Nominal {
     /// the receiver clock (tightly coupled only; `error_state::CLOCK_ID`) and where its states are
     clock: [f64; CLOCK_K],
     layout: ClockLayout,
+    /// the satellites' range biases (tightly coupled, `SatBias::on`)
+    slots: Slots,
 }
 
 impl Nominal {
@@ -219,6 +225,9 @@ impl Nominal {
             if let Some(i) = self.layout.state(k) {
                 self.clock[k] -= dx[i];
             }
+        }
+        for j in 0..self.slots.count {
+            self.slots.value_m[j] -= dx[self.slots.first + j];
         }
         let e = EarthAt::new(self.s.lat_rad, self.s.height_m, &self.s.v_n);
         self.s.lat_rad -= dx[P_ID] / e.rm_h;
@@ -367,10 +376,11 @@ impl<const S: usize> Forward<S> {
         let layout = aid
             .raw
             .map_or(ClockLayout::none(), |r| ClockLayout::of(r.satellites));
-        if S != N + layout.states {
+        let slots = Slots::new(N + layout.states, cfg.sat_bias.on && aid.raw.is_some());
+        if S != N + layout.states + slots.count {
             return Err(RunError::Input(format!(
-                "a filter of {S} states for {} clock states",
-                layout.states
+                "a filter of {S} states for {} clock and {} bias states",
+                layout.states, slots.count
             )));
         }
         if let Some(raw) = &aid.raw {
@@ -388,6 +398,7 @@ impl<const S: usize> Forward<S> {
             errs: init.imu_errors,
             clock: [0.0; CLOCK_K],
             layout,
+            slots,
         };
         let prev = nom.correct(prev);
         let mut p = SMatrix::<f64, S, S>::zeros();
@@ -408,7 +419,7 @@ impl<const S: usize> Forward<S> {
             acc_th: Vector3::zeros(),
             acc_dv: Vector3::zeros(),
             acc_dt: 0.0,
-            records: Store::with_tail(es::DENSE, S - N, 0),
+            records: Store::with_rows(es::DENSE, layout.states, slots.count, 0),
             forward: Vec::new(),
             nominal: Vec::new(),
             updates: Vec::new(),
@@ -557,6 +568,12 @@ impl<const S: usize> Forward<S> {
         self.ps.clock_set.resets
     }
 
+    /// Satellites given a range bias state so far, and pseudoranges without one.
+    pub fn bias_slots(&self) -> (usize, usize) {
+        let s = &self.ps.nom.slots;
+        (s.assigned, s.without)
+    }
+
     /// The fixes outside the processed span (at or before the initial time, after the last
     /// record fed) and the pass's timing (`smoothing` and `total` without the smoother).
     pub fn finish(&self, aid: &Aiding) -> ((usize, usize), Timing) {
@@ -585,7 +602,26 @@ pub fn smooth_chunk_of<const S: usize>(
     carry: Option<Carry<S>>,
     carried_time_s: f64,
 ) -> Result<(Vec<Epoch>, Option<Carry<S>>), RunError> {
-    let recs = Records::<S>::with_tail(es::DENSE, S.saturating_sub(N), records)
+    smooth_records::<S>(
+        records,
+        S.saturating_sub(N),
+        0,
+        forward,
+        carry,
+        carried_time_s,
+    )
+}
+
+/// [`smooth_chunk_of`] for records of `clock` clock states and `bias` bias states after them.
+fn smooth_records<const S: usize>(
+    records: &[f64],
+    clock: usize,
+    bias: usize,
+    forward: &[Epoch],
+    carry: Option<Carry<S>>,
+    carried_time_s: f64,
+) -> Result<(Vec<Epoch>, Option<Carry<S>>), RunError> {
+    let recs = Records::<S>::with_rows(es::DENSE, clock, bias, records)
         .filter(|r| r.len() == forward.len())
         .ok_or_else(|| {
             RunError::Input("smoother records and forward epochs differ in number".into())
@@ -610,13 +646,20 @@ pub fn smooth_chunk_of<const S: usize>(
 /// Runs the forward filter and the smoother over the whole data set: tightly coupled when
 /// `Aiding::raw` gives satellites (the clock states beside the 21), else loosely coupled.
 pub fn run(cfg: &Config, init: &Init, inp: &Inputs) -> Result<Output, RunError> {
-    // tightly coupled: the clock, the drift and a bias per system beside the reference
-    match inp.aid.raw.map(|r| ClockLayout::of(r.satellites).states) {
-        None => run_with::<N>(cfg, init, inp),
-        Some(2) => run_with::<{ N + 2 }>(cfg, init, inp),
-        Some(3) => run_with::<{ N + 3 }>(cfg, init, inp),
-        Some(4) => run_with::<{ N + 4 }>(cfg, init, inp),
-        Some(_) => run_with::<{ es::TIGHT_N }>(cfg, init, inp),
+    // tightly coupled: the clock, the drift and a bias per system beside the reference, and
+    // the satellites' bias slots where they are on
+    const B: usize = tight::BIAS_SLOTS;
+    let clock = inp.aid.raw.map(|r| ClockLayout::of(r.satellites).states);
+    match (clock, cfg.sat_bias.on) {
+        (None, _) => run_with::<N>(cfg, init, inp),
+        (Some(2), false) => run_with::<{ N + 2 }>(cfg, init, inp),
+        (Some(3), false) => run_with::<{ N + 3 }>(cfg, init, inp),
+        (Some(4), false) => run_with::<{ N + 4 }>(cfg, init, inp),
+        (Some(_), false) => run_with::<{ es::TIGHT_N }>(cfg, init, inp),
+        (Some(2), true) => run_with::<{ N + 2 + B }>(cfg, init, inp),
+        (Some(3), true) => run_with::<{ N + 3 + B }>(cfg, init, inp),
+        (Some(4), true) => run_with::<{ N + 4 + B }>(cfg, init, inp),
+        (Some(_), true) => run_with::<{ es::TIGHT_N + B }>(cfg, init, inp),
     }
 }
 
@@ -637,7 +680,8 @@ fn run_with<const S: usize>(cfg: &Config, init: &Init, inp: &Inputs) -> Result<O
     let (gnss_outside, mut timing) = fw.finish(&aid);
     let d = fw.drain();
     let t_smooth = std::time::Instant::now();
-    let (smoothed, _) = smooth_chunk_of::<S>(&d.records, &d.forward, None, f64::NAN)?;
+    let (clock, bias) = (fw.ps.nom.layout.states, fw.ps.nom.slots.count);
+    let (smoothed, _) = smooth_records::<S>(&d.records, clock, bias, &d.forward, None, f64::NAN)?;
     timing.smoothing = t_smooth.elapsed().as_secs_f64();
     timing.total += timing.smoothing;
     Ok(Output {
@@ -649,6 +693,7 @@ fn run_with<const S: usize>(cfg: &Config, init: &Init, inp: &Inputs) -> Result<O
         nominal: d.nominal,
         clock: d.clock,
         clock_resets: fw.clock_resets(),
+        bias_slots: fw.bias_slots(),
     })
 }
 
@@ -793,7 +838,7 @@ impl<const S: usize> Pass<S> {
         } else {
             (Vector3::zeros(), Vector3::zeros())
         };
-        let phi = if *acc_dt > 0.0 {
+        let mut phi = if *acc_dt > 0.0 {
             let d = Dynamics {
                 c_nb,
                 f_b,
@@ -820,7 +865,16 @@ impl<const S: usize> Pass<S> {
             let mut phi_s = SMatrix::<f64, S, S>::zeros();
             phi_s.fixed_view_mut::<N, N>(0, 0).copy_from(&phi);
             if S > N {
-                tight::propagate(p, &mut phi_s, &mut nom.clock, &phi, &cfg.clock, *acc_dt);
+                tight::propagate(
+                    p,
+                    &mut phi_s,
+                    &mut nom.clock,
+                    &nom.slots,
+                    &cfg.sat_bias,
+                    &phi,
+                    &cfg.clock,
+                    *acc_dt,
+                );
             }
             phi_s
         } else {
@@ -940,19 +994,24 @@ impl<const S: usize> Pass<S> {
                 sats,
                 &cfg.clock_init,
             );
+            let tau = cfg.sat_bias.corr_time_s;
+            let slot = nom.slots.assign(p, &mut prior, &mut phi, sats, t, tau);
             // all the pseudoranges, then all the Dopplers
             for rates in [false, true] {
-                for sat in sats {
-                    let r = if rates {
-                        doppler::measure(&nom.s, &omega_nb_b, lever, sat, &nom.clock)
+                for (sat, &j) in sats.iter().zip(&slot) {
+                    let (r, bias) = if rates {
+                        let r = doppler::measure(&nom.s, &omega_nb_b, lever, sat, &nom.clock);
+                        (r, None)
                     } else {
-                        Some(pseudorange::measure(&nom.s, lever, sat, &nom.clock))
+                        let sat = nom.slots.corrected(sat, j);
+                        let r = pseudorange::measure(&nom.s, lever, &sat, &nom.clock);
+                        (Some(r), j.map(|j| nom.slots.first + j))
                     };
                     let Some(r) = r else { continue };
                     let (z, var) = (r.m.z[0], r.m.r[(0, 0)]);
                     let res = filter::update_scalar(
                         p,
-                        &tight::row::<S>(&r, &layout),
+                        &tight::row::<S>(&r, &layout, bias),
                         z,
                         var,
                         cfg.gate[1],

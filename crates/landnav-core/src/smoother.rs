@@ -9,15 +9,17 @@
 //! Striebel 1965; Groves 2013, sec. 3.4.2).
 //!
 //! The records are packed into one flat buffer: covariances as upper triangles, and `Phi` as
-//! its first `dense` rows and last `tail` rows plus the diagonal of the rest (the
-//! Gauss-Markov states' rows are diagonal; the tightly coupled filter's clock states, last,
-//! are not). For the 21-state filter that is 684 values (5.5 kB) a record.
+//! its first `dense` rows and `tail` rows before the last `after` plus the diagonal of the
+//! rest (the Gauss-Markov states' rows are diagonal; the tightly coupled filter's clock
+//! states, after the 21, are not; its satellites' bias states, after those, are again). For
+//! the 21-state filter that is 684 values (5.5 kB) a record.
 
 use nalgebra::{SMatrix, SVector};
 
 pub struct Store<const S: usize> {
     dense: usize,
     tail: usize,
+    after: usize,
     stride: usize,
     data: Vec<f64>,
 }
@@ -29,8 +31,8 @@ fn stride(s: usize, dense: usize, tail: usize) -> usize {
 
 /// Whether row `i` of Phi is stored whole.
 #[inline]
-fn full_row<const S: usize>(i: usize, dense: usize, tail: usize) -> bool {
-    i < dense || i >= S - tail
+fn full_row<const S: usize>(i: usize, dense: usize, tail: usize, after: usize) -> bool {
+    i < dense || (i + after + tail >= S && i + after < S)
 }
 
 impl<const S: usize> Store<S> {
@@ -41,11 +43,17 @@ impl<const S: usize> Store<S> {
 
     /// As [`Store::new`], with the last `tail` rows full too.
     pub fn with_tail(dense: usize, tail: usize, capacity: usize) -> Self {
-        assert!(dense + tail <= S, "more full rows than states");
+        Self::with_rows(dense, tail, 0, capacity)
+    }
+
+    /// As [`Store::with_tail`], the `tail` full rows followed by `after` diagonal ones.
+    pub fn with_rows(dense: usize, tail: usize, after: usize, capacity: usize) -> Self {
+        assert!(dense + tail + after <= S, "more rows than states");
         let stride = stride(S, dense, tail);
         Store {
             dense,
             tail,
+            after,
             stride,
             data: Vec::with_capacity(stride * capacity),
         }
@@ -66,12 +74,13 @@ impl<const S: usize> Store<S> {
         p_post: &SMatrix<f64, S, S>,
         dx: &SVector<f64, S>,
     ) {
-        for i in (0..S).filter(|&i| full_row::<S>(i, self.dense, self.tail)) {
+        let (dense, tail, after) = (self.dense, self.tail, self.after);
+        for i in (0..S).filter(|&i| full_row::<S>(i, dense, tail, after)) {
             for j in 0..S {
                 self.data.push(phi[(i, j)]);
             }
         }
-        for i in self.dense..S - self.tail {
+        for i in (dense..S).filter(|&i| !full_row::<S>(i, dense, tail, after)) {
             // checked in release builds too: a full row stored as its diagonal would silently
             // change the smoother (252 comparisons an epoch for the 21-state filter)
             assert!(
@@ -96,6 +105,7 @@ impl<const S: usize> Store<S> {
         Records {
             dense: self.dense,
             tail: self.tail,
+            after: self.after,
             stride: self.stride,
             data: &self.data,
         }
@@ -123,6 +133,7 @@ impl<const S: usize> Store<S> {
 pub struct Records<'a, const S: usize> {
     dense: usize,
     tail: usize,
+    after: usize,
     stride: usize,
     data: &'a [f64],
 }
@@ -136,13 +147,19 @@ impl<'a, const S: usize> Records<'a, S> {
 
     /// As [`Records::new`], for a [`Store::with_tail`].
     pub fn with_tail(dense: usize, tail: usize, data: &'a [f64]) -> Option<Self> {
-        if dense + tail > S {
+        Self::with_rows(dense, tail, 0, data)
+    }
+
+    /// As [`Records::new`], for a [`Store::with_rows`].
+    pub fn with_rows(dense: usize, tail: usize, after: usize, data: &'a [f64]) -> Option<Self> {
+        if dense + tail + after > S {
             return None;
         }
         let stride = stride(S, dense, tail);
         (data.len() % stride == 0).then_some(Records {
             dense,
             tail,
+            after,
             stride,
             data,
         })
@@ -169,12 +186,13 @@ impl<'a, const S: usize> Records<'a, S> {
         let mut it = self.data[k * self.stride..(k + 1) * self.stride]
             .iter()
             .copied();
-        for i in (0..S).filter(|&i| full_row::<S>(i, self.dense, self.tail)) {
+        let (dense, tail, after) = (self.dense, self.tail, self.after);
+        for i in (0..S).filter(|&i| full_row::<S>(i, dense, tail, after)) {
             for j in 0..S {
                 phi[(i, j)] = it.next().unwrap();
             }
         }
-        for i in self.dense..S - self.tail {
+        for i in (dense..S).filter(|&i| !full_row::<S>(i, dense, tail, after)) {
             phi[(i, i)] = it.next().unwrap();
         }
         for p in [p_prior, p_post] {
@@ -268,7 +286,8 @@ pub fn rts_chunk<const S: usize>(
         // C_k = P+_k Phi^T (P-)^-1, solved with the Cholesky factor of P- rather than formed
         // from its inverse; P+_k Phi^T uses Phi's diagonal rows
         let l = c.prior_next.cholesky().ok_or(k + 1)?.unpack();
-        post_phi_t(&post, &c.phi_next, records.dense, records.tail, &mut gain);
+        let rows = (records.dense, records.tail, records.after);
+        post_phi_t(&post, &c.phi_next, rows, &mut gain);
         right_solve_spd(&l, &mut gain);
         let ds = gain * (c.ds + c.dx_next);
         // Ps_k = P+_k + C (Ps - P-) C^T
@@ -289,17 +308,17 @@ pub fn rts_chunk<const S: usize>(
     Ok((out, Some(c)))
 }
 
-/// `b = P Phi^T` for a `Phi` whose rows from `dense` on, but for the last `tail`, are diagonal
-/// (its other entries there zero): column `j` of `b` is `P` times row `j` of `Phi`.
+/// `b = P Phi^T` for a `Phi` whose rows from `dense` on, but for the `tail` before the last
+/// `after`, are diagonal (its other entries there zero): column `j` of `b` is `P` times row
+/// `j` of `Phi`.
 fn post_phi_t<const S: usize>(
     p: &SMatrix<f64, S, S>,
     phi: &SMatrix<f64, S, S>,
-    dense: usize,
-    tail: usize,
+    (dense, tail, after): (usize, usize, usize),
     b: &mut SMatrix<f64, S, S>,
 ) {
     for j in 0..S {
-        if full_row::<S>(j, dense, tail) {
+        if full_row::<S>(j, dense, tail, after) {
             b.set_column(j, &(p * phi.row(j).transpose()));
         } else {
             b.set_column(j, &(p.column(j) * phi[(j, j)]));
@@ -354,13 +373,23 @@ mod tests {
             }
         }
         let mut b = SMatrix::zeros();
-        post_phi_t(&p, &phi, 9, 0, &mut b);
+        post_phi_t(&p, &phi, (9, 0, 0), &mut b);
         assert_eq!(b, p * phi.transpose());
         // the last rows full as well
         for j in 0..21 {
             phi[(19, j)] = (j as f64) * 0.1 - 1.0;
         }
-        post_phi_t(&p, &phi, 9, 2, &mut b);
+        post_phi_t(&p, &phi, (9, 2, 0), &mut b);
+        assert_eq!(b, p * phi.transpose());
+        // full rows before diagonal ones at the end
+        for j in 0..21 {
+            if j != 19 {
+                phi[(19, j)] = 0.0;
+            }
+            phi[(16, j)] = (j as f64) * 0.2 - 1.5;
+            phi[(17, j)] = (j as f64) * 0.3 - 2.0;
+        }
+        post_phi_t(&p, &phi, (9, 2, 3), &mut b);
         assert_eq!(b, p * phi.transpose());
     }
 }

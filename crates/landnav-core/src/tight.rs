@@ -8,12 +8,160 @@
 //! pseudoranges contradict by more than `ClockInit::reset_m`, is set from the median of their
 //! innovations, with its std `ClockInit::bias_std_m` and no correlation with the rest: a
 //! state started afresh.
+//!
+//! A satellite's range has slow errors too: the ionosphere and troposphere the models miss stay
+//! for the length of its pass. Taken as white they average down epoch after epoch, and the
+//! filter grows sure of a position they shift. With `SatBias::on`, up to `BIAS_SLOTS`
+//! satellites at a time each have a range bias state (first-order Gauss-Markov, computed minus
+//! true like the clock), after the clock states: a slot is given to a satellite when it is
+//! first seen, starting at its atmosphere variance (`Satellite::slow_var_m2`), and taken back
+//! by another only when all are in use this epoch (the longest unseen first). A satellite
+//! without a slot (more than `BIAS_SLOTS` in view) has its slow variance widened by the
+//! correlation time over the epochs' interval, as the loosely coupled fixes' correlated errors
+//! are (`processing/gnss_noise.py`): fed every epoch, it tells once per correlation time what
+//! it knows of the position.
 
 use crate::error_state::{self as es, ClockNoise, Cov, CLOCK_ID, CLOCK_K, DRIFT, N, SYSTEMS};
 use crate::measurements::satellite::Satellite;
 use crate::measurements::{doppler, pseudorange, Ranging};
 use crate::mechanization::NavState;
 use nalgebra::{DMatrix, SMatrix, Vector3};
+
+/// How many satellites can have a range bias state at once: more than a single system's
+/// satellites in view, so that a car's sky rarely runs out of slots.
+pub const BIAS_SLOTS: usize = 24;
+
+/// The satellites' range bias states (module docs): off by default.
+#[derive(Clone, Copy, Debug)]
+pub struct SatBias {
+    pub on: bool,
+    pub corr_time_s: f64,
+}
+
+impl Default for SatBias {
+    /// The atmosphere residuals' correlation time, about 30 min (Groves 2013, sec. 9.3.2).
+    fn default() -> Self {
+        SatBias {
+            on: false,
+            corr_time_s: 1800.0,
+        }
+    }
+}
+
+/// Which satellite each bias slot holds, its nominal bias (m) and variance, and the counts.
+#[derive(Clone, Copy, Debug)]
+pub struct Slots {
+    /// the state of slot 0 (the slots follow the clock states), and how many (0: none)
+    pub first: usize,
+    pub count: usize,
+    /// each slot's satellite (`Satellite::id`; 0: free)
+    sat: [u32; BIAS_SLOTS],
+    /// when each slot's satellite was last seen
+    last_s: [f64; BIAS_SLOTS],
+    /// the slow variance of each slot's satellite when last seen (its process noise's scale)
+    pub var_m2: [f64; BIAS_SLOTS],
+    pub value_m: [f64; BIAS_SLOTS],
+    /// slots given to a satellite; measurements of a satellite that found none free
+    pub assigned: usize,
+    pub without: usize,
+    /// the widening of a satellite's slow variance without a slot (`assign` sets it)
+    widen: f64,
+    prev_epoch_s: f64,
+}
+
+impl Slots {
+    pub fn new(first: usize, on: bool) -> Self {
+        Slots {
+            first,
+            count: if on { BIAS_SLOTS } else { 0 },
+            sat: [0; BIAS_SLOTS],
+            last_s: [f64::NEG_INFINITY; BIAS_SLOTS],
+            var_m2: [0.0; BIAS_SLOTS],
+            value_m: [0.0; BIAS_SLOTS],
+            assigned: 0,
+            without: 0,
+            widen: 1.0,
+            prev_epoch_s: f64::NEG_INFINITY,
+        }
+    }
+
+    /// Each satellite's slot at time `t` (module docs), new slots started afresh in the
+    /// covariance, the smoother's prior and the transition of this epoch.
+    pub fn assign<const S: usize>(
+        &mut self,
+        p: &mut SMatrix<f64, S, S>,
+        prior: &mut SMatrix<f64, S, S>,
+        phi: &mut SMatrix<f64, S, S>,
+        sats: &[Satellite],
+        t: f64,
+        corr_time_s: f64,
+    ) -> Vec<Option<usize>> {
+        self.widen = (corr_time_s / (t - self.prev_epoch_s)).max(1.0);
+        self.prev_epoch_s = t;
+        let mut slot: Vec<Option<usize>> = sats
+            .iter()
+            .map(|sat| (0..self.count).find(|&j| self.sat[j] == sat.id))
+            .collect();
+        if self.count == 0 {
+            return slot;
+        }
+        let mut busy = [false; BIAS_SLOTS];
+        for j in slot.iter().flatten() {
+            busy[*j] = true;
+        }
+        for (i, sat) in sats.iter().enumerate() {
+            if slot[i].is_some() || sat.slow_var_m2.is_nan() || sat.slow_var_m2 <= 0.0 {
+                continue;
+            }
+            let free = (0..self.count)
+                .filter(|&j| !busy[j])
+                .min_by(|&a, &b| self.last_s[a].total_cmp(&self.last_s[b]));
+            let Some(j) = free else {
+                self.without += 1;
+                continue;
+            };
+            let k = self.first + j;
+            for m in [&mut *p, &mut *prior, &mut *phi] {
+                m.row_mut(k).fill(0.0);
+                m.column_mut(k).fill(0.0);
+            }
+            p[(k, k)] = sat.slow_var_m2;
+            prior[(k, k)] = sat.slow_var_m2;
+            (self.sat[j], self.value_m[j]) = (sat.id, 0.0);
+            self.assigned += 1;
+            busy[j] = true;
+            slot[i] = Some(j);
+        }
+        for (i, sat) in sats.iter().enumerate() {
+            if let Some(j) = slot[i] {
+                self.last_s[j] = t;
+                self.var_m2[j] = sat.slow_var_m2;
+            }
+        }
+        slot
+    }
+
+    /// `sat` as the filter measures it with slot `j`: its range less the nominal bias, its
+    /// white variance less the slow part the state carries; without a slot (all in use) its
+    /// slow variance widened (module docs).
+    pub fn corrected(&self, sat: &Satellite, j: Option<usize>) -> Satellite {
+        let mut s = *sat;
+        let slow = if sat.slow_var_m2 > 0.0 {
+            sat.slow_var_m2
+        } else {
+            0.0
+        };
+        match j {
+            Some(j) => {
+                s.range_m -= self.value_m[j];
+                s.range_var_m2 = (sat.range_var_m2 - slow).max(1e-6 * sat.range_var_m2);
+            }
+            None if self.count > 0 => s.range_var_m2 += slow * (self.widen - 1.0),
+            None => {}
+        }
+        s
+    }
+}
 
 #[derive(Clone, Copy, Debug)]
 pub struct ClockInit {
@@ -100,17 +248,21 @@ pub struct ClockSet {
     pub resets: usize,
 }
 
-/// The clock part of the covariance propagation, with the nominal clock: `phi_s` gets the
-/// clock's transition, `p` its blocks (the navigation block is propagated by the caller).
+/// The clock and bias part of the covariance propagation, with the nominal clock: `phi_s`
+/// gets their transitions, `p` their blocks (the navigation block is propagated by the caller;
+/// the clock states are `slots.first - N`, the bias slots follow them).
+#[allow(clippy::too_many_arguments)]
 pub fn propagate<const S: usize>(
     p: &mut SMatrix<f64, S, S>,
     phi_s: &mut SMatrix<f64, S, S>,
     clock: &mut [f64; CLOCK_K],
+    slots: &Slots,
+    bias: &SatBias,
     phi_nav: &Cov,
     noise: &ClockNoise,
     dt: f64,
 ) {
-    let k = S - N;
+    let k = slots.first - N;
     let (phi5, q5) = es::clock_transition(noise, dt);
     let phi_c: DMatrix<f64> = phi5.view((0, 0), (k, k)).into_owned();
     let q_c: DMatrix<f64> = q5.view((0, 0), (k, k)).into_owned();
@@ -125,16 +277,43 @@ pub fn propagate<const S: usize>(
         .view_mut((CLOCK_ID, CLOCK_ID), (k, k))
         .copy_from(&phi_c);
     clock[0] += clock[DRIFT] * dt;
+    let (b, nb) = (slots.first, slots.count);
+    if nb > 0 {
+        // Gauss-Markov: each bias decays by f, its variance refilled towards its satellite's
+        let f = (-dt / bias.corr_time_s).exp();
+        let p_xb = phi_nav * p.view((0, b), (N, nb)) * f;
+        let p_cb = &phi_c * p.view((CLOCK_ID, b), (k, nb)) * f;
+        p.view_mut((0, b), (N, nb)).copy_from(&p_xb);
+        p.view_mut((b, 0), (nb, N)).copy_from(&p_xb.transpose());
+        p.view_mut((CLOCK_ID, b), (k, nb)).copy_from(&p_cb);
+        p.view_mut((b, CLOCK_ID), (nb, k))
+            .copy_from(&p_cb.transpose());
+        for i in 0..nb {
+            for j in 0..nb {
+                p[(b + i, b + j)] *= f * f;
+            }
+            p[(b + i, b + i)] += slots.var_m2[i] * (1.0 - f * f);
+            phi_s[(b + i, b + i)] = f;
+        }
+    }
 }
 
-/// A satellite measurement's row over all `S` states.
-pub fn row<const S: usize>(r: &Ranging, layout: &ClockLayout) -> SMatrix<f64, 1, S> {
+/// A satellite measurement's row over all `S` states; `bias`: the state of its range bias
+/// (a pseudorange's, with a slot).
+pub fn row<const S: usize>(
+    r: &Ranging,
+    layout: &ClockLayout,
+    bias: Option<usize>,
+) -> SMatrix<f64, 1, S> {
     let mut h = SMatrix::<f64, 1, S>::zeros();
     h.fixed_view_mut::<1, N>(0, 0).copy_from(&r.m.h);
     for k in 0..CLOCK_K {
         if let Some(i) = layout.state(k) {
             h[i] = r.clock_h[k];
         }
+    }
+    if let Some(i) = bias {
+        h[i] = 1.0;
     }
     h
 }
@@ -284,6 +463,7 @@ mod tests {
                 vel_e: Vector3::zeros(),
                 range_m: 0.0,
                 range_var_m2: 1.0,
+                slow_var_m2: 0.0,
                 rate_m_s: f64::NAN,
                 rate_var: 1.0,
             })

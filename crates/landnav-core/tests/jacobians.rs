@@ -163,6 +163,7 @@ fn satellite(system: usize) -> Satellite {
         vel_e: Vector3::new(-1200.0, 3100.0, 2000.0),
         range_m: 2.1e7,
         range_var_m2: 4.0,
+        slow_var_m2: 0.0,
         rate_m_s: -350.0,
         rate_var: 0.01,
     }

@@ -89,6 +89,7 @@ fn satellites(truth: &Truth, t: f64, lever: &Vector3<f64>) -> Vec<Satellite> {
                 vel_e: Vector3::zeros(),
                 range_m: 0.0,
                 range_var_m2: 1.0,
+                slow_var_m2: 0.0,
                 rate_m_s: 0.0,
                 rate_var: 0.01,
             };
@@ -112,6 +113,16 @@ fn tight_run_with(
     truth: &Truth,
     keep: impl Fn(f64, Vec<Satellite>) -> Vec<Satellite>,
 ) -> Output {
+    tight_run_from(cfg, truth, keep, 10.0)
+}
+
+/// As `tight_run_with`, the start's position std `pos_std_m`.
+fn tight_run_from(
+    cfg: &Config,
+    truth: &Truth,
+    keep: impl Fn(f64, Vec<Satellite>) -> Vec<Satellite>,
+    pos_std_m: f64,
+) -> Output {
     let secs = truth.imu_t.len() as f64 / 100.0;
     let gnss_t: Vec<f64> = (1..secs as usize).map(|k| truth.t0 + k as f64).collect();
     let mut offsets = vec![0usize];
@@ -128,7 +139,7 @@ fn tight_run_with(
     });
     let mut std = ErrVec::repeat(1e-3);
     for i in 0..3 {
-        std[P_ID + i] = 10.0;
+        std[P_ID + i] = pos_std_m;
         std[V_ID + i] = 0.1;
         std[PHI_ID + i] = 0.1f64.to_radians();
     }
@@ -304,4 +315,79 @@ fn without_gps_beidou_is_the_reference_and_no_state_is_spent_on_absent_systems()
     let want = BIAS_M + DRIFT_M_S * (row[0] - truth.t0) + 7.0;
     assert!((row[1] - want).abs() < 3.0 * row[6], "{row:?}");
     assert!(row[2..5].iter().all(|&b| b == 0.0) && row[7..10].iter().all(|&s| s == 0.0));
+}
+
+/// A standard normal sample stream (xorshift64* and Box-Muller: the test's own, reproducible).
+struct Normal(u64);
+
+impl Normal {
+    fn uniform(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        ((self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+
+    fn sample(&mut self) -> f64 {
+        let (u, v) = (self.uniform(), self.uniform());
+        (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
+    }
+}
+
+#[test]
+fn a_bias_state_per_satellite_keeps_the_std_honest_where_the_bias_is_constant() {
+    // Each run's six satellites have a constant range error of std 3 m (the atmosphere a
+    // model misses, over a minute); the rest is exact. With a bias state per satellite the
+    // final position error over its std is a standard normal: over RUNS runs the sum of
+    // squares per axis is chi-square with RUNS degrees of freedom. Taken as white, the same
+    // variance averages down over the minute and the std is several times too small.
+    const RUNS: usize = 60;
+    // chi-square(60) 0.05 % and 99.95 % quantiles
+    const BAND: (f64, f64) = (30.34, 102.69);
+    let slow_var: f64 = 9.0;
+    let truth = at_rest(60.0);
+    let mut normal = Normal(0x9e37_79b9_7f4a_7c15);
+    let draws: Vec<Vec<f64>> = (0..RUNS)
+        .map(|_| (0..6).map(|_| slow_var.sqrt() * normal.sample()).collect())
+        .collect();
+    let sums = |on: bool| {
+        let mut cfg = config();
+        cfg.sat_bias.on = on;
+        cfg.sat_bias.corr_time_s = 1e7;
+        let mut sum = Vector3::zeros();
+        for b in &draws {
+            let out = tight_run_from(
+                &cfg,
+                &truth,
+                |_, sats| {
+                    sats.into_iter()
+                        .zip(b)
+                        .map(|(mut s, bias)| {
+                            s.range_m += bias;
+                            s.range_var_m2 = 1.0 + slow_var;
+                            s.slow_var_m2 = slow_var;
+                            s
+                        })
+                        .collect()
+                },
+                1e3,
+            );
+            assert_eq!(out.bias_slots, (if on { 6 } else { 0 }, 0));
+            let last = out.forward.last().unwrap();
+            let err = ned_error(&truth, &last.state);
+            for i in 0..3 {
+                sum[i] += (err[i] / last.std[P_ID + i]).powi(2);
+            }
+        }
+        sum
+    };
+    let with = sums(true);
+    for i in 0..3 {
+        assert!(
+            BAND.0 < with[i] && with[i] < BAND.1,
+            "axis {i}: sum of z^2 {with:?} outside {BAND:?}"
+        );
+    }
+    let white = sums(false);
+    assert!(white.iter().all(|&w| w > 3.0 * BAND.1), "white: {white:?}");
 }

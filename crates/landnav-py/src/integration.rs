@@ -10,7 +10,7 @@ use landnav_core::integration::{
 use landnav_core::measurements::satellite::Satellite;
 use landnav_core::mechanization::{ImuIncrement, NavState};
 use landnav_core::smoother::Carry;
-use landnav_core::tight::ClockInit;
+use landnav_core::tight::{ClockInit, SatBias};
 use nalgebra::Vector3;
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyKeyError, PyRuntimeError, PyValueError};
@@ -59,7 +59,7 @@ pub const ROW_BLOCKS: [(&str, usize, usize); 4] = [
 ];
 
 /// The columns of a satellite row of the tightly coupled filter, exported to Python.
-pub const SATELLITE_COLUMNS: [&str; 12] = [
+pub const SATELLITE_COLUMNS: [&str; 13] = [
     "system",
     "satellite",
     "x_m",
@@ -72,6 +72,7 @@ pub const SATELLITE_COLUMNS: [&str; 12] = [
     "range_var_m2",
     "rate_m_s",
     "rate_var",
+    "range_slow_var_m2",
 ];
 
 /// The columns of an updates row, exported to Python.
@@ -147,6 +148,13 @@ fn engine_config(settings: &Bound<'_, PyDict>) -> PyResult<Config> {
                 isb_psd: get_or(settings, "clock_isb_psd", d.isb_psd)?,
             }
         },
+        sat_bias: {
+            let d = SatBias::default();
+            SatBias {
+                on: get_or(settings, "sat_bias", d.on)?,
+                corr_time_s: get_or(settings, "sat_bias_corr_s", d.corr_time_s)?,
+            }
+        },
         clock_init: {
             let d = ClockInit::default();
             ClockInit {
@@ -191,6 +199,7 @@ fn satellites(
             range_var_m2: r[9],
             rate_m_s: r[10],
             rate_var: r[11],
+            slow_var_m2: r[12],
         });
     }
     Ok((off.iter().map(|&o| o as usize).collect(), sats))
@@ -450,6 +459,7 @@ pub fn integrate<'py>(
     if tight {
         d.set_item("clock", to_rows(py, out.clock, CLOCK_COLS)?)?;
         d.set_item("clock_resets", out.clock_resets)?;
+        d.set_item("bias_slots", out.bias_slots)?;
         let sats: Vec<f64> = out.updates.iter().map(|u| u.satellite as f64).collect();
         d.set_item("update_satellites", PyArray1::from_vec(py, sats))?;
     }

@@ -60,7 +60,9 @@ class Config:
         c = self.values["clock"]
         return {"clock_bias_psd": c["bias_psd_m2_s"], "clock_drift_psd": c["drift_psd_m2_s3"],
                 "clock_isb_psd": c["isb_psd_m2_s"], "clock_init_std": c["init_std_m"],
-                "clock_drift_init_std": c["drift_init_std_m_s"], "clock_reset": c["reset_m"]}
+                "clock_drift_init_std": c["drift_init_std_m_s"], "clock_reset": c["reset_m"],
+                "sat_bias": self.values["gnss"]["satellite_biases"],
+                "sat_bias_corr_s": self.values["gnss"]["satellite_bias_corr_time_s"]}
 
     def settings(self) -> dict:
         """The engine's settings (SI), without the chi-square gates (see integrate.py)."""

@@ -105,6 +105,10 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "error_correlation_s": Key(float, 0.0, 0.0, 3600.0, "s"),
         # "tight": each satellite's pseudorange and Doppler in the filter (input.gnss raw GNSS)
         "coupling": _c("loose", "tight"),
+        # tight: a range bias state per satellite for the atmosphere the models miss, which
+        # stays over a satellite's pass (engine tight.rs); false: it is taken as white
+        "satellite_biases": Key(bool, False),
+        "satellite_bias_corr_time_s": Key(float, 1800.0, 1.0, 1e6, "s; the biases' Gauss-Markov correlation time"),
     },
     # the tightly coupled filter's receiver clock (Brown and Hwang's two-state model; the
     # defaults are a TCXO's h0 = 2e-19, h-2 = 2e-20 times c^2)

@@ -180,8 +180,14 @@ def pseudorange_variance(cn0: np.ndarray, iono_m: np.ndarray, el_rad: np.ndarray
     """The pseudorange's variance (m^2): the SIGMA-epsilon noise by C/N0 and the atmosphere
     models' own errors (see the module docstring)."""
     c = np.where(np.isfinite(cn0) & (cn0 > 0), cn0, 30.0)   # unreported: a weak signal's
-    out: np.ndarray = (SIGMA_EPSILON_M2HZ * 10.0 ** (-c / 10.0) + (IONO_MISS * iono_m) ** 2
-                       + (TROP_ZENITH_M / (np.sin(el_rad) + 0.1)) ** 2)
+    out: np.ndarray = SIGMA_EPSILON_M2HZ * 10.0 ** (-c / 10.0) + atmosphere_variance(iono_m, el_rad)
+    return out
+
+
+def atmosphere_variance(iono_m: np.ndarray, el_rad: np.ndarray) -> np.ndarray:
+    """The atmosphere models' own errors (m^2): the part of ``pseudorange_variance`` that stays
+    over a satellite's pass."""
+    out: np.ndarray = (IONO_MISS * iono_m) ** 2 + (TROP_ZENITH_M / (np.sin(el_rad) + 0.1)) ** 2
     return out
 
 

@@ -40,7 +40,7 @@ from landnav.observations import Observations
 EDGE_S = 5e-4
 SYSTEM_INDEX = {"G": 0, "R": 1, "E": 2, "C": 3}     # the engine's clock states (error_state.rs)
 COLUMNS = ("system", "satellite", "x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s", "range_m", "range_var_m2",
-           "rate_m_s", "rate_var")
+           "rate_m_s", "rate_var", "range_slow_var_m2")
 
 
 @dataclass
@@ -152,7 +152,7 @@ def satellites(obs: Observations, eph: Ephemerides, klob: Klobuchar | None, roug
     counts["below_mask"] = int((~up).sum())
     names, ids = np.unique(sat[rows], return_inverse=True)
     table = np.column_stack([[SYSTEM_INDEX[c] for c in system[rows]], ids + 1, pos, vel, range_m, var,
-                             rate, spp.doppler_variance(cn0[rows])])[up]
+                             rate, spp.doppler_variance(cn0[rows]), spp.atmosphere_variance(iono, el)])[up]
     counts["satellites"] = int(len(table))
     counts["without_doppler"] = int((~np.isfinite(table[:, 10])).sum())
     per_epoch = np.bincount(ep[up], minlength=len(epochs))

@@ -113,6 +113,7 @@ class Solution(Passes):
     # engine's CLOCK_COLS) and the clock resets seen
     clock: np.ndarray | None = None
     clock_resets: int = 0
+    bias_slots: tuple[int, int] = (0, 0)
 
     def kind_of_epochs(self, aided_within_s: float | None = None) -> np.ndarray:
         """Per forward epoch: "gnss" (an accepted fix within ``aided_within_s``, default 1.5
@@ -180,7 +181,9 @@ class Solution(Passes):
                 "epochs_by_satellites_used": {"0 (all rejected)": int((n == 0).sum()), "1-3": int(((n > 0) & (n < FIX_SATELLITES)).sum()),
                                               "4 or more": int((n >= FIX_SATELLITES).sum())},
                 "pseudoranges": {"accepted": int((pr & u.accepted).sum()), "rejected": int((pr & ~u.accepted).sum())},
-                "per_satellite": u.per_satellite(), "clock_resets": self.clock_resets}
+                "per_satellite": u.per_satellite(), "clock_resets": self.clock_resets,
+                "satellite_bias_states": {"satellites_given_one": self.bias_slots[0],
+                                          "pseudoranges_without_one": self.bias_slots[1]}}
 
 
 def check_finite_inputs(gnss: GnssPositions, odometer: Odometer | None, inclinometer: Inclinometer | None) -> None:
@@ -383,4 +386,5 @@ def solution_of(out: dict, init: NavState, stationary_fraction: float, alignment
     if "clock" in out:
         sol.clock = out["clock"]
         sol.clock_resets = int(out["clock_resets"])
+        sol.bias_slots = (int(out["bias_slots"][0]), int(out["bias_slots"][1]))
     return sol

@@ -23,6 +23,9 @@ pub struct Satellite {
     pub vel_e: Vector3<f64>,
     pub range_m: f64,
     pub range_var_m2: f64,
+    /// the part of `range_var_m2` that is slow (the atmosphere models' errors): a bias state's
+    /// where the satellite has one (`tight::Slots`)
+    pub slow_var_m2: f64,
     /// NaN: no Doppler
     pub rate_m_s: f64,
     pub rate_var: f64,

@@ -39,5 +39,6 @@ pub fn config() -> Config {
         nominal_output: true,
         clock: Default::default(),
         clock_init: Default::default(),
+        sat_bias: Default::default(),
     }
 }
