@@ -985,6 +985,7 @@ impl<const S: usize> Pass<S> {
             tight::initialise(
                 p,
                 &mut prior,
+                &mut phi,
                 &mut nom.clock,
                 clock_set,
                 &layout,

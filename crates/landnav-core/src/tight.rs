@@ -333,20 +333,26 @@ fn median(mut v: Vec<f64>) -> Option<f64> {
 }
 
 /// Starts clock quantity `k` afresh with variance `var`, in the covariance and in the smoother's
-/// prior of this epoch (nothing where it has no state).
+/// prior of this epoch, and in its transition: the new value owes nothing to the old one, so
+/// the smoother does not carry what it learns of the one back into the other (nothing where
+/// it has no state).
 fn restart<const S: usize>(
-    p: &mut SMatrix<f64, S, S>,
-    prior: &mut SMatrix<f64, S, S>,
+    (p, prior, phi): (
+        &mut SMatrix<f64, S, S>,
+        &mut SMatrix<f64, S, S>,
+        &mut SMatrix<f64, S, S>,
+    ),
     layout: &ClockLayout,
     k: usize,
     var: f64,
 ) {
     let Some(i) = layout.state(k) else { return };
-    for m in [p, prior] {
+    for m in [&mut *p, &mut *prior] {
         m.row_mut(i).fill(0.0);
         m.column_mut(i).fill(0.0);
         m[(i, i)] = var;
     }
+    phi.row_mut(i).fill(0.0);
 }
 
 /// Sets the clock states that this epoch's satellites see and that are not yet set, or were
@@ -355,6 +361,7 @@ fn restart<const S: usize>(
 pub fn initialise<const S: usize>(
     p: &mut SMatrix<f64, S, S>,
     prior: &mut SMatrix<f64, S, S>,
+    phi: &mut SMatrix<f64, S, S>,
     clock: &mut [f64; CLOCK_K],
     set: &mut ClockSet,
     layout: &ClockLayout,
@@ -393,7 +400,7 @@ pub fn initialise<const S: usize>(
         };
         if let Some(m) = median(z(clock, &|sat| sat.system == refsys)) {
             clock[0] -= m;
-            restart(p, prior, layout, 0, bias_var);
+            restart((p, prior, phi), layout, 0, bias_var);
             set.bias = true;
             set.reference = refsys;
             set.isb = [false; SYSTEMS];
@@ -425,7 +432,7 @@ pub fn initialise<const S: usize>(
         }
         if let Some(m) = median(z(clock, &|sat| sat.system == k)) {
             clock[k] -= m;
-            restart(p, prior, layout, k, bias_var);
+            restart((p, prior, phi), layout, k, bias_var);
             set.isb[k] = true;
         }
     }
@@ -438,8 +445,7 @@ pub fn initialise<const S: usize>(
         if let Some(m) = median(rates) {
             clock[DRIFT] -= m;
             restart(
-                p,
-                prior,
+                (p, prior, phi),
                 layout,
                 DRIFT,
                 init.drift_std_m_s * init.drift_std_m_s,
@@ -468,6 +474,25 @@ mod tests {
                 rate_var: 1.0,
             })
             .collect()
+    }
+
+    #[test]
+    fn a_restarted_clock_owes_nothing_to_its_old_value() {
+        let layout = ClockLayout::of(&sats(&[0]));
+        let mut p = SMatrix::<f64, 23, 23>::from_fn(|i, j| if i == j { 2.0 } else { 0.1 });
+        let mut prior = p;
+        let mut phi = SMatrix::<f64, 23, 23>::identity();
+        phi[(N, N + 1)] = 0.5;
+        restart((&mut p, &mut prior, &mut phi), &layout, 0, 9.0);
+        for m in [&p, &prior] {
+            for j in 0..23 {
+                let want = if j == N { 9.0 } else { 0.0 };
+                assert_eq!((m[(N, j)], m[(j, N)]), (want, want));
+            }
+            assert_eq!(m[(0, 1)], 0.1);
+        }
+        assert!(phi.row(N).iter().all(|&x| x == 0.0));
+        assert_eq!(phi[(N + 1, N + 1)], 1.0);
     }
 
     #[test]
