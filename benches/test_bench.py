@@ -398,6 +398,16 @@ def test_spp_simulated_city_20_min(benchmark, raw_city):
     benchmark.extra_info["epochs"] = counts["epochs"]
 
 
+def test_spp_kinematic_simulated_city_20_min(benchmark, raw_city):
+    """The same drive's kinematic fixes (`landnav spp --kinematic`): per epoch the satellites at transmission, the single-point test, the prediction, each satellite's gate and one update of 11 states, then the RTS smoother over the epochs."""
+    from landnav.gnss import kinematic
+    from landnav.sim.raw_gnss import KLOBUCHAR
+    raw, eph = raw_city
+    fixes, counts = benchmark.pedantic(kinematic.solve, args=(raw.observations, eph, KLOBUCHAR), rounds=3, iterations=1)
+    assert counts["solved"] > 1100
+    benchmark.extra_info["epochs"] = counts["epochs"]
+
+
 def test_read_phone_nex_city_drive(benchmark):
     """The phone's 26-minute raw GNSS log (.nex, 2.9 MB, 9283 messages): framing, 58 000 measurements, GPS, Galileo and BeiDou subframes decoded."""
     from landnav.io.nex import read_nex

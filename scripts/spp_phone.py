@@ -1,5 +1,6 @@
 """landnav's single-point solution on the phone's city drive (Stuttgart, the .nex raw log with
-its own GPS and BeiDou ephemerides) against the phone's own fixes, GPS alone and GPS + BeiDou.
+its own GPS and BeiDou ephemerides) against the phone's own fixes, GPS alone and GPS + BeiDou,
+epoch by epoch and kinematic (one filter and smoother over the epochs).
 No reference trajectory exists: the phone's fix is itself a few metres off (its Hor Acc is a
 68 % radius; z here divides by both stds). Reads ../shared/data/nsr-phone-drives (MIT).
 
@@ -15,7 +16,7 @@ import numpy as np
 import pymap3d
 
 from landnav.gnss import fixes as fx
-from landnav.gnss import spp
+from landnav.gnss import kinematic, spp
 from landnav.io.nex import read_nex
 
 DRIVE = Path(__file__).parents[2] / "shared" / "data" / "nsr-phone-drives" / "20201121_152755_city"
@@ -49,6 +50,9 @@ def _table(log, eph, phone, sow, smooth: float) -> None:
     for name, keep in (("GPS", np.char.startswith(eph.sat.astype(str), "G")), ("GPS + BeiDou", np.ones(len(eph), bool))):
         f, c = spp.solve(log.observations, eph.select(keep), log.navigation.klobuchar["GPS"], smooth_s=smooth)
         runs[name] = (_against_phone(f, phone, sow), c, f)
+    if smooth:          # the kinematic solution smooths the code itself: once
+        f, c = kinematic.solve(log.observations, eph, log.navigation.klobuchar["GPS"])
+        runs["GPS + BeiDou, --kinematic"] = (_against_phone(f, phone, sow), c, f)
     common = sorted(set(runs["GPS"][0]) & set(runs["GPS + BeiDou"][0]))
     print(f"{len(log.observations.epochs())} raw epochs; the phone's own fixes: {len(phone)}")
     print("| solution | epochs solved | satellites a fix (median) | on the common epochs: median / RMS / 95 % (m) "

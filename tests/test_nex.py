@@ -250,6 +250,22 @@ def test_merged_navigation_keeps_each_record_once(log):
     assert both.klobuchar == nav.klobuchar and both.leap_seconds == 18
 
 
+def assert_near_the_phone_at_rest(g) -> None:
+    """Fixes of city-start.nex against the phone's own: on the phone's whole seconds (the clock
+    offset taken out), their median distance within five times the phone's stated median
+    accuracy, and a velocity whose std is not smaller than its error at rest (RMS of v / std
+    at most 1 plus its chi-square sampling band)."""
+    phone = np.genfromtxt(DATA / "city-start_GNSS.csv", delimiter=";", skip_header=1)[:, :11]
+    sow = (phone[:, 1] / 1e3 + 18 - 315964800) % 604800
+    j = np.array([np.argmin(np.abs(sow - t)) for t in g.time_s])
+    assert np.abs(g.time_s - sow[j]).max() < 1e-3
+    n, e, _d = pymap3d.geodetic2ned(np.degrees(g.lat_rad), np.degrees(g.lon_rad), g.height_m, phone[j, 2],
+                                    phone[j, 3], phone[j, 4])
+    assert np.median(np.hypot(n, e)) < 5 * np.median(phone[j, 7])
+    z = g.v_n[:, :2] / g.v_std_ned[:, :2]
+    assert np.sqrt(np.mean(z ** 2)) < 1.0 + 3.0 / np.sqrt(2 * z.size)
+
+
 def test_spp_command_gives_fixes_near_the_phones_own(tmp_path):
     """The fixes from the log's own measurements and ephemerides against the phone's fixes over
     the same 120 s (the car stands still). A wrong decode, time base or sign moves a fix by
@@ -262,15 +278,7 @@ def test_spp_command_gives_fixes_near_the_phones_own(tmp_path):
     assert "120 of 120 epochs solved" in r.output
     g = read_gnss(out / "gnss.txt")
     assert len(g) == 120 and g.v_n is not None
-    phone = np.genfromtxt(DATA / "city-start_GNSS.csv", delimiter=";", skip_header=1)[:, :11]
-    sow = (phone[:, 1] / 1e3 + 18 - 315964800) % 604800
-    j = np.array([np.argmin(np.abs(sow - t)) for t in g.time_s])
-    assert np.abs(g.time_s - sow[j]).max() < 1e-3      # the clock offset taken out: fixes on whole seconds
-    n, e, _d = pymap3d.geodetic2ned(np.degrees(g.lat_rad), np.degrees(g.lon_rad), g.height_m, phone[j, 2],
-                                    phone[j, 3], phone[j, 4])
-    assert np.median(np.hypot(n, e)) < 5 * np.median(phone[j, 7])
-    z = g.v_n[:, :2] / g.v_std_ned[:, :2]
-    assert np.sqrt(np.mean(z ** 2)) < 1.0 + 3.0 / np.sqrt(2 * z.size)
+    assert_near_the_phone_at_rest(g)
     s = json.loads((out / "summary.json").read_text())
     assert s["counts"]["solved"] == 120 and s["gps_week"] == 2132
     used = s["satellites_used_by_system"]

@@ -136,15 +136,20 @@ def spp(
     date: Annotated[Optional[str], typer.Option(help="YYYY-MM-DD near the recording: dates a .nex's ten-bit broadcast week "
                                                      "(default today: right for recordings of the last ten years)")] = None,
     smooth: Annotated[float, typer.Option(help="Doppler-smoothing window of the code pseudoranges (s); 0: none")] = 100.0,
+    kinematic: Annotated[bool, typer.Option("--kinematic", help="one filter and smoother over all epochs (a car's motion and the "
+                                                             "clock between them, each satellite tested against the prediction), "
+                                                             "not epoch by epoch; --smooth does not apply")] = False,
     max_horizontal_std: Annotated[Optional[float], typer.Option(help="keep only fixes whose horizontal std (m) is at most this "
                                                                      "(default: all; a filter weights them by their std)")] = None,
 ) -> None:
     """Single-point fixes from raw GNSS: the code Doppler-smoothed, per epoch weighted least squares
     (C/N0 weights, Klobuchar and Saastamoinen, a clock per system), chi-square fault exclusion, velocity
-    from Doppler, a std per fix. OUT/gnss.txt is what `landnav process --gnss` takes."""
+    from Doppler, a std per fix; with --kinematic, fixes from one filter and smoother over the epochs.
+    OUT/gnss.txt is what `landnav process --gnss` takes."""
     import datetime as dt
     import warnings
 
+    from landnav.gnss import kinematic as multi_epoch
     from landnav.gnss import spp as single_point
     from landnav.gpstime import gps_seconds_of_week
     from landnav.io.raw_gnss import read_raw_gnss
@@ -162,10 +167,11 @@ def spp(
             warnings.simplefilter("always")
             raw = read_raw_gnss(observations, nav or [], pivot)
             klob_from = "GPS" if "GPS" in raw.navigation.klobuchar else next(iter(raw.navigation.klobuchar), None)
-            fixes, counts = single_point.solve(raw.observations, raw.navigation.ephemerides,
-                                               raw.navigation.klobuchar.get(klob_from) if klob_from else None,
-                                               raw.observations.approx_position_ecef_m, raw.navigation.glonass,
-                                               smooth_s=smooth)
+            klob = raw.navigation.klobuchar.get(klob_from) if klob_from else None
+            nav_args = (raw.observations, raw.navigation.ephemerides, klob, raw.observations.approx_position_ecef_m,
+                        raw.navigation.glonass)
+            fixes, counts = (multi_epoch.solve(*nav_args) if kinematic
+                             else single_point.solve(*nav_args, smooth_s=smooth))
         if max_horizontal_std is not None and fixes:
             from landnav.gnss.fixes import horizontal_std_m
             kept = [f for f, h in zip(fixes, horizontal_std_m(fixes)) if h <= max_horizontal_std]

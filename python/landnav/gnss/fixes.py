@@ -72,12 +72,15 @@ def summary(fixes: list[EpochFix], counts: dict[str, int], klobuchar_from: str |
         for s in f.used:
             per_system[s[0]] = per_system.get(s[0], 0) + 1
     t = [fix_time_s(f) for f in fixes]
-    return {"counts": counts, "satellites_used_by_system": dict(sorted(per_system.items())),
+    kinematic = "tracks" in counts
+    return {"solution": "kinematic: one filter and smoother over the epochs" if kinematic else "per epoch",
+            "counts": counts, "satellites_used_by_system": dict(sorted(per_system.items())),
             "signals": {k: v[0] for k, v in spp.SIGNALS.items()},
             "models": {"ionosphere": f"Klobuchar ({klobuchar_from})" if klobuchar_from else "none (no parameters)",
                        "code_smoothing": "Doppler-smoothed (Hatch filter)" if "code_smoothed" in counts else "none",
                        "troposphere": "Saastamoinen, standard atmosphere",
                        "weights": "SIGMA-epsilon by C/N0 with the models' errors",
-                       "exclusion": f"chi-square at 1 - {spp.FDE_ALPHA}, worst standardised residual out",
+                       "exclusion": f"chi-square at 1 - {spp.FDE_ALPHA}, worst standardised residual out"
+                                    + (", and each satellite against the prediction at the same level" if kinematic else ""),
                        "elevation_mask_deg": round(float(np.degrees(spp.ELEVATION_MASK_RAD)), 3)},
             "gps_time_span_s": [min(t), max(t)] if t else None}
