@@ -995,8 +995,9 @@ impl<const S: usize> Pass<S> {
                 sats,
                 &cfg.clock_init,
             );
-            let tau = cfg.sat_bias.corr_time_s;
-            let slot = nom.slots.assign(p, &mut prior, &mut phi, sats, t, tau);
+            let slot = nom
+                .slots
+                .assign(p, &mut prior, &mut phi, sats, t, &cfg.sat_bias);
             // all the pseudoranges, then all the Dopplers
             for rates in [false, true] {
                 for (sat, &j) in sats.iter().zip(&slot) {

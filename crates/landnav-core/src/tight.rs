@@ -31,11 +31,14 @@ use nalgebra::{DMatrix, SMatrix, Vector3};
 /// satellites in view, so that a car's sky rarely runs out of slots.
 pub const BIAS_SLOTS: usize = 24;
 
-/// The satellites' range bias states (module docs): off by default.
+/// The satellites' range bias states (module docs): off by default; and the correlation time
+/// of the code's other errors (multipath), for which its white variance is widened by that
+/// time over the epoch interval (0, the default: white).
 #[derive(Clone, Copy, Debug)]
 pub struct SatBias {
     pub on: bool,
     pub corr_time_s: f64,
+    pub code_corr_time_s: f64,
 }
 
 impl Default for SatBias {
@@ -44,6 +47,7 @@ impl Default for SatBias {
         SatBias {
             on: false,
             corr_time_s: 1800.0,
+            code_corr_time_s: 0.0,
         }
     }
 }
@@ -64,8 +68,10 @@ pub struct Slots {
     /// slots given to a satellite; measurements of a satellite that found none free
     pub assigned: usize,
     pub without: usize,
-    /// the widening of a satellite's slow variance without a slot (`assign` sets it)
+    /// the widening of a satellite's slow variance without a slot, and of the code's white
+    /// variance (`assign` sets them)
     widen: f64,
+    code_widen: f64,
     prev_epoch_s: f64,
 }
 
@@ -81,6 +87,7 @@ impl Slots {
             assigned: 0,
             without: 0,
             widen: 1.0,
+            code_widen: 1.0,
             prev_epoch_s: f64::NEG_INFINITY,
         }
     }
@@ -94,9 +101,11 @@ impl Slots {
         phi: &mut SMatrix<f64, S, S>,
         sats: &[Satellite],
         t: f64,
-        corr_time_s: f64,
+        bias: &SatBias,
     ) -> Vec<Option<usize>> {
-        self.widen = (corr_time_s / (t - self.prev_epoch_s)).max(1.0);
+        let dt = t - self.prev_epoch_s;
+        self.widen = (bias.corr_time_s / dt).max(1.0);
+        self.code_widen = (bias.code_corr_time_s / dt).max(1.0);
         self.prev_epoch_s = t;
         let mut slot: Vec<Option<usize>> = sats
             .iter()
@@ -143,21 +152,22 @@ impl Slots {
 
     /// `sat` as the filter measures it with slot `j`: its range less the nominal bias, its
     /// white variance less the slow part the state carries; without a slot (all in use) its
-    /// slow variance widened (module docs).
+    /// slow variance widened (module docs). Without bias states the whole variance is the
+    /// code's; what is the code's is widened for its correlation (`SatBias`).
     pub fn corrected(&self, sat: &Satellite, j: Option<usize>) -> Satellite {
         let mut s = *sat;
-        let slow = if sat.slow_var_m2 > 0.0 {
+        let slow = if self.count > 0 && sat.slow_var_m2 > 0.0 {
             sat.slow_var_m2
         } else {
             0.0
         };
+        let code = (sat.range_var_m2 - slow).max(1e-6 * sat.range_var_m2) * self.code_widen;
         match j {
             Some(j) => {
                 s.range_m -= self.value_m[j];
-                s.range_var_m2 = (sat.range_var_m2 - slow).max(1e-6 * sat.range_var_m2);
+                s.range_var_m2 = code;
             }
-            None if self.count > 0 => s.range_var_m2 += slow * (self.widen - 1.0),
-            None => {}
+            None => s.range_var_m2 = code + slow * self.widen,
         }
         s
     }
@@ -474,6 +484,47 @@ mod tests {
                 rate_var: 1.0,
             })
             .collect()
+    }
+
+    #[test]
+    fn the_code_is_widened_for_its_correlation_and_the_slow_part_for_its_own() {
+        let mut sat = sats(&[0])[0];
+        (sat.range_var_m2, sat.slow_var_m2) = (10.0, 4.0);
+        let bias = SatBias {
+            on: false,
+            corr_time_s: 100.0,
+            code_corr_time_s: 15.0,
+        };
+        let (mut p, mut prior, mut phi) = (
+            SMatrix::<f64, 23, 23>::identity(),
+            SMatrix::<f64, 23, 23>::identity(),
+            SMatrix::<f64, 23, 23>::identity(),
+        );
+        // off: the whole variance is the code's, widened 15 / 0.5 at epochs 0.5 s apart
+        let mut off = Slots::new(23, false);
+        for t in [0.0, 0.5] {
+            off.assign(&mut p, &mut prior, &mut phi, &[sat], t, &bias);
+        }
+        assert_eq!(off.corrected(&sat, None).range_var_m2, 10.0 * 30.0);
+        // on, with a slot: the state carries the slow part, the code's 6 is widened
+        let mut on = Slots::new(N + 2, true);
+        let mut p = SMatrix::<f64, { N + 2 + BIAS_SLOTS }, { N + 2 + BIAS_SLOTS }>::identity();
+        let (mut prior, mut phi) = (p, p);
+        on.assign(&mut p, &mut prior, &mut phi, &[sat], 0.0, &bias);
+        let j = on.assign(&mut p, &mut prior, &mut phi, &[sat], 1.0, &bias)[0];
+        assert_eq!(on.corrected(&sat, j).range_var_m2, 6.0 * 15.0);
+        // and without one (all in use): the slow part widened by its own correlation time
+        assert_eq!(
+            on.corrected(&sat, None).range_var_m2,
+            6.0 * 15.0 + 4.0 * 100.0
+        );
+        // white code, as before the widening: the variance as given
+        let white = SatBias {
+            code_corr_time_s: 0.0,
+            ..bias
+        };
+        off.assign(&mut p, &mut prior, &mut phi, &[sat], 1.0, &white);
+        assert_eq!(off.corrected(&sat, None).range_var_m2, 10.0);
     }
 
     #[test]

@@ -153,6 +153,7 @@ fn engine_config(settings: &Bound<'_, PyDict>) -> PyResult<Config> {
             SatBias {
                 on: get_or(settings, "sat_bias", d.on)?,
                 corr_time_s: get_or(settings, "sat_bias_corr_s", d.corr_time_s)?,
+                code_corr_time_s: get_or(settings, "code_corr_s", d.code_corr_time_s)?,
             }
         },
         clock_init: {

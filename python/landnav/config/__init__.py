@@ -62,7 +62,8 @@ class Config:
                 "clock_isb_psd": c["isb_psd_m2_s"], "clock_init_std": c["init_std_m"],
                 "clock_drift_init_std": c["drift_init_std_m_s"], "clock_reset": c["reset_m"],
                 "sat_bias": self.values["gnss"]["satellite_biases"],
-                "sat_bias_corr_s": self.values["gnss"]["satellite_bias_corr_time_s"]}
+                "sat_bias_corr_s": self.values["gnss"]["satellite_bias_corr_time_s"],
+                "code_corr_s": self.values["gnss"]["code_correlation_s"]}
 
     def settings(self) -> dict:
         """The engine's settings (SI), without the chi-square gates (see integrate.py)."""

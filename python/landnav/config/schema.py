@@ -109,6 +109,10 @@ SCHEMA: dict[str, dict[str, Key]] = {
         # stays over a satellite's pass (engine tight.rs); false: it is taken as white
         "satellite_biases": Key(bool, False),
         "satellite_bias_corr_time_s": Key(float, 1800.0, 1.0, 1e6, "s; the biases' Gauss-Markov correlation time"),
+        # tight: the code's errors (multipath) correlated over this long: each pseudorange's
+        # (white) variance widened by it over the epoch interval (engine tight.rs); 0: white.
+        # 15 s: the simulator's multipath time, chosen over white on its orchard drive
+        "code_correlation_s": Key(float, 15.0, 0.0, 3600.0, "s"),
     },
     # the tightly coupled filter's receiver clock (Brown and Hwang's two-state model; the
     # defaults are a TCXO's h0 = 2e-19, h-2 = 2e-20 times c^2)
