@@ -116,6 +116,9 @@ def test_the_command_line_on_the_phones_standstill(tmp_path):
     assert_near_the_phone_at_rest(read_gnss(out / "gnss.txt"))
     s = json.loads((out / "summary.json").read_text())
     assert s["solution"].startswith("kinematic") and s["counts"]["tracks"] == 1
+    # a smoothing window it would not use is said, once, not silently dropped
+    r = CliRunner().invoke(app, ["spp", str(NEX), "--kinematic", "--smooth", "30", "--out", str(tmp_path / "k2")])
+    assert r.exit_code == 0 and r.output.count("--smooth does not apply") == 1, r.output
 
 
 def test_hong_kong_canyon_at_the_bar(shared_data):

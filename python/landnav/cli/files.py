@@ -155,6 +155,9 @@ def spp(
     from landnav.io.raw_gnss import read_raw_gnss
     from landnav.output.fixes import write_fixes
 
+    if kinematic and smooth != 100.0:
+        console.print("[yellow]warning:[/] --smooth does not apply with --kinematic (its filter smooths the code "
+                      "with the Doppler itself): ignored", highlight=False)
     folder = out_folder(out, "gnss.txt, epochs.csv and summary.json")
     pivot = None
     if date is not None:
