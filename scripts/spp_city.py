@@ -17,6 +17,7 @@ import numpy as np
 import pymap3d
 
 from landnav.gnss import kinematic, spp
+from landnav.gnss.fixes import c_en
 from landnav.io.rinex_nav import read_rinex_nav
 from landnav.io.rinex_obs import read_rinex_obs
 
@@ -36,8 +37,7 @@ def _evaluate(fixes, gt, gt_t, v_gt):
             continue
         lat, lon, hgt = pymap3d.ecef2geodetic(*f.ecef_m, deg=False)
         n, e, d = pymap3d.geodetic2ned(np.degrees(lat), np.degrees(lon), hgt, gt[k[0], 2], gt[k[0], 3], gt[k[0], 4])
-        sl, cl, so, co = np.sin(lat), np.cos(lat), np.sin(lon), np.cos(lon)
-        R = np.array([[-sl * co, -sl * so, cl], [-so, co, 0.0], [-cl * co, -cl * so, -sl]])
+        R = c_en(np.asarray(lat), np.asarray(lon))
         C = R @ f.cov_m2 @ R.T
         h.append(np.hypot(n, e))
         sd.append(np.sqrt(C[0, 0] + C[1, 1]))

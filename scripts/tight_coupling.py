@@ -117,13 +117,20 @@ def orchard() -> None:
 
 
 def _rms_z(sol, s) -> list[str]:
+    """RMS(z) north / east against the truth, forward and smoothed, as the tables print it."""
+    return ["{:.2f} / {:.2f}".format(*r) for r in _rms_z_values(sol, s)]
+
+
+def _rms_z_values(sol, s) -> list[np.ndarray]:
+    """RMS(z) north and east against the truth at every epoch (z = error / the pass's own std),
+    forward and smoothed."""
     from landnav.evaluate import compare
     out = []
     for pas, sd in ((sol.forward, sol.forward_std), (sol.smoothed, sol.smoothed_std)):
         e = compare(pas, s.truth)
         k = np.searchsorted(sd.time_s, e.time_s).clip(0, len(sd.time_s) - 1)
         z = e.pos_ned_m[:, :2] / sd.pos_ned_m[k, :2]
-        out.append("{:.2f} / {:.2f}".format(*np.sqrt(np.mean(z ** 2, axis=0))))
+        out.append(np.sqrt(np.mean(z ** 2, axis=0)))
     return out
 
 
@@ -152,9 +159,10 @@ def orchard_biases() -> None:
         for biases in (False, True):
             s, scenes, _sats, _loose, tc, _gnss = orchard_runs(seed=seed, biases=biases)
             w = [_window_max(p, s, scenes).max() for p in (tc.forward, tc.smoothed)]
-            z = _rms_z(tc, s)
-            pooled[biases].append([float(x) for part in z for x in part.split(" / ")])
-            print(f"| {seed} | {'states' if biases else 'white'} | {w[0]:.2f} | {w[1]:.2f} | {z[0]} | {z[1]} | "
+            zf, zs = _rms_z_values(tc, s)
+            pooled[biases].append([*zf, *zs])
+            print(f"| {seed} | {'states' if biases else 'white'} | {w[0]:.2f} | {w[1]:.2f} | "
+                  f"{zf[0]:.2f} / {zf[1]:.2f} | {zs[0]:.2f} / {zs[1]:.2f} | "
                   f"{tc.timing_s['total_s']:.2f} |")
     for biases, rows in pooled.items():
         r = np.sqrt(np.mean(np.square(rows), axis=0))

@@ -40,6 +40,7 @@ from scipy.stats import chi2
 
 from landnav.ephemeris import Ephemerides, GlonassEphemerides, Klobuchar
 from landnav.gnss import geometry, spp
+from landnav.gnss.fixes import c_en
 from landnav.gnss.geometry import C_M_S
 from landnav.observations import Observations
 
@@ -57,20 +58,14 @@ LOST_EPOCHS = 3
 CODE_CORRELATION_S = 15.0
 
 
-def _c_en(ecef: np.ndarray) -> np.ndarray:
-    """The rotation from NED to ECEF at ``ecef``."""
-    lat, lon, _h = spp._llh(ecef)
-    sl, cl, so, co = np.sin(lat), np.cos(lat), np.sin(lon), np.cos(lon)
-    return np.array([[-sl * co, -so, -cl * co], [-sl * so, co, -cl * so], [cl, 0.0, -sl]])
-
-
 def transition(x: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
     """The state's transition and process noise over ``dt`` at the state ``x``."""
     F = np.eye(DIM)
     F[0:3, 3:6] = np.eye(3) * dt
     F[CLK:CLK + 4, DRIFT] = dt
-    c = _c_en(x[:3])
-    qa = c @ np.diag(ACCEL_PSD_M2_S3) @ c.T
+    lat, lon, _h = spp._llh(x[:3])
+    c_ne = c_en(np.asarray(lat), np.asarray(lon))     # ECEF to NED
+    qa = c_ne.T @ np.diag(ACCEL_PSD_M2_S3) @ c_ne
     Q = np.zeros((DIM, DIM))
     Q[0:3, 0:3], Q[0:3, 3:6], Q[3:6, 3:6] = qa * dt ** 3 / 3, qa * dt ** 2 / 2, qa * dt
     Q[3:6, 0:3] = Q[0:3, 3:6]
@@ -109,13 +104,12 @@ def measurements(s: spp._Sat, x: np.ndarray, t: float, klob: Klobuchar | None
             np.r_[np.ones(len(i_pr), bool), np.zeros(len(i_d), bool)], np.r_[i_pr, i_d])
 
 
-def _set_clocks(s: spp._Sat, x: np.ndarray, P: np.ndarray, F: np.ndarray, t: float, klob: Klobuchar | None,
-                known: set[str]) -> int:
+def _set_clocks(s: spp._Sat, z: np.ndarray, is_pr: np.ndarray, idx: np.ndarray, x: np.ndarray, P: np.ndarray,
+                F: np.ndarray, known: set[str]) -> int:
     """Sets each clock of a system seen here that is not yet known, or that the receiver
-    stepped, from its satellites' median residual: a state started afresh, in the covariance
-    and in the transition into this epoch (the smoother then does not tie it to the old one);
-    returns how many were stepped."""
-    z, _H, _var, is_pr, idx = measurements(s, x, t, klob)
+    stepped, from its satellites' median residual (``measurements``' innovations ``z``, moved
+    with it): a state started afresh, in the covariance and in the transition into this epoch
+    (the smoother then does not tie it to the old one); returns how many were stepped."""
     steps = 0
     for k, letter in enumerate(SYSTEMS):
         mine = is_pr & (s.system[idx] == letter)
@@ -126,6 +120,7 @@ def _set_clocks(s: spp._Sat, x: np.ndarray, P: np.ndarray, F: np.ndarray, t: flo
             continue
         steps += letter in known
         x[CLK + k] += m
+        z[mine] -= m
         P[CLK + k, :] = P[:, CLK + k] = 0.0
         P[CLK + k, CLK + k] = CLOCK_INIT_VAR
         F[CLK + k, :] = 0.0
@@ -187,7 +182,8 @@ def solve(obs: Observations, eph: Ephemerides, klob: Klobuchar | None, x0: np.nd
             spp.velocity(s, fix)
             x, P = _start(fix)
             known = set()
-            counts["clock_steps"] += _set_clocks(s, x, P, np.eye(DIM), t, klob, known)
+            z, _H, _R, is_pr, idx = measurements(s, x, t, klob)
+            counts["clock_steps"] += _set_clocks(s, z, is_pr, idx, x, P, np.eye(DIM), known)
             tracks.append([(x.copy(), P.copy(), x.copy(), P.copy(), np.eye(DIM))])
             meta.append([(t, list(fix.used), list(fix.excluded))])
             t_prev, lost, last = t, 0, fix.ecef_m
@@ -198,9 +194,9 @@ def solve(obs: Observations, eph: Ephemerides, klob: Klobuchar | None, x0: np.nd
         used: list[str] = []
         excluded: list[str] = []
         if len(s.sat):
-            counts["clock_steps"] += _set_clocks(s, x, P, F, t, klob, known)
-            xm, Pm = x.copy(), P.copy()       # a clock started afresh is part of the prior
             z, H, R, is_pr, idx = measurements(s, x, t, klob)
+            counts["clock_steps"] += _set_clocks(s, z, is_pr, idx, x, P, F, known)
+            xm, Pm = x.copy(), P.copy()       # a clock started afresh is part of the prior
             R = np.where(is_pr, R * max(1.0, CODE_CORRELATION_S / (t - t_prev)), R)
             ok = np.abs(z) <= GATE * np.sqrt(np.einsum("ij,jk,ik->i", H, P, H) + R)
             snap = spp.solve_epoch(s, t, klob, x[:3])
