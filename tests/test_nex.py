@@ -284,7 +284,7 @@ def test_spp_command_gives_fixes_near_the_phones_own(tmp_path):
     used = s["satellites_used_by_system"]
     assert set(used) == {"G", "C"} and used["G"] + used["C"] == s["counts"]["satellites_used"]
     assert s["inputs"]["reader_counts"]["city-start.nex"]["ephemerides"] == 19
-    assert (out / "epochs.csv").read_text().splitlines()[0] == "gps_s,used,excluded,excluded_satellites,variance_factor"
+    assert (out / "epochs.csv").read_text().splitlines()[0] == "gps_s,used,excluded,excluded_satellites,variance_factor,std_scale"
     # only the fixes whose own horizontal std is at most 3 m
     r = CliRunner().invoke(app, ["spp", str(NEX), "--out", str(tmp_path / "kept"), "--max-horizontal-std", "3"])
     assert r.exit_code == 0, r.output

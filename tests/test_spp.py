@@ -89,6 +89,38 @@ def test_a_reflected_signal_is_excluded():
     assert fix is not None and fix.excluded == [bad] and np.linalg.norm(fix.ecef_m - RX) < 1e-3
 
 
+def test_the_robust_std_is_the_sum_of_leave_one_out_shifts():
+    """Noise of 0.2-3 m std on the satellites (the weights say about 1 m for all): the closed-form HC3 is the
+    sum of the squared shifts of the solution when each satellite is solved without, by
+    solving again (to 1 %: the troposphere's change with the height, a millimetre a metre, is
+    not in the Jacobian, so the shifts re-solved differ by some 0.1 %); the fix's std is scaled
+    to its position trace, and the fix stays."""
+    eph = _constellation()
+    sats, values = _observe(eph)
+    rng = np.random.default_rng(4)
+    noise = rng.normal(size=len(sats)) * np.linspace(0.2, 3.0, len(sats))
+    for c in ("C1C", "C2I"):
+        values[c] = values[c] + noise
+    s = spp.satellites(eph, T, sats, values, np.arange(len(sats)))
+    systems = ["C", "G"]
+    x, cov, v, H, var, _el = spp._wls(s, np.zeros(5), T, K, systems)
+    shifts = []
+    for i in range(len(sats)):
+        use = np.arange(len(sats)) != i
+        if min(np.sum(s.system[use] == c) for c in systems) < 2:
+            continue
+        shifts.append(x - spp._wls(spp._sub(s, use), x, T, K, systems)[0])
+    assert len(shifts) == len(sats)
+    loo = np.einsum("ni,nj->ij", shifts, shifts)
+    np.testing.assert_allclose(spp.robust_covariance(cov, v, H, var), loo, rtol=1e-2, atol=1e-6)
+    fix = spp.solve_epoch(s, T, K)
+    assert fix is not None and not fix.excluded and np.linalg.norm(fix.ecef_m - x[:3]) < 1e-6
+    assert fix.std_scale == pytest.approx(max(1.0, fix.variance_factor, np.trace(loo[:3, :3]) / np.trace(cov[:3, :3])),
+                                          rel=1e-2)
+    assert fix.std_scale > 1.5 * max(1.0, fix.variance_factor)     # the noise the weights miss
+    np.testing.assert_allclose(fix.cov_m2, cov[:3, :3] * fix.std_scale, rtol=1e-9)
+
+
 @pytest.mark.skipif(not (HK / "COM3_190428_124409.obs").exists(), reason="../shared/data (UrbanNav) is not here")
 def test_a_city_drive_is_solved_in_the_right_place():
     """Every fix of the Hong Kong drive inside the reference's span is within 300 m of it

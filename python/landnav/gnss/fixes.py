@@ -57,10 +57,12 @@ def horizontal_std_m(fixes: list[EpochFix]) -> np.ndarray:
 
 
 def epoch_table(fixes: list[EpochFix]) -> dict[str, list[Any]]:
-    """Per fix: time, satellites used and excluded (their names), the variance factor."""
+    """Per fix: time, satellites used and excluded (their names), the variance factor and the
+    factor the fix's covariance was scaled by."""
     return {"gps_s": [round(fix_time_s(f), 6) for f in fixes], "used": [len(f.used) for f in fixes],
             "excluded": [len(f.excluded) for f in fixes], "excluded_satellites": [" ".join(f.excluded) for f in fixes],
-            "variance_factor": [round(f.variance_factor, 4) for f in fixes]}
+            "variance_factor": [round(f.variance_factor, 4) for f in fixes],
+            "std_scale": [round(f.std_scale, 4) for f in fixes]}
 
 
 def summary(fixes: list[EpochFix], counts: dict[str, int], klobuchar_from: str | None) -> dict[str, Any]:

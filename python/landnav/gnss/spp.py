@@ -21,6 +21,16 @@ Excluding satellites until the rest agree leaves residuals that agree by constru
 the reflected signals that remain still move the fix; the first factor keeps what the epoch's
 measurements said of their own quality. (On the simulated city canyon this brings RMS(z) from
 2.9 to 1.6 and leaves the fixes as they were.)
+
+A reflected signal that the fix follows alone (high leverage: it is the only one in its
+direction) leaves a small residual and no trace in either factor. The covariance that does not
+trust the weights, the heteroscedasticity-consistent one (HC3, MacKinnon and White 1985), sums
+each satellite's leave-one-out shift of the solution, ``C H' W diag(v^2 / (1 - h)^2) W H C``
+with h the satellite's leverage; where its position trace is larger, the std is scaled up to
+it. ``std_scale`` is the factor applied. (Chosen on the simulated canyon and the phone's city
+drive before the Hong Kong drive was run: canyon RMS(z) 1.54 and 2.64 to 0.98 and 2.10; with
+white noise at the weights' own level it is 0.95 before and 0.85 after, a std some 10 % too
+large where the weights are right.)
 """
 
 from __future__ import annotations
@@ -53,8 +63,8 @@ MAX_ITERATIONS = 10
 class EpochFix:
     """One epoch's solution: ECEF position (m) and its 3x3 covariance, receiver clock (m of
     range) per system, velocity (m/s) and its covariance (NaN without Doppler), the satellites
-    used and excluded, and the variance factors of the satellites used and of all before any
-    was excluded."""
+    used and excluded, the variance factors of the satellites used and of all before any was
+    excluded, and the factor their covariance was scaled by (``cov_m2`` includes it)."""
 
     time_s: float
     ecef_m: np.ndarray
@@ -66,6 +76,7 @@ class EpochFix:
     velocity_m_s: np.ndarray = field(default_factory=lambda: np.full(3, np.nan))
     velocity_cov: np.ndarray = field(default_factory=lambda: np.full((3, 3), np.nan))
     first_variance_factor: float = np.nan
+    std_scale: float = 1.0
 
 
 @dataclass
@@ -245,6 +256,21 @@ def _wls(s: _Sat, x0: np.ndarray, t_rx: float, klob: Klobuchar | None, systems: 
     return None
 
 
+def robust_covariance(cov: np.ndarray, v: np.ndarray, H: np.ndarray, var: np.ndarray) -> np.ndarray:
+    """HC3 of a weighted least-squares solution (``cov`` = (H' W H)^-1, W = 1 / ``var``,
+    residuals ``v``): the sum over the measurements of the solution's shift when each is left
+    out, squared (to first order), so it holds whatever the measurements' real variances."""
+    Hw = H / var[:, None]
+    h = np.clip(np.einsum("ij,jk,ik->i", H, cov, H) / var, 0.0, 0.999)
+    out: np.ndarray = cov @ ((Hw * (v ** 2 / (1.0 - h) ** 2)[:, None]).T @ Hw) @ cov
+    return out
+
+
+def robust_ratio(cov: np.ndarray, v: np.ndarray, H: np.ndarray, var: np.ndarray) -> float:
+    """The position trace of ``robust_covariance`` over that of ``cov``."""
+    return float(np.trace(robust_covariance(cov, v, H, var)[:3, :3]) / np.trace(cov[:3, :3]))
+
+
 def solve_epoch(s: _Sat, t_rx: float, klob: Klobuchar | None, x0: np.ndarray | None = None) -> EpochFix | None:
     """The epoch's fix (see the module docstring), or None."""
     x3 = np.zeros(3) if x0 is None else np.asarray(x0, dtype=float)
@@ -273,8 +299,9 @@ def solve_epoch(s: _Sat, t_rx: float, klob: Klobuchar | None, x0: np.ndarray | N
         if ssr <= chi2.ppf(1.0 - FDE_ALPHA, dof):
             factor = ssr / dof
             clock = {c: float(x[3 + i]) for i, c in enumerate(systems)}
-            return EpochFix(t_rx, x[:3], cov[:3, :3] * max(1.0, factor, first), clock, list(sub.sat), excluded,
-                            factor, first_variance_factor=first)
+            scale = max(1.0, factor, first, robust_ratio(cov, v, H, var))
+            return EpochFix(t_rx, x[:3], cov[:3, :3] * scale, clock, list(sub.sat), excluded,
+                            factor, first_variance_factor=first, std_scale=scale)
         if dof < 2:
             return None
         # the standardised residuals: each over its std in the residual covariance R - H C H'
