@@ -10,8 +10,9 @@ city drive"; docs/simulator.md): nothing here is chosen by looking at these numb
   simulator's default errors), the worst horizontal error in each row of the loosely coupled
   run on the single-point fixes and of the tightly coupled run on the same observations.
 - ``orchard-errors``: the same drive with the simulator's errors taken away in turn (the missed
-  ionosphere, then the troposphere, then multipath: white noise left), the worst rows and
-  RMS(z) against the truth: which error limits what.
+  ionosphere, then the troposphere, then multipath: white noise left; last that with the
+  tightly coupled filter told the simulator's own variances), the worst rows and RMS(z)
+  against the truth: which error limits what.
 - ``orchard-biases``: the orchard drive at three seeds of the raw GNSS, tightly coupled with the
   pseudoranges' atmosphere residuals taken as white and as a bias state per satellite
   (``gnss.satellite_biases``): the worst rows, RMS(z) per seed and pooled, the engine's time.
@@ -140,10 +141,13 @@ def orchard_errors() -> None:
     print("| simulated errors | worst row: loose forward / tight forward (m) | loose smoothed / tight smoothed (m) "
           "| RMS(z) N / E: tight forward | tight smoothed |")
     print("|---|---|---|---|---|")
-    for name, errors in (("all (the defaults)", RawErrors()), ("no missed ionosphere", RawErrors(iono_miss=0.0)),
-                         ("no missed atmosphere", RawErrors(iono_miss=0.0, trop_miss=0.0)),
-                         ("white noise only", RawErrors(iono_miss=0.0, trop_miss=0.0, multipath_m=(0.0, 0.0)))):
-        s, scenes, _sats, loose, tc, _gnss = orchard_runs(errors)
+    white = RawErrors(iono_miss=0.0, trop_miss=0.0, multipath_m=(0.0, 0.0))
+    for name, errors, told in (("all (the defaults)", RawErrors(), False),
+                               ("no missed ionosphere", RawErrors(iono_miss=0.0), False),
+                               ("no missed atmosphere", RawErrors(iono_miss=0.0, trop_miss=0.0), False),
+                               ("white noise only", white, False),
+                               ("white noise only, the filter told its variances", white, True)):
+        s, scenes, _sats, loose, tc, _gnss = orchard_runs(errors, told=told)
         w = [_window_max(p, s, scenes).max() for p in (loose.forward, tc.forward, loose.smoothed, tc.smoothed)]
         z = _rms_z(tc, s)
         print(f"| {name} | {w[0]:.2f} / {w[1]:.2f} | {w[2]:.2f} / {w[3]:.2f} | {z[0]} | {z[1]} |")

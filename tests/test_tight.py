@@ -30,12 +30,15 @@ def orchard():
     return orchard_runs()
 
 
-def orchard_runs(errors=None, seed=1, biases=False):
+def orchard_runs(errors=None, seed=1, biases=False, told=False):
     """The simulated city drive (mems-automotive, 20 min) with an orchard row of 40 s every
     100 s: the loosely coupled filter on the single-point fixes of the raw GNSS (none where
     fewer than four satellites are above the mask), the tightly coupled one on its satellites
     (with ``gnss.satellite_biases`` where ``biases``), and those fixes. ``errors``: the raw GNSS
-    simulator's (``RawErrors``), by default its defaults; ``seed``: the raw GNSS's."""
+    simulator's (``RawErrors``), by default its defaults; ``seed``: the raw GNSS's. ``told``: an
+    oracle for white-noise-only errors, the tightly coupled filter given the simulator's own
+    variances (the code's by C/N0 without the atmosphere models' errors, white; the Doppler's
+    0.03 m/s at 45 dB-Hz instead of 0.1)."""
     s = sim.simulate("city", "mems-automotive", 1, lever_arm_b_m=(0.0, 0.0, -1.0))
     span = s.truth.time_s[-1] - s.truth.time_s[0]
     scenes = [rg.orchard(a, a + 40.0) for a in np.arange(60.0, span - 60.0, 100.0)]
@@ -48,6 +51,12 @@ def orchard_runs(errors=None, seed=1, biases=False):
     cfg = datasheet_config(GRADES["mems-automotive"])
     loose = process(s.imu, gnss, cfg)
     cfg.values["gnss"]["satellite_biases"] = biases
+    if told:
+        col = {c: i for i, c in enumerate(tight.COLUMNS)}
+        sats.table[:, col["range_var_m2"]] -= sats.table[:, col["range_slow_var_m2"]]
+        sats.table[:, col["range_slow_var_m2"]] = 0.0
+        sats.table[:, col["rate_var"]] *= (rg.DOPPLER_NOISE_M_S / spp.DOPPLER_SIGMA_M_S) ** 2
+        cfg.values["gnss"]["code_correlation_s"] = 0.0
     return s, scenes, sats, loose, process(s.imu, gnss, cfg, satellites=sats), gnss
 
 
