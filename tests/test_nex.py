@@ -209,6 +209,23 @@ def test_beidou_parity_catches_one_bit():
     assert checked > 50
 
 
+def test_subframes_with_words_not_received_are_counted_apart(log):
+    """The phone fills a word it did not receive with 0x4BADC0DE: such a subframe is counted as
+    incomplete, and only the others as failing their parity."""
+    from landnav.io import bds_d1
+    marked = failed = 0
+    for prn, d in nav_messages(4):
+        words = list(struct.unpack_from(">10I", d))
+        if 0x4BADC0DE in words:
+            marked += 1
+        elif 5 < prn < 59:
+            bits = bds_d1.frame_bits(words)
+            failed += bits is None or bds_d1._u(bits, (0, 11)) != bds_d1.PREAMBLE
+    assert marked > 10
+    assert log.counts["beidou_subframes_incomplete"] == marked
+    assert log.counts["beidou_subframes_failed_parity"] == failed
+
+
 def test_the_ten_bit_week_resolves_near_its_pivot():
     assert gps_lnav.resolve_week(2132 % 1024, 2400) == 2132
     assert gps_lnav.resolve_week(2132 % 1024, 1700) == 2132

@@ -4,7 +4,7 @@ the low 30 bits of a 32-bit word, de-interleaved: 22 information bits, then the 
 parity nibbles; word 1 15 plain bits and one codeword), as Android hands them over.
 
 Each codeword's parity is checked (generator x^4 + x + 1); a subframe with a failed word is not
-used (counted). An ephemeris is kept where subframes 1, 2 and 3 of one frame arrived (their
+used (counted), nor one with a word the receiver marked as not received (counted apart). An ephemeris is kept where subframes 1, 2 and 3 of one frame arrived (their
 seconds of week 6 s apart). Times are BDT: 14 s behind GPS time, week 0 at GPS week 1356. GEO
 satellites (PRN 1-5, 59-63) send D2, which is counted and not decoded yet.
 """
@@ -18,7 +18,7 @@ import numpy as np
 
 from landnav.ephemeris import Ephemerides, Klobuchar, NavigationData
 from landnav.gpstime import BDT_BEHIND_GPS_S, BDT_WEEK0_GPS_WEEK, WEEK_S
-from landnav.io.gps_lnav import URA_M
+from landnav.io.gps_lnav import URA_M, unreceived
 
 PREAMBLE = 0x712
 SC = np.pi
@@ -100,6 +100,7 @@ class D1Collector:
     records: list[dict[str, Any]] = field(default_factory=list)
     klobuchar: tuple[tuple[float, ...], tuple[float, ...]] | None = None
     bad_parity: int = 0
+    unreceived: int = 0
     geo_not_decoded: int = 0
     _last: dict[tuple[int, int], dict[str, Any]] = field(default_factory=dict)
     _seen: set[tuple[Any, ...]] = field(default_factory=set)
@@ -107,6 +108,9 @@ class D1Collector:
     def add(self, prn: int, words: list[int]) -> None:
         if prn <= 5 or prn >= 59:
             self.geo_not_decoded += 1
+            return
+        if unreceived(words):
+            self.unreceived += 1
             return
         bits = frame_bits(words)
         if bits is None or _u(bits, (0, 11)) != PREAMBLE:

@@ -4,7 +4,8 @@ receiver hands them over: ten 30-bit words, each in the low 30 bits of a 32-bit 
 GnssNavigationMessage and the phone's .nex; u-blox RXM-SFRBX is the same).
 
 Each word's parity (table 20-XIV) is checked with the previous word's last two bits; a subframe
-with a failed parity is not used (counted). An ephemeris is kept where subframes 1, 2 and 3 of one satellite
+with a failed parity is not used (counted), nor one with a word the receiver marked as not
+received (counted apart). An ephemeris is kept where subframes 1, 2 and 3 of one satellite
 agree on their issue (IODC's low byte = IODE of 2 = IODE of 3).
 
 The week of subframe 1 is ten bits (it rolls over every 1024 weeks); it is resolved to the most
@@ -123,6 +124,16 @@ def resolve_week(week10: int, pivot_week: int) -> int:
     return int(pivot_week + ((week10 - pivot_week + 512) % 1024) - 512)
 
 
+# what a phone's chipset puts in a word it did not receive ("bad code"): such a subframe is
+# incomplete, not damaged (a quarter of the BeiDou subframes of the city drive's .nex)
+UNRECEIVED_WORD = 0x4BADC0DE
+
+
+def unreceived(words: list[int]) -> bool:
+    """Whether a subframe's words include one the receiver marked as not received."""
+    return any(w & 0xFFFFFFFF == UNRECEIVED_WORD for w in words)
+
+
 @dataclass
 class LnavCollector:
     """Subframes of many satellites in, ephemerides out: keeps each satellite's latest subframes
@@ -133,6 +144,7 @@ class LnavCollector:
     klobuchar: tuple[tuple[float, float, float, float], tuple[float, float, float, float]] | None = None
     leap_seconds: int | None = None
     bad_parity: int = 0
+    unreceived: int = 0
     _last: dict[tuple[int, int], dict[str, Any]] = field(default_factory=dict)
     _seen: set[tuple[Any, ...]] = field(default_factory=set)
 
@@ -144,6 +156,9 @@ class LnavCollector:
         return NavigationData(eph, klob, self.leap_seconds, {})
 
     def add(self, prn: int, words: list[int]) -> None:
+        if unreceived(words):
+            self.unreceived += 1
+            return
         bits = data_bits(words)
         if bits is None or _u(bits, 0, 8) != PREAMBLE:
             self.bad_parity += 1

@@ -37,7 +37,7 @@ from landnav.gpstime import WEEK_S, gps_seconds_of_week
 from landnav.io.bds_d1 import D1Collector
 from landnav.io.glo_strings import GloCollector
 from landnav.io.gal_inav import InavCollector
-from landnav.io.gps_lnav import LnavCollector
+from landnav.io.gps_lnav import UNRECEIVED_WORD, LnavCollector
 from landnav.io.raw_log import RawLog, navigation_of, observations_from_rows, with_glonass
 from landnav.observations import Observations
 
@@ -134,6 +134,9 @@ def read_nex(path: str | Path, pivot_week: int | None = None) -> RawLog:
     if lnav.bad_parity or d1.bad_parity:
         warn_data(f"{lnav.bad_parity} GPS and {d1.bad_parity} BeiDou subframes failed their parity check (not used)",
                   source=path)
+    if lnav.unreceived or d1.unreceived:
+        warn_data(f"{lnav.unreceived} GPS and {d1.unreceived} BeiDou subframes are incomplete: the phone marked "
+                  f"words it did not receive (0x{UNRECEIVED_WORD:08X}; not used)", source=path)
     return RawLog(obs, nav, counts)
 
 
