@@ -40,9 +40,9 @@ def _load(fmt, path, overrides=None):
     return _quietly(load, None, fmt=fmt, drive=path, overrides=overrides)
 
 
-def _run(inputs, cfg):
+def _run(inputs, cfg, nominal=False):
     from landnav.processing.pipeline import run
-    return _quietly(run, inputs, cfg)
+    return _quietly(run, inputs, cfg, nominal=nominal)
 
 
 def _score(inputs, cfg, spec):
@@ -63,7 +63,7 @@ def phone(md_table) -> str:
     sols = {}
     for name, fmt, path in drives:
         cfg, inp = _load(fmt, path)
-        sol = _run(inp, cfg)
+        sol = _run(inp, cfg, nominal=name == "city")          # the city's gap: the forward pass before its update
         sols[name] = (cfg, inp, sol)
         s, u, k = sol.summary(), sol.summary()["updates"], sol.solution_kinds()
         m = sol.meta["mounting"]
@@ -88,7 +88,7 @@ def phone(md_table) -> str:
     out += "\n\nWithholding the phones' own fixes (mean over the windows of the largest horizontal distance from " \
            "the withheld fixes, m):\n\n" + md_table(["drive", "windows (length:first:every s)", "scored", "forward",
                                                       "smoothed", "interpolation"], score_rows)
-    # issue 8's check on the motorway: smoothed at the window centre below forward at its end
+    # the motorway's check: smoothed at the window centre below forward at its end
     cfg, inp, _sol = sols["motorway"]
     t = _score(inp, cfg, "30:20:100").table.dropna()
     better = int((t.smoothed_centre_m < t.forward_end_m).sum())
@@ -106,11 +106,10 @@ def _city_gap(cfg, inp, sol) -> str:
     t = g.time_s - sol.meta["gnss_lag_s"]
     t_acc0 = inp.imu.time_s[0] - inp.notes["imu_pairing"]["accel_before_s"]
     i = int(np.searchsorted(t, t_acc0 + 1100.0))
-    err = {}
-    for name, tr in (("forward", sol.forward), ("smoothed", sol.smoothed)):
-        p = tr.at(t[i:i + 1])
-        err[name] = float(_horizontal_m(p.lat_rad, p.lon_rad, p.height_m, g.lat_rad[i:i + 1], g.lon_rad[i:i + 1],
-                                        g.height_m[i:i + 1])[0])
+    p = sol.smoothed.at(t[i:i + 1])
+    smoothed = float(_horizontal_m(p.lat_rad, p.lon_rad, p.height_m, g.lat_rad[i:i + 1], g.lon_rad[i:i + 1],
+                                   g.height_m[i:i + 1])[0])
+    forward, forward_std = _before_update(sol, g, i, t[i])
     ref = (g.lat_rad[i - 1], g.lon_rad[i - 1], g.height_m[i - 1])
 
     def en(lat, lon, h):
@@ -128,16 +127,26 @@ def _city_gap(cfg, inp, sol) -> str:
     # the same with NHC's vertical row on (the phone preset leaves it out: README, NHC)
     cfg_v, inp_v = _load("nsr", SHARED / "nsr-phone-drives" / "20201121_152755_city",
                          {"nhc": {"vertical_std_m_s": cfg.get("nhc", "std_m_s")}})
-    sol_v = _run(inp_v, cfg_v)
-    p = sol_v.forward.at(t[i:i + 1])
-    with_row = float(_horizontal_m(p.lat_rad, p.lon_rad, p.height_m, g.lat_rad[i:i + 1], g.lon_rad[i:i + 1],
-                                   g.height_m[i:i + 1])[0])
+    sol_v = _run(inp_v, cfg_v, nominal=True)
+    with_row, _std = _before_update(sol_v, g, i, t[i])
     return (f"City drive, the real gap: {t[i] - t[i - 1]:.1f} s without fixes over "
-            f"{_horizontal_m(g.lat_rad[i:i + 1], g.lon_rad[i:i + 1], g.height_m[i:i + 1], *(x[i - 1:i] for x in (g.lat_rad, g.lon_rad, g.height_m)))[0]:.0f} m; "
-            f"at the first fix after it (its own std {np.hypot(*g.std_ned_m[i, :2]):.1f} m) the forward solution is "
-            f"{err['forward']:.1f} m away, the smoothed one {err['smoothed']:.1f} m "
-            "([figure](real_city_gap.png)); with NHC's vertical row on, the forward one "
-            f"{with_row:.0f} m.")
+            f"{_horizontal_m(g.lat_rad[i:i + 1], g.lon_rad[i:i + 1], g.height_m[i:i + 1], *(x[i - 1:i] for x in (g.lat_rad, g.lon_rad, g.height_m)))[0]:.0f} m. "
+            f"At the first fix after it (its own std {np.hypot(*g.std_ned_m[i, :2]):.1f} m) the forward solution, "
+            f"before that fix's update, is {forward:.0f} m away with a horizontal std of {forward_std:.0f} m; the "
+            f"smoothed one is {smoothed:.1f} m away ([figure](real_city_gap.png)). With NHC's vertical row on, the "
+            f"forward one is {with_row:.0f} m away.")
+
+
+def _before_update(sol, g, i, t_fix):
+    """The forward pass's horizontal distance from fix ``i`` just before that fix's update (the
+    nominal at the IMU rate: the forward pass at the fix is after it) and its horizontal std at
+    its epoch before the fix (m)."""
+    import pymap3d
+    nom = sol.nominal
+    j = int(np.searchsorted(nom[:, 0], t_fix - 1e-6))
+    n, e, _d = pymap3d.geodetic2ned(g.lat_rad[i], g.lon_rad[i], g.height_m[i], *nom[j, 1:4], deg=False)
+    k = int(np.searchsorted(sol.forward_std.time_s, t_fix - 1e-6)) - 1
+    return float(np.hypot(n, e)), float(np.hypot(*sol.forward_std.pos_ned_m[k, :2]))
 
 
 WID_FREE = {"nhc": {"enabled": False}, "zupt": {"enabled": False}, "vehicle": {"mounting_rpy_deg": [0.0, 0.0, 0.0]}}

@@ -78,7 +78,10 @@ def city() -> None:
         j = int(np.searchsorted(nom[:, 0], t - 1e-6))       # the nominal at the fix, before its update
         lat, lon, h = nom[j, 1], nom[j, 2], nom[j, 3]
         n, e, _d = pymap3d.geodetic2ned(g.lat_rad[k], g.lon_rad[k], g.height_m[k], lat, lon, h, deg=False)
-        line = f"  {coupling or 'loose'}: {np.hypot(n, e):.1f} m (the fix's stated std {g.std_ned_m[k, 0]:.1f} m)"
+        sd = sol.forward_std
+        i = int(np.searchsorted(sd.time_s, t - 1e-6)) - 1          # the pass's std at its epoch before the fix
+        line = (f"  {coupling or 'loose'}: {np.hypot(n, e):.1f} m, the forward pass's horizontal std "
+                f"{np.hypot(*sd.pos_ned_m[i, :2]):.1f} m (the fix's stated std {g.std_ned_m[k, 0]:.1f} m)")
         if coupling:
             sats = inputs.satellites
             m = (sats.time_s > GAP_AFTER_S - 53.0) & (sats.time_s < GAP_AFTER_S)
