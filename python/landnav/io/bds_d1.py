@@ -4,9 +4,10 @@ the low 30 bits of a 32-bit word, de-interleaved: 22 information bits, then the 
 parity nibbles; word 1 15 plain bits and one codeword), as Android hands them over.
 
 Each codeword's parity is checked (generator x^4 + x + 1); a subframe with a failed word is not
-used (counted), nor one with a word the receiver marked as not received (counted apart). An ephemeris is kept where subframes 1, 2 and 3 of one frame arrived (their
-seconds of week 6 s apart). Times are BDT: 14 s behind GPS time, week 0 at GPS week 1356. GEO
-satellites (PRN 1-5, 59-63) send D2, which is counted and not decoded yet.
+used (counted), nor one with a word the receiver marked as not received (counted apart). An
+ephemeris is kept where subframes 1, 2 and 3 of one frame arrived (their seconds of week 6 s
+apart). Times are BDT: 14 s behind GPS time, week 0 at GPS week 1356. GEO
+satellites (PRN 1-5, 59-63) send D2, whose subframes go to ``bds_d2`` once their parity holds.
 """
 
 from __future__ import annotations
@@ -14,54 +15,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
-
 from landnav.ephemeris import Ephemerides, Klobuchar, NavigationData
 from landnav.gpstime import BDT_BEHIND_GPS_S, BDT_WEEK0_GPS_WEEK, WEEK_S
+from landnav.io.bds_d2 import D2Collector
+from landnav.io.bds_words import PREAMBLE, SC, frame_bits
+from landnav.io.bds_words import field_s as _s
+from landnav.io.bds_words import field_u as _u
 from landnav.io.gps_lnav import URA_M, unreceived
-
-PREAMBLE = 0x712
-SC = np.pi
-BITS = 300
-
-
-def _parity(info11: int) -> int:
-    r = info11 << 4
-    for i in range(14, 3, -1):
-        if r >> i & 1:
-            r ^= 0b10011 << (i - 4)
-    return r & 0xF
-
-
-def frame_bits(words: list[int]) -> int | None:
-    """The 300 bits of a subframe (parity bits in place) as one integer; None if a codeword's
-    parity fails."""
-    out = 0
-    for k, w in enumerate(words):
-        w &= 0x3FFFFFFF
-        if k == 0:
-            ok = _parity((w >> 4) & 0x7FF) == (w & 0xF)
-        else:
-            ok = _parity((w >> 19) & 0x7FF) == (w >> 4) & 0xF and _parity((w >> 8) & 0x7FF) == w & 0xF
-        if not ok:
-            return None
-        out = (out << 30) | w
-    return out
-
-
-def _u(bits: int, *parts: tuple[int, int]) -> int:
-    """An unsigned field made of (start, length) parts, most significant first."""
-    v = 0
-    for start, n in parts:
-        v = (v << n) | ((bits >> (BITS - start - n)) & ((1 << n) - 1))
-    return v
-
-
-def _s(bits: int, *parts: tuple[int, int]) -> int:
-    n = sum(p[1] for p in parts)
-    v = _u(bits, *parts)
-    return v - (1 << n) if v >> (n - 1) else v
-
 
 def decode(bits: int) -> dict[str, Any]:
     """The fields of D1 subframe 1, 2 or 3 (SI units, radians) with ``"id"`` and ``"sow"``."""
@@ -101,18 +61,19 @@ class D1Collector:
     klobuchar: tuple[tuple[float, ...], tuple[float, ...]] | None = None
     bad_parity: int = 0
     unreceived: int = 0
-    geo_not_decoded: int = 0
+    geo: D2Collector = field(default_factory=D2Collector)
     _last: dict[tuple[int, int], dict[str, Any]] = field(default_factory=dict)
     _seen: set[tuple[Any, ...]] = field(default_factory=set)
 
     def add(self, prn: int, words: list[int]) -> None:
-        if prn <= 5 or prn >= 59:
-            self.geo_not_decoded += 1
-            return
         if unreceived(words):
             self.unreceived += 1
             return
         bits = frame_bits(words)
+        if prn <= 5 or prn >= 59:              # a GEO satellite: D2
+            if bits is None or not self.geo.add(prn, bits):
+                self.bad_parity += 1
+            return
         if bits is None or _u(bits, (0, 11)) != PREAMBLE:
             self.bad_parity += 1
             return
@@ -144,6 +105,6 @@ class D1Collector:
             **{k: float(s3[k]) for k in ("i0", "cic", "omega_dot", "cis", "idot", "omega0", "omega")}})
 
     def navigation(self, source: str) -> NavigationData:
-        eph = Ephemerides.from_records(self.records, source)
+        eph = Ephemerides.from_records(self.records + self.geo.records, source)
         klob = {"BDS": Klobuchar(*self.klobuchar)} if self.klobuchar is not None else {}  # type: ignore[arg-type]
         return NavigationData(eph, klob, None, {})

@@ -20,13 +20,13 @@ class RawLog:
 
 
 def navigation_of(source: str, lnav: Any, d1: Any, inav: Any) -> tuple[NavigationData, dict[str, int]]:
-    """The Keplerian navigation data the GPS, BeiDou D1 and Galileo I/NAV collectors decoded,
-    merged, and their counts of what failed its check or was not decoded."""
+    """The Keplerian navigation data the GPS, BeiDou (D1, and D2 of the GEO satellites) and
+    Galileo I/NAV collectors decoded, merged, and their counts of what failed its check."""
     parts = [lnav.navigation(source), d1.navigation(source), inav.navigation(source)]
     nav = merged(*[x for x in parts if len(x.ephemerides)] or parts[:1])
     return nav, {"gps_subframes_failed_parity": lnav.bad_parity, "beidou_subframes_failed_parity": d1.bad_parity,
                  "gps_subframes_incomplete": lnav.unreceived, "beidou_subframes_incomplete": d1.unreceived,
-                 "beidou_geo_d2_not_decoded": d1.geo_not_decoded, "galileo_pages_failed_crc": inav.bad_crc,
+                 "galileo_pages_failed_crc": inav.bad_crc,
                  "ephemerides": len(nav.ephemerides)}
 
 

@@ -1,8 +1,8 @@
 """A u-blox log's raw GNSS: UBX-RXM-RAWX (every signal's pseudorange, carrier phase, Doppler and
 C/N0 per epoch) and UBX-RXM-SFRBX (the navigation message words: GPS L1 C/A subframes decoded
 into ephemerides and Klobuchar parameters by ``gps_lnav``, Galileo I/NAV pages by ``gal_inav``,
-BeiDou D1 subframes by ``bds_d1``, GLONASS strings by ``glo_strings``; BeiDou GEO D2 is
-counted), as the u-blox M8 and F9 interface descriptions lay them out.
+BeiDou D1 subframes by ``bds_d1`` and the GEOs' D2 pages by ``bds_d2``, GLONASS strings by
+``glo_strings``), as the u-blox M8 and F9 interface descriptions lay them out.
 
 SFRBX words: GPS and BeiDou ten 30-bit words, right-aligned in 32 bits; Galileo (E1-B or E5b-I)
 the even page part in words 1-4 and the odd one in words 5-8, each 120 bits from the first
