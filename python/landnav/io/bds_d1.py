@@ -6,8 +6,8 @@ parity nibbles; word 1 15 plain bits and one codeword), as Android hands them ov
 Each codeword's parity is checked (generator x^4 + x + 1); a subframe with a failed word is not
 used (counted), nor one with a word the receiver marked as not received (counted apart). An
 ephemeris is kept where subframes 1, 2 and 3 of one frame arrived (their seconds of week 6 s
-apart). Times are BDT: 14 s behind GPS time, week 0 at GPS week 1356. GEO
-satellites (PRN 1-5, 59-63) send D2, whose subframes go to ``bds_d2`` once their parity holds.
+apart). Times are BDT: 14 s behind GPS time, week 0 at GPS week 1356. GEO satellites (PRN 1-5,
+59-63) send D2, whose subframes go to ``bds_d2`` once their parity holds.
 """
 
 from __future__ import annotations
@@ -22,6 +22,7 @@ from landnav.io.bds_words import PREAMBLE, SC, frame_bits
 from landnav.io.bds_words import field_s as _s
 from landnav.io.bds_words import field_u as _u
 from landnav.io.gps_lnav import URA_M, unreceived
+
 
 def decode(bits: int) -> dict[str, Any]:
     """The fields of D1 subframe 1, 2 or 3 (SI units, radians) with ``"id"`` and ``"sow"``."""
