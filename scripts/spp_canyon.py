@@ -5,6 +5,7 @@ the blocked satellites received reflected, at two seeds of the raw GNSS; against
 simulator's antenna.
 
     python scripts/spp_canyon.py
+    python scripts/spp_canyon.py --carrier    # with the carrier phase and its loss-of-lock flags
 """
 
 from __future__ import annotations
@@ -33,17 +34,18 @@ def _row(fixes, raw) -> str:
             f"{100 * np.mean(h <= 10):.0f} % | {np.sqrt(np.mean(z ** 2)):.2f}")
 
 
-def main() -> None:
+def main(carrier: bool = False) -> None:
     print("| seed | solution | epochs solved | horizontal RMS (m) | 95 % (m) | within 10 m | RMS(z), N and E |")
     print("|---|---|---|---|---|---|---|")
     for seed in (1, 2):
         s = sim.simulate("city", "mems-automotive", 1, lever_arm_b_m=(0.0, 0.0, -1.0))
         span = s.truth.time_s[-1] - s.truth.time_s[0]
-        s, raw, eph = sim.with_raw_gnss(s, "GEC", [rg.city_canyon(60.0, span - 60.0)], seed=seed)
+        s, raw, eph = sim.with_raw_gnss(s, "GEC", [rg.city_canyon(60.0, span - 60.0)], seed=seed, carrier=carrier)
         for name, solve in (("per epoch", spp.solve), ("kinematic", kinematic.solve)):
             f, _c = solve(raw.observations, eph, rg.KLOBUCHAR)
             print(f"| {seed} | {name} | {_row(f, raw)} |")
 
 
 if __name__ == "__main__":
-    main()
+    import sys
+    main("--carrier" in sys.argv[1:])

@@ -12,6 +12,7 @@ from typer.testing import CliRunner
 from landnav import sim
 from landnav.cli import app
 from landnav.gnss import fixes as fx
+from landnav.gnss import geometry
 from landnav.gnss import spp
 from landnav.io.rinex_nav import read_rinex_nav
 from landnav.io.rinex_obs import read_rinex_obs
@@ -59,6 +60,58 @@ def test_without_errors_the_solution_is_the_truth(drive):
     assert np.abs(r.clock_m).max() > 1e3            # the clock was there to remove (up to 1 ms)
 
 
+def test_the_carrier_is_the_codes_path_with_whole_cycles(drive):
+    """No errors but the clock: lambda L - C = lambda N - c TGD - 2 I (the ionosphere advances the
+    phase as it delays the code; I the Klobuchar delay on the satellite's line of sight), N a
+    whole number, the same along a track; through a tunnel every track starts again, its
+    loss-of-lock flag set and a new N."""
+    from landnav.gnss import orbits
+    s, eph = drive
+    r = rg.simulate_raw(s.truth, eph, seed=3, errors=rg.RawErrors(0.0, 0.0, (0.0, 0.0), False, True),
+                        scenes=[rg.tunnel(20.0, 30.0)], carrier=True)
+    o = r.observations
+    tags = r.epoch_gps_s + r.clock_m / C
+    cycles, sats, slips, times = [], [], [], []
+    for t in np.unique(o.time_s):
+        rows = np.flatnonzero(o.time_s == t)
+        ep = int(np.argmin(np.abs(tags - t)))
+        sv = spp.satellites(eph, r.epoch_gps_s[ep], o.sat, o.values, rows)
+        _rng, los = geometry.ranges(sv.pos, r.antenna_ecef_m[ep])
+        lat, lon, h = pymap3d.ecef2geodetic(*r.antenna_ecef_m[ep], deg=False)
+        az, el = geometry.azimuth_elevation(lat, lon, los)
+        iono, _trop = spp.atmosphere_m(rg.KLOBUCHAR, lat, lon, h, az, el, r.epoch_gps_s[ep], sv.freq_hz)
+        for j, name in enumerate(sv.sat):
+            i = rows[list(o.sat[rows]).index(name)]
+            code = spp.SIGNALS[name[0]][0]
+            lam = C / sv.freq_hz[j]
+            tgd = eph.tgd_s[orbits.usable(eph, str(name), r.epoch_gps_s[ep])]
+            cycles.append((lam * o.values["L" + code[1:]][i] - o.values[code][i] + C * tgd + 2 * iono[j]) / lam)
+            sats.append(str(name))
+            slips.append(int(o.lli["L" + code[1:]][i]) & 1)
+            times.append(t)
+    cycles, sats, slips, times = np.array(cycles), np.array(sats), np.array(slips), np.array(times)
+    assert np.abs(cycles - np.round(cycles)).max() < 0.01
+    after = times > tags[0] + 30.0
+    for name in set(sats):
+        m = sats == name
+        n = np.round(cycles[m])
+        starts = np.flatnonzero(slips[m])
+        assert starts[0] == 0 and (np.diff(n)[slips[m][1:] == 0] == 0).all()     # one N a track
+        if (m & after).any() and (m & ~after).any():
+            assert len(starts) == 2                                             # and a new one after the tunnel
+
+
+def test_the_carrier_reads_back_from_rinex(drive, tmp_path):
+    """The carrier to RINEX's 0.001 cycles and its loss-of-lock flags, as written."""
+    s, eph = drive
+    r = rg.simulate_raw(s.truth, eph, seed=3, scenes=[rg.tunnel(20.0, 30.0)], carrier=True)
+    write_rinex_obs(tmp_path / "obs.rnx", r.observations)
+    o = read_rinex_obs(tmp_path / "obs.rnx")
+    for c, flags in r.observations.lli.items():
+        assert np.nanmax(np.abs(o.values[c] - r.observations.values[c])) <= 5e-4
+        assert np.array_equal(o.lli[c] & 1, flags & 1) and (flags & 1).any(), c
+
+
 def test_white_noise_matches_the_solutions_std(drive, monkeypatch):
     """Noise only (the C/N0 model both use), the solution's atmosphere-error terms off: the
     position errors over their std have a mean square within the chi-square band of the epochs
@@ -99,6 +152,23 @@ def test_doppler_smoothing_averages_the_code_noise_down(drive):
     exact = rg.simulate_raw(s.truth, eph, seed=8, errors=rg.RawErrors(0.0, 0.0, (0.0, 0.0), False, True))
     f, k = _solve(exact, eph, 100.0)
     assert np.abs(np.array([x.ecef_m for x in f]) - exact.antenna_ecef_m[k]).max() < 0.5
+
+
+def test_a_loss_of_lock_does_not_restart_the_doppler_smoothing(drive):
+    """The carrier's loss-of-lock flag set on every tenth row: the Doppler, which a cycle slip
+    leaves whole, carries the smoothing on, so the smoothed code is as without the flags."""
+    from dataclasses import replace
+
+    from landnav.gnss.smoothing import doppler_smoothed
+    s, eph = drive
+    r = rg.simulate_raw(s.truth, eph, seed=8, carrier=True)
+    flagged = {c: np.where(np.arange(len(v)) % 10 == 5, 1, v).astype(np.int8) for c, v in r.observations.lli.items()}
+    plain, _ = doppler_smoothed(replace(r.observations, lli={c: np.zeros_like(v) for c, v in flagged.items()}))
+    slips, counts = doppler_smoothed(replace(r.observations, lli=flagged))
+    assert counts["restarts"] == 0
+    for c in ("C1C", "C2I"):
+        assert np.array_equal(slips.values[c], plain.values[c], equal_nan=True)
+        assert not np.array_equal(slips.values[c], r.observations.values[c], equal_nan=True)     # it smoothed
 
 
 def test_the_clock_walks_as_its_allan_coefficients_say(drive):
@@ -172,3 +242,15 @@ def test_simulate_command_writes_raw_gnss_that_spp_solves(tmp_path):
     assert len(g) == int((truth[:, -1] >= 5).sum())
     bad = CliRunner().invoke(app, ["simulate", "--out", str(tmp_path / "x"), "--raw-gnss", "G", "--scene", "forest:1:2"])
     assert bad.exit_code == 2 and "KIND one of orchard, city, tunnel" in bad.output
+    bad = CliRunner().invoke(app, ["simulate", "--out", str(tmp_path / "x"), "--carrier"])
+    assert bad.exit_code == 2 and "--carrier needs --raw-gnss" in bad.output
+
+
+def test_simulate_command_writes_the_carrier_on_request(tmp_path):
+    out = tmp_path / "sim"
+    r = CliRunner().invoke(app, ["simulate", "--scenario", "straight", "--grade", "tactical", "--imu-rate", "50",
+                                 "--out", str(out), "--raw-gnss", "GC", "--carrier"])
+    assert r.exit_code == 0, r.output
+    o = read_rinex_obs(out / "obs.rnx")
+    assert np.isfinite(o.values["L1C"][np.char.startswith(o.sat, "G")]).all()
+    assert np.isfinite(o.values["L2I"][np.char.startswith(o.sat, "C")]).all()

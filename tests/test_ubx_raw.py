@@ -70,6 +70,8 @@ def test_a_simulated_log_reads_back(log):
             assert np.array_equal(o.values[c], v, equal_nan=True), c           # R8: exact
         elif c[0] == "D":
             assert np.nanmax(np.abs(o.values[c] - v)) < 1e-3                     # R4 Hz
+        elif c[0] == "L":
+            assert np.array_equal(o.values[c], v, equal_nan=True), c           # R8: exact
         else:
             assert np.nanmax(np.abs(o.values[c] - v)) <= 0.5                     # whole dB-Hz
     # the GPS ephemerides from the subframes place each satellite where its record does, to the
@@ -132,6 +134,24 @@ def test_damage_is_counted_and_a_log_without_rawx_is_one_error(log, tmp_path):
     none.write_bytes(data[:0] + b"\xb5\x62\x01\x07\x00\x00\x08\x19")
     with pytest.raises(InputError, match="without RXM-RAWX"):
         read_ubx_raw(none)
+
+
+def test_a_loss_of_lock_reads_back(tmp_path):
+    """Through a tunnel every track is taken up again with its loss-of-lock flag: written as a
+    lock time reset, read back as the flag (a track's first epoch in a log has no earlier lock
+    time to fall from, so it is compared from each satellite's second appearance on)."""
+    s = sim.simulate("straight", "tactical", seed=1, rate_hz=50)
+    t0 = s.truth.week * 604800.0 + s.truth.time_s[0]
+    eph = walker("GEC", t0, t0 + s.truth.time_s[-1] - s.truth.time_s[0], np.random.default_rng(2))
+    r = rg.simulate_raw(s.truth, eph, seed=3, scenes=[rg.tunnel(20.0, 30.0)], carrier=True)
+    write_ubx_raw(tmp_path / "raw.ubx", r.observations, eph)
+    o = read_ubx_raw(tmp_path / "raw.ubx").observations
+    sat = r.observations.sat
+    later = np.array([s in set(sat[:i]) for i, s in enumerate(sat)])
+    for c, flags in r.observations.lli.items():
+        assert np.array_equal(o.values[c], r.observations.values[c], equal_nan=True)
+        assert (flags[later] & 1).sum() >= 6                     # the tracks after the tunnel
+        assert np.array_equal(o.lli[c][later] & 1, flags[later] & 1), c
 
 
 def test_spp_solves_a_log_with_its_own_ephemerides(log, tmp_path):

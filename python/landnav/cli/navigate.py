@@ -29,6 +29,7 @@ def simulate(
     also: Annotated[Optional[str], typer.Option(help="also write the drive as receiver logs: ubx (drive.ubx: NAV-PVT + ESF-MEAS), nmea (gnss.nmea), csv (imu.csv: a logger's IMU table, deg/s and g, axes forward,left,up)")] = None,
     raw_gnss: Annotated[Optional[str], typer.Option(help="also raw GNSS from generated constellations, these systems (GEC: GPS, Galileo, BeiDou): obs.rnx, nav.rnx, raw_truth.csv")] = None,
     scene: Annotated[Optional[list[str]], typer.Option(help="with --raw-gnss: KIND:START:END (s from the start), KIND orchard, city (reflections) or tunnel; repeatable")] = None,
+    carrier: Annotated[bool, typer.Option("--carrier", help="with --raw-gnss: the carrier phase too (L1C, L2I), with its loss-of-lock flags")] = False,
 ) -> None:
     """Simulate a drive: exact IMU increments with a grade's errors, GNSS fixes, and the truth."""
     from landnav import sim
@@ -49,9 +50,9 @@ def simulate(
                 if bad or not raw_gnss:
                     raise InputError(f"--raw-gnss {raw_gnss!r}: letters of G (GPS), E (Galileo), C (BeiDou)")
                 p.update(task, description="raw GNSS")
-                res, raw, eph = sim.with_raw_gnss(res, raw_gnss, scenes_from(scene), seed)
-            elif scene:
-                raise InputError("--scene needs --raw-gnss")
+                res, raw, eph = sim.with_raw_gnss(res, raw_gnss, scenes_from(scene), seed, carrier=carrier)
+            elif scene or carrier:
+                raise InputError(f"--{'scene' if scene else 'carrier'} needs --raw-gnss")
             p.update(task, description="writing files")
             paths = sim.write(res, out) | sim.write_receiver_logs(res, out, also or "")
             if raw is not None:

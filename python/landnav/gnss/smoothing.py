@@ -6,8 +6,12 @@ Doppler instead of the carrier phase): per satellite and signal, along a continu
 
 so the code's noise and fast multipath average down over the window while the range follows the
 Doppler. The receiver clock's drift is in both the code and the Doppler, so it cancels. A track
-restarts at a gap of more than 1.5 epoch intervals, a missing Doppler, a loss of lock, or where
-the code leaves the smoothed range by more than ``JUMP_M`` (a reflection appearing or ending).
+restarts at a gap of more than 1.5 epoch intervals, a missing Doppler, or where the code leaves
+the smoothed range by more than ``JUMP_M`` (a reflection appearing or ending). The carrier's
+loss-of-lock flag does not restart it: the Doppler is the tracking loop's frequency, which a
+cycle slip leaves whole. (Restarting there, the simulated canyon's fixes with the carrier's
+flags were 9.50 m and 11.16 m horizontal RMS, 4.85 m and 7.82 m without; chosen there, the
+phone's log has no carrier, before the Hong Kong drive was run.)
 The window is the Hatch filter's usual 100 s (Hatch 1982; RTKLIB's default smoothing window);
 the jump is ten times a weak signal's code noise (4 m at 30 dB-Hz). Neither was chosen on a
 drive's score.
@@ -43,7 +47,6 @@ def doppler_smoothed(obs: Observations, window_s: float = WINDOW_S, jump_m: floa
             continue
         p = values[code].copy()
         d = values[dop]
-        lli = obs.lli.get("L" + code[1:])
         lam = C_M_S / freq
         for s in np.unique(sat):
             if s[0] not in systems:
@@ -53,8 +56,7 @@ def doppler_smoothed(obs: Observations, window_s: float = WINDOW_S, jump_m: floa
             prev_t = prev_d = smoothed = 0.0
             for r in rows:
                 t = float(obs.time_s[r])
-                restart = n == 0 or t - prev_t > 1.5 * step or not np.isfinite(d[r]) or not np.isfinite(prev_d) \
-                    or (lli is not None and lli[r] & 1)
+                restart = n == 0 or t - prev_t > 1.5 * step or not np.isfinite(d[r]) or not np.isfinite(prev_d)
                 if not restart:
                     predicted = smoothed - lam * 0.5 * (prev_d + d[r]) * (t - prev_t)
                     if abs(p[r] - predicted) > jump_m:

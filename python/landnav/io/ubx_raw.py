@@ -178,10 +178,11 @@ def _frame(msg_id: int, payload: bytes) -> bytes:
 
 def write_ubx_raw(path: str | Path, obs: Observations, eph: Ephemerides, klobuchar: Klobuchar | None = None,
                   leap_s: int = 18) -> None:
-    """``obs`` as RXM-RAWX per epoch (pseudorange, Doppler, C/N0; no carrier phase) and the GPS
-    records of ``eph`` as RXM-SFRBX subframes 1-3 (words as transmitted), each sent at the first
-    epoch it is the nearest issue for, with the Klobuchar parameters in a subframe 4 page 18: a
-    log as a u-blox receiver writes it with RAWX and SFRBX enabled."""
+    """``obs`` as RXM-RAWX per epoch (pseudorange, carrier phase where ``obs`` has it, Doppler,
+    C/N0; the lock time counted from each track's start, which a loss of lock, LLI bit 0, resets)
+    and the GPS records of ``eph`` as RXM-SFRBX subframes 1-3 (words as transmitted), each sent
+    at the first epoch it is the nearest issue for, with the Klobuchar parameters in a subframe 4
+    page 18: a log as a u-blox receiver writes it with RAWX and SFRBX enabled."""
     from landnav.io.gps_lnav import encode, encode_klobuchar
     from landnav.io.table import atomic_write_bytes
     back = {(SYSTEM[g], sig_name): (g, sig) for (g, sig), sig_name in SIGNAL.items()}
@@ -190,6 +191,7 @@ def write_ubx_raw(path: str | Path, obs: Observations, eph: Ephemerides, klobuch
     bounds = np.flatnonzero(np.r_[True, np.diff(t) > 0, True])
     sent: set[int] = set()
     codes = [c for c in obs.values if c[0] == "C"]
+    track_start: dict[tuple[str, str], float] = {}
     for a, b in zip(bounds[:-1], bounds[1:]):
         week = int(t[a] // WEEK_S)
         tow = float(t[a] - week * WEEK_S)
@@ -217,7 +219,14 @@ def write_ubx_raw(path: str | Path, obs: Observations, eph: Ephemerides, klobuch
                 cno = obs.values.get("S" + c[1:])
                 d = float(dop[r]) if dop is not None and np.isfinite(dop[r]) else 0.0
                 q = int(round(float(cno[r]))) if cno is not None and np.isfinite(cno[r]) else 0
-                meas += struct.pack("<ddfBBBBHBBBBBx", float(v), 0.0, d, g, sv, sig, 0, 64500, q, 5, 15, 5, 1)
+                cp_all, lli = obs.values.get("L" + c[1:]), obs.lli.get("L" + c[1:])
+                cp = float(cp_all[r]) if cp_all is not None and np.isfinite(cp_all[r]) else 0.0
+                key = (s, c)
+                if key not in track_start or (lli is not None and lli[r] & 1):
+                    track_start[key] = float(t[a])
+                lock = min(65535, int(round((float(t[a]) - track_start[key]) * 1000.0)))
+                trk = 1 | (6 if cp else 0)          # pseudorange valid; carrier valid, half cycle resolved
+                meas += struct.pack("<ddfBBBBHBBBBBx", float(v), cp, d, g, sv, sig, 0, lock, q, 5, 15, 5, trk)
                 n += 1
         out += _frame(0x15, struct.pack("<dHbBBB2x", tow, week, leap_s, n, 1, 1) + bytes(meas))
     atomic_write_bytes(Path(path), bytes(out))

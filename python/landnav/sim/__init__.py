@@ -113,8 +113,10 @@ def simulate(scenario: str | Sequence[Segment] = "city", grade: str | Grade = "r
     return Simulation(imu, gnss, truth, imu_errors, real, info)
 
 
-def with_raw_gnss(res: Simulation, systems: str = "GEC", scenes: Sequence = (), seed: int = 1, errors=None):
-    """The drive's raw GNSS (``sim.raw_gnss``, with ``errors``, a ``RawErrors``, or its defaults)
+def with_raw_gnss(res: Simulation, systems: str = "GEC", scenes: Sequence = (), seed: int = 1, errors=None,
+                  carrier: bool = False):
+    """The drive's raw GNSS (``sim.raw_gnss``, with ``errors``, a ``RawErrors``, or its defaults;
+    with the carrier phase where ``carrier``)
     from a generated Walker constellation, and the drive with its receiver fixes left out where
     fewer than four satellites were received (a receiver gives no fix there). Returns
     (simulation, RawSimulation, Ephemerides)."""
@@ -123,7 +125,7 @@ def with_raw_gnss(res: Simulation, systems: str = "GEC", scenes: Sequence = (), 
     t0 = res.truth.week * 604800.0 + res.truth.time_s[0]
     eph = walker(systems, t0, t0 + res.truth.time_s[-1] - res.truth.time_s[0], np.random.default_rng(seed + 7919))
     raw = simulate_raw(res.truth, eph, seed=seed, lever_b=tuple(res.info["lever_arm_b_m"]), scenes=list(scenes),
-                       systems=systems, rate_hz=res.info["gnss_rate_hz"], errors=errors or RawErrors())
+                       systems=systems, rate_hz=res.info["gnss_rate_hz"], errors=errors or RawErrors(), carrier=carrier)
     seen = satellites_seen(raw)
     fix_t = res.truth.week * 604800.0 + res.gnss.time_s
     n_at = np.interp(fix_t, raw.epoch_gps_s, seen, left=0, right=0)

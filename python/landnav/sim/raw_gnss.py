@@ -17,6 +17,13 @@ range's central difference over 10 ms (the antenna moving with its velocity). On
 - noise by C/N0 (SIGMA-epsilon: sigma^2 = 1.61e4 m^2 Hz 10^(-C/N0 / 10)); C/N0 = 32 + 16 sin(el)
   dB-Hz on line of sight, 8 dB less reflected; Doppler noise 0.03 m/s at 45 dB-Hz, growing as
   the code's;
+- with ``carrier``, the carrier phase (cycles) on the same path: the ionosphere advances it as much as it delays
+  the code, its multipath is the code's a hundredth as large, its noise 2 mm at 45 dB-Hz
+  (growing as the code's), and each track has its own whole number of cycles: a satellite
+  taken up again (after a mask or a block), or switching between its direct and its reflected
+  path, starts a new one with the loss-of-lock flag set (``lli`` bit 0). Its draws are its
+  own (the code's and Doppler's are the same without it); off by default, so that the files
+  written stay as they were;
 - masking by scene (``Scene``): a street or a row between two walls of a height, a width apart
   along the vehicle's heading; a signal whose line of sight meets a wall is blocked, or, with
   the scene's probability per satellite and scene, received by reflection off the opposite wall
@@ -49,6 +56,8 @@ KLOBUCHAR = Klobuchar((1.1175870895385742e-08, -1.4901161193847656e-08, -5.96046
 H0, H_2 = 2e-19, 2e-20                 # TCXO Allan coefficients (s^2 / s, 1 / s)
 MULTIPATH_TAU_S = 15.0
 DOPPLER_NOISE_M_S = 0.03
+PHASE_NOISE_M = 0.002
+PHASE_MULTIPATH_SHARE = 0.01
 
 
 @dataclass(frozen=True)
@@ -140,8 +149,8 @@ RATE_STEP_S = 0.01      # the range rate by central differences of the exact ran
 
 def simulate_raw(truth: Trajectory, eph: Ephemerides, *, seed: int = 1, rate_hz: float = 1.0,
                  lever_b: tuple[float, float, float] = (0.0, 0.0, -1.0), scenes: list[Scene] | tuple[Scene, ...] = (),
-                 systems: str = "GEC", klobuchar: Klobuchar = KLOBUCHAR, errors: RawErrors = RawErrors()
-                 ) -> RawSimulation:
+                 systems: str = "GEC", klobuchar: Klobuchar = KLOBUCHAR, errors: RawErrors = RawErrors(),
+                 carrier: bool = False) -> RawSimulation:
     """The raw observations of the drive ``truth`` (see the module docstring)."""
     rng = np.random.default_rng(seed)
     week = int(truth.week) if truth.week is not None else 0
@@ -171,7 +180,11 @@ def simulate_raw(truth: Trajectory, eph: Ephemerides, *, seed: int = 1, rate_hz:
     mp_state = {s: 0.0 for s in sats}
     reflects = {(k, s): rng.uniform() < sc.nlos_probability for k, sc in enumerate(scenes) for s in sats}
     rel_t = t_sow - truth.time_s[0]
-    rows: dict[str, list] = {k: [] for k in ("t", "sat", "pr", "dop", "cn0", "refl", "err")}
+    rows: dict[str, list] = {k: [] for k in ("t", "sat", "pr", "dop", "cn0", "refl", "err", "cp", "lli")}
+    # the carrier's own draws come from a stream of their own, so that the code and Doppler
+    # draws are those of a seed without it
+    rng_cp = np.random.default_rng([seed, 1])
+    track: dict[str, tuple[int, bool, int]] = {}      # satellite: (last epoch, reflected, whole cycles)
     phi = np.exp(-dt / MULTIPATH_TAU_S)
     for i in range(n_ep):
         idx = [(s, orbits.usable(eph, s, t_gps[i])) for s in sats]
@@ -221,7 +234,19 @@ def simulate_raw(truth: Trajectory, eph: Ephemerides, *, seed: int = 1, rate_hz:
         rate = (r_up - r_dn - C_M_S * (c_up - c_dn)) / (2 * RATE_STEP_S) + drift[i]
         rate += noise_on * DOPPLER_NOISE_M_S * sigma / np.sqrt(SIGMA_EPSILON_M2HZ * 10.0 ** (-4.5)) * rng.standard_normal(len(names))
         dop = -rate * freq / C_M_S
+        phase_err = -iono * (np.array([iono_scale[str(s)] for s in names]) - 1.0) + trop * (trop_scale - 1.0) \
+            + PHASE_MULTIPATH_SHARE * mp + extra \
+            + noise_on * PHASE_NOISE_M * sigma / np.sqrt(SIGMA_EPSILON_M2HZ * 10.0 ** (-4.5)) \
+            * rng_cp.standard_normal(len(names))
+        carrier_m = rng_m + bias[i] - C_M_S * clk - iono + trop + phase_err
         for j in np.flatnonzero(seen):
+            s_j = str(names[j])
+            last = track.get(s_j)
+            slip = last is None or last[0] != i - 1 or last[1] != bool(refl[j])
+            cycles = int(rng_cp.integers(-2 ** 20, 2 ** 20)) if slip else last[2]      # type: ignore[index]
+            track[s_j] = (i, bool(refl[j]), cycles)
+            rows["cp"].append(carrier_m[j] * freq[j] / C_M_S + cycles)
+            rows["lli"].append(1 if slip else 0)
             rows["t"].append(t_gps[i] + bias[i] / C_M_S)      # the receiver's clock stamps the epoch
             rows["sat"].append(str(names[j]))
             rows["pr"].append(pr[j])
@@ -232,14 +257,18 @@ def simulate_raw(truth: Trajectory, eph: Ephemerides, *, seed: int = 1, rate_hz:
     sat = np.array(rows["sat"], dtype=str)
     m = len(sat)
     values: dict[str, np.ndarray] = {}
+    lli: dict[str, np.ndarray] = {}
     for sysl, (code, dcode, scode, _f) in SIGNALS.items():
         mine = np.char.startswith(sat, sysl) if m else np.zeros(0, dtype=bool)
         if not mine.any():
             continue
-        for c, col in ((code, "pr"), (dcode, "dop"), (scode, "cn0")):
+        for c, col in ((code, "pr"), (dcode, "dop"), (scode, "cn0")) + ((("L" + code[1:], "cp"),) if carrier else ()):
             a = values.setdefault(c, np.full(m, np.nan))
             a[mine] = np.asarray(rows[col])[mine]
-    obs = Observations(np.asarray(rows["t"], dtype=float), sat, values, {}, np.zeros(m, dtype=np.int8),
+        if carrier:
+            flags = lli.setdefault("L" + code[1:], np.zeros(m, dtype=np.int8))
+            flags[mine] = np.asarray(rows["lli"], dtype=np.int8)[mine]
+    obs = Observations(np.asarray(rows["t"], dtype=float), sat, values, lli, np.zeros(m, dtype=np.int8),
                        "simulated raw GNSS")
     return RawSimulation(obs, rx, v_ecef, t_gps, bias, drift, np.asarray(rows["refl"], dtype=bool), np.asarray(rows["err"]),
                          {"seed": seed, "rate_hz": rate_hz, "systems": systems, "scenes": [sc.__dict__ for sc in scenes]})
