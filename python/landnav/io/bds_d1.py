@@ -16,12 +16,11 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from landnav.ephemeris import Ephemerides, Klobuchar, NavigationData
-from landnav.gpstime import BDT_BEHIND_GPS_S, BDT_WEEK0_GPS_WEEK, WEEK_S
 from landnav.io.bds_d2 import D2Collector
-from landnav.io.bds_words import PREAMBLE, SC, frame_bits
+from landnav.io.bds_words import PREAMBLE, SC, frame_bits, record
 from landnav.io.bds_words import field_s as _s
 from landnav.io.bds_words import field_u as _u
-from landnav.io.gps_lnav import URA_M, unreceived
+from landnav.io.gps_lnav import unreceived
 
 
 def decode(bits: int) -> dict[str, Any]:
@@ -88,22 +87,12 @@ class D1Collector:
             return
         self.klobuchar = (s1["alpha"], s1["beta"])
         toe = ((int(s2["toe_msb"]) << 15) | int(s3["toe_lsb"])) * 8.0
-        week = int(s1["week"])
-        toe_week = week + int(round((s1["sow"] - toe) / WEEK_S))
-        toc_week = week + int(round((s1["sow"] - s1["toc"]) / WEEK_S))
-        key = (prn, toe_week, toe, s1["aode"])
+        rec = record(prn, {**s2, **s3, **s1, "toe": toe})          # subframe 1's sow and week
+        key = (prn, rec["week"], toe, s1["aode"])
         if key in self._seen:
             return
         self._seen.add(key)
-        gps = BDT_WEEK0_GPS_WEEK * WEEK_S + BDT_BEHIND_GPS_S
-        self.records.append({
-            "sat": f"C{prn:02d}", "toe_s": gps + toe_week * WEEK_S + toe, "toc_s": gps + toc_week * WEEK_S + s1["toc"],
-            "toe_sow_s": toe, "week": float(toe_week), "accuracy_m": URA_M[min(int(s1["urai"]), 15)],
-            "health": float(s1["health"]), "tgd_s": s1["tgd1"], "tgd2_s": s1["tgd2"], "iodc": float(s1["aodc"]),
-            "iode": float(s1["aode"]), "transmit_sow_s": s1["sow"],
-            **{k: float(s1[k]) for k in ("af0", "af1", "af2")},
-            **{k: float(s2[k]) for k in ("delta_n", "cuc", "m0", "e", "cus", "crc", "crs", "sqrt_a")},
-            **{k: float(s3[k]) for k in ("i0", "cic", "omega_dot", "cis", "idot", "omega0", "omega")}})
+        self.records.append(rec)
 
     def navigation(self, source: str) -> NavigationData:
         eph = Ephemerides.from_records(self.records + self.geo.records, source)

@@ -15,11 +15,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from landnav.gpstime import BDT_BEHIND_GPS_S, BDT_WEEK0_GPS_WEEK, WEEK_S
-from landnav.io.bds_words import PREAMBLE, SC
+from landnav.io.bds_words import PREAMBLE, SC, record
 from landnav.io.bds_words import field_s as _s
 from landnav.io.bds_words import field_u as _u
-from landnav.io.gps_lnav import URA_M
 
 PAGES = (1, 3, 4, 5, 6, 7, 8, 9, 10)
 
@@ -90,13 +88,5 @@ class D2Collector:
         if key in self._seen:
             return True
         self._seen.add(key)
-        week = int(f["week"]) + int(round((f["sow"] - f["toe"]) / WEEK_S))
-        gps = BDT_WEEK0_GPS_WEEK * WEEK_S + BDT_BEHIND_GPS_S
-        self.records.append({
-            "sat": f"C{prn:02d}", "toe_s": gps + week * WEEK_S + f["toe"], "toc_s": gps + week * WEEK_S + f["toc"],
-            "toe_sow_s": f["toe"], "week": float(week), "accuracy_m": URA_M[min(int(f["urai"]), 15)],
-            "health": float(f["health"]), "tgd_s": f["tgd1"], "tgd2_s": f["tgd2"], "iodc": float(f["aodc"]),
-            "iode": float(f["aode"]), "transmit_sow_s": f["sow"],
-            **{k: float(f[k]) for k in ("af0", "af1", "af2", "delta_n", "cuc", "m0", "e", "cus", "crc", "crs",
-                                        "sqrt_a", "i0", "cic", "omega_dot", "cis", "idot", "omega0", "omega")}})
+        self.records.append(record(prn, f))
         return True

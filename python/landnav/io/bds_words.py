@@ -1,11 +1,17 @@
 """BeiDou D1 and D2 subframes as words (BeiDou B1I ICD 3.0, 5.1): ten 30-bit words, each in the
 low 30 bits of a 32-bit word as Android and u-blox hand them over, de-interleaved: 22
 information bits then the two BCH(15,11) parity nibbles (word 1: 15 plain bits and one
-codeword); and the fields in them, by bit position from the subframe's first bit."""
+codeword); the fields in them, by bit position from the subframe's first bit; and the
+ephemeris record that D1's subframes and D2's pages both make."""
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
+
+from landnav.gpstime import BDT_BEHIND_GPS_S, BDT_WEEK0_GPS_WEEK, WEEK_S
+from landnav.io.gps_lnav import URA_M
 
 PREAMBLE = 0x712
 SC = np.pi
@@ -50,3 +56,21 @@ def field_s(bits: int, *parts: tuple[int, int]) -> int:
     n = sum(p[1] for p in parts)
     v = field_u(bits, *parts)
     return v - (1 << n) if v >> (n - 1) else v
+
+
+KEPLER = ("af0", "af1", "af2", "delta_n", "cuc", "m0", "e", "cus", "crc", "crs", "sqrt_a", "i0", "cic", "omega_dot",
+          "cis", "idot", "omega0", "omega")
+
+
+def record(prn: int, f: dict[str, Any]) -> dict[str, Any]:
+    """The ephemeris record (``Ephemerides.from_records``) of satellite ``prn`` from its decoded
+    fields ``f`` (the ``sow`` of the first subframe or page, BDT ``week``, ``toe``, ``toc``, the
+    clock and Keplerian elements): toe and toc dated in the week nearest the transmission, onto
+    GPS time."""
+    toe_week = int(f["week"]) + int(round((f["sow"] - f["toe"]) / WEEK_S))
+    toc_week = int(f["week"]) + int(round((f["sow"] - f["toc"]) / WEEK_S))
+    gps = BDT_WEEK0_GPS_WEEK * WEEK_S + BDT_BEHIND_GPS_S
+    return {"sat": f"C{prn:02d}", "toe_s": gps + toe_week * WEEK_S + f["toe"], "toc_s": gps + toc_week * WEEK_S + f["toc"],
+            "toe_sow_s": f["toe"], "week": float(toe_week), "accuracy_m": URA_M[min(int(f["urai"]), 15)],
+            "health": float(f["health"]), "tgd_s": f["tgd1"], "tgd2_s": f["tgd2"], "iodc": float(f["aodc"]),
+            "iode": float(f["aode"]), "transmit_sow_s": f["sow"], **{k: float(f[k]) for k in KEPLER}}
