@@ -109,7 +109,7 @@ def _city_gap(cfg, inp, sol) -> str:
     p = sol.smoothed.at(t[i:i + 1])
     smoothed = float(_horizontal_m(p.lat_rad, p.lon_rad, p.height_m, g.lat_rad[i:i + 1], g.lon_rad[i:i + 1],
                                    g.height_m[i:i + 1])[0])
-    forward, forward_std = _before_update(sol, g, i, t[i])
+    forward, forward_std = forward_before_update(sol, g, i, t[i])
     ref = (g.lat_rad[i - 1], g.lon_rad[i - 1], g.height_m[i - 1])
 
     def en(lat, lon, h):
@@ -128,7 +128,7 @@ def _city_gap(cfg, inp, sol) -> str:
     cfg_v, inp_v = _load("nsr", SHARED / "nsr-phone-drives" / "20201121_152755_city",
                          {"nhc": {"vertical_std_m_s": cfg.get("nhc", "std_m_s")}})
     sol_v = _run(inp_v, cfg_v, nominal=True)
-    with_row, _std = _before_update(sol_v, g, i, t[i])
+    with_row, _std = forward_before_update(sol_v, g, i, t[i])
     return (f"City drive, the real gap: {t[i] - t[i - 1]:.1f} s without fixes over "
             f"{_horizontal_m(g.lat_rad[i:i + 1], g.lon_rad[i:i + 1], g.height_m[i:i + 1], *(x[i - 1:i] for x in (g.lat_rad, g.lon_rad, g.height_m)))[0]:.0f} m. "
             f"At the first fix after it (its own std {np.hypot(*g.std_ned_m[i, :2]):.1f} m) the forward solution, "
@@ -137,7 +137,7 @@ def _city_gap(cfg, inp, sol) -> str:
             f"forward one is {with_row:.0f} m away.")
 
 
-def _before_update(sol, g, i, t_fix):
+def forward_before_update(sol, g, i, t_fix):
     """The forward pass's horizontal distance from fix ``i`` just before that fix's update (the
     nominal at the IMU rate: the forward pass at the fix is after it) and its horizontal std at
     its epoch before the fix (m)."""

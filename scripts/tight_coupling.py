@@ -31,7 +31,6 @@ import warnings
 from pathlib import Path
 
 import numpy as np
-import pymap3d
 
 ROOT = Path(__file__).resolve().parents[1]
 CITY = ROOT.parent / "shared" / "data" / "nsr-phone-drives" / "20201121_152755_city"
@@ -49,6 +48,8 @@ def _machine() -> str:
 
 
 def city() -> None:
+    from real_drive_figures import forward_before_update     # scripts/ is on a script's path
+
     from landnav.errors import DataWarning
     from landnav.fleet.score import score
     from landnav.processing.pipeline import load, run
@@ -73,15 +74,9 @@ def city() -> None:
         sol = run(inputs, cfg, nominal=True)
         g = inputs.gnss
         k = int(np.argmin(np.abs(g.time_s - GAP_AFTER_S)))
-        t = g.time_s[k] - float(sol.meta.get("gnss_lag_s") or 0.0)
-        nom = sol.nominal
-        j = int(np.searchsorted(nom[:, 0], t - 1e-6))       # the nominal at the fix, before its update
-        lat, lon, h = nom[j, 1], nom[j, 2], nom[j, 3]
-        n, e, _d = pymap3d.geodetic2ned(g.lat_rad[k], g.lon_rad[k], g.height_m[k], lat, lon, h, deg=False)
-        sd = sol.forward_std
-        i = int(np.searchsorted(sd.time_s, t - 1e-6)) - 1          # the pass's std at its epoch before the fix
-        line = (f"  {coupling or 'loose'}: {np.hypot(n, e):.1f} m, the forward pass's horizontal std "
-                f"{np.hypot(*sd.pos_ned_m[i, :2]):.1f} m (the fix's stated std {g.std_ned_m[k, 0]:.1f} m)")
+        off, std = forward_before_update(sol, g, k, g.time_s[k] - float(sol.meta.get("gnss_lag_s") or 0.0))
+        line = (f"  {coupling or 'loose'}: {off:.1f} m, the forward pass's horizontal std "
+                f"{std:.1f} m (the fix's stated std {g.std_ned_m[k, 0]:.1f} m)")
         if coupling:
             sats = inputs.satellites
             m = (sats.time_s > GAP_AFTER_S - 53.0) & (sats.time_s < GAP_AFTER_S)
