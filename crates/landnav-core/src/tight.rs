@@ -129,13 +129,11 @@ impl Slots {
                 self.without += 1;
                 continue;
             };
-            let k = self.first + j;
-            for m in [&mut *p, &mut *prior, &mut *phi] {
-                m.row_mut(k).fill(0.0);
-                m.column_mut(k).fill(0.0);
-            }
-            p[(k, k)] = sat.slow_var_m2;
-            prior[(k, k)] = sat.slow_var_m2;
+            afresh(
+                (&mut *p, &mut *prior, &mut *phi),
+                self.first + j,
+                sat.slow_var_m2,
+            );
             (self.sat[j], self.value_m[j]) = (sat.id, 0.0);
             self.assigned += 1;
             busy[j] = true;
@@ -356,7 +354,23 @@ fn restart<const S: usize>(
     k: usize,
     var: f64,
 ) {
-    let Some(i) = layout.state(k) else { return };
+    if let Some(i) = layout.state(k) {
+        afresh((p, prior, phi), i, var);
+    }
+}
+
+/// State `i` started afresh with variance `var`: uncorrelated with the rest in the covariance
+/// and the smoother's prior, and owing nothing to its old value in this epoch's transition
+/// (its row of `phi` cleared; its column stays, as the drift still drives the clock).
+fn afresh<const S: usize>(
+    (p, prior, phi): (
+        &mut SMatrix<f64, S, S>,
+        &mut SMatrix<f64, S, S>,
+        &mut SMatrix<f64, S, S>,
+    ),
+    i: usize,
+    var: f64,
+) {
     for m in [&mut *p, &mut *prior] {
         m.row_mut(i).fill(0.0);
         m.column_mut(i).fill(0.0);
